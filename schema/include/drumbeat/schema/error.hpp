@@ -1,0 +1,49 @@
+#pragma once
+/// @file error.hpp
+/// The project's error hierarchy. Every message says what failed, where, and what is allowed.
+///
+///   Error            — base of everything drumbeat throws on purpose
+///   ├─ ConfigError   — bad scene or option; carries the JSON pointer of the bad key (exit code 2)
+///   ├─ IoError       — a file or socket could not be read or written (exit code 2 for inputs)
+///   ├─ SchemaMismatch— a file or message of another schema version, or malformed contents
+///   └─ InternalError — a broken invariant: a bug, please report it (exit code 1)
+#include <stdexcept>
+#include <string>
+
+namespace drumbeat {
+
+class Error : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// Bad user input in a scene file or an option. `pointer()` is the RFC 6901 JSON pointer of the
+/// offending key ("/drum/diameter"), empty when the whole document is at fault.
+class ConfigError : public Error {
+public:
+    ConfigError(std::string pointer, const std::string& message)
+        : Error(pointer.empty() ? message : pointer + ": " + message),
+          m_pointer(std::move(pointer)) {}
+    [[nodiscard]] const std::string& pointer() const noexcept { return m_pointer; }
+
+private:
+    std::string m_pointer;
+};
+
+class IoError : public Error {
+public:
+    using Error::Error;
+};
+
+class SchemaMismatch : public Error {
+public:
+    using Error::Error;
+};
+
+class InternalError : public Error {
+public:
+    explicit InternalError(const std::string& what)
+        : Error("internal error (a bug — please report it): " + what) {}
+};
+
+} // namespace drumbeat

@@ -1,0 +1,119 @@
+#pragma once
+/// @file scene.hpp
+/// The typed scene (DESIGN §3 "Scene file", §7): what drumbeat-sim runs. Loaded from JSON by
+/// SceneLoader (scene_loader.hpp), which applies defaults and validates every key; derived
+/// figures (particle counts, time step, steps per contact) come from SceneFigures.
+///
+/// Frame of reference (DESIGN §7): SI units; drum axis along +z from the end cap at z = 0 to
+/// z = L through x = y = 0; y vertical up; gravity default (0, −9.81, 0) m/s².
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace drumbeat::schema {
+
+using Vec3d = std::array<double, 3>;
+
+struct MaterialSpec {
+    std::string name;
+    double density = 0;       ///< kg/m³
+    double shear_modulus = 0; ///< Pa, the true value (before the stiffness scale)
+    double poisson = 0;       ///< −, in (−1, 0.5)
+};
+
+struct SpeciesSpec {
+    std::string name;      ///< unique; letters, digits, '_' (no '-'; "wall" is reserved)
+    double diameter = 0;   ///< m
+    int material = -1;     ///< index into Scene::materials
+    std::string role;      ///< "media" | "abrasive"
+};
+
+/// Contact parameters of one unordered pair: two species, or a species and the wall.
+struct InteractionSpec {
+    int first = -1;               ///< species index
+    int second = -1;              ///< species index, or kWallSpecies (−1) for the drum wall
+    double restitution = 0;       ///< −, in (0, 1]
+    double static_friction = 0;   ///< −, >= 0
+    double rolling_friction = 0;  ///< −, >= 0
+};
+
+struct DrumSpec {
+    double diameter = 0;  ///< m, inner diameter D
+    double length = 0;    ///< m, inner length L (end caps at z = 0 and z = L)
+    double speed_rpm = 0; ///< rev/min, about +z; 0 = at rest
+    int material = -1;    ///< index into Scene::materials
+};
+
+struct CompositionSpec {
+    double fill_fraction = 0;        ///< bulk bed volume / drum volume, in (0, 0.6]
+    double packing_fraction = 0.60;  ///< solid fraction of the bulk bed, in (0.3, 0.74]
+    std::vector<double> volume_share; ///< per species, normalised to sum 1
+};
+
+struct ExplicitParticle {
+    int species = -1;
+    Vec3d position{};         ///< m
+    Vec3d velocity{};         ///< m/s
+    Vec3d angular_velocity{}; ///< rad/s
+};
+
+enum class RollingModel : std::uint8_t { none, rvd, constant_torque, ai_type_a };
+
+struct ContactSpec {
+    RollingModel rolling = RollingModel::rvd;
+    bool clamp_tension = false; ///< clamp F_n >= 0 (physics-spec §8 item 5); default allow tension
+};
+
+struct TimeSpec {
+    double duration = 0;              ///< s of simulated rotation (after settling)
+    double step_fraction = 0.25;      ///< Δt as a fraction of the Rayleigh time, in (0, 1]
+    std::optional<double> step;       ///< s, explicit Δt (overrides step_fraction)
+    double settle_time = 0.5;         ///< s, maximum settling time before rotation starts
+};
+
+struct StiffnessSpec {
+    /// Shear modulus actually used for `material` (Pa); every material's G is multiplied by the
+    /// same factor scale = shear_modulus / G_true(material). Empty = true stiffness (scale 1).
+    std::optional<double> shear_modulus;
+    int material = -1; ///< reference material index (default: the first species' material)
+};
+
+struct OutputSpec {
+    double frame_interval = 0.05;   ///< s between frames and ledger rows
+    double segment_interval = 0.01; ///< s, long contacts emit a segment event this often
+    bool event_ids = false;         ///< store /events/ids
+};
+
+struct Scene {
+    std::string name;
+    std::string description;
+    std::uint64_t seed = 1;
+    Vec3d gravity{0.0, -9.81, 0.0};
+    DrumSpec drum;
+    std::vector<MaterialSpec> materials;
+    std::vector<SpeciesSpec> species;
+    std::vector<InteractionSpec> interactions; ///< every pair present exactly once
+    CompositionSpec composition;               ///< used when `particles` is empty
+    std::vector<ExplicitParticle> particles;   ///< explicit placement; replaces the fill
+    ContactSpec contact;
+    TimeSpec time;
+    StiffnessSpec stiffness;
+    OutputSpec output;
+    nlohmann::json source; ///< the JSON as loaded (after overrides), stored in /meta/scene
+
+    /// Factor applied to every shear modulus (1 when the scene runs at true stiffness).
+    [[nodiscard]] double stiffness_scale() const;
+    /// Shear modulus used in the contact model for a material (true value × stiffness_scale()).
+    [[nodiscard]] double used_shear_modulus(int material) const;
+    /// The interaction of species a and b (b may be kWallSpecies); throws InternalError if absent.
+    [[nodiscard]] const InteractionSpec& interaction(int a, int b) const;
+    /// Drum angular speed, rad/s.
+    [[nodiscard]] double drum_omega() const;
+    [[nodiscard]] std::vector<std::string> species_names() const;
+};
+
+} // namespace drumbeat::schema

@@ -1,0 +1,39 @@
+# Test suites: one Catch2 executable per stage, tests/<stage>/*.cpp.
+# Tiers (reference/style-anchors.md §9), selected by Catch2 tag and registered as CTest labels:
+#   [unit]        under a second each          ctest -L unit
+#   [integration] seconds                      ctest -L integration
+#   [validation]  physics against analytic results, cheap enough for CI   ctest -L validation
+#   [.slow]       hidden: long validation runs, run by hand: drumbeat_sim_tests "[.slow]"
+include(Catch)
+
+add_library(drumbeat_catch_main OBJECT support/catch_main.cpp)
+target_link_libraries(drumbeat_catch_main PUBLIC Catch2::Catch2)
+target_compile_definitions(drumbeat_catch_main PUBLIC
+  DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRUMBEAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+function(drumbeat_add_test_suite stage)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
+  if(NOT _src)
+    return()
+  endif()
+  set(target drumbeat_${stage}_tests)
+  add_executable(${target} ${_src} $<TARGET_OBJECTS:drumbeat_catch_main>)
+  target_link_libraries(${target} PRIVATE Catch2::Catch2 drumbeat_warnings ${ARGN})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${target} PRIVATE
+    DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRUMBEAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  foreach(tier unit integration validation)
+    catch_discover_tests(${target} TEST_SPEC "[${tier}]" TEST_PREFIX "${stage}:${tier}: "
+                         PROPERTIES LABELS "${tier};${stage}" TIMEOUT 600)
+  endforeach()
+endfunction()
+
+drumbeat_add_test_suite(schema drumbeat::schema HDF5::HDF5)
+drumbeat_add_test_suite(recorder drumbeat::recorder)
+drumbeat_add_test_suite(sim drumbeat::sim)
+drumbeat_add_test_suite(analyzer drumbeat::analyzer)
+
+# Scripted tests (h5py, command-line behaviour) live in tests/scripts/CMakeLists.txt.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/CMakeLists.txt)
+  add_subdirectory(scripts)
+endif()

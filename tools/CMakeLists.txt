@@ -1,0 +1,3 @@
+if(DRUMBEAT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
