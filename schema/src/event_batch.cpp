@@ -8,8 +8,8 @@ namespace drumbeat::schema {
 
 void EventBatch::validate() const {
     if (!ids.empty() && ids.size() != events.size()) {
-        throw SchemaMismatch(fmt::format("event batch has {} events but {} id pairs", events.size(),
-                                         ids.size()));
+        throw SchemaMismatch(
+            fmt::format("event batch has {} events but {} id pairs", events.size(), ids.size()));
     }
     for (std::size_t k = 1; k < events.size(); ++k) {
         if (events[k].time < events[k - 1].time) {
@@ -20,8 +20,8 @@ void EventBatch::validate() const {
     }
     for (std::size_t k = 0; k < events.size(); ++k) {
         if (static_cast<std::uint8_t>(events[k].kind) > kMaxEventKind) {
-            throw SchemaMismatch(fmt::format("event {} has unknown kind {}", k,
-                                             static_cast<int>(events[k].kind)));
+            throw SchemaMismatch(
+                fmt::format("event {} has unknown kind {}", k, static_cast<int>(events[k].kind)));
         }
     }
 }

@@ -2,9 +2,8 @@
 
 #include "drumbeat/schema/error.hpp"
 
-#include <fmt/format.h>
-
 #include <algorithm>
+#include <fmt/format.h>
 
 namespace drumbeat::schema {
 
@@ -31,7 +30,8 @@ PairTable::PairTable(const std::vector<std::string>& species_names)
         }
     }
     for (int a = 0; a < m_species; ++a) {
-        m_entries.push_back({species_names[static_cast<std::size_t>(a)] + "-wall", a, kWallSpecies});
+        m_entries.push_back(
+            {species_names[static_cast<std::size_t>(a)] + "-wall", a, kWallSpecies});
     }
 }
 
@@ -54,8 +54,8 @@ std::uint8_t PairTable::index(int a, int b) const {
         std::swap(a, b);
     }
     if (a < 0 || a >= m_species || b < kWallSpecies || b >= m_species) {
-        throw InternalError(fmt::format("pair ({}, {}) outside a table of {} species", a, b,
-                                        m_species));
+        throw InternalError(
+            fmt::format("pair ({}, {}) outside a table of {} species", a, b, m_species));
     }
     if (b == kWallSpecies) {
         return static_cast<std::uint8_t>(m_species * (m_species + 1) / 2 + a);

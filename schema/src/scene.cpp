@@ -4,7 +4,6 @@
 #include "drumbeat/schema/pair_table.hpp"
 
 #include <fmt/format.h>
-
 #include <numbers>
 
 namespace drumbeat::schema {
@@ -34,7 +33,9 @@ const InteractionSpec& Scene::interaction(int a, int b) const {
     throw InternalError(fmt::format("scene has no interaction for species pair ({}, {})", a, b));
 }
 
-double Scene::drum_omega() const { return drum.speed_rpm * 2.0 * std::numbers::pi / 60.0; }
+double Scene::drum_omega() const {
+    return drum.speed_rpm * 2.0 * std::numbers::pi / 60.0;
+}
 
 std::vector<std::string> Scene::species_names() const {
     std::vector<std::string> names;

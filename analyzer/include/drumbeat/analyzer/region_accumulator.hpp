@@ -1,0 +1,94 @@
+#pragma once
+/// @file region_accumulator.hpp
+/// One pass over a run's events and frames filling several grids × several windows (DESIGN §6).
+///
+/// Per (grid g, window w) and cell c:
+///   energy[c]    = Σ e_k  over events k with pair ∈ selection, t0 <= t_k < t1, cell(x_k) = c  (J)
+///   events[c]    = number of those events
+///   occupancy[c] = Σ over frames f with t0 <= t_f < t1 of the number of media + abrasive
+///                  particles whose centre lies in c (divide by `frames` for the time average)
+/// e_k is the event's total energy (CollisionEvent::energy(), the float sum stored on disk as
+/// /events/energy), accumulated in double. Selected events outside the grid are counted in
+/// outside_events / outside_energy, not in any cell.
+///
+/// Feeding: add(EventBatch) with events in time order inside the batch (the schema contract),
+/// add(Frame) once per frame. Replay and live sources call the same two functions, in any
+/// interleaving, so both give identical sums. Per batch, each grid computes the cell of every
+/// event in the union of the windows once and compacts the selected ones branch-free (a tight
+/// loop over the columns); each window then adds the cells of its own sub-range, found by
+/// binary search on time.
+#include "drumbeat/analyzer/grid.hpp"
+#include "drumbeat/analyzer/pair_selection.hpp"
+#include "drumbeat/analyzer/particle_groups.hpp"
+#include "drumbeat/analyzer/time_window.hpp"
+#include "drumbeat/schema/event_batch.hpp"
+#include "drumbeat/schema/frame.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace drumbeat::analyzer {
+
+/// Sums of one (grid, window) pair.
+struct RegionTotals {
+    TimeWindow window;
+    std::vector<double> energy;           ///< J per cell
+    std::vector<std::uint64_t> events;    ///< events per cell
+    std::vector<std::uint64_t> occupancy; ///< particle·frames per cell
+    std::uint64_t frames = 0;             ///< frames inside the window
+    std::uint64_t selected_events = 0;    ///< Σ events (inside the grid)
+    double selected_energy = 0.0;         ///< Σ energy (inside the grid), J
+    std::uint64_t outside_events = 0;     ///< selected events outside the grid
+    double outside_energy = 0.0;          ///< J
+    std::uint64_t outside_particles = 0;  ///< particle·frames outside the grid
+};
+
+class RegionAccumulator {
+public:
+    /// Throws ConfigError for an empty grid or window list or an invalid window.
+    RegionAccumulator(std::vector<Grid> grids, std::vector<TimeWindow> windows,
+                      const PairSelection& pairs, ParticleGroups particles);
+
+    void add(const schema::EventBatch& batch);
+    /// Throws SchemaMismatch unless the frame holds one position per particle of the table.
+    void add(const schema::Frame& frame);
+
+    [[nodiscard]] const std::vector<Grid>& grids() const noexcept { return m_grids; }
+    [[nodiscard]] const std::vector<TimeWindow>& windows() const noexcept { return m_windows; }
+    [[nodiscard]] const ParticleGroups& particles() const noexcept { return m_particles; }
+    /// Events seen (all pairs, all times) and frames seen.
+    [[nodiscard]] std::uint64_t events_seen() const noexcept { return m_events_seen; }
+    [[nodiscard]] std::uint64_t frames_seen() const noexcept { return m_frames_seen; }
+
+    /// The sums of grid g and window w (copies, trimmed to the grid's cells).
+    [[nodiscard]] RegionTotals totals(std::size_t grid, std::size_t window) const;
+
+private:
+    struct Slot {
+        std::vector<double> energy;           ///< cells + 1: [cells] outside
+        std::vector<std::uint64_t> events;    ///< same layout
+        std::vector<std::uint64_t> occupancy; ///< cells + 1: [cells] outside
+        std::uint64_t frames = 0;
+    };
+    [[nodiscard]] Slot& slot(std::size_t g, std::size_t w) {
+        return m_slots[g * m_windows.size() + w];
+    }
+
+    std::vector<Grid> m_grids;
+    std::vector<TimeWindow> m_windows;
+    std::array<std::uint8_t, 256> m_selected{};
+    ParticleGroups m_particles;
+    std::vector<Slot> m_slots;
+    std::uint64_t m_events_seen = 0;
+    std::uint64_t m_frames_seen = 0;
+    // Scratch of one batch (reused).
+    std::vector<float> m_energy;
+    std::vector<std::int32_t> m_cell;
+    std::vector<std::size_t> m_lo;
+    std::vector<std::size_t> m_hi;
+    std::vector<std::size_t> m_cuts;    ///< sorted window ends inside the batch
+    std::vector<std::size_t> m_cut_pos; ///< compacted position at each cut
+};
+
+} // namespace drumbeat::analyzer

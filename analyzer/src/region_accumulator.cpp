@@ -1,0 +1,170 @@
+#include "drumbeat/analyzer/region_accumulator.hpp"
+
+#include "drumbeat/schema/error.hpp"
+
+#include <algorithm>
+#include <fmt/format.h>
+
+namespace drumbeat::analyzer {
+
+RegionAccumulator::RegionAccumulator(std::vector<Grid> grids, std::vector<TimeWindow> windows,
+                                     const PairSelection& pairs, ParticleGroups particles)
+    : m_grids(std::move(grids)), m_windows(std::move(windows)), m_particles(std::move(particles)) {
+    if (m_grids.empty()) {
+        throw ConfigError("--grid", "no grid given; allowed: one or more --grid N or NxNxN'");
+    }
+    if (m_windows.empty()) {
+        throw ConfigError("--window", "no window given; allowed: one or more --window T0:T1");
+    }
+    for (const auto& w : m_windows) {
+        w.validate();
+    }
+    for (int k = 0; k < 256; ++k) {
+        m_selected[static_cast<std::size_t>(k)] =
+            pairs.contains(static_cast<std::uint8_t>(k)) ? 1 : 0;
+    }
+    m_slots.resize(m_grids.size() * m_windows.size());
+    for (std::size_t g = 0; g < m_grids.size(); ++g) {
+        const auto cells = static_cast<std::size_t>(m_grids[g].cell_count());
+        for (std::size_t w = 0; w < m_windows.size(); ++w) {
+            Slot& s = slot(g, w);
+            s.energy.assign(cells + 1, 0.0);
+            s.events.assign(cells + 1, 0);
+            s.occupancy.assign(cells + 1, 0);
+        }
+    }
+}
+
+void RegionAccumulator::add(const schema::EventBatch& batch) {
+    const auto& ev = batch.events;
+    const std::size_t n = ev.size();
+    m_events_seen += n;
+    if (n == 0) {
+        return;
+    }
+    // Sub-range of each window (events are in time order), and the sorted set of range ends.
+    const auto by_time = [](const schema::CollisionEvent& e, double t) { return e.time < t; };
+    m_lo.resize(m_windows.size());
+    m_hi.resize(m_windows.size());
+    m_cuts.clear();
+    for (std::size_t w = 0; w < m_windows.size(); ++w) {
+        m_lo[w] = static_cast<std::size_t>(
+            std::lower_bound(ev.begin(), ev.end(), m_windows[w].t0, by_time) - ev.begin());
+        m_hi[w] = static_cast<std::size_t>(
+            std::lower_bound(ev.begin() + static_cast<std::ptrdiff_t>(m_lo[w]), ev.end(),
+                             m_windows[w].t1, by_time) -
+            ev.begin());
+        if (m_lo[w] < m_hi[w]) {
+            m_cuts.push_back(m_lo[w]);
+            m_cuts.push_back(m_hi[w]);
+        }
+    }
+    if (m_cuts.empty()) {
+        return;
+    }
+    std::sort(m_cuts.begin(), m_cuts.end());
+    m_cuts.erase(std::unique(m_cuts.begin(), m_cuts.end()), m_cuts.end());
+    m_cut_pos.resize(m_cuts.size());
+    m_energy.resize(n);
+    m_cell.resize(n);
+    const auto compact_at = [&](std::size_t index) {
+        return m_cut_pos[static_cast<std::size_t>(
+            std::lower_bound(m_cuts.begin(), m_cuts.end(), index) - m_cuts.begin())];
+    };
+    for (std::size_t g = 0; g < m_grids.size(); ++g) {
+        const Grid& grid = m_grids[g];
+        const std::int32_t outside = grid.cell_count();
+        // Branch-free compaction of the selected events between consecutive cuts: cell and
+        // energy of selected event number `out` (events outside the grid go to slot `outside`).
+        std::size_t out = 0;
+        m_cut_pos[0] = 0;
+        for (std::size_t s = 0; s + 1 < m_cuts.size(); ++s) {
+            for (std::size_t k = m_cuts[s]; k < m_cuts[s + 1]; ++k) {
+                const schema::CollisionEvent& e = ev[k];
+                const std::int32_t c = grid.cell_of(e.position[0], e.position[1], e.position[2]);
+                m_cell[out] = c < 0 ? outside : c;
+                m_energy[out] = e.energy();
+                out += m_selected[e.pair];
+            }
+            m_cut_pos[s + 1] = out;
+        }
+        for (std::size_t w = 0; w < m_windows.size(); ++w) {
+            if (m_lo[w] >= m_hi[w]) {
+                continue;
+            }
+            Slot& sl = slot(g, w);
+            double* energy = sl.energy.data();
+            std::uint64_t* count = sl.events.data();
+            const std::int32_t* cell = m_cell.data();
+            const float* en = m_energy.data();
+            const std::size_t hi = compact_at(m_hi[w]);
+            for (std::size_t k = compact_at(m_lo[w]); k < hi; ++k) {
+                energy[cell[k]] += static_cast<double>(en[k]);
+                ++count[cell[k]];
+            }
+        }
+    }
+}
+
+void RegionAccumulator::add(const schema::Frame& frame) {
+    frame.validate(m_particles.size());
+    ++m_frames_seen;
+    bool any = false;
+    for (const auto& w : m_windows) {
+        any = any || w.contains(frame.time);
+    }
+    if (!any) {
+        return;
+    }
+    const std::size_t n = m_particles.size();
+    m_cell.resize(n);
+    for (std::size_t g = 0; g < m_grids.size(); ++g) {
+        const Grid& grid = m_grids[g];
+        const std::int32_t outside = grid.cell_count();
+        std::size_t used = 0;
+        for (std::size_t p = 0; p < n; ++p) {
+            if (!m_particles.counted(p)) {
+                continue;
+            }
+            const float* x = &frame.position[3 * p];
+            const std::int32_t c = grid.cell_of(x[0], x[1], x[2]);
+            m_cell[used++] = c < 0 ? outside : c;
+        }
+        for (std::size_t w = 0; w < m_windows.size(); ++w) {
+            if (!m_windows[w].contains(frame.time)) {
+                continue;
+            }
+            Slot& s = slot(g, w);
+            ++s.frames;
+            for (std::size_t q = 0; q < used; ++q) {
+                ++s.occupancy[static_cast<std::size_t>(m_cell[q])];
+            }
+        }
+    }
+}
+
+RegionTotals RegionAccumulator::totals(std::size_t grid, std::size_t window) const {
+    if (grid >= m_grids.size() || window >= m_windows.size()) {
+        throw InternalError(fmt::format("RegionAccumulator::totals({}, {}) of {} grids, {} windows",
+                                        grid, window, m_grids.size(), m_windows.size()));
+    }
+    const Slot& s = m_slots[grid * m_windows.size() + window];
+    const auto cells = static_cast<std::size_t>(m_grids[grid].cell_count());
+    RegionTotals t;
+    t.window = m_windows[window];
+    t.energy.assign(s.energy.begin(), s.energy.begin() + static_cast<std::ptrdiff_t>(cells));
+    t.events.assign(s.events.begin(), s.events.begin() + static_cast<std::ptrdiff_t>(cells));
+    t.occupancy.assign(s.occupancy.begin(),
+                       s.occupancy.begin() + static_cast<std::ptrdiff_t>(cells));
+    t.frames = s.frames;
+    for (std::size_t c = 0; c < cells; ++c) {
+        t.selected_events += t.events[c];
+        t.selected_energy += t.energy[c];
+    }
+    t.outside_events = s.events[cells];
+    t.outside_energy = s.energy[cells];
+    t.outside_particles = s.occupancy[cells];
+    return t;
+}
+
+} // namespace drumbeat::analyzer

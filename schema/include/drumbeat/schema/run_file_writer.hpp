@@ -1,0 +1,77 @@
+#pragma once
+/// @file run_file_writer.hpp
+/// Writes a run file (HDF5, schema v1; layout in docs/HDF5_LAYOUT.md, names in schema/src/h5_layout.hpp).
+///
+///   auto writer = RunFileWriter::create("run.h5", meta);
+///   writer.append_events(batch);   // any number of batches, time non-decreasing across batches
+///   writer.append_frame(frame);    // N×3 positions and velocities, N = meta.particles.size()
+///   writer.append_ledger(record);
+///   writer.flush();                // optional: everything so far reaches the file (H5Fflush)
+///   writer.close();                // /meta complete = 1, end_time and counts
+///
+/// Events are buffered column by column and written one whole chunk (chunk_rows rows) per
+/// dataset per H5Dwrite; flush() also writes the partial chunk, which the next full write
+/// overwrites, so every write starts on a chunk boundary. Not thread-safe: one thread per writer.
+///
+/// A writer destroyed without close() writes what it holds and closes the file with
+/// complete = 0 (a run that did not finish), swallowing errors.
+#include "drumbeat/schema/event_batch.hpp"
+#include "drumbeat/schema/frame.hpp"
+#include "drumbeat/schema/ledger_record.hpp"
+#include "drumbeat/schema/run_meta.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+
+namespace drumbeat::schema {
+
+struct RunFileWriterOptions {
+    /// Events per chunk and per write. 65,536 rows: 512 KiB of time, 768 KiB of position,
+    /// 256 KiB per f4 column, 64 KiB per u1 column; 2.5 MiB per chunk row (3 MiB with ids).
+    std::size_t chunk_rows = 65536;
+    /// K: one time-index entry every K rows (row j·K and its time).
+    std::size_t index_stride = 8192;
+};
+
+class RunFileWriter {
+public:
+    /// Creates (truncates) `path` and writes /meta and /particles. Throws IoError if the file
+    /// cannot be created, SchemaMismatch if `meta` is inconsistent (particle table columns of
+    /// different lengths, a species table over 255 entries), ConfigError for zero options.
+    static RunFileWriter create(const std::filesystem::path& path, const RunMeta& meta,
+                                const RunFileWriterOptions& options = {});
+
+    RunFileWriter(RunFileWriter&&) noexcept;
+    RunFileWriter& operator=(RunFileWriter&&) noexcept;
+    RunFileWriter(const RunFileWriter&) = delete;
+    RunFileWriter& operator=(const RunFileWriter&) = delete;
+    ~RunFileWriter();
+
+    /// Appends a batch. Throws SchemaMismatch if the batch is invalid (EventBatch::validate), its
+    /// first time precedes the last event written, or it has ids when earlier batches had none
+    /// (or none when they had). /events/ids is created with the first non-empty batch that has ids.
+    void append_events(const EventBatch& batch);
+    /// Appends a frame; throws SchemaMismatch unless it holds 3·N values per array, N the particle
+    /// count of the meta, or if its time precedes the previous frame.
+    void append_frame(const Frame& frame);
+    void append_ledger(const LedgerRecord& record);
+    /// Writes all buffered rows, the time index and the counts, then H5Fflush.
+    void flush();
+    /// flush(), marks /meta complete = 1 with end_time and the counts, closes the file. end_time
+    /// defaults to the latest time seen in events, frames and ledger.
+    void close();
+    void close(double end_time);
+
+    [[nodiscard]] std::uint64_t event_count() const noexcept;
+    [[nodiscard]] std::uint64_t frame_count() const noexcept;
+    [[nodiscard]] std::uint64_t ledger_count() const noexcept;
+    [[nodiscard]] const std::filesystem::path& path() const noexcept;
+
+private:
+    struct Impl;
+    explicit RunFileWriter(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> m_impl;
+};
+
+} // namespace drumbeat::schema

@@ -1,0 +1,147 @@
+#include "h5_column.hpp"
+
+#include "drumbeat/schema/error.hpp"
+
+#include <fmt/format.h>
+
+namespace drumbeat::schema {
+
+namespace {
+
+std::string where_of(const std::string& file, const std::string& parent_path,
+                     const std::string& name) {
+    return fmt::format("file {}, dataset {}/{}", file, parent_path == "/" ? "" : parent_path, name);
+}
+
+H5Handle no_cache_access(const std::string& where) {
+    H5Handle dapl = H5Handle::plist(H5Pcreate(H5P_DATASET_ACCESS), where);
+    h5_check(H5Pset_chunk_cache(dapl.get(), H5D_CHUNK_CACHE_NSLOTS_DEFAULT, 0,
+                                H5D_CHUNK_CACHE_W0_DEFAULT),
+             "H5Pset_chunk_cache", where);
+    return dapl;
+}
+
+} // namespace
+
+H5Column H5Column::create(hid_t parent, const std::string& parent_path, const std::string& name,
+                          hid_t type, std::vector<hsize_t> shape, hsize_t chunk_rows,
+                          const std::string& file) {
+    H5Column column;
+    column.m_where = where_of(file, parent_path, name);
+    column.m_shape = std::move(shape);
+    std::vector<hsize_t> dims{0};
+    std::vector<hsize_t> max_dims{H5S_UNLIMITED};
+    std::vector<hsize_t> chunk{chunk_rows < 1 ? 1 : chunk_rows};
+    for (const hsize_t extent : column.m_shape) {
+        dims.push_back(extent);
+        // A zero extent (no particles yet) cannot be chunked; let it grow instead.
+        max_dims.push_back(extent == 0 ? H5S_UNLIMITED : extent);
+        chunk.push_back(extent == 0 ? 1 : extent);
+    }
+    const auto rank = static_cast<int>(dims.size());
+    const H5Handle space =
+        H5Handle::space(H5Screate_simple(rank, dims.data(), max_dims.data()), column.m_where);
+    const H5Handle dcpl = H5Handle::plist(H5Pcreate(H5P_DATASET_CREATE), column.m_where);
+    h5_check(H5Pset_chunk(dcpl.get(), rank, chunk.data()), "H5Pset_chunk", column.m_where);
+    h5_check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time", column.m_where);
+    const H5Handle dapl = no_cache_access(column.m_where);
+    column.m_dataset = H5Handle::dataset(
+        H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get()),
+        column.m_where);
+    return column;
+}
+
+H5Column H5Column::open(hid_t parent, const std::string& parent_path, const std::string& name,
+                        std::vector<hsize_t> shape, const std::string& file) {
+    H5Column column;
+    column.m_where = where_of(file, parent_path, name);
+    const H5Handle dapl = no_cache_access(column.m_where);
+    column.m_dataset =
+        H5Handle::dataset(H5Dopen2(parent, name.c_str(), dapl.get()), column.m_where);
+    const H5Handle space = H5Handle::space(H5Dget_space(column.id()), column.m_where);
+    const int rank = h5_check(H5Sget_simple_extent_ndims(space.get()), "H5Sget_simple_extent_ndims",
+                              column.m_where);
+    if (rank != static_cast<int>(shape.size()) + 1) {
+        throw SchemaMismatch(fmt::format("{}: rank {} where schema v1 has rank {}", column.m_where,
+                                         rank, shape.size() + 1));
+    }
+    std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+    h5_check(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr),
+             "H5Sget_simple_extent_dims", column.m_where);
+    for (std::size_t d = 0; d < shape.size(); ++d) {
+        if (shape[d] != 0 && dims[d + 1] != shape[d]) {
+            throw SchemaMismatch(fmt::format("{}: dimension {} is {} where {} is expected",
+                                             column.m_where, d + 1, dims[d + 1], shape[d]));
+        }
+        shape[d] = dims[d + 1];
+    }
+    column.m_shape = std::move(shape);
+    column.m_rows = dims[0];
+    return column;
+}
+
+hid_t H5Column::file_space() const {
+    if (!m_space.valid()) {
+        m_space = H5Handle::space(H5Dget_space(id()), m_where);
+    }
+    return m_space.get();
+}
+
+hsize_t H5Column::row_values() const noexcept {
+    hsize_t n = 1;
+    for (const hsize_t extent : m_shape) {
+        n *= extent;
+    }
+    return n;
+}
+
+void H5Column::write(hsize_t row0, hsize_t count, hid_t mem_type, const void* data) {
+    if (count == 0) {
+        return;
+    }
+    std::vector<hsize_t> start(m_shape.size() + 1, 0);
+    std::vector<hsize_t> extent{count};
+    extent.insert(extent.end(), m_shape.begin(), m_shape.end());
+    start[0] = row0;
+    if (row0 + count > m_rows) {
+        std::vector<hsize_t> dims{row0 + count};
+        dims.insert(dims.end(), m_shape.begin(), m_shape.end());
+        h5_check(H5Dset_extent(id(), dims.data()), "H5Dset_extent", m_where);
+        m_rows = row0 + count;
+        m_space.reset(); // the extent changed
+    }
+    const auto rank = static_cast<int>(extent.size());
+    const hid_t space = file_space();
+    h5_check(
+        H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr),
+        "H5Sselect_hyperslab", m_where);
+    const H5Handle mem_space =
+        H5Handle::space(H5Screate_simple(rank, extent.data(), nullptr), m_where);
+    h5_check(H5Dwrite(id(), mem_type, mem_space.get(), space, H5P_DEFAULT, data), "H5Dwrite",
+             m_where);
+}
+
+void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const {
+    if (count == 0) {
+        return;
+    }
+    if (row0 + count > m_rows) {
+        throw IoError(fmt::format("{}: rows [{}, {}) requested but the dataset holds {} rows",
+                                  m_where, row0, row0 + count, m_rows));
+    }
+    std::vector<hsize_t> start(m_shape.size() + 1, 0);
+    std::vector<hsize_t> extent{count};
+    extent.insert(extent.end(), m_shape.begin(), m_shape.end());
+    start[0] = row0;
+    const auto rank = static_cast<int>(extent.size());
+    const hid_t space = file_space();
+    h5_check(
+        H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr),
+        "H5Sselect_hyperslab", m_where);
+    const H5Handle mem_space =
+        H5Handle::space(H5Screate_simple(rank, extent.data(), nullptr), m_where);
+    h5_check(H5Dread(id(), mem_type, mem_space.get(), space, H5P_DEFAULT, data), "H5Dread",
+             m_where);
+}
+
+} // namespace drumbeat::schema

@@ -1,0 +1,59 @@
+#pragma once
+/// @file h5_column.hpp
+/// One extendible, chunked HDF5 dataset seen as a column of rows: dims {rows, shape...} with the
+/// first dimension unlimited, chunked along rows ({chunk_rows, shape...}), no filters, no fill
+/// (H5D_FILL_TIME_NEVER) and a zero-byte chunk cache, so that whole-chunk writes and reads go
+/// straight to the file without a copy through the cache.
+///
+/// Examples: /events/time {n} f8, /events/position {n, 3} f4, /frames/position {frames, N, 3}.
+#include "h5_handle.hpp"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace drumbeat::schema {
+
+class H5Column {
+public:
+    H5Column() = default;
+
+    /// Creates an empty column `name` under `parent` with file type `type` (e.g.
+    /// H5T_IEEE_F32LE), row shape `shape` ({} for scalars per row) and `chunk_rows` rows per
+    /// chunk. `file` is the file path, used in error messages.
+    static H5Column create(hid_t parent, const std::string& parent_path, const std::string& name,
+                           hid_t type, std::vector<hsize_t> shape, hsize_t chunk_rows,
+                           const std::string& file);
+    /// Opens an existing column; throws SchemaMismatch unless its rank and row shape are `shape`
+    /// (an entry 0 in `shape` accepts any extent in that dimension).
+    static H5Column open(hid_t parent, const std::string& parent_path, const std::string& name,
+                         std::vector<hsize_t> shape, const std::string& file);
+
+    [[nodiscard]] hsize_t rows() const noexcept { return m_rows; }
+    /// Values per row (the product of the row shape).
+    [[nodiscard]] hsize_t row_values() const noexcept;
+    [[nodiscard]] const std::vector<hsize_t>& shape() const noexcept { return m_shape; }
+    [[nodiscard]] hid_t id() const noexcept { return m_dataset.get(); }
+    [[nodiscard]] bool valid() const noexcept { return m_dataset.valid(); }
+    /// "file F, dataset /events/time", for messages.
+    [[nodiscard]] const std::string& where() const noexcept { return m_where; }
+
+    /// Writes `count` rows at `row0` from `data` (in memory type `mem_type`), extending the
+    /// dataset when row0 + count > rows().
+    void write(hsize_t row0, hsize_t count, hid_t mem_type, const void* data);
+    /// Reads `count` rows at `row0` into `data`; throws IoError past the end.
+    void read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
+
+private:
+    /// The file dataspace of the current extent, reused by every read and write (its selection
+    /// is reset by each call): saves an H5Dget_space per call on small batches.
+    [[nodiscard]] hid_t file_space() const;
+
+    H5Handle m_dataset;
+    mutable H5Handle m_space;
+    std::vector<hsize_t> m_shape;
+    hsize_t m_rows = 0;
+    std::string m_where;
+};
+
+} // namespace drumbeat::schema

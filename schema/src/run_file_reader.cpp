@@ -1,0 +1,340 @@
+#include "drumbeat/schema/run_file_reader.hpp"
+
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/version.hpp"
+#include "h5_column.hpp"
+#include "h5_io.hpp"
+#include "h5_layout.hpp"
+#include "h5_meta.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <fmt/format.h>
+#include <limits>
+
+namespace drumbeat::schema {
+
+namespace L = h5_layout;
+namespace C = event_columns;
+
+struct RunFileReader::Impl {
+    std::filesystem::path file_path;
+    std::string path;
+    H5Handle file;
+    RunMeta meta;
+    bool complete = false;
+    double end_time = 0.0;
+
+    H5Column time, position, pair, energy, energy_normal, energy_tangential, energy_rolling,
+        impact_speed, kind, ids;
+    std::uint64_t count = 0;
+    std::uint64_t stride = 1;
+    std::vector<double> index_time; // time of row index_row[j]
+    std::vector<std::uint64_t> index_row;
+
+    H5Column frame_time, frame_position, frame_velocity;
+    std::array<H5Column, kLedgerColumns.size()> ledger_columns;
+    std::uint64_t frames = 0;
+    std::uint64_t ledger_rows = 0;
+
+    // Reused read buffers.
+    mutable std::vector<double> r_time;
+    mutable std::vector<float> r_position, r_f0, r_f1, r_f2, r_speed;
+    mutable std::vector<std::uint8_t> r_pair, r_kind;
+
+    [[nodiscard]] std::string where(const char* group) const {
+        return fmt::format("file {}, group {}", path, group);
+    }
+
+    void open_events() {
+        const std::string w = where(L::kEvents);
+        const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kEvents, H5P_DEFAULT), w);
+        const hid_t e = g.get();
+        time = H5Column::open(e, L::kEvents, L::kTime, {}, path);
+        position = H5Column::open(e, L::kEvents, L::kPosition, {3}, path);
+        pair = H5Column::open(e, L::kEvents, L::kPair, {}, path);
+        energy = H5Column::open(e, L::kEvents, L::kEnergy, {}, path);
+        energy_normal = H5Column::open(e, L::kEvents, L::kEnergyNormal, {}, path);
+        energy_tangential = H5Column::open(e, L::kEvents, L::kEnergyTangential, {}, path);
+        energy_rolling = H5Column::open(e, L::kEvents, L::kEnergyRolling, {}, path);
+        impact_speed = H5Column::open(e, L::kEvents, L::kImpactSpeed, {}, path);
+        kind = H5Column::open(e, L::kEvents, L::kKind, {}, path);
+        count = time.rows();
+        for (const H5Column* c : {&position, &pair, &energy, &energy_normal, &energy_tangential,
+                                  &energy_rolling, &impact_speed, &kind}) {
+            count = std::min<std::uint64_t>(count, c->rows());
+        }
+        if (h5_has_link(e, L::kIds, w)) {
+            ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path);
+            count = std::min<std::uint64_t>(count, ids.rows());
+        }
+        stride = h5_read_attribute<std::uint64_t>(e, L::kIndexStride, w);
+        if (stride == 0) {
+            throw SchemaMismatch(fmt::format("{}: index_stride is 0", w));
+        }
+        const H5Column it = H5Column::open(e, L::kEvents, L::kIndexTime, {}, path);
+        const H5Column ir = H5Column::open(e, L::kEvents, L::kIndexRow, {}, path);
+        const std::size_t n = std::min(it.rows(), ir.rows());
+        index_time.resize(n);
+        index_row.resize(n);
+        it.read(0, n, H5T_NATIVE_DOUBLE, index_time.data());
+        ir.read(0, n, H5T_NATIVE_UINT64, index_row.data());
+        // Keep the consistent prefix (entry j is row j·K, inside the readable rows).
+        std::size_t good = 0;
+        while (good < n && index_row[good] == good * stride && index_row[good] < count) {
+            ++good;
+        }
+        index_time.resize(good);
+        index_row.resize(good);
+    }
+
+    void open_frames_and_ledger() {
+        {
+            const std::string w = where(L::kFrames);
+            const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kFrames, H5P_DEFAULT), w);
+            const hsize_t n = meta.particles.size();
+            frame_time = H5Column::open(g.get(), L::kFrames, L::kTime, {}, path);
+            frame_position = H5Column::open(g.get(), L::kFrames, L::kPosition, {n, 3}, path);
+            frame_velocity = H5Column::open(g.get(), L::kFrames, L::kVelocity, {n, 3}, path);
+            frames = std::min({frame_time.rows(), frame_position.rows(), frame_velocity.rows()});
+        }
+        const std::string w = where(L::kLedger);
+        const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kLedger, H5P_DEFAULT), w);
+        ledger_rows = std::numeric_limits<std::uint64_t>::max();
+        for (std::size_t k = 0; k < kLedgerColumns.size(); ++k) {
+            ledger_columns[k] =
+                H5Column::open(g.get(), L::kLedger, std::string(kLedgerColumns[k]), {}, path);
+            ledger_rows = std::min<std::uint64_t>(ledger_rows, ledger_columns[k].rows());
+        }
+    }
+};
+
+RunFileReader::RunFileReader(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
+RunFileReader::RunFileReader(RunFileReader&&) noexcept = default;
+RunFileReader& RunFileReader::operator=(RunFileReader&&) noexcept = default;
+RunFileReader::~RunFileReader() = default;
+
+RunFileReader RunFileReader::open(const std::filesystem::path& path) {
+    h5_quiet_errors();
+    auto impl = std::make_unique<Impl>();
+    impl->file_path = path;
+    impl->path = path.string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        throw IoError(
+            fmt::format("cannot open run file {}: {}", impl->path,
+                        std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+    }
+    const htri_t is_hdf5 = H5Fis_hdf5(impl->path.c_str());
+    if (is_hdf5 <= 0) {
+        h5_error_detail(); // clear the stack
+        throw IoError(fmt::format("cannot open run file {}: not an HDF5 file (or unreadable); "
+                                  "drumbeat run files are HDF5, schema version {}",
+                                  impl->path, kSchemaVersion));
+    }
+    impl->file = H5Handle(H5Fopen(impl->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                          "H5Fopen (open run file)", fmt::format("file {}", impl->path));
+    impl->meta = h5_read_meta(impl->file.get(), impl->path);
+    {
+        const std::string w = impl->where(L::kMeta);
+        const H5Handle g = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT), w);
+        if (h5_has_attribute(g.get(), L::kComplete, w)) {
+            impl->complete = h5_read_attribute<std::uint8_t>(g.get(), L::kComplete, w) == 1;
+        }
+        if (h5_has_attribute(g.get(), L::kEndTime, w)) {
+            impl->end_time = h5_read_attribute<double>(g.get(), L::kEndTime, w);
+        }
+    }
+    impl->open_events();
+    impl->open_frames_and_ledger();
+    return RunFileReader(std::move(impl));
+}
+
+const RunMeta& RunFileReader::meta() const noexcept {
+    return m_impl->meta;
+}
+bool RunFileReader::complete() const noexcept {
+    return m_impl->complete;
+}
+double RunFileReader::end_time() const noexcept {
+    return m_impl->end_time;
+}
+const std::filesystem::path& RunFileReader::path() const noexcept {
+    return m_impl->file_path;
+}
+std::uint64_t RunFileReader::event_count() const noexcept {
+    return m_impl->count;
+}
+bool RunFileReader::has_ids() const noexcept {
+    return m_impl->ids.valid();
+}
+std::uint64_t RunFileReader::index_stride() const noexcept {
+    return m_impl->stride;
+}
+std::uint64_t RunFileReader::frame_count() const noexcept {
+    return m_impl->frames;
+}
+
+std::uint64_t RunFileReader::first_row_at_or_after(double t) const {
+    h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
+    const Impl& s = *m_impl;
+    // Last index entry with time < t: the answer lies after its row.
+    const auto it = std::lower_bound(s.index_time.begin(), s.index_time.end(), t);
+    std::uint64_t row = it == s.index_time.begin()
+                            ? 0
+                            : s.index_row[static_cast<std::size_t>(it - s.index_time.begin() - 1)];
+    const std::size_t block = static_cast<std::size_t>(std::min<std::uint64_t>(s.stride, 65536));
+    while (row < s.count) {
+        const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(block, s.count - row));
+        s.r_time.resize(n);
+        s.time.read(row, n, H5T_NATIVE_DOUBLE, s.r_time.data());
+        const auto hit = std::lower_bound(s.r_time.begin(), s.r_time.end(), t);
+        if (hit != s.r_time.end()) {
+            return row + static_cast<std::uint64_t>(hit - s.r_time.begin());
+        }
+        row += n;
+    }
+    return s.count;
+}
+
+void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet columns,
+                                EventBatch& out) const {
+    h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
+    const Impl& s = *m_impl;
+    out.events.assign(count, CollisionEvent{});
+    out.ids.clear();
+    if (count == 0) {
+        return;
+    }
+    s.r_time.resize(count);
+    s.time.read(row0, count, H5T_NATIVE_DOUBLE, s.r_time.data());
+    for (std::size_t k = 0; k < count; ++k) {
+        out.events[k].time = s.r_time[k];
+    }
+    if ((columns & C::position) != 0) {
+        s.r_position.resize(3 * count);
+        s.position.read(row0, count, H5T_NATIVE_FLOAT, s.r_position.data());
+        for (std::size_t k = 0; k < count; ++k) {
+            std::memcpy(out.events[k].position, &s.r_position[3 * k], 3 * sizeof(float));
+        }
+    }
+    if ((columns & C::pair) != 0) {
+        s.r_pair.resize(count);
+        s.pair.read(row0, count, H5T_NATIVE_UINT8, s.r_pair.data());
+        for (std::size_t k = 0; k < count; ++k) {
+            out.events[k].pair = s.r_pair[k];
+        }
+    }
+    if ((columns & C::energy_parts) != 0) {
+        s.r_f0.resize(count);
+        s.r_f1.resize(count);
+        s.r_f2.resize(count);
+        s.energy_normal.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
+        s.energy_tangential.read(row0, count, H5T_NATIVE_FLOAT, s.r_f1.data());
+        s.energy_rolling.read(row0, count, H5T_NATIVE_FLOAT, s.r_f2.data());
+        for (std::size_t k = 0; k < count; ++k) {
+            out.events[k].energy_normal = s.r_f0[k];
+            out.events[k].energy_tangential = s.r_f1[k];
+            out.events[k].energy_rolling = s.r_f2[k];
+        }
+    } else if ((columns & C::energy) != 0) {
+        s.r_f0.resize(count);
+        s.energy.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
+        for (std::size_t k = 0; k < count; ++k) {
+            out.events[k].energy_normal = s.r_f0[k];
+        }
+    }
+    if ((columns & C::impact_speed) != 0) {
+        s.r_speed.resize(count);
+        s.impact_speed.read(row0, count, H5T_NATIVE_FLOAT, s.r_speed.data());
+        for (std::size_t k = 0; k < count; ++k) {
+            out.events[k].impact_speed = s.r_speed[k];
+        }
+    }
+    if ((columns & C::kind) != 0) {
+        s.r_kind.resize(count);
+        s.kind.read(row0, count, H5T_NATIVE_UINT8, s.r_kind.data());
+        for (std::size_t k = 0; k < count; ++k) {
+            out.events[k].kind = static_cast<EventKind>(s.r_kind[k]);
+        }
+    }
+    if ((columns & C::ids) != 0 && s.ids.valid()) {
+        out.ids.resize(count);
+        s.ids.read(row0, count, H5T_NATIVE_UINT32, out.ids.data());
+    }
+}
+
+std::uint64_t RunFileReader::for_each_batch(double t0, double t1, std::size_t batch_rows,
+                                            const std::function<void(const EventBatch&)>& callback,
+                                            ColumnSet columns) const {
+    const Impl& s = *m_impl;
+    if (batch_rows == 0) {
+        throw ConfigError("", fmt::format("reading {}: batch_rows must be at least 1", s.path));
+    }
+    if (!(t0 < t1)) {
+        return 0;
+    }
+    std::uint64_t row = first_row_at_or_after(t0);
+    std::uint64_t delivered = 0;
+    EventBatch batch;
+    std::vector<double> times;
+    while (row < s.count) {
+        const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(batch_rows, s.count - row));
+        times.resize(n);
+        s.time.read(row, n, H5T_NATIVE_DOUBLE, times.data());
+        const auto end = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), t1) -
+                                                  times.begin());
+        if (end > 0) {
+            read_events(row, end, columns, batch);
+            callback(batch);
+            delivered += end;
+        }
+        if (end < n) {
+            break;
+        }
+        row += n;
+    }
+    return delivered;
+}
+
+std::vector<double> RunFileReader::frame_times() const {
+    h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
+    std::vector<double> times(m_impl->frames);
+    m_impl->frame_time.read(0, times.size(), H5T_NATIVE_DOUBLE, times.data());
+    return times;
+}
+
+Frame RunFileReader::read_frame(std::uint64_t k) const {
+    h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
+    const Impl& s = *m_impl;
+    if (k >= s.frames) {
+        throw IoError(fmt::format("file {}: frame {} requested but the run has {} frames", s.path,
+                                  k, s.frames));
+    }
+    Frame frame;
+    const std::size_t values = s.frame_position.row_values();
+    frame.position.resize(values);
+    frame.velocity.resize(values);
+    s.frame_time.read(k, 1, H5T_NATIVE_DOUBLE, &frame.time);
+    s.frame_position.read(k, 1, H5T_NATIVE_FLOAT, frame.position.data());
+    s.frame_velocity.read(k, 1, H5T_NATIVE_FLOAT, frame.velocity.data());
+    return frame;
+}
+
+std::vector<LedgerRecord> RunFileReader::ledger() const {
+    h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
+    const Impl& s = *m_impl;
+    std::vector<LedgerRecord> records(s.ledger_rows);
+    std::vector<double> column(s.ledger_rows);
+    for (std::size_t c = 0; c < kLedgerColumns.size(); ++c) {
+        s.ledger_columns[c].read(0, column.size(), H5T_NATIVE_DOUBLE, column.data());
+        for (std::size_t r = 0; r < records.size(); ++r) {
+            std::memcpy(reinterpret_cast<char*>(&records[r]) + c * sizeof(double), &column[r],
+                        sizeof(double));
+        }
+    }
+    return records;
+}
+
+} // namespace drumbeat::schema

@@ -1,0 +1,368 @@
+#include "drumbeat/schema/run_file_writer.hpp"
+
+#include "drumbeat/schema/error.hpp"
+#include "h5_column.hpp"
+#include "h5_io.hpp"
+#include "h5_layout.hpp"
+#include "h5_meta.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <fmt/format.h>
+#include <limits>
+#include <optional>
+
+namespace drumbeat::schema {
+
+namespace L = h5_layout;
+
+namespace {
+
+constexpr hsize_t kIndexChunk = 4096;
+constexpr hsize_t kLedgerChunk = 1024;
+constexpr hsize_t kFrameChunkBytes = 1 << 20;
+constexpr hsize_t kMaxFramesPerChunk = 64;
+
+H5Handle make_group(hid_t file, const char* name, const std::string& path) {
+    return H5Handle::group(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                           fmt::format("file {}, group {}", path, name));
+}
+
+} // namespace
+
+struct RunFileWriter::Impl {
+    std::filesystem::path file_path;
+    std::string path; // file_path as a string, for messages
+    RunFileWriterOptions options;
+    std::size_t particles = 0;
+
+    H5Handle file, meta, events, frames, ledger;
+    H5Column time, position, pair, energy, energy_normal, energy_tangential, energy_rolling,
+        impact_speed, kind, ids, index_time, index_row;
+    H5Column frame_time, frame_position, frame_velocity;
+    std::array<H5Column, kLedgerColumns.size()> ledger_columns;
+
+    // Buffered rows [chunk_start, chunk_start + buffered), one vector per column.
+    std::uint64_t chunk_start = 0;
+    std::size_t buffered = 0;
+    std::vector<double> b_time;
+    std::vector<float> b_position, b_energy, b_normal, b_tangential, b_rolling, b_speed;
+    std::vector<std::uint8_t> b_pair, b_kind;
+    std::vector<std::uint32_t> b_ids;
+    // Time-index entries not yet in the file.
+    std::vector<double> pending_index_time;
+    std::vector<std::uint64_t> pending_index_row;
+
+    std::optional<bool> has_ids;
+    double last_event_time = -std::numeric_limits<double>::infinity();
+    double last_frame_time = -std::numeric_limits<double>::infinity();
+    double last_time = 0.0; // latest time of anything written, the default end_time
+    std::uint64_t frame_rows = 0;
+    std::uint64_t ledger_rows = 0;
+    bool open = false;
+
+    [[nodiscard]] std::uint64_t events_total() const { return chunk_start + buffered; }
+    [[nodiscard]] std::string where() const { return fmt::format("file {}", path); }
+
+    void create_columns() {
+        const hid_t e = events.get();
+        const hsize_t c = options.chunk_rows;
+        time = H5Column::create(e, L::kEvents, L::kTime, H5T_IEEE_F64LE, {}, c, path);
+        position = H5Column::create(e, L::kEvents, L::kPosition, H5T_IEEE_F32LE, {3}, c, path);
+        pair = H5Column::create(e, L::kEvents, L::kPair, H5T_STD_U8LE, {}, c, path);
+        energy = H5Column::create(e, L::kEvents, L::kEnergy, H5T_IEEE_F32LE, {}, c, path);
+        energy_normal =
+            H5Column::create(e, L::kEvents, L::kEnergyNormal, H5T_IEEE_F32LE, {}, c, path);
+        energy_tangential =
+            H5Column::create(e, L::kEvents, L::kEnergyTangential, H5T_IEEE_F32LE, {}, c, path);
+        energy_rolling =
+            H5Column::create(e, L::kEvents, L::kEnergyRolling, H5T_IEEE_F32LE, {}, c, path);
+        impact_speed =
+            H5Column::create(e, L::kEvents, L::kImpactSpeed, H5T_IEEE_F32LE, {}, c, path);
+        kind = H5Column::create(e, L::kEvents, L::kKind, H5T_STD_U8LE, {}, c, path);
+        index_time =
+            H5Column::create(e, L::kEvents, L::kIndexTime, H5T_IEEE_F64LE, {}, kIndexChunk, path);
+        index_row =
+            H5Column::create(e, L::kEvents, L::kIndexRow, H5T_STD_U64LE, {}, kIndexChunk, path);
+        h5_write_attribute<std::uint64_t>(e, L::kIndexStride, options.index_stride,
+                                          where() + ", group /events");
+        h5_write_attribute<std::uint64_t>(e, L::kChunkRows, options.chunk_rows,
+                                          where() + ", group /events");
+
+        const hid_t f = frames.get();
+        const hsize_t n = particles;
+        const hsize_t frame_bytes = std::max<hsize_t>(12 * n, 1);
+        // About 1 MiB per chunk, but at most kMaxFramesPerChunk frames so small runs stay small.
+        const hsize_t frame_chunk =
+            std::clamp<hsize_t>(kFrameChunkBytes / frame_bytes, 1, kMaxFramesPerChunk);
+        frame_time = H5Column::create(f, L::kFrames, L::kTime, H5T_IEEE_F64LE, {}, 1024, path);
+        frame_position = H5Column::create(f, L::kFrames, L::kPosition, H5T_IEEE_F32LE, {n, 3},
+                                          frame_chunk, path);
+        frame_velocity = H5Column::create(f, L::kFrames, L::kVelocity, H5T_IEEE_F32LE, {n, 3},
+                                          frame_chunk, path);
+
+        for (std::size_t k = 0; k < kLedgerColumns.size(); ++k) {
+            const std::string name(kLedgerColumns[k]);
+            ledger_columns[k] = H5Column::create(ledger.get(), L::kLedger, name, H5T_IEEE_F64LE, {},
+                                                 kLedgerChunk, path);
+        }
+    }
+
+    void allocate_buffers() {
+        const std::size_t c = options.chunk_rows;
+        b_time.resize(c);
+        b_position.resize(3 * c);
+        b_energy.resize(c);
+        b_normal.resize(c);
+        b_tangential.resize(c);
+        b_rolling.resize(c);
+        b_speed.resize(c);
+        b_pair.resize(c);
+        b_kind.resize(c);
+    }
+
+    /// Writes the buffered rows from chunk_start (a chunk boundary) and the pending index.
+    void write_buffer() {
+        const hsize_t r = chunk_start;
+        const hsize_t n = buffered;
+        if (n > 0) {
+            time.write(r, n, H5T_NATIVE_DOUBLE, b_time.data());
+            position.write(r, n, H5T_NATIVE_FLOAT, b_position.data());
+            pair.write(r, n, H5T_NATIVE_UINT8, b_pair.data());
+            energy.write(r, n, H5T_NATIVE_FLOAT, b_energy.data());
+            energy_normal.write(r, n, H5T_NATIVE_FLOAT, b_normal.data());
+            energy_tangential.write(r, n, H5T_NATIVE_FLOAT, b_tangential.data());
+            energy_rolling.write(r, n, H5T_NATIVE_FLOAT, b_rolling.data());
+            impact_speed.write(r, n, H5T_NATIVE_FLOAT, b_speed.data());
+            kind.write(r, n, H5T_NATIVE_UINT8, b_kind.data());
+            if (ids.valid()) {
+                ids.write(r, n, H5T_NATIVE_UINT32, b_ids.data());
+            }
+        }
+        if (!pending_index_time.empty()) {
+            const hsize_t at = index_time.rows();
+            index_time.write(at, pending_index_time.size(), H5T_NATIVE_DOUBLE,
+                             pending_index_time.data());
+            index_row.write(at, pending_index_row.size(), H5T_NATIVE_UINT64,
+                            pending_index_row.data());
+            pending_index_time.clear();
+            pending_index_row.clear();
+        }
+    }
+
+    void write_counts(double end_time, bool complete) {
+        const std::string w = where() + ", group /meta";
+        const hid_t m = meta.get();
+        h5_write_attribute<double>(m, L::kEndTime, end_time, w);
+        h5_write_attribute<std::uint64_t>(m, L::kEventCount, events_total(), w);
+        h5_write_attribute<std::uint64_t>(m, L::kFrameCount, frame_rows, w);
+        h5_write_attribute<std::uint64_t>(m, L::kLedgerCount, ledger_rows, w);
+        h5_write_attribute<std::uint8_t>(m, L::kComplete, complete ? 1 : 0, w);
+    }
+
+    void flush() {
+        write_buffer();
+        write_counts(last_time, false);
+        h5_check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where());
+    }
+
+    /// Closes every object, the file last, reporting failures.
+    void close_all() {
+        open = false;
+        for (H5Column* c : {&time, &position, &pair, &energy, &energy_normal, &energy_tangential,
+                            &energy_rolling, &impact_speed, &kind, &ids, &index_time, &index_row,
+                            &frame_time, &frame_position, &frame_velocity}) {
+            *c = H5Column();
+        }
+        for (H5Column& c : ledger_columns) {
+            c = H5Column();
+        }
+        for (H5Handle* g : {&meta, &events, &frames, &ledger}) {
+            g->close(where());
+        }
+        file.close(where());
+    }
+
+    void require_open(const char* operation) const {
+        h5_quiet_errors(); // per thread: the recorder may write from another thread
+        if (!open) {
+            throw InternalError(
+                fmt::format("RunFileWriter::{} on {} after close()", operation, path));
+        }
+    }
+};
+
+RunFileWriter::RunFileWriter(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
+RunFileWriter::RunFileWriter(RunFileWriter&&) noexcept = default;
+RunFileWriter& RunFileWriter::operator=(RunFileWriter&&) noexcept = default;
+
+RunFileWriter::~RunFileWriter() {
+    if (m_impl && m_impl->open) {
+        try {
+            m_impl->flush();
+            m_impl->close_all();
+        } catch (...) { // NOLINT(bugprone-empty-catch): a destructor cannot report
+        }
+    }
+}
+
+RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const RunMeta& meta,
+                                    const RunFileWriterOptions& options) {
+    h5_quiet_errors();
+    if (options.chunk_rows == 0 || options.index_stride == 0) {
+        throw ConfigError("", fmt::format("run file {}: chunk_rows ({}) and index_stride ({}) "
+                                          "must be at least 1",
+                                          path.string(), options.chunk_rows, options.index_stride));
+    }
+    auto impl = std::make_unique<Impl>();
+    impl->file_path = path;
+    impl->path = path.string();
+    impl->options = options;
+    impl->particles = meta.particles.size();
+    impl->file = H5Handle(H5Fcreate(impl->path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                          H5Fclose, "H5Fcreate (create run file)", impl->where());
+    h5_write_meta(impl->file.get(), meta, impl->path);
+    impl->meta = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT),
+                                 impl->where() + ", group /meta");
+    impl->events = make_group(impl->file.get(), L::kEvents, impl->path);
+    impl->frames = make_group(impl->file.get(), L::kFrames, impl->path);
+    impl->ledger = make_group(impl->file.get(), L::kLedger, impl->path);
+    impl->create_columns();
+    impl->allocate_buffers();
+    impl->write_counts(0.0, false);
+    impl->open = true;
+    return RunFileWriter(std::move(impl));
+}
+
+void RunFileWriter::append_events(const EventBatch& batch) {
+    Impl& s = *m_impl;
+    s.require_open("append_events");
+    batch.validate();
+    if (batch.empty()) {
+        return;
+    }
+    if (!s.has_ids) {
+        s.has_ids = batch.has_ids();
+        if (batch.has_ids()) {
+            s.ids = H5Column::create(s.events.get(), L::kEvents, L::kIds, H5T_STD_U32LE, {2},
+                                     s.options.chunk_rows, s.path);
+            s.b_ids.resize(2 * s.options.chunk_rows);
+        }
+    } else if (*s.has_ids != batch.has_ids()) {
+        throw SchemaMismatch(fmt::format(
+            "run file {}: a batch {} particle ids after {} events {} them; every batch of a run "
+            "must agree",
+            s.path, batch.has_ids() ? "with" : "without", s.events_total(),
+            *s.has_ids ? "with" : "without"));
+    }
+    const double first = batch.events.front().time;
+    if (!(first >= s.last_event_time)) {
+        throw SchemaMismatch(fmt::format(
+            "run file {}: batch starts at t = {} s, before the last event written (t = {} s); "
+            "events must arrive in non-decreasing time",
+            s.path, first, s.last_event_time));
+    }
+    const std::size_t chunk = s.options.chunk_rows;
+    const std::uint64_t stride = s.options.index_stride;
+    std::size_t k = 0;
+    while (k < batch.size()) {
+        const std::size_t take = std::min(batch.size() - k, chunk - s.buffered);
+        const std::uint64_t row0 = s.events_total();
+        // Index entries for the rows j·K in [row0, row0 + take).
+        for (std::uint64_t r = (row0 + stride - 1) / stride * stride; r < row0 + take;
+             r += stride) {
+            s.pending_index_row.push_back(r);
+            s.pending_index_time.push_back(batch.events[k + (r - row0)].time);
+        }
+        const std::size_t b = s.buffered;
+        for (std::size_t m = 0; m < take; ++m) {
+            const CollisionEvent& e = batch.events[k + m];
+            s.b_time[b + m] = e.time;
+            std::memcpy(&s.b_position[3 * (b + m)], e.position, sizeof(e.position));
+            s.b_pair[b + m] = e.pair;
+            s.b_energy[b + m] = e.energy();
+            s.b_normal[b + m] = e.energy_normal;
+            s.b_tangential[b + m] = e.energy_tangential;
+            s.b_rolling[b + m] = e.energy_rolling;
+            s.b_speed[b + m] = e.impact_speed;
+            s.b_kind[b + m] = static_cast<std::uint8_t>(e.kind);
+        }
+        if (s.ids.valid()) {
+            std::memcpy(&s.b_ids[2 * b], &batch.ids[k], take * sizeof(EventIds));
+        }
+        s.buffered += take;
+        k += take;
+        if (s.buffered == chunk) {
+            s.write_buffer();
+            s.chunk_start += chunk;
+            s.buffered = 0;
+        }
+    }
+    s.last_event_time = batch.events.back().time;
+    s.last_time = std::max(s.last_time, s.last_event_time);
+}
+
+void RunFileWriter::append_frame(const Frame& frame) {
+    Impl& s = *m_impl;
+    s.require_open("append_frame");
+    frame.validate(s.particles);
+    if (!(frame.time >= s.last_frame_time)) {
+        throw SchemaMismatch(fmt::format("run file {}: frame at t = {} s follows a frame at "
+                                         "t = {} s; frames must be in non-decreasing time",
+                                         s.path, frame.time, s.last_frame_time));
+    }
+    s.frame_time.write(s.frame_rows, 1, H5T_NATIVE_DOUBLE, &frame.time);
+    s.frame_position.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.position.data());
+    s.frame_velocity.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.velocity.data());
+    ++s.frame_rows;
+    s.last_frame_time = frame.time;
+    s.last_time = std::max(s.last_time, frame.time);
+}
+
+void RunFileWriter::append_ledger(const LedgerRecord& record) {
+    Impl& s = *m_impl;
+    s.require_open("append_ledger");
+    std::array<double, kLedgerColumns.size()> values{};
+    std::memcpy(values.data(), &record, sizeof(record));
+    for (std::size_t k = 0; k < values.size(); ++k) {
+        s.ledger_columns[k].write(s.ledger_rows, 1, H5T_NATIVE_DOUBLE, &values[k]);
+    }
+    ++s.ledger_rows;
+    s.last_time = std::max(s.last_time, record.time);
+}
+
+void RunFileWriter::flush() {
+    m_impl->require_open("flush");
+    m_impl->flush();
+}
+
+void RunFileWriter::close() {
+    m_impl->require_open("close");
+    close(m_impl->last_time);
+}
+
+void RunFileWriter::close(double end_time) {
+    Impl& s = *m_impl;
+    s.require_open("close");
+    s.write_buffer();
+    s.write_counts(end_time, true);
+    h5_check(H5Fflush(s.file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", s.where());
+    s.close_all();
+}
+
+std::uint64_t RunFileWriter::event_count() const noexcept {
+    return m_impl->events_total();
+}
+std::uint64_t RunFileWriter::frame_count() const noexcept {
+    return m_impl->frame_rows;
+}
+std::uint64_t RunFileWriter::ledger_count() const noexcept {
+    return m_impl->ledger_rows;
+}
+const std::filesystem::path& RunFileWriter::path() const noexcept {
+    return m_impl->file_path;
+}
+
+} // namespace drumbeat::schema

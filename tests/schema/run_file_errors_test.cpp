@@ -1,0 +1,157 @@
+// Run file refusals: foreign schema versions (the attribute rewritten with the raw HDF5 C API),
+// missing and non-HDF5 files, time-order and id violations, unwritable paths. Each error must be
+// of the documented type and name the file (and the version where one is involved).
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_reader.hpp"
+#include "drumbeat/schema/run_file_writer.hpp"
+#include "test_paths.hpp"
+
+#include <catch2/catch.hpp>
+#include <fstream>
+#include <hdf5.h>
+
+using namespace drumbeat::schema;
+using Catch::Matchers::Contains;
+
+namespace {
+
+RunMeta tiny_meta() {
+    RunMeta meta;
+    meta.run_id = "ff00";
+    meta.species = {{"media", "media", "steel", 0.01, 7800.0}};
+    meta.pairs = PairTable({"media"});
+    meta.particles.species = {0, 0};
+    meta.particles.radius = {0.005f, 0.005f};
+    return meta;
+}
+
+CollisionEvent event_at(double t) {
+    CollisionEvent e{};
+    e.time = t;
+    e.energy_normal = 1e-6f;
+    return e;
+}
+
+std::filesystem::path write_tiny(const std::string& name) {
+    const auto path = drumbeat::test::fresh_temp_dir(name) / "run.h5";
+    auto writer = RunFileWriter::create(path, tiny_meta());
+    EventBatch batch;
+    batch.events = {event_at(0.1), event_at(0.2)};
+    writer.append_events(batch);
+    writer.close();
+    return path;
+}
+
+/// Rewrites /meta's schema_version through the C API (version < 0: delete the attribute).
+void set_schema_version(const std::filesystem::path& path, int version) {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    const hid_t meta = H5Gopen2(file, "/meta", H5P_DEFAULT);
+    REQUIRE(meta >= 0);
+    if (version < 0) {
+        REQUIRE(H5Adelete(meta, "schema_version") >= 0);
+    } else {
+        const hid_t attr = H5Aopen(meta, "schema_version", H5P_DEFAULT);
+        REQUIRE(attr >= 0);
+        const auto v = static_cast<std::uint32_t>(version);
+        REQUIRE(H5Awrite(attr, H5T_NATIVE_UINT32, &v) >= 0);
+        H5Aclose(attr);
+    }
+    H5Gclose(meta);
+    REQUIRE(H5Fclose(file) >= 0);
+}
+
+} // namespace
+
+TEST_CASE("Run file of another schema version is refused, naming both versions", "[unit]") {
+    const auto path = write_tiny("version2");
+    set_schema_version(path, 2);
+    REQUIRE_THROWS_MATCHES(
+        RunFileReader::open(path), drumbeat::SchemaMismatch,
+        Catch::Matchers::Message("file " + path.string() +
+                                 " has schema version 2; this drumbeat reads version 1"));
+    set_schema_version(path, 1); // and the same file is accepted again
+    CHECK(RunFileReader::open(path).event_count() == 2);
+}
+
+TEST_CASE("Run file without a schema version is refused", "[unit]") {
+    const auto path = write_tiny("noversion");
+    set_schema_version(path, -1);
+    try {
+        (void)RunFileReader::open(path);
+        FAIL("no exception");
+    } catch (const drumbeat::SchemaMismatch& e) {
+        CHECK_THAT(e.what(), Contains(path.string()) && Contains("no schema version") &&
+                                 Contains("reads version 1"));
+    }
+}
+
+TEST_CASE("Missing and non-HDF5 run files give IoError naming the path", "[unit]") {
+    const auto dir = drumbeat::test::fresh_temp_dir("notrun");
+    const auto missing = dir / "absent.h5";
+    try {
+        (void)RunFileReader::open(missing);
+        FAIL("no exception");
+    } catch (const drumbeat::IoError& e) {
+        CHECK_THAT(e.what(), Contains(missing.string()) && Contains("no such file"));
+    }
+    const auto text = dir / "text.h5";
+    std::ofstream(text) << "this is not HDF5\n";
+    try {
+        (void)RunFileReader::open(text);
+        FAIL("no exception");
+    } catch (const drumbeat::IoError& e) {
+        CHECK_THAT(e.what(), Contains(text.string()) && Contains("not an HDF5 file"));
+    }
+}
+
+TEST_CASE("Run file writer refuses events out of time order and mixed ids", "[unit]") {
+    const auto path = drumbeat::test::fresh_temp_dir("order") / "run.h5";
+    auto writer = RunFileWriter::create(path, tiny_meta());
+    EventBatch first;
+    first.events = {event_at(1.0), event_at(2.0)};
+    writer.append_events(first);
+
+    EventBatch earlier;
+    earlier.events = {event_at(1.5)};
+    REQUIRE_THROWS_MATCHES(writer.append_events(earlier), drumbeat::SchemaMismatch,
+                           Catch::Matchers::Predicate<std::exception>(
+                               [](const std::exception& e) {
+                                   return std::string(e.what()).find("non-decreasing time") !=
+                                          std::string::npos;
+                               },
+                               "mentions non-decreasing time"));
+    EventBatch unsorted;
+    unsorted.events = {event_at(3.0), event_at(2.5)};
+    REQUIRE_THROWS_AS(writer.append_events(unsorted), drumbeat::SchemaMismatch);
+
+    EventBatch with_ids;
+    with_ids.events = {event_at(3.0)};
+    with_ids.ids = {{1, 2}};
+    REQUIRE_THROWS_AS(writer.append_events(with_ids), drumbeat::SchemaMismatch);
+
+    EventBatch same_time; // equal to the last time is allowed
+    same_time.events = {event_at(2.0), event_at(2.0)};
+    writer.append_events(same_time);
+    writer.close();
+    CHECK(RunFileReader::open(path).event_count() == 4);
+}
+
+TEST_CASE("Run file writer on an unwritable path fails at create with IoError", "[unit]") {
+    const std::filesystem::path path = "/nonexistent-drumbeat-dir/sub/run.h5";
+    try {
+        (void)RunFileWriter::create(path, tiny_meta());
+        FAIL("no exception");
+    } catch (const drumbeat::IoError& e) {
+        CHECK_THAT(e.what(), Contains(path.string()) && Contains("H5Fcreate"));
+    }
+}
+
+TEST_CASE("Run file writer refuses a frame of the wrong size", "[unit]") {
+    const auto path = drumbeat::test::fresh_temp_dir("badframe") / "run.h5";
+    auto writer = RunFileWriter::create(path, tiny_meta());
+    Frame frame;
+    frame.position.assign(9, 0.0f); // 3 particles, the run has 2
+    frame.velocity.assign(9, 0.0f);
+    REQUIRE_THROWS_AS(writer.append_frame(frame), drumbeat::SchemaMismatch);
+}
