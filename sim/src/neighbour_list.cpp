@@ -1,0 +1,261 @@
+#include "drumbeat/sim/neighbour_list.hpp"
+
+#include "drumbeat/schema/error.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace drumbeat::sim {
+
+namespace {
+
+/// The one pair criterion shared by build() and brute_force_pairs() (bit-identical results).
+inline bool within_cutoff(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb,
+                          double skin) {
+    const double dx = b.x() - a.x();
+    const double dy = b.y() - a.y();
+    const double dz = b.z() - a.z();
+    const double cut = (ra + rb) + skin;
+    return dx * dx + dy * dy + dz * dz < cut * cut;
+}
+
+/// The same criterion with b's coordinates and radius packed as (x, y, z, r).
+inline bool within_cutoff(const Eigen::Vector3d& a, const std::array<double, 4>& b, double ra,
+                          double skin) {
+    const double dx = b[0] - a.x();
+    const double dy = b[1] - a.y();
+    const double dz = b[2] - a.z();
+    const double cut = (ra + b[3]) + skin;
+    return dx * dx + dy * dy + dz * dz < cut * cut;
+}
+
+void check_inputs(std::span<const Eigen::Vector3d> x, std::span<const double> radius) {
+    if (radius.size() != x.size()) {
+        throw InternalError("neighbour list: " + std::to_string(radius.size()) + " radii for " +
+                            std::to_string(x.size()) + " positions; the counts must be equal");
+    }
+    if (x.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+        throw InternalError("neighbour list: " + std::to_string(x.size()) +
+                            " particles; at most 2^31 − 1 are supported");
+    }
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        if (!x[i].allFinite()) {
+            throw InternalError("neighbour list: particle " + std::to_string(i) +
+                                " has a non-finite position");
+        }
+        if (!(radius[i] >= 0.0) || !std::isfinite(radius[i])) {
+            throw InternalError("neighbour list: particle " + std::to_string(i) + " has radius " +
+                                std::to_string(radius[i]) + "; radii must be finite and >= 0");
+        }
+    }
+}
+
+} // namespace
+
+NeighbourList::NeighbourList(double skin) : m_skin(skin) {
+    if (!(skin > 0.0) || !std::isfinite(skin)) {
+        throw ConfigError("", "neighbour list skin is " + std::to_string(skin) +
+                                  " m; it must be finite and > 0 (typically 0.1–0.3 of the "
+                                  "smallest diameter)");
+    }
+}
+
+bool NeighbourList::needs_rebuild(std::span<const Eigen::Vector3d> x) const {
+    if (!m_built || x.size() != m_x_at_build.size()) {
+        return true;
+    }
+    const double limit2 = 0.25 * m_skin * m_skin; // (skin/2)²
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        if ((x[i] - m_x_at_build[i]).squaredNorm() > limit2) {
+            return true;
+        }
+    }
+    return false;
+}
+
+void NeighbourList::build(std::span<const Eigen::Vector3d> x, std::span<const double> radius) {
+    check_inputs(x, radius);
+    const bool had_list = m_built;
+    const bool previous_sorted = m_pairs_sorted;
+    m_previous.swap(m_pairs); // the current list becomes the previous one
+    build_pairs(x, radius);
+    m_pairs_sorted = true;
+    if (had_list) {
+        merge_previous(m_previous, previous_sorted);
+    } else {
+        m_previous_index.assign(m_pairs.size(), -1);
+    }
+    m_x_at_build.assign(x.begin(), x.end());
+    m_built = true;
+    ++m_builds;
+}
+
+void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
+                                std::span<const double> radius) {
+    m_pairs.clear();
+    m_last_cell_size = 0.0;
+    const std::size_t n = x.size();
+    if (n < 2) {
+        return;
+    }
+    Eigen::Vector3d lo = x[0];
+    Eigen::Vector3d hi = x[0];
+    double r_max = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        lo = lo.cwiseMin(x[i]);
+        hi = hi.cwiseMax(x[i]);
+        r_max = std::max(r_max, radius[i]);
+    }
+    // Cell edge >= the largest possible cutoff, so listed pairs are in adjacent cells.
+    double cell = 2.0 * r_max + m_skin;
+    const Eigen::Vector3d extent = hi - lo;
+    const double max_cells = 8.0 * static_cast<double>(n) + 64.0;
+    for (;;) {
+        const double count = (std::floor(extent.x() / cell) + 1.0) *
+                             (std::floor(extent.y() / cell) + 1.0) *
+                             (std::floor(extent.z() / cell) + 1.0);
+        if (count <= max_cells) {
+            break;
+        }
+        cell *= std::max(1.01, std::cbrt(count / max_cells));
+    }
+    m_last_cell_size = cell;
+    const std::array<std::size_t, 3> dims = {static_cast<std::size_t>(extent.x() / cell) + 1,
+                                             static_cast<std::size_t>(extent.y() / cell) + 1,
+                                             static_cast<std::size_t>(extent.z() / cell) + 1};
+    const std::size_t n_cells = dims[0] * dims[1] * dims[2];
+    const double inv_cell = 1.0 / cell;
+    auto coord = [&](double v, double origin, std::size_t dim) {
+        const auto c = static_cast<std::size_t>((v - origin) * inv_cell);
+        return std::min(c, dim - 1);
+    };
+
+    // Counting sort of the particles by cell; items within a cell are in increasing index.
+    m_cell_of.resize(n);
+    m_cell_start.assign(n_cells + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t c =
+            (coord(x[i].z(), lo.z(), dims[2]) * dims[1] + coord(x[i].y(), lo.y(), dims[1])) *
+                dims[0] +
+            coord(x[i].x(), lo.x(), dims[0]);
+        m_cell_of[i] = static_cast<std::uint32_t>(c);
+        ++m_cell_start[c + 1];
+    }
+    for (std::size_t c = 0; c < n_cells; ++c) {
+        m_cell_start[c + 1] += m_cell_start[c];
+    }
+    // Items and their coordinates (x, y, z, r) in cell order, so that the stencil scan below
+    // streams contiguous memory.
+    m_cell_items.resize(n);
+    m_cell_xr.resize(n);
+    {
+        std::vector<std::uint32_t> fill(m_cell_start.begin(), m_cell_start.end() - 1);
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t slot = fill[m_cell_of[i]]++;
+            m_cell_items[slot] = static_cast<std::uint32_t>(i);
+            m_cell_xr[slot] = {x[i].x(), x[i].y(), x[i].z(), radius[i]};
+        }
+    }
+
+    const std::size_t plane = dims[0] * dims[1];
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t c = m_cell_of[i];
+        const std::size_t cz = c / plane;
+        const std::size_t cy = (c % plane) / dims[0];
+        const std::size_t cx = c % dims[0];
+        const std::size_t first = m_pairs.size();
+        const Eigen::Vector3d& xi = x[i];
+        const double ri = radius[i];
+        for (std::size_t z = (cz == 0 ? 0 : cz - 1); z <= std::min(cz + 1, dims[2] - 1); ++z) {
+            for (std::size_t y = (cy == 0 ? 0 : cy - 1); y <= std::min(cy + 1, dims[1] - 1); ++y) {
+                const std::size_t row = (z * dims[1] + y) * dims[0];
+                const std::size_t x_lo = row + (cx == 0 ? 0 : cx - 1);
+                const std::size_t x_hi = row + std::min(cx + 1, dims[0] - 1);
+                // Cells x_lo..x_hi are contiguous, so their items are one contiguous range.
+                const std::uint32_t k_end = m_cell_start[x_hi + 1];
+                for (std::uint32_t k = m_cell_start[x_lo]; k < k_end; ++k) {
+                    const std::uint32_t j = m_cell_items[k];
+                    if (j > i && within_cutoff(xi, m_cell_xr[k], ri, m_skin)) {
+                        m_pairs.push_back({static_cast<std::uint32_t>(i), j});
+                    }
+                }
+            }
+        }
+        std::sort(m_pairs.begin() + static_cast<std::ptrdiff_t>(first), m_pairs.end());
+    }
+}
+
+void NeighbourList::merge_previous(const std::vector<PairIJ>& previous, bool previous_sorted) {
+    m_previous_index.assign(m_pairs.size(), -1);
+    m_sorted_previous.resize(previous.size());
+    for (std::size_t k = 0; k < previous.size(); ++k) {
+        m_sorted_previous[k] = static_cast<std::uint32_t>(k);
+    }
+    if (!previous_sorted) {
+        std::sort(m_sorted_previous.begin(), m_sorted_previous.end(),
+                  [&](std::uint32_t a, std::uint32_t b) { return previous[a] < previous[b]; });
+    }
+    std::size_t p = 0;
+    for (std::size_t k = 0; k < m_pairs.size(); ++k) {
+        while (p < previous.size() && previous[m_sorted_previous[p]] < m_pairs[k]) {
+            ++p;
+        }
+        if (p == previous.size()) {
+            break;
+        }
+        if (previous[m_sorted_previous[p]] == m_pairs[k]) {
+            m_previous_index[k] = static_cast<std::int32_t>(m_sorted_previous[p]);
+            ++p;
+        }
+    }
+}
+
+void NeighbourList::apply_permutation(std::span<const std::uint32_t> new_index_of_old) {
+    if (!m_built) {
+        return;
+    }
+    const std::size_t n = m_x_at_build.size();
+    if (new_index_of_old.size() != n) {
+        throw InternalError("NeighbourList::apply_permutation: permutation of size " +
+                            std::to_string(new_index_of_old.size()) + " for " + std::to_string(n) +
+                            " particles of the last build");
+    }
+    std::vector<char> seen(n, 0);
+    for (const std::uint32_t v : new_index_of_old) {
+        if (v >= n || seen[v] != 0) {
+            throw InternalError("NeighbourList::apply_permutation: not a permutation of 0.." +
+                                std::to_string(n) + "−1 (value " + std::to_string(v) + ")");
+        }
+        seen[v] = 1;
+    }
+    for (PairIJ& pair : m_pairs) {
+        const std::uint32_t a = new_index_of_old[pair.i];
+        const std::uint32_t b = new_index_of_old[pair.j];
+        pair = a < b ? PairIJ{a, b} : PairIJ{b, a};
+    }
+    m_pairs_sorted = std::is_sorted(m_pairs.begin(), m_pairs.end());
+    std::vector<Eigen::Vector3d> moved(n);
+    for (std::size_t old = 0; old < n; ++old) {
+        moved[new_index_of_old[old]] = m_x_at_build[old];
+    }
+    m_x_at_build.swap(moved);
+}
+
+std::vector<PairIJ> brute_force_pairs(std::span<const Eigen::Vector3d> x,
+                                      std::span<const double> radius, double skin) {
+    check_inputs(x, radius);
+    std::vector<PairIJ> out;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        for (std::size_t j = i + 1; j < x.size(); ++j) {
+            if (within_cutoff(x[i], x[j], radius[i], radius[j], skin)) {
+                out.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+            }
+        }
+    }
+    return out;
+}
+
+} // namespace drumbeat::sim
