@@ -2,5 +2,5 @@ drumbeat_add_stage(sim)
 target_link_libraries(drumbeat_sim
   PUBLIC drumbeat::recorder drumbeat::schema Eigen3::Eigen OpenMP::OpenMP_CXX)
 
-add_executable(drumbeat-sim app/drumbeat_sim.cpp)
+add_executable(drumbeat-sim app/drumbeat_sim.cpp app/check_report.cpp app/run_job.cpp app/run_sinks.cpp)
 target_link_libraries(drumbeat-sim PRIVATE drumbeat::sim CLI11::CLI11 fmt::fmt drumbeat_warnings)

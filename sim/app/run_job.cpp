@@ -1,0 +1,234 @@
+#include "run_job.hpp"
+
+#include "check_report.hpp"
+#include "drumbeat/recorder/fan_out_sink.hpp"
+#include "drumbeat/recorder/null_sink.hpp"
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/scene_figures.hpp"
+#include "drumbeat/sim/drum_filler.hpp"
+#include "drumbeat/sim/simulation.hpp"
+#include "drumbeat/sim/stability_error.hpp"
+#include "run_sinks.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fmt/format.h>
+#include <optional>
+#include <random>
+#include <unistd.h>
+
+namespace drumbeat::sim::app {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_signal(int sig) {
+    g_signal = sig;
+    g_stop.store(true);
+}
+
+/// Keeps the first and last ledger rows and counts what went to the sinks.
+class RunWatch final : public recorder::EventSink {
+public:
+    void begin_run(const schema::RunMeta&) override {}
+    void write_events(const schema::EventBatch& batch) override { events += batch.size(); }
+    void write_frame(const schema::Frame&) override { ++frames; }
+    void write_ledger(const schema::LedgerRecord& row) override {
+        if (!first) {
+            first = row;
+        }
+        last = row;
+        ++ledger_rows;
+    }
+    void flush() override {}
+    void end_run(const recorder::RunStatus&) override {}
+
+    std::uint64_t events = 0;
+    std::uint64_t frames = 0;
+    std::uint64_t ledger_rows = 0;
+    std::optional<schema::LedgerRecord> first;
+    schema::LedgerRecord last{};
+};
+
+std::string new_run_id() {
+    std::random_device rd;
+    const auto now =
+        static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+    std::mt19937_64 g((static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ now);
+    return fmt::format("{:016x}{:016x}", g(), g());
+}
+
+void place_particles(Simulation& sim, const schema::Scene& scene) {
+    if (!scene.particles.empty()) {
+        sim.add_scene_particles();
+        return;
+    }
+    const schema::SceneFigures figures(scene);
+    std::vector<double> diameters;
+    std::vector<std::size_t> counts;
+    for (std::size_t s = 0; s < scene.species.size(); ++s) {
+        diameters.push_back(scene.species[s].diameter);
+        counts.push_back(figures.species()[s].count);
+    }
+    const auto placed =
+        DrumFiller().fill(scene.drum.diameter, scene.drum.length, diameters, counts, scene.seed);
+    for (const auto& p : placed) {
+        sim.add_particle(p.species, p.position);
+    }
+}
+
+class ProgressLine {
+public:
+    explicit ProgressLine(bool enabled, std::size_t particles)
+        : m_enabled(enabled && ::isatty(STDERR_FILENO) != 0), m_particles(particles),
+          m_start(std::chrono::steady_clock::now()) {}
+
+    void update(const RunProgress& p, std::uint64_t first_step) {
+        if (!m_enabled) {
+            return;
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (now - m_last < std::chrono::milliseconds(250) && p.time < p.end_time) {
+            return;
+        }
+        m_last = now;
+        const double wall = std::chrono::duration<double>(now - m_start).count();
+        const double steps = static_cast<double>(p.steps - first_step);
+        const double rate = wall > 0 ? steps / wall : 0.0;
+        const double sim_rate = wall > 0 ? p.time / wall : 0.0;
+        const double eta = sim_rate > 0 ? (p.end_time - p.time) / sim_rate : 0.0;
+        std::fprintf(stderr,
+                     "\r  t = %.3f / %.3f s  %.0f steps/s  %.2f M particle-steps/s  %.3g "
+                     "events/s  ETA %.0f s   ",
+                     p.time, p.end_time, rate, rate * static_cast<double>(m_particles) * 1e-6,
+                     wall > 0 ? static_cast<double>(p.events) / wall : 0.0, eta);
+        std::fflush(stderr);
+    }
+    void finish() {
+        if (m_enabled) {
+            std::fprintf(stderr, "\n");
+        }
+    }
+
+private:
+    bool m_enabled;
+    std::size_t m_particles;
+    std::chrono::steady_clock::time_point m_start;
+    std::chrono::steady_clock::time_point m_last{};
+};
+
+void print_summary(const Simulation& sim, const RunWatch& watch, double wall, double settled,
+                   std::uint64_t run_steps) {
+    const auto& a = *watch.first;
+    const auto& b = watch.last;
+    const double mech_a = a.kinetic + a.rotational + a.gravitational + a.elastic;
+    const double mech_b = b.kinetic + b.rotational + b.gravitational + b.elastic;
+    const double dissipated = (b.dissipated_normal - a.dissipated_normal) +
+                              (b.dissipated_tangential - a.dissipated_tangential) +
+                              (b.dissipated_rolling - a.dissipated_rolling);
+    const double work = b.drive_work - a.drive_work;
+    const double defect = work - (mech_b - mech_a) - dissipated;
+    const double scale = std::max({std::abs(work), dissipated, 1e-300});
+    const double steps = static_cast<double>(run_steps);
+    fmt::print("particles  {}\n", sim.size());
+    if (settled > 0) {
+        fmt::print("settling   {:.3f} s (drum at rest)\n", settled);
+    }
+    fmt::print("simulated  {:.4f} s in {} steps of {}\n", sim.time(), run_steps,
+               si(sim.time_step(), "s"));
+    fmt::print("wall time  {:.2f} s of rotation: {:.0f} steps/s, {:.3g} particle-steps/s\n", wall, steps / wall,
+               steps * static_cast<double>(sim.size()) / wall);
+    fmt::print("events     {} ({} frames, {} ledger rows)\n", watch.events, watch.frames,
+               watch.ledger_rows);
+    fmt::print("energy     drive work {:.6g} J, dissipated {:.6g} J (normal {:.4g}, tangential "
+               "{:.4g}, rolling {:.4g}), change of mechanical + elastic {:.6g} J\n",
+               work, dissipated, b.dissipated_normal - a.dissipated_normal,
+               b.dissipated_tangential - a.dissipated_tangential,
+               b.dissipated_rolling - a.dissipated_rolling, mech_b - mech_a);
+    fmt::print("closure    {:.3g} J = {:.3g} % of {}\n", defect, 100.0 * std::abs(defect) / scale,
+               std::abs(work) >= dissipated ? "the drive work" : "the dissipated energy");
+}
+
+} // namespace
+
+int run_job(const RunOptions& options, const schema::Scene& scene) {
+    Simulation sim(scene);
+    place_particles(sim, scene);
+    for (const auto& w : sim.warnings()) {
+        fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
+    }
+
+    recorder::FanOutSink sinks;
+    auto watch_owner = std::make_unique<RunWatch>();
+    RunWatch& watch = *watch_owner;
+    sinks.add(std::move(watch_owner));
+    add_output_sinks(sinks, options.out, options.streams);
+
+    g_stop.store(false);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    sim.set_stop_flag(&g_stop);
+
+    // The sinks open before settling so that an unwritable --out fails at once.
+    schema::RunMeta meta = sim.run_meta();
+    meta.run_id = new_run_id();
+    sinks.begin_run(meta);
+
+    double settled = 0;
+    if (scene.particles.empty() && scene.time.settle_time > 0) {
+        fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
+                   scene.time.settle_time);
+        settled = sim.settle(scene.time.settle_time);
+    }
+    sim.set_sink(&sinks);
+
+    recorder::RunStatus status;
+    ProgressLine progress(options.progress, sim.size());
+    const std::uint64_t first_step = sim.steps();
+    const auto run_start = std::chrono::steady_clock::now();
+    int code = 0;
+    try {
+        if (!g_stop.load()) {
+            sim.run(scene.time.duration,
+                    [&](const RunProgress& p) { progress.update(p, first_step); });
+        }
+        progress.finish();
+    } catch (const StabilityError& e) {
+        progress.finish();
+        sim.flush_events();
+        status.complete = false;
+        status.reason = fmt::format("stopped by the stability guard: {}", e.what());
+        fmt::print(stderr, "drumbeat-sim: error: {}\n", status.reason);
+        code = 3;
+    }
+    if (code == 0 && g_stop.load()) {
+        status.complete = false;
+        status.reason = fmt::format("stopped by signal {} at t = {:.6g} s (step {})",
+                                    static_cast<int>(g_signal), sim.time(), sim.steps());
+        fmt::print(stderr, "drumbeat-sim: {}; everything up to there is written\n", status.reason);
+        code = 1;
+    }
+    status.end_time = sim.time();
+    status.events = watch.events;
+    status.frames = watch.frames;
+    status.ledger_rows = watch.ledger_rows;
+    sinks.end_run(status);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
+    if (watch.first) {
+        print_summary(sim, watch, wall, settled, sim.steps() - first_step);
+    }
+    if (!options.out.empty()) {
+        fmt::print("run file   {}\n", options.out);
+    }
+    return code;
+}
+
+} // namespace drumbeat::sim::app

@@ -1,0 +1,23 @@
+#pragma once
+/// @file run_job.hpp
+/// What `drumbeat-sim SCENE.json` does without --check: fill (or place) the particles, settle,
+/// rotate for the duration while the events, frames and ledger go to the sinks, then print a
+/// summary. Returns the process exit code (0 done, 3 stopped by the stability guard, 1 stopped
+/// by a signal); bad input throws ConfigError/IoError (exit code 2 in main).
+#include "drumbeat/schema/scene.hpp"
+
+#include <string>
+#include <vector>
+
+namespace drumbeat::sim::app {
+
+struct RunOptions {
+    std::string scene_file;
+    std::string out;                  ///< HDF5 run file; empty = none
+    std::vector<std::string> streams; ///< stream endpoint specs
+    bool progress = true;             ///< progress line on stderr when it is a terminal
+};
+
+int run_job(const RunOptions& options, const schema::Scene& scene);
+
+} // namespace drumbeat::sim::app

@@ -1,0 +1,35 @@
+#pragma once
+/// @file hertz_normal.hpp
+/// Hertz normal contact with EDEM (Tsuji-form) damping (physics-spec §2.2).
+///
+///   elastic force      F_n^e = k_H δ^{3/2},  k_H = (4/3) E* √R*                N
+///   normal stiffness   S_n   = 2 E* √(R* δ)                                      N/m
+///   damping            F_n^d = −c_n v_n,  c_n = −2 √(5/6) β √(S_n m*)            N, N·s/m
+///   stored energy      U_n   = (2/5) k_H δ^{5/2} = (8/15) E* √R* δ^{5/2}         J
+/// δ = overlap (m, > 0 in contact), v_n = n̂·v_rel (m/s, > 0 while separating). The force on the
+/// second body is (F_n^e + F_n^d) n̂. Tension (F_n < 0) is allowed while δ > 0 by default, which
+/// recovers the input restitution exactly for this damping form; `clamp_tension` clamps F_n ≥ 0
+/// (physics-spec §3 table: e is then biased up).
+#include "drumbeat/sim/contact_properties.hpp"
+
+#include <cmath>
+
+namespace drumbeat::sim {
+
+struct HertzNormal {
+    [[nodiscard]] static double elastic_force(const PairProperties& p, double overlap) {
+        return p.k_hertz * overlap * std::sqrt(overlap);
+    }
+    [[nodiscard]] static double stiffness(const PairProperties& p, double overlap) {
+        return 2.0 * p.e_star * std::sqrt(p.r_star * overlap);
+    }
+    [[nodiscard]] static double damping_coefficient(const PairProperties& p, double overlap) {
+        constexpr double two_sqrt_5_6 = 1.8257418583505538; // 2√(5/6)
+        return -two_sqrt_5_6 * p.beta * std::sqrt(stiffness(p, overlap) * p.m_star);
+    }
+    [[nodiscard]] static double elastic_energy(const PairProperties& p, double overlap) {
+        return 0.4 * p.k_hertz * overlap * overlap * std::sqrt(overlap);
+    }
+};
+
+} // namespace drumbeat::sim

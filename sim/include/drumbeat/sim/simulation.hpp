@@ -1,0 +1,204 @@
+#pragma once
+/// @file simulation.hpp
+/// The DEM domain (DESIGN §4, §5): particle state (structure of arrays, double precision, an
+/// original id per particle), the drum as analytic rotating walls, gravity, the pair candidates
+/// (NeighbourList, a Verlet list with skin), per-contact history aligned with the pair list and
+/// per particle for the three walls, the exact energy account, collision events and the ledger.
+///
+/// Integrator: velocity Verlet (kick ½Δt, drift Δt, forces, kick ½Δt), chosen over symplectic
+/// Euler because it is second order at the same cost (one force evaluation per step) and its
+/// energy identity is exact per step: with the same force sample used by the two half kicks
+/// around it, ΔE_kin over a step equals the trapezoid work of the two samples, which is what the
+/// contact model accounts (contact_model.hpp). Damping and history use the half-step velocities.
+///
+/// Time step Δt (s): scene.time.step if given, else time.step_fraction × the Rayleigh time of
+/// the smallest particle. A warning is recorded when a Hertz contact at the reference impact speed
+/// v_ref = ω D/2 + √(|g| D) (drum shell speed plus a fall over the diameter; or
+/// SimulationOptions::impact_speed) lasts fewer than 15 steps for some pair type.
+///
+/// Ledger (schema::LedgerRecord, DESIGN §5): drive_work = Δ(kinetic + rotational +
+/// gravitational + elastic) + dissipated, to the contact model's elastic residual (O(Δt²)).
+///
+/// Stability guard (StabilityError): non-finite state, kinetic energy above
+/// kinetic_energy_factor × E_ref (E_ref = M(|g|D + ½(ωD/2)²) + initial kinetic energy), an
+/// overlap above overlap_limit × the smaller radius, a particle centre outside the drum.
+///
+/// The caller owns the sink's begin_run/end_run (run_meta() fills everything the engine knows);
+/// run() writes events, frames and ledger rows in the sink's order.
+#include "drumbeat/recorder/event_sink.hpp"
+#include "drumbeat/schema/run_meta.hpp"
+#include "drumbeat/schema/scene.hpp"
+#include "drumbeat/sim/contact_episode.hpp"
+#include "drumbeat/sim/contact_model.hpp"
+#include "drumbeat/sim/drum_walls.hpp"
+#include "drumbeat/sim/event_collector.hpp"
+#include "drumbeat/sim/neighbour_list.hpp"
+#include "drumbeat/sim/vec3.hpp"
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace drumbeat::sim {
+
+struct SimulationOptions {
+    double overlap_limit = 0.05;         ///< − , of the smaller radius
+    double kinetic_energy_factor = 10.0; ///< −, runaway bound over E_ref
+    double skin = -1;                    ///< m, Verlet skin; < 0: 0.3 × smallest radius
+    double impact_speed = -1;            ///< m/s, v_ref for the steps-per-contact check; < 0: auto
+    std::size_t event_batch_size = 4096;
+};
+
+struct RunProgress {
+    double time = 0;     ///< s
+    double end_time = 0; ///< s
+    std::uint64_t steps = 0;
+    std::uint64_t events = 0;
+};
+
+/// Cumulative dissipated energy by mechanism (J).
+struct Dissipation {
+    double normal = 0;
+    double tangential = 0;
+    double rolling = 0;
+    [[nodiscard]] double total() const noexcept { return normal + tangential + rolling; }
+};
+
+class Simulation {
+public:
+    explicit Simulation(const schema::Scene& scene, SimulationOptions options = {});
+
+    /// Adds a particle of `species` (index into scene.species); returns its index (= its id).
+    std::uint32_t add_particle(int species, const Vec3& x, const Vec3& v = Vec3::Zero(),
+                               const Vec3& omega = Vec3::Zero());
+    /// Adds scene.particles (explicit placement).
+    void add_scene_particles();
+
+    void set_sink(recorder::EventSink* sink) noexcept { m_events.set_sink(sink); }
+    /// A flag polled once per step by run() and settle(): when it becomes true they return early
+    /// (after handing pending events to the sink). Used for SIGINT/SIGTERM.
+    void set_stop_flag(const std::atomic<bool>* flag) noexcept { m_stop = flag; }
+    [[nodiscard]] bool stop_requested() const noexcept {
+        return m_stop != nullptr && m_stop->load(std::memory_order_relaxed);
+    }
+    /// Drum speed (rad/s about +z); the scene's speed by default.
+    void set_drum_omega(double omega);
+
+    /// Advances `duration` (s), writing events, frames and ledger rows every
+    /// output.frame_interval (and one at t = 0 on the first call); `progress` is called at each
+    /// frame. Flushes pending events at the end.
+    void run(double duration, const std::function<void(const RunProgress&)>& progress = {});
+    /// One time step (no frames or ledger rows).
+    void step();
+    /// Settles with the drum at rest for at most max_time (s) or until the mean speed is below
+    /// speed_threshold (m/s); then resets the clock and the energy account to zero (events of
+    /// the settling phase are counted but not sent to the sink). Returns the settling time.
+    double settle(double max_time, double speed_threshold = 1e-3);
+    /// Hands pending events to the sink.
+    void flush_events() { m_events.flush(); }
+
+    [[nodiscard]] schema::LedgerRecord ledger() const;
+    [[nodiscard]] schema::Frame frame() const;
+    [[nodiscard]] schema::RunMeta run_meta() const;
+
+    [[nodiscard]] double time() const noexcept { return m_time; }
+    [[nodiscard]] double time_step() const noexcept { return m_dt; }
+    [[nodiscard]] std::uint64_t steps() const noexcept { return m_steps; }
+    [[nodiscard]] std::size_t size() const noexcept { return m_x.size(); }
+    [[nodiscard]] std::span<const Vec3> positions() const { return m_x; }
+    [[nodiscard]] std::span<const Vec3> velocities() const { return m_v; }
+    [[nodiscard]] std::span<const Vec3> angular_velocities() const { return m_w; }
+    [[nodiscard]] std::span<const double> radii() const { return m_radius; }
+    [[nodiscard]] std::span<const double> masses() const { return m_mass; }
+    [[nodiscard]] std::span<const std::uint32_t> ids() const { return m_id; }
+    [[nodiscard]] const std::vector<std::string>& warnings() const noexcept { return m_warnings; }
+    [[nodiscard]] const schema::PairTable& pair_table() const noexcept { return m_pair_table; }
+    [[nodiscard]] const PairProperties& pair_properties(std::size_t pair) const {
+        return m_props.at(pair);
+    }
+    [[nodiscard]] double min_steps_per_contact() const noexcept { return m_steps_per_contact; }
+    [[nodiscard]] double impact_reference_speed() const noexcept { return m_v_ref; }
+
+    [[nodiscard]] const Dissipation& dissipation() const noexcept { return m_dissipated; }
+    [[nodiscard]] double drive_work() const noexcept { return m_drive_work; }
+    /// Σ elastic_residual (J): the discretisation error of the conservative normal force.
+    [[nodiscard]] double elastic_residual() const noexcept { return m_residual; }
+    [[nodiscard]] double elastic_energy() const noexcept { return m_elastic; }
+    [[nodiscard]] std::uint64_t event_count() const noexcept { return m_events.count(); }
+    [[nodiscard]] std::uint64_t closed_event_count() const noexcept {
+        return m_events.closed_count();
+    }
+    /// Σ event energies in double (J).
+    [[nodiscard]] double event_energy() const noexcept { return m_events.total_energy(); }
+    /// Energy accumulated in still-open contacts since their last event (J).
+    [[nodiscard]] double open_contact_energy() const;
+    [[nodiscard]] std::size_t open_contacts() const;
+    [[nodiscard]] std::uint64_t neighbour_builds() const { return m_neighbours.builds(); }
+
+private:
+    struct TrackedContact {
+        ContactHistory history;
+        ContactEpisode episode;
+    };
+
+    void compute_forces(double dt);
+    void rebuild_pairs();
+    void process_pair(std::uint32_t i, std::uint32_t j, TrackedContact& c, double dt);
+    void process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt);
+    void account(TrackedContact& c, const ContactForce& f, const Vec3& point, std::uint8_t pair,
+                 schema::EventIds ids);
+    void check_state(double kinetic);
+    void update_energy_reference();
+    void write_output();
+    [[noreturn]] void fail(int failure, std::int64_t particle, const std::string& what,
+                           const std::string& advice) const;
+
+    schema::Scene m_scene;
+    SimulationOptions m_options;
+    ContactModel m_model;
+    DrumWalls m_walls;
+    schema::PairTable m_pair_table;
+    std::vector<PairProperties> m_props; ///< by pair-table index
+    std::vector<std::uint8_t> m_pair_of; ///< species a × b → pair index
+    std::vector<std::uint8_t> m_wall_of; ///< species → pair index of (species, wall)
+    Vec3 m_gravity;
+    double m_omega = 0;
+    double m_dt = 0;
+    double m_v_ref = 0;
+    double m_steps_per_contact = 0;
+
+    // Particle state (SoA).
+    std::vector<Vec3> m_x, m_v, m_w, m_f, m_t;
+    std::vector<double> m_radius, m_mass, m_inv_mass, m_inv_inertia;
+    std::vector<std::uint8_t> m_species;
+    std::vector<std::uint32_t> m_id;
+
+    NeighbourList m_neighbours;
+    std::vector<TrackedContact> m_pair_contacts; ///< aligned with m_neighbours.pairs()
+    std::vector<TrackedContact> m_scratch_contacts;
+    std::vector<PairIJ> m_scratch_pairs;
+    std::vector<std::array<TrackedContact, kWallCount>> m_wall_contacts;
+    EventCollector m_events;
+
+    double m_time = 0;
+    double m_time_origin = 0;
+    std::uint64_t m_steps = 0;
+    std::uint64_t m_steps_since_origin = 0;
+    bool m_forces_ready = false;
+    std::uint64_t m_frames_written = 0;
+    double m_energy_limit = 0;
+
+    Dissipation m_dissipated;
+    double m_drive_work = 0;
+    double m_residual = 0;
+    double m_elastic = 0;     ///< open contacts, at the last force evaluation
+    double m_drum_torque = 0; ///< N·m, at the last force evaluation
+    std::vector<std::string> m_warnings;
+    const std::atomic<bool>* m_stop = nullptr;
+};
+
+} // namespace drumbeat::sim

@@ -1,0 +1,77 @@
+#include "drumbeat/sim/contact_properties.hpp"
+
+#include "drumbeat/schema/error.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+
+namespace drumbeat::sim {
+
+namespace {
+
+double young(double g, double nu) {
+    return 2.0 * g * (1.0 + nu);
+}
+
+void fill_common(PairProperties& p, double restitution, double mu_s, double mu_r) {
+    p.beta = damping_beta(restitution);
+    p.restitution = restitution;
+    p.static_friction = mu_s;
+    p.rolling_friction = mu_r;
+    p.k_hertz = 4.0 / 3.0 * p.e_star * std::sqrt(p.r_star);
+}
+
+} // namespace
+
+double damping_beta(double restitution) {
+    if (!(restitution > 0.0 && restitution <= 1.0)) {
+        throw InternalError(
+            fmt::format("restitution {} outside (0, 1] reached the contact model", restitution));
+    }
+    const double ln_e = std::log(restitution);
+    return ln_e / std::sqrt(ln_e * ln_e + std::numbers::pi * std::numbers::pi);
+}
+
+PairProperties PairProperties::particles(const ElasticBody& i, const ElasticBody& j,
+                                         double restitution, double static_friction,
+                                         double rolling_friction) {
+    PairProperties p;
+    p.e_star = 1.0 / ((1.0 - i.poisson * i.poisson) / young(i.shear_modulus, i.poisson) +
+                      (1.0 - j.poisson * j.poisson) / young(j.shear_modulus, j.poisson));
+    p.g_star = 1.0 / ((2.0 - i.poisson) / i.shear_modulus + (2.0 - j.poisson) / j.shear_modulus);
+    p.r_star = i.radius * j.radius / (i.radius + j.radius);
+    p.m_star = i.mass * j.mass / (i.mass + j.mass);
+    p.wall = false;
+    fill_common(p, restitution, static_friction, rolling_friction);
+    return p;
+}
+
+PairProperties PairProperties::particle_wall(const ElasticBody& pb, double g_wall, double nu_wall,
+                                             double restitution, double static_friction,
+                                             double rolling_friction) {
+    PairProperties p;
+    p.e_star = 1.0 / ((1.0 - pb.poisson * pb.poisson) / young(pb.shear_modulus, pb.poisson) +
+                      (1.0 - nu_wall * nu_wall) / young(g_wall, nu_wall));
+    p.g_star = 1.0 / ((2.0 - pb.poisson) / pb.shear_modulus + (2.0 - nu_wall) / g_wall);
+    p.r_star = pb.radius;
+    p.m_star = pb.mass;
+    p.wall = true;
+    fill_common(p, restitution, static_friction, rolling_friction);
+    return p;
+}
+
+double rayleigh_time(double radius, double density, double shear_modulus, double poisson) {
+    return std::numbers::pi * radius * std::sqrt(density / shear_modulus) /
+           (0.1631 * poisson + 0.8766);
+}
+
+double hertz_contact_time(const PairProperties& p, double speed) {
+    return 2.8682 * std::pow(p.m_star * p.m_star / (p.r_star * p.e_star * p.e_star * speed), 0.2);
+}
+
+double hertz_peak_overlap(const PairProperties& p, double speed) {
+    return std::pow(15.0 * p.m_star * speed * speed / (16.0 * p.e_star * std::sqrt(p.r_star)), 0.4);
+}
+
+} // namespace drumbeat::sim

@@ -1,0 +1,196 @@
+// Force evaluation, contact bookkeeping and the stability guard of Simulation.
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/simulation.hpp"
+#include "drumbeat/sim/stability_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+namespace drumbeat::sim {
+
+void Simulation::compute_forces(double dt) {
+    const Vec3 zero = Vec3::Zero();
+    for (std::size_t i = 0; i < m_x.size(); ++i) {
+        m_f[i] = m_mass[i] * m_gravity;
+        m_t[i] = zero;
+    }
+    m_elastic = 0;
+    m_drum_torque = 0;
+    if (m_neighbours.needs_rebuild(m_x)) {
+        rebuild_pairs();
+    }
+    const auto pairs = m_neighbours.pairs();
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        process_pair(pairs[k].i, pairs[k].j, m_pair_contacts[k], dt);
+    }
+    for (std::uint32_t i = 0; i < m_x.size(); ++i) {
+        auto& w = m_wall_contacts[i];
+        process_wall(i, WallKind::cylinder, w[0], dt);
+        process_wall(i, WallKind::cap_low, w[1], dt);
+        process_wall(i, WallKind::cap_high, w[2], dt);
+    }
+}
+
+// Plug-in point for the pair candidates: NeighbourList (Verlet list with skin). History is
+// carried by previous_index(); an open contact missing from the new list (cannot happen while
+// the skin criterion holds) is closed here with its current geometry.
+void Simulation::rebuild_pairs() {
+    const auto old_pairs = m_neighbours.pairs();
+    m_scratch_pairs.assign(old_pairs.begin(), old_pairs.end());
+    m_scratch_contacts.swap(m_pair_contacts);
+    m_neighbours.build(m_x, m_radius);
+    const auto pairs = m_neighbours.pairs();
+    const auto prev = m_neighbours.previous_index();
+    m_pair_contacts.assign(pairs.size(), TrackedContact{});
+    std::vector<bool> carried(m_scratch_contacts.size(), false);
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        if (prev[k] >= 0) {
+            const auto p = static_cast<std::size_t>(prev[k]);
+            m_pair_contacts[k] = m_scratch_contacts[p];
+            carried[p] = true;
+        }
+    }
+    for (std::size_t p = 0; p < m_scratch_contacts.size(); ++p) {
+        if (!carried[p] && m_scratch_contacts[p].history.active) {
+            const auto [i, j] = m_scratch_pairs[p];
+            process_pair(i, j, m_scratch_contacts[p], m_dt);
+            if (m_scratch_contacts[p].history.active) {
+                throw InternalError(fmt::format(
+                    "open contact ({}, {}) is missing from the rebuilt neighbour list", i, j));
+            }
+        }
+    }
+}
+
+void Simulation::process_pair(std::uint32_t i, std::uint32_t j, TrackedContact& c, double dt) {
+    const Vec3 d = m_x[j] - m_x[i];
+    const double r_sum = m_radius[i] + m_radius[j];
+    const double dist2 = d.squaredNorm();
+    if (!c.history.active && dist2 >= r_sum * r_sum) {
+        return;
+    }
+    const double dist = std::sqrt(dist2);
+    ContactGeometry g;
+    g.normal = dist > 0.0 ? Vec3(d / dist) : Vec3(Vec3::UnitX());
+    g.overlap = r_sum - dist;
+    g.lever_1 = m_radius[i];
+    g.lever_2 = m_radius[j];
+    g.velocity_1 = m_v[i];
+    g.omega_1 = m_w[i];
+    g.velocity_2 = m_v[j];
+    g.omega_2 = m_w[j];
+    const auto pair = m_pair_of[m_species[i] * m_scene.species.size() + m_species[j]];
+    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
+    m_f[j] += f.force;
+    m_f[i] -= f.force;
+    m_t[i] += f.torque_1;
+    m_t[j] += f.torque_2;
+    const double r_min = std::min(m_radius[i], m_radius[j]);
+    if (g.overlap > m_options.overlap_limit * r_min) {
+        fail(static_cast<int>(StabilityFailure::overlap), m_id[i],
+             fmt::format("overlap of particles {} and {} is {:.3g} m = {:.2f} % of the smaller "
+                         "radius (limit {:.2f} %)",
+                         m_id[i], m_id[j], g.overlap, 100.0 * g.overlap / r_min,
+                         100.0 * m_options.overlap_limit),
+             "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
+    }
+    const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
+    account(c, f, point, pair, {m_id[i], m_id[j]});
+}
+
+void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt) {
+    const WallContact wc = m_walls.contact(wall, m_x[i], m_radius[i]);
+    if (!c.history.active && wc.overlap <= 0.0) {
+        return;
+    }
+    ContactGeometry g;
+    g.normal = wc.normal;
+    g.overlap = wc.overlap;
+    g.lever_1 = m_radius[i];
+    g.lever_2 = 0.0;
+    g.velocity_1 = m_v[i];
+    g.omega_1 = m_w[i];
+    g.velocity_2 = DrumWalls::velocity(m_omega, wc.point);
+    g.omega_2 = Vec3(0.0, 0.0, m_omega);
+    const auto pair = m_wall_of[m_species[i]];
+    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
+    m_f[i] -= f.force;
+    m_t[i] += f.torque_1;
+    m_drive_work -= f.work_on_2;
+    m_drum_torque -= (wc.point.cross(f.force) + f.torque_2).z();
+    if (g.overlap > m_options.overlap_limit * m_radius[i]) {
+        fail(static_cast<int>(StabilityFailure::overlap), m_id[i],
+             fmt::format("overlap of particle {} with the drum wall is {:.3g} m = {:.2f} % of its "
+                         "radius (limit {:.2f} %)",
+                         m_id[i], g.overlap, 100.0 * g.overlap / m_radius[i],
+                         100.0 * m_options.overlap_limit),
+             "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
+    }
+    const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
+    account(c, f, point, pair, {m_id[i], schema::kWallId});
+}
+
+void Simulation::account(TrackedContact& c, const ContactForce& f, const Vec3& point,
+                         std::uint8_t pair, schema::EventIds ids) {
+    m_dissipated.normal += f.dissipated_normal;
+    m_dissipated.tangential += f.dissipated_tangential;
+    m_dissipated.rolling += f.dissipated_rolling;
+    m_residual += f.elastic_residual;
+    m_elastic += f.elastic_energy;
+    if (f.opened) {
+        c.episode.begin(m_time, f.approach_speed);
+    }
+    c.episode.add(f.dissipated_normal, f.dissipated_tangential, f.dissipated_rolling, point);
+    if (f.closed) {
+        const double e = c.episode.energy();
+        m_events.push(c.episode.take_event(m_time, schema::EventKind::closed, pair), ids, e);
+        return;
+    }
+    const double interval = m_scene.output.segment_interval;
+    if (interval > 0.0 && m_time - c.episode.segment_start >= interval - 0.5 * m_dt) {
+        const double e = c.episode.energy();
+        m_events.push(c.episode.take_event(m_time, schema::EventKind::segment, pair), ids, e);
+    }
+}
+
+void Simulation::check_state(double kinetic) {
+    for (std::size_t i = 0; i < m_x.size(); ++i) {
+        if (!m_x[i].allFinite() || !m_v[i].allFinite() || !m_w[i].allFinite()) {
+            fail(static_cast<int>(StabilityFailure::non_finite), m_id[i],
+                 fmt::format("particle {} has a non-finite position or velocity", m_id[i]),
+                 "lower /time/step_fraction (the integration diverged)");
+        }
+        if (!m_walls.contains(m_x[i])) {
+            fail(static_cast<int>(StabilityFailure::escaped), m_id[i],
+                 fmt::format("particle {} at ({:.4g}, {:.4g}, {:.4g}) m left the drum", m_id[i],
+                             m_x[i].x(), m_x[i].y(), m_x[i].z()),
+                 "lower /time/step_fraction or raise the stiffness; check explicit positions");
+        }
+    }
+    if (kinetic > m_energy_limit) {
+        std::size_t fastest = 0;
+        for (std::size_t i = 1; i < m_x.size(); ++i) {
+            if (m_v[i].squaredNorm() > m_v[fastest].squaredNorm()) {
+                fastest = i;
+            }
+        }
+        fail(static_cast<int>(StabilityFailure::runaway_energy),
+             m_x.empty() ? -1 : static_cast<std::int64_t>(m_id[fastest]),
+             fmt::format("kinetic energy {:.4g} J exceeds the bound {:.4g} J (fastest particle {} "
+                         "at {:.3g} m/s)",
+                         kinetic, m_energy_limit, m_x.empty() ? 0 : m_id[fastest],
+                         m_x.empty() ? 0.0 : m_v[fastest].norm()),
+             "lower /time/step_fraction (energy is being created by the integration)");
+    }
+}
+
+void Simulation::fail(int failure, std::int64_t particle, const std::string& what,
+                      const std::string& advice) const {
+    throw StabilityError(
+        static_cast<StabilityFailure>(failure), m_time, m_steps, particle,
+        fmt::format("simulation unstable at t = {:.6g} s (step {}, dt = {:.4g} s): {}; {}", m_time,
+                    m_steps, m_dt, what, advice));
+}
+
+} // namespace drumbeat::sim

@@ -1,0 +1,170 @@
+// A small rotating drum: ledger closure, events, determinism; the stability guard.
+#include "drumbeat/recorder/memory_sink.hpp"
+#include "drumbeat/sim/simulation.hpp"
+#include "drumbeat/sim/stability_error.hpp"
+#include "scene_builders.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+using namespace drumbeat;
+using sim::Vec3;
+
+namespace {
+
+/// D = 0.1 m, L = 0.03 m at 60 rpm, G scaled to 5e7 Pa; 6 mm beads on a square lattice in the
+/// lower part and 12 mm beads above them (~400 particles).
+schema::Scene small_drum_scene() {
+    auto s = test::paper_scene(0.1, 0.03, 60.0, 5e7);
+    s.output.frame_interval = 0.05;
+    s.output.segment_interval = 0.01;
+    return s;
+}
+
+void fill_lattice(sim::Simulation& sim, const schema::Scene& scene) {
+    const double big_r = 0.5 * scene.drum.diameter;
+    const auto place = [&](int species, double d, double y_min, double y_max) {
+        const double pitch = 1.1 * d;
+        for (double z = 0.5 * pitch; z + 0.5 * pitch <= scene.drum.length; z += pitch) {
+            for (double y = y_min; y <= y_max; y += pitch) {
+                for (double x = -big_r; x <= big_r; x += pitch) {
+                    if (std::hypot(x, y) + 0.5 * pitch < big_r) {
+                        sim.add_particle(species, Vec3(x, y, z));
+                    }
+                }
+            }
+        }
+    };
+    place(0, 0.006, -big_r, 0.0);
+    place(1, 0.012, 0.01, 0.03);
+}
+
+} // namespace
+
+TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up", "[validation]") {
+    const auto scene = small_drum_scene();
+    sim::Simulation s(scene);
+    fill_lattice(s, scene);
+    REQUIRE(s.size() > 300);
+    recorder::MemorySink sink;
+    (void)s.settle(0.3, 1e-3);
+    s.set_sink(&sink);
+    s.run(0.4);
+    const auto& rows = sink.ledger();
+    REQUIRE(rows.size() == 9); // t = 0, 0.05, …, 0.4
+    const auto& a = rows.front();
+    const auto& b = rows.back();
+    const auto state = [](const schema::LedgerRecord& r) {
+        return r.kinetic + r.rotational + r.gravitational + r.elastic;
+    };
+    const double dissipated =
+        b.dissipated_normal + b.dissipated_tangential + b.dissipated_rolling -
+        (a.dissipated_normal + a.dissipated_tangential + a.dissipated_rolling);
+    const double drive = b.drive_work - a.drive_work;
+    const double closure = drive - (state(b) - state(a)) - dissipated;
+    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << drive << " J, dE "
+              << state(b) - state(a) << " J, dissipated " << dissipated << " J (n "
+              << b.dissipated_normal << " t " << b.dissipated_tangential << " r "
+              << b.dissipated_rolling << "), closure " << closure << " J, residual "
+              << s.elastic_residual() << " J, events " << s.event_count());
+    CHECK(drive > 0.0);
+    CHECK(std::abs(closure) < 0.01 * drive);
+    // The closure defect is the contact model's elastic residual, up to the velocity-Verlet
+    // boundary term Σ F²Δt²/8m and the force re-sampling when rotation starts (measured 2e-6).
+    CHECK(closure == Approx(-s.elastic_residual()).margin(1e-5 * drive));
+    // Events + still-open contacts = the ledger's dissipation.
+    CHECK(s.event_energy() + s.open_contact_energy() ==
+          Approx(s.dissipation().total()).epsilon(1e-9));
+    // Events arrive in time order with segments for enduring contacts.
+    REQUIRE_NOTHROW(sink.events().validate());
+    std::size_t segments = 0;
+    bool pairs_valid = true;
+    for (const auto& e : sink.events().events) {
+        segments += e.kind == schema::EventKind::segment ? 1 : 0;
+        pairs_valid = pairs_valid && e.pair < s.pair_table().size();
+    }
+    CHECK(pairs_valid);
+    CHECK(segments > 0);
+    CHECK(sink.events().size() == s.event_count());
+    CHECK(sink.frames().size() == rows.size());
+    CHECK(sink.frames().back().particle_count() == s.size());
+}
+
+TEST_CASE("fixed seed and thread count: identical results", "[integration]") {
+    const auto scene = small_drum_scene();
+    const auto run = [&scene]() {
+        sim::Simulation s(scene);
+        fill_lattice(s, scene);
+        s.run(0.05);
+        return std::make_pair(std::vector<Vec3>(s.positions().begin(), s.positions().end()),
+                              s.event_count());
+    };
+    const auto first = run();
+    const auto second = run();
+    CHECK(first.second == second.second);
+    REQUIRE(first.first.size() == second.first.size());
+    bool identical = true;
+    for (std::size_t i = 0; i < first.first.size(); ++i) {
+        identical = identical && first.first[i] == second.first[i];
+    }
+    CHECK(identical);
+}
+
+TEST_CASE("stability guard stops with a clear message", "[unit]") {
+    auto scene = test::free_space_scene();
+    SECTION("overlap beyond 5 % of the smaller radius") {
+        sim::Simulation s(scene);
+        s.add_particle(0, Vec3(0, 0, 0.5));
+        s.add_particle(1, Vec3(0.009 - 0.0002, 0, 0.5)); // δ = 0.2 mm = 6.7 % of 3 mm
+        try {
+            s.step();
+            FAIL("no StabilityError");
+        } catch (const sim::StabilityError& e) {
+            CHECK(e.failure() == sim::StabilityFailure::overlap);
+            CHECK(e.particle_id() == 0);
+            CHECK_THAT(e.what(), Catch::Contains("overlap"));
+            CHECK_THAT(e.what(), Catch::Contains("step_fraction"));
+        }
+    }
+    SECTION("non-finite state") {
+        sim::Simulation s(scene);
+        s.add_particle(0, Vec3(0, 0, 0.5), Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0));
+        CHECK_THROWS_AS(s.step(), sim::StabilityError);
+    }
+    SECTION("a particle outside the drum") {
+        sim::SimulationOptions options;
+        options.overlap_limit = 1e9; // any position outside also overlaps a wall
+        sim::Simulation s(scene, options);
+        s.add_particle(0, Vec3(0.6, 0, 0.5));
+        try {
+            s.step();
+            FAIL("no StabilityError");
+        } catch (const sim::StabilityError& e) {
+            CHECK(e.failure() == sim::StabilityFailure::escaped);
+        }
+    }
+}
+
+TEST_CASE("the guard catches the integrator failing at large time-step fractions", "[validation]") {
+    // Two 6 mm beads meet at 1 m/s at true stiffness (t_c ≈ 19.7 µs, T_R = 3.46 µs). At 25 %
+    // T_R the impact is fine; as the fraction grows the discrete contact overshoots, until the
+    // overlap bound (5 % of R) trips. The threshold found is reported.
+    double first_failure = 0;
+    for (const double fraction : {0.25, 0.5, 1.0, 2.0, 4.0, 8.0}) {
+        auto scene = test::free_space_scene();
+        scene.time.step_fraction = fraction;
+        sim::Simulation s(scene);
+        s.add_particle(0, Vec3(-0.0031, 0, 0.5), Vec3(0.5, 0, 0));
+        s.add_particle(0, Vec3(0.0031, 0, 0.5), Vec3(-0.5, 0, 0));
+        try {
+            s.run(0.002);
+        } catch (const sim::StabilityError&) {
+            first_failure = fraction;
+            break;
+        }
+    }
+    INFO("first failing fraction " << first_failure);
+    CHECK(first_failure > 0.25);
+    CHECK(first_failure > 0.0);
+}
