@@ -3,4 +3,4 @@ target_link_libraries(drumbeat_sim
   PUBLIC drumbeat::recorder drumbeat::schema Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 add_executable(drumbeat-sim app/drumbeat_sim.cpp app/check_report.cpp app/run_job.cpp app/run_sinks.cpp)
-target_link_libraries(drumbeat-sim PRIVATE drumbeat::sim CLI11::CLI11 fmt::fmt drumbeat_warnings)
+target_link_libraries(drumbeat-sim PRIVATE drumbeat::sim drumbeat::recorder CLI11::CLI11 fmt::fmt drumbeat_warnings)

@@ -14,6 +14,8 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <fmt/format.h>
 #include <iostream>
@@ -99,10 +101,14 @@ int main(int argc, char** argv) {
         std::cerr << config_line(e, o.scene) << "\n";
         return 2;
     } catch (const drumbeat::IoError& e) {
+        // After a failed write, HDF5 1.10.8 keeps the file registered and its exit handler
+        // crashes (docs/RECORDER.md): leave without running atexit handlers.
         std::cerr << "drumbeat-sim: error: " << e.what() << "\n";
-        return 2;
+        std::fflush(nullptr);
+        std::_Exit(2);
     } catch (const std::exception& e) {
         std::cerr << "drumbeat-sim: error: " << e.what() << "\n";
-        return 1;
+        std::fflush(nullptr);
+        std::_Exit(1);
     }
 }
