@@ -1,16 +1,19 @@
 #include "run_sinks.hpp"
 
-#include "drumbeat/schema/error.hpp"
+#include "drumbeat/recorder/file_sink.hpp"
+#include "drumbeat/recorder/stream_sink.hpp"
+
+#include <memory>
 
 namespace drumbeat::sim::app {
 
-void add_output_sinks(recorder::FanOutSink& /*sinks*/, const std::string& out,
+void add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
                       const std::vector<std::string>& streams) {
     if (!out.empty()) {
-        throw ConfigError("--out", "the file sink is not available in this build yet");
+        sinks.add(std::make_unique<recorder::FileSink>(out));
     }
-    if (!streams.empty()) {
-        throw ConfigError("--stream", "the stream sink is not available in this build yet");
+    for (const auto& spec : streams) {
+        sinks.add(std::make_unique<recorder::StreamSink>(spec));
     }
 }
 

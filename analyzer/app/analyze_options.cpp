@@ -1,0 +1,95 @@
+#include "analyze_options.hpp"
+
+#include "drumbeat/schema/error.hpp"
+
+#include <cstdio>
+#include <fmt/format.h>
+#include <fstream>
+#include <iostream>
+
+namespace drumbeat::analyzer::app {
+
+void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
+                        const std::string& formats) {
+    if ((which & opt::grid) != 0) {
+        sub.add_option("--grid", o.grids,
+                       "grid N or NxNxN' (repeatable; default 20, N' = round(L*N/D)); with "
+                       "--cylindrical rings x sectors x layers")
+            ->type_name("SPEC");
+        sub.add_flag("--cylindrical", o.cylindrical, "cylindrical (r, theta, z) grids");
+    }
+    if ((which & opt::window) != 0) {
+        sub.add_option("--window", o.windows,
+                       "time window T0:T1 in s, half-open [T0, T1) (repeatable; default the "
+                       "whole run)")
+            ->type_name("T0:T1");
+    }
+    if ((which & opt::pairs) != 0) {
+        sub.add_option("--pairs", o.pairs,
+                       "pair types, comma separated, or 'all' (default: the run's "
+                       "media-abrasive pair)")
+            ->type_name("LIST");
+    }
+    if ((which & opt::normalize) != 0) {
+        sub.add_option("--normalize", o.normalize,
+                       "particle normalisation region|run|none (default region)")
+            ->type_name("MODE");
+        sub.add_option("--min-particles", o.min_particles,
+                       "region normalisation: cells with fewer time-averaged particles are "
+                       "null (default 1)")
+            ->type_name("X");
+    }
+    if ((which & opt::time_norm) != 0) {
+        sub.add_option("--time-norm", o.time_norm,
+                       "time normalisation duration|frames (default duration: W per particle)")
+            ->type_name("MODE");
+    }
+    if ((which & opt::output) != 0) {
+        sub.add_option("--format", o.format, "output format " + formats + " (default json)")
+            ->type_name("FMT");
+        sub.add_option("--out", o.out, "output file (default stdout)")->type_name("FILE");
+    }
+}
+
+void emit(const std::string& text, const std::string& out) {
+    if (out.empty()) {
+        std::cout << text;
+        std::cout.flush();
+        if (!std::cout) {
+            throw IoError("cannot write to stdout");
+        }
+        return;
+    }
+    std::ofstream f(out, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.close();
+    if (!f) {
+        throw IoError(fmt::format("cannot write output file {}", out));
+    }
+}
+
+void emit(const nlohmann::json& j, const std::string& out) {
+    emit(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n", out);
+}
+
+void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter) {
+    for (const auto& g : grids) {
+        if (const auto w = g.size_warning(media_diameter)) {
+            std::cerr << "drumbeat-analyze: warning: " << *w << "\n";
+        }
+    }
+}
+
+std::vector<Grid> make_grids(const std::vector<GridSpec>& specs, const schema::RunMeta& meta) {
+    std::vector<Grid> grids;
+    for (const auto& s : specs) {
+        grids.emplace_back(s, meta.drum_diameter, meta.drum_length);
+    }
+    return grids;
+}
+
+std::string csv_value(const std::optional<double>& v) {
+    return v ? fmt::format("{:.17g}", *v) : std::string();
+}
+
+} // namespace drumbeat::analyzer::app

@@ -1,0 +1,51 @@
+#pragma once
+/// @file analyze_options.hpp
+/// Shared pieces of the drumbeat-analyze file subcommands: binding the common options of
+/// DESIGN §7 to a CLI11 subcommand, writing the output, warnings.
+#include "drumbeat/analyzer/analysis_request.hpp"
+#include "drumbeat/analyzer/file_source.hpp"
+#include "drumbeat/analyzer/grid.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace drumbeat::analyzer::app {
+
+/// Which common options a subcommand takes (bit mask).
+namespace opt {
+inline constexpr unsigned grid = 1u << 0;      ///< --grid (repeatable) and --cylindrical
+inline constexpr unsigned window = 1u << 1;    ///< --window (repeatable)
+inline constexpr unsigned pairs = 1u << 2;     ///< --pairs
+inline constexpr unsigned normalize = 1u << 3; ///< --normalize and --min-particles
+inline constexpr unsigned time_norm = 1u << 4; ///< --time-norm
+inline constexpr unsigned output = 1u << 5;    ///< --format and --out
+inline constexpr unsigned all = 0x3Fu;
+} // namespace opt
+
+/// Adds the options named in `which` to `sub`, storing into `o`. `formats` is the help text of
+/// --format ("json|csv|h5").
+void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
+                        const std::string& formats);
+
+/// Writes `text` to `out` (a file, created or truncated) or stdout when `out` is empty.
+/// IoError if the file cannot be written.
+void emit(const std::string& text, const std::string& out);
+/// JSON compactly on one line, then a newline.
+void emit(const nlohmann::json& j, const std::string& out);
+
+/// "drumbeat-analyze: warning: …" on stderr for every grid whose cell size is outside 1.5–2 ×
+/// the media diameter.
+void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter);
+
+/// Grids of the request for this run's drum.
+[[nodiscard]] std::vector<Grid> make_grids(const std::vector<GridSpec>& specs,
+                                           const schema::RunMeta& meta);
+
+/// CSV cell of a number (17 significant digits) or an empty cell.
+[[nodiscard]] std::string csv_value(const std::optional<double>& v);
+
+} // namespace drumbeat::analyzer::app

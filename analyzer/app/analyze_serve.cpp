@@ -1,0 +1,80 @@
+// drumbeat-analyze serve --bind ENDPOINT --data-dir DIR: the JSON query service over ZeroMQ
+// (docs/SERVICE_PROTOCOL.md).
+#include "commands.hpp"
+#include "drumbeat/analyzer/query_server.hpp"
+#include "drumbeat/analyzer/query_service.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <fmt/format.h>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+namespace drumbeat::analyzer::app {
+
+namespace {
+
+QueryServer* g_server = nullptr;
+
+extern "C" void on_serve_signal(int /*signal*/) {
+    if (g_server != nullptr) {
+        g_server->stop(); // an atomic store: async-signal-safe
+    }
+}
+
+struct ServeArgs {
+    std::string bind = "tcp://127.0.0.1:5557";
+    std::string data_dir;
+    bool allow_remote = false;
+    bool allow_shutdown = false;
+    double cache_mib = 2048.0;
+    ServiceLimits limits;
+};
+
+void run_serve(const ServeArgs& a) {
+    QueryServiceOptions o;
+    o.data_dir = a.data_dir;
+    o.limits = a.limits;
+    o.allow_shutdown = a.allow_shutdown;
+    o.cache_bytes = static_cast<std::size_t>(a.cache_mib * 1024.0 * 1024.0);
+    QueryService service(o);
+    QueryServer server(service, {a.bind, a.allow_remote, std::chrono::milliseconds(100)});
+    std::cerr << fmt::format("drumbeat-analyze serve: {} on {} (cache {} MiB{})\n",
+                             service.data_directory().root().string(), server.endpoint(),
+                             a.cache_mib, a.allow_shutdown ? ", shutdown allowed" : "");
+    g_server = &server;
+    const auto previous_int = std::signal(SIGINT, on_serve_signal);
+    const auto previous_term = std::signal(SIGTERM, on_serve_signal);
+    const std::uint64_t answered = server.serve();
+    std::signal(SIGINT, previous_int);
+    std::signal(SIGTERM, previous_term);
+    g_server = nullptr;
+    std::cerr << fmt::format("drumbeat-analyze serve: stopped after {} requests\n", answered);
+}
+
+} // namespace
+
+void add_serve_command(CLI::App& app) {
+    auto a = std::make_shared<ServeArgs>();
+    auto* sub = app.add_subcommand("serve", "JSON request/reply query service over ZeroMQ on "
+                                            "the runs of a data directory");
+    sub->add_option("--bind", a->bind,
+                    "ZeroMQ endpoint to bind (default tcp://127.0.0.1:5557; loopback only "
+                    "unless --allow-remote)");
+    sub->add_option("--data-dir", a->data_dir, "directory whose run files can be queried")
+        ->required();
+    sub->add_flag("--allow-remote", a->allow_remote, "allow a bind reachable from other hosts");
+    sub->add_flag("--allow-shutdown", a->allow_shutdown, "accept {\"op\": \"shutdown\"}");
+    sub->add_option("--cache-mib", a->cache_mib, "memory for loaded runs, MiB (default 2048)")
+        ->check(CLI::PositiveNumber);
+    sub->add_option("--max-request-bytes", a->limits.max_request_bytes,
+                    "largest request (default 65536)");
+    sub->add_option("--max-grid-n", a->limits.max_grid_n, "largest n/axial (default 200)");
+    sub->add_option("--max-grid-cells", a->limits.max_grid_cells,
+                    "most cells of one grid (default 8000000)");
+    sub->add_option("--max-windows", a->limits.max_windows, "most windows (default 64)");
+    sub->callback([a] { run_serve(*a); });
+}
+
+} // namespace drumbeat::analyzer::app

@@ -1,0 +1,125 @@
+/// drumbeat-analyze spectrum: energy histograms with log bins chosen at analysis time, per pair
+/// type and window, and the paper's Monte Carlo estimator as an option (DESIGN §6).
+#include "analyze_options.hpp"
+#include "commands.hpp"
+#include "drumbeat/analyzer/energy_spectrum.hpp"
+#include "drumbeat/analyzer/monte_carlo_estimator.hpp"
+#include "drumbeat/analyzer/pair_selection.hpp"
+#include "drumbeat/schema/error.hpp"
+
+#include <chrono>
+#include <fmt/format.h>
+#include <memory>
+#include <sstream>
+
+namespace drumbeat::analyzer::app {
+
+namespace {
+
+struct SpectrumArgs {
+    std::string run;
+    AnalysisOptions options;
+    int bins = 60;
+    double e_min = 1e-12;
+    double e_max = 1.0;
+    std::string estimator = "exact";
+    std::uint64_t samples = 1000;
+    std::uint64_t seed = 1;
+};
+
+void run_spectrum(const SpectrumArgs& a) {
+    const auto src = FileSource::open(a.run);
+    const auto& meta = src.meta();
+    const auto req = resolve(a.options, meta, src.span(), src.path().string(),
+                             {OutputFormat::json, OutputFormat::csv});
+    if (a.estimator != "exact" && a.estimator != "mc") {
+        throw ConfigError("--estimator",
+                          fmt::format("unknown estimator '{}'; allowed: exact, mc", a.estimator));
+    }
+    const bool mc = a.estimator == "mc";
+    if (mc && a.samples < 1) {
+        throw ConfigError("--samples", "bad value 0; allowed: an integer >= 1");
+    }
+    const LogBins bins(a.e_min, a.e_max, a.bins);
+    const PairSelection pairs(meta.pairs, req.pair_list);
+    std::vector<EnergySpectrum> spectra;
+    std::vector<MonteCarloEstimator> estimators;
+    const Grid grid(req.grids.front(), meta.drum_diameter, meta.drum_length);
+    for (const auto& w : req.windows) {
+        spectra.emplace_back(meta.pairs, pairs, bins, w);
+        if (mc) {
+            estimators.emplace_back(grid, w, pairs);
+        }
+    }
+    src.for_each_event_batch(req.windows, [&](const schema::EventBatch& b) {
+        for (auto& s : spectra) {
+            s.add(b);
+        }
+        for (auto& e : estimators) {
+            e.add(b);
+        }
+    });
+    nlohmann::json out = nlohmann::json::array();
+    std::ostringstream csv;
+    csv << "pair,window,bin,e_lo,e_hi,count,energy\n";
+    for (std::size_t w = 0; w < spectra.size(); ++w) {
+        const auto& win = req.windows[w];
+        auto j = to_json(spectra[w]);
+        j["run"] = meta.run_id;
+        j["window"] = {win.t0, win.t1};
+        j["pairs"] = pairs.names();
+        j["bins"] = a.bins;
+        j["emin"] = a.e_min;
+        j["emax"] = a.e_max;
+        j["estimator"] = a.estimator;
+        if (mc) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const auto r = estimators[w].estimate(a.samples, a.seed);
+            const double seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            j["monte_carlo"] = {{"grid", {{"n", grid.n_i()}, {"axial", grid.n_z()}}},
+                                {"samples_per_region", r.samples_per_region},
+                                {"seed", r.seed},
+                                {"exact", r.exact},
+                                {"estimate", r.estimate},
+                                {"standard_error", r.standard_error},
+                                {"seconds", seconds}};
+        }
+        const std::string wl = fmt::format("{}:{}", win.t0, win.t1);
+        for (const auto& h : spectra[w].histograms()) {
+            for (int b = 0; b < bins.bins(); ++b) {
+                const auto k = static_cast<std::size_t>(b);
+                csv << fmt::format("{},{},{},{:.17g},{:.17g},{},{:.17g}\n", h.pair, wl, b,
+                                   bins.edge(b), bins.edge(b + 1), h.counts[k], h.energy[k]);
+            }
+        }
+        out.push_back(std::move(j));
+    }
+    if (req.format == OutputFormat::csv) {
+        emit(csv.str(), req.out);
+    } else {
+        emit(out.size() == 1 ? out[0] : out, req.out);
+    }
+}
+
+} // namespace
+
+void add_spectrum_command(CLI::App& app) {
+    auto a = std::make_shared<SpectrumArgs>();
+    auto* sub = app.add_subcommand("spectrum", "histograms of event energies (log bins) per pair "
+                                               "type and window; Monte Carlo estimator option");
+    sub->add_option("run", a->run, "run file (HDF5)")->required();
+    sub->add_option("--bins", a->bins, "number of log bins B (default 60)");
+    sub->add_option("--emin", a->e_min, "lower edge of the first bin, J (default 1e-12)");
+    sub->add_option("--emax", a->e_max, "upper edge of the last bin, J (default 1)");
+    sub->add_option("--estimator", a->estimator,
+                    "exact (default) or mc (the paper's Monte "
+                    "Carlo estimate of the regional energy)");
+    sub->add_option("--samples", a->samples, "mc: draws per region K (default 1000)");
+    sub->add_option("--seed", a->seed, "mc: seed (default 1)");
+    add_common_options(*sub, a->options, opt::grid | opt::window | opt::pairs | opt::output,
+                       "json|csv");
+    sub->callback([a] { run_spectrum(*a); });
+}
+
+} // namespace drumbeat::analyzer::app

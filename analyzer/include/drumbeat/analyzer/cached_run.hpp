@@ -1,0 +1,56 @@
+#pragma once
+/// @file cached_run.hpp
+/// A run file held in memory for the query service: the event columns the RRTE needs (time f8,
+/// position f4×3, pair u1, total energy f4: 25 bytes per event) and the frames, so a repeated
+/// query on another grid or window costs one pass over memory instead of a file read.
+///
+/// replay() feeds a RegionAccumulator exactly what FileSource::replay would: the events of the
+/// disjoint union of its windows (rows found by binary search on the time column) in file
+/// order, in batches, and the frames whose time lies in a window. The accumulator's sums are
+/// sequential per cell in event order, so the result equals the file replay bit for bit.
+#include "drumbeat/analyzer/region_accumulator.hpp"
+#include "drumbeat/analyzer/time_window.hpp"
+#include "drumbeat/schema/frame.hpp"
+#include "drumbeat/schema/run_meta.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace drumbeat::analyzer {
+
+class CachedRun {
+public:
+    /// Reads `path` whole (IoError / SchemaMismatch from the schema reader).
+    static CachedRun load(const std::filesystem::path& path);
+
+    [[nodiscard]] const std::filesystem::path& path() const noexcept { return m_path; }
+    [[nodiscard]] const schema::RunMeta& meta() const noexcept { return m_meta; }
+    [[nodiscard]] bool complete() const noexcept { return m_complete; }
+    [[nodiscard]] double end_time() const noexcept { return m_end_time; }
+    /// [start, end) exactly as FileSource::span().
+    [[nodiscard]] TimeWindow span() const noexcept { return m_span; }
+    [[nodiscard]] std::size_t event_count() const noexcept { return m_time.size(); }
+    [[nodiscard]] const std::vector<schema::Frame>& frames() const noexcept { return m_frames; }
+    /// Bytes held (columns + frames + particle table).
+    [[nodiscard]] std::size_t bytes() const noexcept;
+
+    /// Indices of the frames with t0 <= t < t1 for some window, ascending.
+    [[nodiscard]] std::vector<std::size_t> frames_in(const std::vector<TimeWindow>& windows) const;
+    /// Feeds the accumulator its windows' events and frames; returns the events delivered.
+    std::uint64_t replay(RegionAccumulator& accumulator, std::size_t batch_rows = 65536) const;
+
+private:
+    std::filesystem::path m_path;
+    schema::RunMeta m_meta;
+    bool m_complete = false;
+    double m_end_time = 0.0;
+    TimeWindow m_span;
+    std::vector<double> m_time;       ///< s
+    std::vector<float> m_position;    ///< m, x y z per event
+    std::vector<std::uint8_t> m_pair; ///< pair index
+    std::vector<float> m_energy;      ///< J, the stored total
+    std::vector<schema::Frame> m_frames;
+};
+
+} // namespace drumbeat::analyzer

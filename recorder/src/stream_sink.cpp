@@ -1,0 +1,323 @@
+#include "drumbeat/recorder/stream_sink.hpp"
+
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/version.hpp"
+#include "drumbeat/schema/wire_encoder.hpp"
+#include "zmq_transport.hpp"
+
+#include <span>
+#include <thread>
+
+namespace drumbeat::recorder {
+
+namespace {
+
+constexpr std::size_t kMaxBatchEvents = std::size_t{1} << 24; // the decoder's default limit
+
+void check_options(const StreamSinkOptions& o) {
+    if (o.batch_events == 0 || o.batch_events > kMaxBatchEvents) {
+        throw ConfigError("", "stream sink option batch_events = " +
+                                  std::to_string(o.batch_events) + "; allowed: 1 .. 16777216");
+    }
+    if (o.high_water_mark <= 0) {
+        throw ConfigError("", "stream sink option high_water_mark = " +
+                                  std::to_string(o.high_water_mark) + "; allowed: > 0 messages");
+    }
+    if (o.linger.count() < 0 || o.bye_timeout.count() < 0 || o.join_wait.count() < 0) {
+        throw ConfigError("", "stream sink options linger, bye_timeout and join_wait must be "
+                              ">= 0 ms");
+    }
+}
+
+std::uint64_t message_bytes(const schema::WireMessage& m) noexcept {
+    std::uint64_t n = 0;
+    for (const auto& part : m) {
+        n += part.size();
+    }
+    return n;
+}
+
+} // namespace
+
+struct StreamSink::Impl {
+    using Clock = std::chrono::steady_clock;
+
+    StreamEndpoint spec;
+    StreamSinkOptions options;
+    zmq::context_t context{1};
+    zmq::socket_t socket;
+    zmq::socket_t monitor; // PUSH only: connection events of `socket` (ZMQ_EVENT_DISCONNECTED)
+    std::string bound;
+    StreamSinkStats stats;
+
+    std::optional<schema::WireEncoder> encoder;
+    schema::RunMeta meta; // kept in PUB mode for repeated hellos
+    bool ended = false;
+    Clock::time_point last_hello{};
+
+    schema::EventBatch pending;
+    bool ids_known = false;
+    bool has_ids = false;
+    double last_time = 0;
+
+    Impl(const StreamEndpoint& endpoint, const StreamSinkOptions& o) : spec(endpoint), options(o) {
+        check_options(options);
+        const bool pub = spec.mode == StreamMode::pub_bind;
+        try {
+            socket = zmq::socket_t(context, pub ? zmq::socket_type::pub : zmq::socket_type::push);
+            socket.set(zmq::sockopt::sndhwm, options.high_water_mark);
+            socket.set(zmq::sockopt::linger, detail::to_zmq_ms(options.linger));
+            socket.set(zmq::sockopt::sndtimeo, pub ? 0 : detail::to_zmq_ms(options.send_timeout));
+            if (pub) {
+                socket.bind(spec.address);
+            } else {
+                // Watch for the receiver closing its end: after the bye that is the only sign
+                // that everything arrived (see end_run).
+                constexpr const char* kMonitor = "inproc://drumbeat-stream-sink-monitor";
+                if (zmq_socket_monitor(socket.handle(), kMonitor, ZMQ_EVENT_DISCONNECTED) != 0) {
+                    throw zmq::error_t();
+                }
+                monitor = zmq::socket_t(context, zmq::socket_type::pair);
+                monitor.set(zmq::sockopt::linger, 0);
+                monitor.connect(kMonitor);
+                socket.connect(spec.address);
+            }
+            bound = detail::last_endpoint(socket);
+        } catch (const zmq::error_t& e) {
+            throw IoError(std::string("stream sink: cannot ") + (pub ? "bind" : "connect to") +
+                          " '" + spec.address + "': " + e.what());
+        }
+        pending.events.reserve(options.batch_events);
+    }
+
+    void require_open(const char* what) const {
+        if (!encoder) {
+            throw InternalError(std::string("StreamSink::") + what + " before begin_run");
+        }
+        if (ended) {
+            throw InternalError(std::string("StreamSink::") + what + " after end_run");
+        }
+    }
+
+    /// Hands one message to ZeroMQ (see the header for what blocks and what drops).
+    /// PUB: repeats the hello when it is due. Called before a message is ENCODED, so that
+    /// sequence numbers go out in order.
+    void maybe_repeat_hello() {
+        if (spec.mode == StreamMode::pub_bind && options.hello_interval.count() > 0 &&
+            Clock::now() - last_hello >= options.hello_interval) {
+            send_hello();
+        }
+    }
+
+    void send(schema::WireMessage&& message) {
+        const bool pub = spec.mode == StreamMode::pub_bind;
+        const std::uint64_t bytes = message_bytes(message);
+        bool queued = false;
+        try {
+            queued = detail::send_message(socket, std::move(message), pub);
+        } catch (const zmq::error_t& e) {
+            throw IoError("stream sink '" + spec.to_string() + "': send failed: " + e.what());
+        }
+        if (!queued) {
+            if (pub) {
+                ++stats.not_queued;
+                return;
+            }
+            throw IoError("stream sink '" + spec.to_string() + "': the receiver took nothing for " +
+                          std::to_string(options.send_timeout.count()) +
+                          " ms (send_timeout); is drumbeat-record still running?");
+        }
+        ++stats.messages;
+        stats.bytes += bytes;
+    }
+
+    /// Counts the disconnections reported so far without waiting; with `wait` > 0, waits up to
+    /// that long for one more. Returns true if one came (while waiting).
+    bool disconnected(std::chrono::milliseconds wait) {
+        std::vector<zmq::message_t> parts;
+        while (detail::receive_message(monitor, parts, std::chrono::milliseconds(0))) {
+        }
+        if (wait.count() <= 0) {
+            return false;
+        }
+        return detail::receive_message(monitor, parts, wait);
+    }
+
+    void send_hello() {
+        last_hello = Clock::now();
+        ++stats.hellos;
+        send(encoder->hello(meta));
+    }
+
+    void send_pending() {
+        if (pending.empty()) {
+            return;
+        }
+        maybe_repeat_hello();
+        schema::WireMessage m = encoder->events(pending);
+        stats.events += pending.size();
+        pending.clear();
+        send(std::move(m));
+    }
+
+    void add_events(const schema::EventBatch& batch) {
+        batch.validate();
+        if (batch.empty()) {
+            return;
+        }
+        if (ids_known && has_ids != batch.has_ids()) {
+            throw SchemaMismatch("stream sink: a batch " +
+                                 std::string(batch.has_ids() ? "with" : "without") +
+                                 " particle ids after batches " + (has_ids ? "with" : "without") +
+                                 " them; allowed: the same for the whole run");
+        }
+        if (ids_known && batch.events.front().time < last_time) {
+            throw SchemaMismatch(
+                "stream sink: batch starts at t = " + std::to_string(batch.events.front().time) +
+                " s, before the previous batch ended (t = " + std::to_string(last_time) +
+                " s); allowed: time order");
+        }
+        ids_known = true;
+        has_ids = batch.has_ids();
+        last_time = batch.events.back().time;
+        std::size_t at = 0;
+        while (at < batch.size()) {
+            const std::size_t room = options.batch_events - pending.size();
+            const std::size_t take = std::min(room, batch.size() - at);
+            const auto first = batch.events.begin() + static_cast<std::ptrdiff_t>(at);
+            pending.events.insert(pending.events.end(), first,
+                                  first + static_cast<std::ptrdiff_t>(take));
+            if (has_ids) {
+                const auto id0 = batch.ids.begin() + static_cast<std::ptrdiff_t>(at);
+                pending.ids.insert(pending.ids.end(), id0, id0 + static_cast<std::ptrdiff_t>(take));
+            }
+            at += take;
+            if (pending.size() == options.batch_events) {
+                send_pending();
+            }
+        }
+    }
+};
+
+StreamSink::StreamSink(std::string_view spec, const StreamSinkOptions& options)
+    : StreamSink(StreamEndpoint::parse(spec), options) {}
+
+StreamSink::StreamSink(const StreamEndpoint& endpoint, const StreamSinkOptions& options)
+    : m_impl(std::make_unique<Impl>(endpoint, options)) {}
+
+StreamSink::StreamSink(StreamSink&&) noexcept = default;
+StreamSink& StreamSink::operator=(StreamSink&&) noexcept = default;
+StreamSink::~StreamSink() = default;
+
+void StreamSink::begin_run(const schema::RunMeta& meta) {
+    Impl& s = *m_impl;
+    if (s.encoder) {
+        throw InternalError("StreamSink::begin_run called twice");
+    }
+    if (meta.schema_version != schema::kSchemaVersion) {
+        throw SchemaMismatch(
+            "stream sink: run meta schema_version " + std::to_string(meta.schema_version) +
+            "; this drumbeat speaks version " + std::to_string(schema::kSchemaVersion));
+    }
+    s.encoder.emplace(schema::RunId::from_hex(meta.run_id));
+    s.meta = meta;
+    if (s.spec.mode == StreamMode::pub_bind && s.options.join_wait.count() > 0) {
+        std::this_thread::sleep_for(s.options.join_wait);
+    }
+    s.send_hello();
+    if (s.spec.mode == StreamMode::push_connect) {
+        s.meta = {}; // never repeated on PUSH: free the particle table
+    }
+}
+
+void StreamSink::write_events(const schema::EventBatch& batch) {
+    m_impl->require_open("write_events");
+    m_impl->add_events(batch);
+}
+
+void StreamSink::write_frame(const schema::Frame& frame) {
+    Impl& s = *m_impl;
+    s.require_open("write_frame");
+    s.send_pending();
+    s.maybe_repeat_hello();
+    schema::WireMessage m = s.encoder->frame(frame);
+    ++s.stats.frames;
+    s.send(std::move(m));
+}
+
+void StreamSink::write_ledger(const schema::LedgerRecord& row) {
+    Impl& s = *m_impl;
+    s.require_open("write_ledger");
+    s.send_pending();
+    s.maybe_repeat_hello();
+    schema::WireMessage m = s.encoder->ledger(std::span(&row, 1));
+    ++s.stats.ledger_rows;
+    s.send(std::move(m));
+}
+
+void StreamSink::flush() {
+    m_impl->require_open("flush");
+    m_impl->send_pending();
+}
+
+void StreamSink::end_run(const RunStatus& status) {
+    Impl& s = *m_impl;
+    s.require_open("end_run");
+    s.send_pending();
+    schema::StreamTotals totals;
+    totals.complete = status.complete;
+    totals.reason = status.reason.empty() && status.complete ? "complete" : status.reason;
+    totals.end_time = status.end_time;
+    totals.events = s.stats.events;
+    totals.frames = s.stats.frames;
+    totals.ledger_rows = s.stats.ledger_rows;
+    schema::WireMessage bye = s.encoder->bye(totals);
+    s.ended = true;
+    const std::uint64_t bytes = message_bytes(bye);
+    const bool push = s.spec.mode == StreamMode::push_connect;
+    bool queued = false;
+    try {
+        if (push) {
+            s.disconnected(std::chrono::milliseconds(0)); // forget earlier reconnections
+        }
+        s.socket.set(zmq::sockopt::sndtimeo, detail::to_zmq_ms(s.options.bye_timeout));
+        queued = detail::send_message(s.socket, std::move(bye), false);
+        // ZeroMQ has no delivery receipt, and a PULL that is behind (its queue at the high-water
+        // mark) loses what it had buffered if the sender closes first (seen with libzmq 4.3 on
+        // ipc and tcp). So the sender waits for the receiver to close its end, which a
+        // recorder does once it has read the bye (and with it everything before it).
+        if (push && queued) {
+            s.stats.receiver_closed = s.disconnected(s.options.linger);
+        }
+    } catch (const zmq::error_t& e) {
+        s.socket.close();
+        throw IoError("stream sink '" + s.spec.to_string() + "': sending bye failed: " + e.what());
+    }
+    if (s.monitor.handle() != nullptr) {
+        zmq_socket_monitor(s.socket.handle(), nullptr, 0);
+        s.monitor.close();
+    }
+    s.socket.close();
+    s.context.close(); // waits while ZeroMQ delivers what is queued, for up to `linger`
+    if (!queued) {
+        throw IoError("stream sink '" + s.spec.to_string() +
+                      "': the receiver did not take the bye "
+                      "within " +
+                      std::to_string(s.options.bye_timeout.count()) +
+                      " ms (bye_timeout); it may have stopped before the end of the run");
+    }
+    ++s.stats.messages;
+    s.stats.bytes += bytes;
+}
+
+const StreamEndpoint& StreamSink::endpoint_spec() const noexcept {
+    return m_impl->spec;
+}
+std::string StreamSink::endpoint() const {
+    return m_impl->bound;
+}
+const StreamSinkStats& StreamSink::stats() const noexcept {
+    return m_impl->stats;
+}
+
+} // namespace drumbeat::recorder

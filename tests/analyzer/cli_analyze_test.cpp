@@ -1,0 +1,240 @@
+// drumbeat-analyze end to end (fork/exec through std::system): the JSON numbers of the file
+// subcommands against values computed here from the synthetic run's chosen inputs, and the
+// exit code 2 with one clear line for bad input. Needs bin/drumbeat-analyze (built first:
+// tests/scripts/cli_analyze.cmake adds the dependency).
+#include "drumbeat/schema/run_file_writer.hpp"
+#include "file_test_runs.hpp"
+#include "test_paths.hpp"
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <fstream>
+#include <hdf5.h>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <sys/wait.h>
+
+using namespace drumbeat;
+using drumbeat::test::Cell;
+
+namespace {
+
+struct Result {
+    int rc = -1;
+    std::string out;
+    std::string err;
+};
+
+std::string slurp(const std::filesystem::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+const std::filesystem::path& dir() {
+    static const auto d = test::fresh_temp_dir("cli-analyze");
+    return d;
+}
+
+std::string known() {
+    static const auto path = [] {
+        const auto p = dir() / "known.h5";
+        test::write_known_run(p);
+        return p.string();
+    }();
+    return path;
+}
+
+Result analyze(const std::string& args) {
+    const auto bin = std::filesystem::path(DRUMBEAT_BINARY_DIR) / "bin" / "drumbeat-analyze";
+    const auto out = dir() / "stdout.txt";
+    const auto err = dir() / "stderr.txt";
+    const std::string cmd =
+        bin.string() + " " + args + " > " + out.string() + " 2> " + err.string();
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+nlohmann::json json_of(const std::string& args) {
+    const auto r = analyze(args);
+    INFO(args << "\nstderr: " << r.err);
+    REQUIRE(r.rc == 0);
+    return nlohmann::json::parse(r.out);
+}
+
+void expect_bad(const std::string& args, const std::string& word) {
+    const auto r = analyze(args);
+    INFO(args << "\nstderr: " << r.err);
+    CHECK(r.rc == 2);
+    CHECK(r.err.rfind("drumbeat-analyze: error: ", 0) == 0);
+    CHECK(r.err.find(word) != std::string::npos);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+}
+
+double e_cells(const std::function<bool(Cell)>& in) {
+    return test::chosen_energy(1, in);
+}
+
+} // namespace
+
+TEST_CASE("CLI rrte prints the DESIGN §7 JSON with the known numbers", "[integration]") {
+    const auto j = json_of("rrte " + known() + " --grid 20 --window 0.2:0.6 --normalize none");
+    CHECK(j["grid"]["n"] == 20);
+    CHECK(j["grid"]["axial"] == 10);
+    CHECK(j["window"][0] == 0.2);
+    CHECK(j["window"][1] == 0.6);
+    CHECK(j["pairs"] == nlohmann::json::array({"abrasive-media"}));
+    CHECK(j["events"] == 380);
+    const double e = e_cells([](Cell) { return true; });
+    CHECK(j["energy"].get<double>() == Approx(e).epsilon(1e-12));
+    CHECK(j["total_rrte"].get<double>() == Approx(e / (6 * 0.4)).epsilon(1e-12));
+    CHECK(j["normalize"] == "none");
+    CHECK(j["time_norm"] == "duration");
+    CHECK(j["radial"][10][11].get<double>() == Approx(50 * 5e-4 / 0.4).epsilon(1e-6));
+    CHECK(j["axial"][10][5].get<double>() == Approx((200 * 2e-3 + 50 * 5e-4) / 0.4).epsilon(1e-6));
+
+    // Default normalisation (region): empty cells are null; frames normalisation divides by F.
+    const auto r = json_of("rrte " + known() + " --window 0.2:0.6 --time-norm frames");
+    CHECK(r["radial"][0][0].is_null());
+    CHECK(r["radial"][3][4].get<double>() == Approx(100 * 1e-3 / (2 * 4)).epsilon(1e-6));
+    CHECK(r["time_norm"] == "frames");
+}
+
+TEST_CASE("CLI rrte: several grids and windows give an array; pairs filter", "[integration]") {
+    const auto j = json_of("rrte " + known() +
+                           " --grid 10 --grid 20x20x5 --window 0.2:0.4 --window 0.4:0.6 "
+                           "--normalize none --pairs media-wall,abrasive-media");
+    REQUIRE(j.is_array());
+    REQUIRE(j.size() == 4);
+    CHECK(j[2]["grid"]["axial"] == 5);
+    CHECK(j[0]["grid"]["axial"] == 5); // N' = round(0.1 * 10 / 0.2)
+    const double e = e_cells([](Cell) { return true; }) + 40 * 1.0;
+    CHECK(j[0]["energy"].get<double>() + j[1]["energy"].get<double>() == Approx(e).epsilon(1e-9));
+    CHECK(j[0]["events"].get<int>() + j[1]["events"].get<int>() == 420);
+}
+
+TEST_CASE("CLI rrte CSV and HDF5 outputs", "[integration]") {
+    const auto r = analyze("rrte " + known() + " --window 0.2:0.6 --normalize none --format csv");
+    REQUIRE(r.rc == 0);
+    CHECK(r.out.rfind("grid,window,map,i,j_or_z,value\n", 0) == 0);
+    // 400 radial + 200 axial rows + header.
+    CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 601);
+    CHECK(r.out.find("20x20x10,0.2:0.6,radial,10,11,0.0625") != std::string::npos);
+
+    const auto h5 = dir() / "maps.h5";
+    const auto h = analyze("rrte " + known() +
+                           " --window 0.2:0.6 --normalize none --format h5 "
+                           "--out " +
+                           h5.string());
+    REQUIRE(h.rc == 0);
+    const hid_t f = H5Fopen(h5.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    const hid_t d = H5Dopen2(f, "/rrte/000/axial", H5P_DEFAULT);
+    REQUIRE(d >= 0);
+    std::vector<double> axial(200);
+    REQUIRE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, axial.data()) >= 0);
+    CHECK(axial[10 * 10 + 5] == Approx((200 * 2e-3 + 50 * 5e-4) / 0.4).epsilon(1e-6));
+    H5Dclose(d);
+    H5Fclose(f);
+}
+
+TEST_CASE("CLI info, spectrum, compare, si, lacey, timeseries", "[integration]") {
+    const auto info = json_of("info " + known());
+    CHECK(info["run_id"] == "c0ffee");
+    CHECK(info["scene"] == "known-answers");
+    CHECK(info["particles"] == 6);
+    CHECK(info["events"] == 6421);
+    CHECK(info["pairs"][1]["name"] == "abrasive-media");
+    CHECK(info["pairs"][1]["events"] == 6001 + 380);
+    CHECK(info["pairs"][3]["events"] == 40);
+    CHECK(info["frames"]["count"] == 10);
+    CHECK(info["complete"] == true);
+    CHECK(info["schema_version"] == 1);
+
+    // Bins [1e-6, 1e-5, …, 1): 1e-3 and 2e-3 J in bin 3, 5e-4 and 7e-4 J in bin 2.
+    const auto sp = json_of("spectrum " + known() +
+                            " --window 0.2:0.6 --bins 6 --emin 1e-6 --emax 1 --estimator mc "
+                            "--samples 400 --seed 3");
+    const auto& counts = sp["histograms"][0]["counts"];
+    CHECK(counts[3] == 300);
+    CHECK(counts[2] == 80);
+    const auto& mc = sp["monte_carlo"];
+    const double exact = e_cells([](Cell) { return true; });
+    CHECK(mc["exact"].get<double>() == Approx(exact).epsilon(1e-9));
+    CHECK(std::fabs(mc["estimate"].get<double>() - exact) <=
+          4 * mc["standard_error"].get<double>() + 1e-12);
+
+    const auto cmp =
+        json_of("compare " + known() + " --window 0.2:0.4 --window 0.4:0.6 --normalize none");
+    REQUIRE(cmp["entries"].size() == 2);
+    REQUIRE(cmp["differences"].size() == 1);
+    const auto& e0 = cmp["entries"][0]["radial"];
+    const auto& e1 = cmp["entries"][1]["radial"];
+    const auto& dr = cmp["differences"][0]["radial"];
+    for (int i = 0; i < 20; ++i) {
+        for (int jj = 0; jj < 20; ++jj) {
+            CHECK(dr[i][jj].get<double>() ==
+                  Approx(e1[i][jj].get<double>() - e0[i][jj].get<double>()).margin(1e-15));
+        }
+    }
+    const auto cmpr = json_of("compare " + known() + " --window 0.2:0.4 --window 0.4:0.6");
+    CHECK(cmpr["differences"][0]["radial"][0][0].is_null()); // undefined in both
+
+    const auto si = json_of("si " + known());
+    CHECK(si["frames"].size() == 10);
+    CHECK(si["frames"][0]["media_fraction"].size() == 10);
+    const auto la = json_of("lacey " + known() + " --window 0.2:0.6 --min-particles 1");
+    CHECK(la["frames"].size() == 4);
+    // Windows [0, .3) [.25, .55) [.5, .8): the middle one holds chosen events only.
+    const auto ts = json_of("timeseries " + known() + " --width 0.3 --step 0.25");
+    REQUIRE(ts["points"].size() == 3);
+    double e_mid = 0.0;
+    for (const auto& ev : test::chosen_events()) {
+        if (ev.pair == 1 && ev.time >= 0.25 && ev.time < 0.55) {
+            e_mid += ev.energy_normal;
+        }
+    }
+    CHECK(ts["points"][1]["energy"].get<double>() == Approx(e_mid).epsilon(1e-9));
+    CHECK(ts["points"][1]["total_rrte"].get<double>() == Approx(e_mid / (6 * 0.3)).epsilon(1e-9));
+    CHECK(ts["points"][1]["si_time"] == 0.4);
+    CHECK(ts["points"][0]["energy"].get<double>() > 1e20);
+}
+
+TEST_CASE("CLI bad input: exit 2 with one clear line", "[integration]") {
+    const std::string run = known();
+    expect_bad("rrte " + run + " --grid 20x", "--grid");
+    expect_bad("rrte " + run + " --window 0.5:0.5", "T1 must be greater");
+    expect_bad("rrte " + run + " --window 0.5:3", "outside the run");
+    expect_bad("rrte " + run + " --pairs media-glass", "abrasive-media");
+    expect_bad("rrte " + run + " --normalize area", "--normalize");
+    expect_bad("rrte " + run + " --format xml", "--format");
+    expect_bad("rrte " + (dir() / "missing.h5").string(), "missing.h5");
+    const auto text = dir() / "not.h5";
+    std::ofstream(text) << "not an HDF5 file\n";
+    expect_bad("info " + text.string(), "not.h5");
+    expect_bad("rrte", "run");
+    expect_bad("frobnicate " + run, "frobnicate");
+    // Another schema version: rewrite the attribute of a copy.
+    const auto v7 = dir() / "v7.h5";
+    std::filesystem::copy_file(run, v7, std::filesystem::copy_options::overwrite_existing);
+    const hid_t f = H5Fopen(v7.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    const hid_t g = H5Gopen2(f, "/meta", H5P_DEFAULT);
+    REQUIRE(g >= 0);
+    const hid_t a = H5Aopen(g, "schema_version", H5P_DEFAULT);
+    REQUIRE(a >= 0);
+    const std::uint32_t seven = 7;
+    REQUIRE(H5Awrite(a, H5T_NATIVE_UINT32, &seven) >= 0);
+    H5Aclose(a);
+    H5Gclose(g);
+    REQUIRE(H5Fclose(f) >= 0);
+    expect_bad("rrte " + v7.string(), "version");
+    const auto help = analyze("rrte --help");
+    CHECK(help.rc == 0);
+    CHECK(help.out.find("--normalize") != std::string::npos);
+}
