@@ -8,6 +8,7 @@
 #include "drumbeat/analyzer/rrte_csv_output.hpp"
 #include "drumbeat/analyzer/rrte_h5_output.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_meta_json.hpp"
 
 #include <fmt/format.h>
 #include <memory>
@@ -63,13 +64,9 @@ nlohmann::json info_json(const FileSource& src) {
     }
     nlohmann::json species = nlohmann::json::array();
     for (std::size_t k = 0; k < meta.species.size(); ++k) {
-        const auto& s = meta.species[k];
-        species.push_back({{"name", s.name},
-                           {"role", s.role},
-                           {"material", s.material},
-                           {"diameter", s.diameter},
-                           {"density", s.density},
-                           {"particles", per_species[k]}});
+        nlohmann::json row = schema::species_to_json(meta.species[k]);
+        row["particles"] = per_species[k];
+        species.push_back(std::move(row));
     }
     nlohmann::json pairs = nlohmann::json::array();
     for (std::size_t k = 0; k < meta.pairs.size(); ++k) {

@@ -1,6 +1,7 @@
 #include "drumbeat/analyzer/query_service.hpp"
 
 #include "drumbeat/analyzer/service_error.hpp"
+#include "drumbeat/schema/run_meta_json.hpp"
 #include "drumbeat/schema/version.hpp"
 
 #include <fmt/format.h>
@@ -135,11 +136,7 @@ json QueryService::op_info(const json& request) {
     const schema::RunMeta& m = run->meta();
     json species = json::array();
     for (const auto& s : m.species) {
-        species.push_back({{"name", s.name},
-                           {"role", s.role},
-                           {"material", s.material},
-                           {"diameter", s.diameter},
-                           {"density", s.density}});
+        species.push_back(schema::species_to_json(s));
     }
     json pairs = json::array();
     for (const auto& p : m.pairs.entries()) {

@@ -171,14 +171,18 @@ ParticleTable read_particles(const json& root, std::size_t species) {
 
 } // namespace
 
+json species_to_json(const SpeciesInfo& s) {
+    return {{"name", s.name},
+            {"role", s.role},
+            {"material", s.material},
+            {"diameter", s.diameter},
+            {"density", s.density}};
+}
+
 json run_meta_to_json(const RunMeta& meta) {
     json species = json::array();
     for (const SpeciesInfo& s : meta.species) {
-        species.push_back({{"name", s.name},
-                           {"role", s.role},
-                           {"material", s.material},
-                           {"diameter", s.diameter},
-                           {"density", s.density}});
+        species.push_back(species_to_json(s));
     }
     json pairs = json::array();
     for (const PairEntry& e : meta.pairs.entries()) {

@@ -140,8 +140,8 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
     }
     fmt::print("simulated  {:.4f} s in {} steps of {}\n", sim.time(), run_steps,
                si(sim.time_step(), "s"));
-    fmt::print("wall time  {:.2f} s of rotation: {:.0f} steps/s, {:.3g} particle-steps/s\n", wall, steps / wall,
-               steps * static_cast<double>(sim.size()) / wall);
+    fmt::print("wall time  {:.2f} s of rotation: {:.0f} steps/s, {:.3g} particle-steps/s\n", wall,
+               steps / wall, steps * static_cast<double>(sim.size()) / wall);
     fmt::print("events     {} ({} frames, {} ledger rows)\n", watch.events, watch.frames,
                watch.ledger_rows);
     fmt::print("energy     drive work {:.6g} J, dissipated {:.6g} J (normal {:.4g}, tangential "
@@ -156,27 +156,22 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
 } // namespace
 
 int run_job(const RunOptions& options, const schema::Scene& scene) {
-    Simulation sim(scene);
-    place_particles(sim, scene);
-    for (const auto& w : sim.warnings()) {
-        fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
-    }
-
     recorder::FanOutSink sinks;
     auto watch_owner = std::make_unique<RunWatch>();
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
     add_output_sinks(sinks, options.out, options.streams);
 
+    Simulation sim(scene);
+    place_particles(sim, scene);
+    for (const auto& w : sim.warnings()) {
+        fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
+    }
+
     g_stop.store(false);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     sim.set_stop_flag(&g_stop);
-
-    // The sinks open before settling so that an unwritable --out fails at once.
-    schema::RunMeta meta = sim.run_meta();
-    meta.run_id = new_run_id();
-    sinks.begin_run(meta);
 
     double settled = 0;
     if (scene.particles.empty() && scene.time.settle_time > 0) {
@@ -184,6 +179,11 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                    scene.time.settle_time);
         settled = sim.settle(scene.time.settle_time);
     }
+    // The run starts after settling: a receiver's silence timeout then only covers the run.
+    // (An unwritable --out was already refused by add_output_sinks.)
+    schema::RunMeta meta = sim.run_meta();
+    meta.run_id = new_run_id();
+    sinks.begin_run(meta);
     sim.set_sink(&sinks);
 
     recorder::RunStatus status;

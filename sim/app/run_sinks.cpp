@@ -2,18 +2,50 @@
 
 #include "drumbeat/recorder/file_sink.hpp"
 #include "drumbeat/recorder/stream_sink.hpp"
+#include "drumbeat/schema/error.hpp"
 
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fmt/format.h>
 #include <memory>
 
 namespace drumbeat::sim::app {
 
+namespace {
+
+/// Fails at once (IoError naming the path) when `path` cannot be created or written, so that a
+/// bad --out is reported before the drum is filled and settled. Leaves no file behind.
+void check_writable(const std::filesystem::path& path) {
+    std::error_code ec;
+    const bool existed = std::filesystem::exists(path, ec);
+    std::FILE* f = std::fopen(path.c_str(), "ab");
+    if (f == nullptr) {
+        throw IoError(
+            fmt::format("cannot write the run file {}: {}", path.string(), std::strerror(errno)));
+    }
+    std::fclose(f);
+    if (!existed) {
+        std::filesystem::remove(path, ec);
+    }
+}
+
+} // namespace
+
 void add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
                       const std::vector<std::string>& streams) {
     if (!out.empty()) {
+        check_writable(out);
         sinks.add(std::make_unique<recorder::FileSink>(out));
     }
     for (const auto& spec : streams) {
-        sinks.add(std::make_unique<recorder::StreamSink>(spec));
+        // Lossless streams block while the receiver is busy (backpressure), but a receiver that
+        // takes nothing for a minute is gone: stop with a clear error rather than hang.
+        recorder::StreamSinkOptions options;
+        options.send_timeout = std::chrono::seconds(60);
+        sinks.add(std::make_unique<recorder::StreamSink>(spec, options));
     }
 }
 

@@ -1,17 +1,17 @@
 #include "drumbeat/sim/contact_properties.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/scene_figures.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
-#include <numbers>
 
 namespace drumbeat::sim {
 
 namespace {
 
 double young(double g, double nu) {
-    return 2.0 * g * (1.0 + nu);
+    return schema::SceneFigures::young_modulus(g, nu);
 }
 
 void fill_common(PairProperties& p, double restitution, double mu_s, double mu_r) {
@@ -29,8 +29,7 @@ double damping_beta(double restitution) {
         throw InternalError(
             fmt::format("restitution {} outside (0, 1] reached the contact model", restitution));
     }
-    const double ln_e = std::log(restitution);
-    return ln_e / std::sqrt(ln_e * ln_e + std::numbers::pi * std::numbers::pi);
+    return schema::SceneFigures::beta(restitution);
 }
 
 PairProperties PairProperties::particles(const ElasticBody& i, const ElasticBody& j,
@@ -61,17 +60,17 @@ PairProperties PairProperties::particle_wall(const ElasticBody& pb, double g_wal
     return p;
 }
 
+// The closed-form figures live once, in schema::SceneFigures (what `--check` prints).
 double rayleigh_time(double radius, double density, double shear_modulus, double poisson) {
-    return std::numbers::pi * radius * std::sqrt(density / shear_modulus) /
-           (0.1631 * poisson + 0.8766);
+    return schema::SceneFigures::rayleigh_time(radius, density, shear_modulus, poisson);
 }
 
 double hertz_contact_time(const PairProperties& p, double speed) {
-    return 2.8682 * std::pow(p.m_star * p.m_star / (p.r_star * p.e_star * p.e_star * speed), 0.2);
+    return schema::SceneFigures::hertz_contact_time(p.m_star, p.r_star, p.e_star, speed);
 }
 
 double hertz_peak_overlap(const PairProperties& p, double speed) {
-    return std::pow(15.0 * p.m_star * speed * speed / (16.0 * p.e_star * std::sqrt(p.r_star)), 0.4);
+    return schema::SceneFigures::hertz_peak_overlap(p.m_star, p.r_star, p.e_star, speed);
 }
 
 } // namespace drumbeat::sim

@@ -210,6 +210,10 @@ TEST_CASE("CLI bad input: exit 2 with one clear line", "[integration]") {
     expect_bad("rrte " + run + " --grid 20x", "--grid");
     expect_bad("rrte " + run + " --window 0.5:0.5", "T1 must be greater");
     expect_bad("rrte " + run + " --window 0.5:3", "outside the run");
+    // The run spans [0, 1): a window may pass its end by 0.1 % of the span (a run ends at n·Δt,
+    // up to Δt/2 short of its duration), not more.
+    CHECK(analyze("rrte " + run + " --window 0.5:1.0009").rc == 0);
+    expect_bad("rrte " + run + " --window 0.5:1.0011", "outside the run");
     expect_bad("rrte " + run + " --pairs media-glass", "abrasive-media");
     expect_bad("rrte " + run + " --normalize area", "--normalize");
     expect_bad("rrte " + run + " --format xml", "--format");

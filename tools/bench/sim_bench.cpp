@@ -12,6 +12,8 @@
 //   none    no sink: events are built and counted but not batched (events off)
 //   null    recorder::NullSink: events are built, batched and handed over, then discarded
 //   memory  recorder::MemorySink: events are kept in memory (cleared between repeats)
+//   file    recorder::FileSink: events go to an HDF5 run file (--file-out) on the writer thread;
+//           the figure against `null` is the recording overhead of drumbeat-sim --out
 // Each repeat calls Simulation::step() N times and flush_events() once; no frames or ledger rows
 // are written (drumbeat-sim writes one every output.frame_interval, ~3,900 steps here).
 //
@@ -23,6 +25,7 @@
 // --write-data FILE writes the state after the warm-up as a LAMMPS/LIGGGHTS data file
 // (atom_style sphere/granular: id type diameter density x y z, plus velocities), which
 // tools/bench/peers/run_peers.sh uses so that the peers start from the same bed.
+#include "drumbeat/recorder/file_sink.hpp"
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/recorder/null_sink.hpp"
 #include "drumbeat/schema/error.hpp"
@@ -38,8 +41,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <memory>
 #include <numbers>
 #include <omp.h>
 #include <sstream>
@@ -64,6 +69,7 @@ struct Options {
     double settle = 0.1;
     std::uint64_t warmup = 500;
     std::string sinks = "none,null,memory";
+    std::string file_out = "/tmp/drumbeat-sim-bench.h5";
     int threads = 1;
     bool sort = false;
     std::string write_data;
@@ -352,6 +358,13 @@ int run(const Options& o) {
     const auto modes = split(o.sinks);
     drumbeat::recorder::NullSink null_sink;
     drumbeat::recorder::MemorySink memory_sink;
+    std::unique_ptr<drumbeat::recorder::FileSink> file_sink;
+    if (std::find(modes.begin(), modes.end(), "file") != modes.end()) {
+        file_sink = std::make_unique<drumbeat::recorder::FileSink>(o.file_out);
+        auto meta = sim.run_meta();
+        meta.run_id = "00000000000000000000000000000001";
+        file_sink->begin_run(meta);
+    }
     std::vector<std::vector<Sample>> samples(modes.size());
     for (int r = 0; r < o.repeats; ++r) {
         for (std::size_t k = 0; k < modes.size(); ++k) {
@@ -361,9 +374,11 @@ int run(const Options& o) {
                 sink = &null_sink;
             } else if (modes[k] == "memory") {
                 sink = memory = &memory_sink;
+            } else if (modes[k] == "file") {
+                sink = file_sink.get();
             } else if (modes[k] != "none") {
                 throw drumbeat::ConfigError(
-                    "", fmt::format("--sink: unknown mode '{}'; allowed: none, null, memory",
+                    "", fmt::format("--sink: unknown mode '{}'; allowed: none, null, memory, file",
                                     modes[k]));
             }
             const Sample s = time_repeat(sim, o.steps, sink, memory);
@@ -374,6 +389,16 @@ int run(const Options& o) {
                        static_cast<double>(o.steps) / s.wall, s.events, s.builds);
             std::fflush(stdout);
         }
+    }
+    if (file_sink) {
+        drumbeat::recorder::RunStatus status;
+        status.events = file_sink->events_accepted();
+        file_sink->end_run(status);
+        const auto bytes = std::filesystem::file_size(o.file_out);
+        fmt::print("file       {}: {} events, {:.2f} B/event on disk (events, index, meta)\n",
+                   o.file_out, status.events,
+                   static_cast<double>(bytes) /
+                       static_cast<double>(std::max<std::uint64_t>(status.events, 1)));
     }
     const auto [pair_contacts, wall_contacts] =
         count_contacts(sim, scene.drum.diameter, scene.drum.length);
@@ -429,7 +454,8 @@ int main(int argc, char** argv) {
                    "settling time (s) with the drum at rest; shorter than the scene's "
                    "time.settle_time by default (0 = none)");
     app.add_option("--warmup", o.warmup, "untimed steps of rotation before timing");
-    app.add_option("--sink", o.sinks, "comma list of none|null|memory (none = events off)");
+    app.add_option("--sink", o.sinks, "comma list of none|null|memory|file (none = events off)");
+    app.add_option("--file-out", o.file_out, "run file of the `file` sink mode");
     app.add_option("--threads", o.threads, "OpenMP threads")->check(CLI::PositiveNumber);
     app.add_flag(
         "--sort", o.sort,

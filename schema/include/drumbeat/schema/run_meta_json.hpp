@@ -20,6 +20,9 @@ namespace drumbeat::schema {
 
 [[nodiscard]] nlohmann::json run_meta_to_json(const RunMeta& meta);
 
+/// One species row as JSON: {"name", "role", "material", "diameter", "density"} (m, kg/m³).
+[[nodiscard]] nlohmann::json species_to_json(const SpeciesInfo& species);
+
 /// Validates and converts. Throws SchemaMismatch naming the field by JSON pointer ("run meta
 /// /species/1/diameter: ...") when a key is missing, of the wrong type or out of range, and when
 /// schema_version is not kSchemaVersion. Allowed: run_id 32 hex digits; drum sizes, intervals,

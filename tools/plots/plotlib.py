@@ -1,0 +1,90 @@
+"""Shared helpers of the drumbeat plot scripts (tools/plots/*.py).
+
+Every script: argparse with --help; a missing, unreadable or wrong input file prints one line
+`<script>: error: <file>: <what>; expected <what is allowed>` on stderr and exits 2.
+Matplotlib runs with the Agg backend (no display needed).
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after use("Agg"))
+
+PROG = os.path.basename(sys.argv[0])
+
+
+def fail(message):
+    """Print one error line and exit 2 (bad input)."""
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+# Fields that must be JSON arrays wherever a script requires them.
+LISTS = {"frames", "points", "histograms", "edges", "radial", "axial", "window"}
+
+
+def load_json(path, subcommand, required):
+    """Load the JSON that `drumbeat-analyze <subcommand>` printed; check the top-level fields.
+
+    An array (several grids/windows) is returned as a list of objects, each checked."""
+    expected = f"expected the JSON of 'drumbeat-analyze {subcommand}'"
+    if not os.path.isfile(path):
+        fail(f"{path}: no such file; {expected}")
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        fail(f"{path}: not readable JSON ({e}); {expected}")
+    items = data if isinstance(data, list) else [data]
+    if not items:
+        fail(f"{path}: empty array; {expected}")
+    for item in items:
+        if not isinstance(item, dict):
+            fail(f"{path}: not a JSON object; {expected}")
+        missing = [k for k in required if k not in item]
+        if missing:
+            fail(f"{path}: no field {', '.join(repr(m) for m in missing)}; {expected}")
+        for k in LISTS.intersection(required):
+            if not isinstance(item[k], list):
+                fail(f"{path}: field '{k}' is not an array; {expected}")
+    return items
+
+
+def open_run(path):
+    """Open a drumbeat run file (HDF5) read-only; exit 2 if it is missing or not a run file."""
+    import h5py
+
+    if not os.path.isfile(path):
+        fail(f"{path}: no such file; expected a drumbeat run file (HDF5, docs/HDF5_LAYOUT.md)")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        fail(f"{path}: not an HDF5 file ({e}); expected a drumbeat run file")
+    if "meta" not in f or "schema_version" not in f["meta"].attrs:
+        fail(f"{path}: no /meta schema_version; expected a drumbeat run file (docs/HDF5_LAYOUT.md)")
+    return f
+
+
+def short_run(run_id):
+    """First 8 hex digits of a run id (titles)."""
+    if isinstance(run_id, bytes):
+        run_id = run_id.decode()
+    return str(run_id)[:8] if run_id else "?"
+
+
+def fmt_window(window):
+    return f"[{window[0]:.3g}, {window[1]:.3g}) s"
+
+
+def save(fig, out):
+    """Write the figure as PNG; exit 1 if the file cannot be written."""
+    try:
+        fig.savefig(out, dpi=120, bbox_inches="tight")
+    except OSError as e:
+        print(f"{PROG}: error: cannot write {out}: {e}", file=sys.stderr)
+        sys.exit(1)
+    plt.close(fig)
+    print(out)
