@@ -2,13 +2,14 @@
 // played into a sink, read back, and compared bit for bit (memcmp) with the events, frames and
 // ledger rebuilt independently from the generator (synthetic_run.hpp).
 //
-// To add a sink kind (e.g. "stream": StreamSink -> drumbeat-record -> file), add its name to the
-// GENERATE list below and a branch to record_with() that plays the run into it and returns what
-// the far end recorded.
+// Kinds: memory, file (FileSink -> RunFileReader), stream (StreamSink -> ZeroMQ PUSH/PULL over ipc
+// -> StreamRecorder, the logic of drumbeat-record -> FileSink -> RunFileReader). To add a kind, add
+// its name to the GENERATE list below and a branch to record_with().
 #include "drumbeat/recorder/file_sink.hpp"
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
+#include "stream_test_support.hpp"
 #include "synthetic_run.hpp"
 #include "test_paths.hpp"
 
@@ -104,6 +105,18 @@ RecordedRun record_with(const std::string& kind, const Player& play) {
         std::filesystem::remove_all(dir);
         return run;
     }
+    if (kind == "stream") {
+        const auto dir = test::fresh_temp_dir("sink-roundtrip-stream");
+        const auto path = dir / "run.h5";
+        {
+            recorder::FileSink sink(path);
+            const auto result = test::record_through_stream(play, sink, dir);
+            CHECK(result.complete());
+        }
+        RecordedRun run = read_file(path);
+        std::filesystem::remove_all(dir);
+        return run;
+    }
     FAIL("unknown sink kind " << kind);
     return {};
 }
@@ -111,10 +124,11 @@ RecordedRun record_with(const std::string& kind, const Player& play) {
 } // namespace
 
 TEST_CASE("every sink records the same seeded run bit for bit", "[integration]") {
-    const std::string kind = GENERATE(as<std::string>{}, "memory", "file");
+    const std::string kind = GENERATE(as<std::string>{}, "memory", "file", "stream");
     const bool ids = GENERATE(true, false);
     CAPTURE(kind, ids);
-    const schema::RunMeta meta = test::synthetic_meta(kSeed, kParticles);
+    // stream_meta: the synthetic meta with what the wire codec requires (version, 32-hex run id).
+    const schema::RunMeta meta = test::stream_meta(kSeed, kParticles);
     const RecordedRun got = record_with(kind, synthetic_player(meta, ids));
 
     CHECK(got.complete);
