@@ -24,11 +24,26 @@ void Simulation::compute_forces(double dt) {
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         process_pair(pairs[k].i, pairs[k].j, m_pair_contacts[k], dt);
     }
+    // Walls: most particles touch none. The gates below are the overlap tests of
+    // DrumWalls::contact without its square root (cylinder: ρ + r > R ⇔ ρ² > (R − r)²), so only
+    // touching particles and open contacts (which must see their separation) are evaluated.
+    const double big_r = m_walls.radius();
+    const double length = m_walls.length();
     for (std::uint32_t i = 0; i < m_x.size(); ++i) {
         auto& w = m_wall_contacts[i];
-        process_wall(i, WallKind::cylinder, w[0], dt);
-        process_wall(i, WallKind::cap_low, w[1], dt);
-        process_wall(i, WallKind::cap_high, w[2], dt);
+        const Vec3& x = m_x[i];
+        const double r = m_radius[i];
+        const double reach = big_r - r;
+        if (w[0].history.active || reach <= 0.0 ||
+            x.x() * x.x() + x.y() * x.y() > reach * reach) {
+            process_wall(i, WallKind::cylinder, w[0], dt);
+        }
+        if (w[1].history.active || x.z() < r) {
+            process_wall(i, WallKind::cap_low, w[1], dt);
+        }
+        if (w[2].history.active || x.z() + r > length) {
+            process_wall(i, WallKind::cap_high, w[2], dt);
+        }
     }
 }
 

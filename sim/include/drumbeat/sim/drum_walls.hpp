@@ -39,7 +39,7 @@ public:
         WallContact c;
         switch (wall) {
         case WallKind::cylinder: {
-            const double rho = std::hypot(x.x(), x.y());
+            const double rho = std::sqrt(x.x() * x.x() + x.y() * x.y()); // no overflow here
             c.normal = rho > 0.0 ? Vec3(x.x() / rho, x.y() / rho, 0.0) : Vec3(Vec3::UnitX());
             c.overlap = rho + r - m_radius;
             c.point = m_radius * c.normal + Vec3(0.0, 0.0, x.z());
@@ -61,7 +61,8 @@ public:
 
     /// Whether the centre x lies inside the drum (on the surface counts as inside).
     [[nodiscard]] bool contains(const Vec3& x) const {
-        return std::hypot(x.x(), x.y()) <= m_radius && x.z() >= 0.0 && x.z() <= m_length;
+        return x.x() * x.x() + x.y() * x.y() <= m_radius * m_radius && x.z() >= 0.0 &&
+               x.z() <= m_length;
     }
 
     /// Wall velocity ω ẑ × r at point r for drum speed omega (rad/s).
