@@ -47,13 +47,14 @@ if(CMAKE_SCRIPT_MODE_FILE)
         message(FATAL_ERROR "report.md lacks '${_key}'")
       endif()
     endforeach()
-    # The live total RRTE must agree with the file replay (same events, same formula): 1e-9 relative.
+    # The live total RRTE must equal the file replay's: same events, same accumulation code, same
+    # serialiser (live_source_test checks the maps cell by cell).
     file(READ ${_dirs}/live-rrte.json _live)
     file(READ ${_dirs}/rrte.json _file)
     string(JSON _a GET "${_live}" total_rrte)
     string(JSON _b GET "${_file}" total_rrte)
     if(NOT _a STREQUAL _b)
-      message(WARNING "live total RRTE ${_a} differs from the file's ${_b}")
+      message(FATAL_ERROR "live total RRTE ${_a} differs from the file's ${_b}")
     endif()
     message(STATUS "tools/run ok: ${_dirs}")
   elseif(MODE STREQUAL "plots")
