@@ -95,14 +95,22 @@ hsize_t H5Column::row_values() const noexcept {
     return n;
 }
 
-void H5Column::write(hsize_t row0, hsize_t count, hid_t mem_type, const void* data) {
-    if (count == 0) {
-        return;
-    }
+H5Handle H5Column::select_rows(hsize_t row0, hsize_t count) const {
     std::vector<hsize_t> start(m_shape.size() + 1, 0);
     std::vector<hsize_t> extent{count};
     extent.insert(extent.end(), m_shape.begin(), m_shape.end());
     start[0] = row0;
+    h5_check(H5Sselect_hyperslab(file_space(), H5S_SELECT_SET, start.data(), nullptr, extent.data(),
+                                 nullptr),
+             "H5Sselect_hyperslab", m_where);
+    return H5Handle::space(
+        H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr), m_where);
+}
+
+void H5Column::write(hsize_t row0, hsize_t count, hid_t mem_type, const void* data) {
+    if (count == 0) {
+        return;
+    }
     if (row0 + count > m_rows) {
         std::vector<hsize_t> dims{row0 + count};
         dims.insert(dims.end(), m_shape.begin(), m_shape.end());
@@ -110,14 +118,8 @@ void H5Column::write(hsize_t row0, hsize_t count, hid_t mem_type, const void* da
         m_rows = row0 + count;
         m_space.reset(); // the extent changed
     }
-    const auto rank = static_cast<int>(extent.size());
-    const hid_t space = file_space();
-    h5_check(
-        H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr),
-        "H5Sselect_hyperslab", m_where);
-    const H5Handle mem_space =
-        H5Handle::space(H5Screate_simple(rank, extent.data(), nullptr), m_where);
-    h5_check(H5Dwrite(id(), mem_type, mem_space.get(), space, H5P_DEFAULT, data), "H5Dwrite",
+    const H5Handle mem_space = select_rows(row0, count);
+    h5_check(H5Dwrite(id(), mem_type, mem_space.get(), file_space(), H5P_DEFAULT, data), "H5Dwrite",
              m_where);
 }
 
@@ -129,18 +131,8 @@ void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) con
         throw IoError(fmt::format("{}: rows [{}, {}) requested but the dataset holds {} rows",
                                   m_where, row0, row0 + count, m_rows));
     }
-    std::vector<hsize_t> start(m_shape.size() + 1, 0);
-    std::vector<hsize_t> extent{count};
-    extent.insert(extent.end(), m_shape.begin(), m_shape.end());
-    start[0] = row0;
-    const auto rank = static_cast<int>(extent.size());
-    const hid_t space = file_space();
-    h5_check(
-        H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr),
-        "H5Sselect_hyperslab", m_where);
-    const H5Handle mem_space =
-        H5Handle::space(H5Screate_simple(rank, extent.data(), nullptr), m_where);
-    h5_check(H5Dread(id(), mem_type, mem_space.get(), space, H5P_DEFAULT, data), "H5Dread",
+    const H5Handle mem_space = select_rows(row0, count);
+    h5_check(H5Dread(id(), mem_type, mem_space.get(), file_space(), H5P_DEFAULT, data), "H5Dread",
              m_where);
 }
 

@@ -48,6 +48,8 @@ private:
     /// The file dataspace of the current extent, reused by every read and write (its selection
     /// is reset by each call): saves an H5Dget_space per call on small batches.
     [[nodiscard]] hid_t file_space() const;
+    /// Selects rows [row0, row0 + count) in the file space; returns the matching memory space.
+    [[nodiscard]] H5Handle select_rows(hsize_t row0, hsize_t count) const;
 
     H5Handle m_dataset;
     mutable H5Handle m_space;
