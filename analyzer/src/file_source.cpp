@@ -83,9 +83,11 @@ ReplayStats FileSource::replay(RegionAccumulator& accumulator, std::size_t batch
     stats.spans = merge(windows).size();
     stats.frames_read =
         for_each_frame(windows, [&](const schema::Frame& frame) { accumulator.add(frame); });
-    stats.events_read = for_each_event_batch(
-        windows, [&](const schema::EventBatch& batch) { accumulator.add(batch); },
-        schema::event_columns::analysis, batch_rows);
+    for (const auto& w : merge(windows)) {
+        stats.events_read += m_reader.for_each_column_batch(
+            w.t0, w.t1, batch_rows,
+            [&](const schema::EventColumnBatch& batch) { accumulator.add(batch); });
+    }
     return stats;
 }
 

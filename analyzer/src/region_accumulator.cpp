@@ -36,24 +36,28 @@ RegionAccumulator::RegionAccumulator(std::vector<Grid> grids, std::vector<TimeWi
 }
 
 void RegionAccumulator::add(const schema::EventBatch& batch) {
-    const auto& ev = batch.events;
-    const std::size_t n = ev.size();
+    m_columns.assign(batch);
+    add(m_columns);
+}
+
+void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
+    const std::vector<double>& time = batch.time;
+    const std::size_t n = batch.size();
     m_events_seen += n;
     if (n == 0) {
         return;
     }
     // Sub-range of each window (events are in time order), and the sorted set of range ends.
-    const auto by_time = [](const schema::CollisionEvent& e, double t) { return e.time < t; };
     m_lo.resize(m_windows.size());
     m_hi.resize(m_windows.size());
     m_cuts.clear();
     for (std::size_t w = 0; w < m_windows.size(); ++w) {
         m_lo[w] = static_cast<std::size_t>(
-            std::lower_bound(ev.begin(), ev.end(), m_windows[w].t0, by_time) - ev.begin());
+            std::lower_bound(time.begin(), time.end(), m_windows[w].t0) - time.begin());
         m_hi[w] = static_cast<std::size_t>(
-            std::lower_bound(ev.begin() + static_cast<std::ptrdiff_t>(m_lo[w]), ev.end(),
-                             m_windows[w].t1, by_time) -
-            ev.begin());
+            std::lower_bound(time.begin() + static_cast<std::ptrdiff_t>(m_lo[w]), time.end(),
+                             m_windows[w].t1) -
+            time.begin());
         if (m_lo[w] < m_hi[w]) {
             m_cuts.push_back(m_lo[w]);
             m_cuts.push_back(m_hi[w]);
@@ -76,15 +80,18 @@ void RegionAccumulator::add(const schema::EventBatch& batch) {
         const std::int32_t outside = grid.cell_count();
         // Branch-free compaction of the selected events between consecutive cuts: cell and
         // energy of selected event number `out` (events outside the grid go to slot `outside`).
+        const float* position = batch.position.data();
+        const float* energy_in = batch.energy.data();
+        const std::uint8_t* pair = batch.pair.data();
         std::size_t out = 0;
         m_cut_pos[0] = 0;
         for (std::size_t s = 0; s + 1 < m_cuts.size(); ++s) {
             for (std::size_t k = m_cuts[s]; k < m_cuts[s + 1]; ++k) {
-                const schema::CollisionEvent& e = ev[k];
-                const std::int32_t c = grid.cell_of(e.position[0], e.position[1], e.position[2]);
+                const float* x = position + 3 * k;
+                const std::int32_t c = grid.cell_of(x[0], x[1], x[2]);
                 m_cell[out] = c < 0 ? outside : c;
-                m_energy[out] = e.energy();
-                out += m_selected[e.pair];
+                m_energy[out] = energy_in[k];
+                out += m_selected[pair[k]];
             }
             m_cut_pos[s + 1] = out;
         }

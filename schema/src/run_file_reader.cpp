@@ -265,29 +265,23 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     }
 }
 
-std::uint64_t RunFileReader::for_each_batch(double t0, double t1, std::size_t batch_rows,
-                                            const std::function<void(const EventBatch&)>& callback,
-                                            ColumnSet columns) const {
-    const Impl& s = *m_impl;
-    if (batch_rows == 0) {
-        throw ConfigError("", fmt::format("reading {}: batch_rows must be at least 1", s.path));
-    }
-    if (!(t0 < t1)) {
-        return 0;
-    }
-    std::uint64_t row = first_row_at_or_after(t0);
+namespace {
+
+/// The loop shared by both window readers: from `row` on, reads the time column into `times` in
+/// blocks of at most batch_rows and calls deliver(row, rows) for the rows with time < t1, until
+/// the first row at or after t1. Returns the number of rows delivered.
+template <class Deliver>
+std::uint64_t scan_until(const H5Column& time, std::uint64_t row, std::uint64_t count, double t1,
+                         std::size_t batch_rows, std::vector<double>& times, Deliver deliver) {
     std::uint64_t delivered = 0;
-    EventBatch batch;
-    std::vector<double> times;
-    while (row < s.count) {
-        const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(batch_rows, s.count - row));
+    while (row < count) {
+        const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(batch_rows, count - row));
         times.resize(n);
-        s.time.read(row, n, H5T_NATIVE_DOUBLE, times.data());
+        time.read(row, n, H5T_NATIVE_DOUBLE, times.data());
         const auto end = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), t1) -
                                                   times.begin());
         if (end > 0) {
-            read_events(row, end, columns, batch);
-            callback(batch);
+            deliver(row, end);
             delivered += end;
         }
         if (end < n) {
@@ -296,6 +290,52 @@ std::uint64_t RunFileReader::for_each_batch(double t0, double t1, std::size_t ba
         row += n;
     }
     return delivered;
+}
+
+} // namespace
+
+void RunFileReader::check_window_args(std::size_t batch_rows) const {
+    if (batch_rows == 0) {
+        throw ConfigError("",
+                          fmt::format("reading {}: batch_rows must be at least 1", m_impl->path));
+    }
+}
+
+std::uint64_t RunFileReader::for_each_batch(double t0, double t1, std::size_t batch_rows,
+                                            const std::function<void(const EventBatch&)>& callback,
+                                            ColumnSet columns) const {
+    check_window_args(batch_rows);
+    if (!(t0 < t1)) {
+        return 0;
+    }
+    const Impl& s = *m_impl;
+    EventBatch batch;
+    std::vector<double> times;
+    return scan_until(s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, times,
+                      [&](std::uint64_t row, std::size_t rows) {
+                          read_events(row, rows, columns, batch);
+                          callback(batch);
+                      });
+}
+
+std::uint64_t RunFileReader::for_each_column_batch(
+    double t0, double t1, std::size_t batch_rows,
+    const std::function<void(const EventColumnBatch&)>& callback) const {
+    check_window_args(batch_rows);
+    if (!(t0 < t1)) {
+        return 0;
+    }
+    h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
+    const Impl& s = *m_impl;
+    EventColumnBatch batch;
+    return scan_until(s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, batch.time,
+                      [&](std::uint64_t row, std::size_t rows) {
+                          batch.resize(rows); // keeps the times already read
+                          s.position.read(row, rows, H5T_NATIVE_FLOAT, batch.position.data());
+                          s.pair.read(row, rows, H5T_NATIVE_UINT8, batch.pair.data());
+                          s.energy.read(row, rows, H5T_NATIVE_FLOAT, batch.energy.data());
+                          callback(batch);
+                      });
 }
 
 std::vector<double> RunFileReader::frame_times() const {

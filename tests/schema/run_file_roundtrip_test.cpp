@@ -213,6 +213,26 @@ TEST_CASE("Run file windows through the index equal filtering a full read", "[un
         REQUIRE(n == want.size());
         require_same(got, want);
         REQUIRE(std::memcmp(got_ids.data(), want_ids.data(), got_ids.size() * 8) == 0);
+        // The column path delivers the same rows: time, position, pair and the stored total.
+        std::size_t row = 0;
+        const auto nc =
+            reader.for_each_column_batch(t0, t1, batch_rows, [&](const EventColumnBatch& b) {
+                REQUIRE(!b.empty());
+                REQUIRE(b.size() <= batch_rows);
+                REQUIRE(b.position.size() == 3 * b.size());
+                REQUIRE(b.pair.size() == b.size());
+                REQUIRE(b.energy.size() == b.size());
+                for (std::size_t k = 0; k < b.size(); ++k, ++row) {
+                    REQUIRE(row < want.size());
+                    const CollisionEvent& e = want[row];
+                    REQUIRE(b.time[k] == e.time);
+                    REQUIRE(std::memcmp(&b.position[3 * k], e.position, 3 * sizeof(float)) == 0);
+                    REQUIRE(b.pair[k] == e.pair);
+                    REQUIRE(b.energy[k] == e.energy());
+                }
+            });
+        REQUIRE(nc == want.size());
+        REQUIRE(row == want.size());
         non_empty += want.empty() ? 0 : 1;
         // The seek alone agrees with a binary search of the test's own times.
         const auto lb = std::lower_bound(times.begin(), times.end(), t0) - times.begin();

@@ -1,13 +1,16 @@
-// analyze_bench [EVENTS] [FILE]: end-to-end throughput of `drumbeat-analyze rrte` (file replay
-// through the time index + RegionAccumulator + compute_rrte) on a synthetic run of EVENTS events
-// (default 10,000,000) written to FILE (default $TMPDIR/drumbeat-analyze-bench.h5, removed at
-// the end). Prints wall and CPU events/s for: reading the analysis columns alone, one grid 20,
-// and three grids (10, 20, 37) in one pass. Run from the page cache (the file was just written).
+// analyze_bench [EVENTS] [FILE] [REPEATS]: end-to-end throughput of `drumbeat-analyze rrte`
+// (file replay through the time index + RegionAccumulator + compute_rrte) on a synthetic run of
+// EVENTS events (default 10,000,000) written to FILE (default $TMPDIR/drumbeat-analyze-bench.h5,
+// removed at the end; an existing FILE with EVENTS events is reused). Prints the median over
+// REPEATS (default 5) runs of wall and CPU events/s for: reading the analysis columns as 40-byte
+// records and as column batches (the replay path), one grid 20, and three grids (10, 20, 37) in
+// one pass. Runs from the page cache (the file was just written or read).
 #include "drumbeat/analyzer/file_source.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/rrte.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -15,6 +18,7 @@
 #include <fmt/format.h>
 #include <random>
 #include <string>
+#include <vector>
 
 using namespace drumbeat;
 
@@ -93,6 +97,17 @@ Timing timed(F&& f) {
             static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC};
 }
 
+/// Median of `repeats` timings of f (by wall time).
+template <typename F>
+Timing median_of(int repeats, F&& f) {
+    std::vector<Timing> t;
+    for (int k = 0; k < repeats; ++k) {
+        t.push_back(timed(f));
+    }
+    std::sort(t.begin(), t.end(), [](const Timing& a, const Timing& b) { return a.wall < b.wall; });
+    return t[t.size() / 2];
+}
+
 void report(const char* what, std::uint64_t n, Timing t) {
     fmt::print("{:<34} {:>7.3f} s wall {:>7.3f} s cpu  {:>7.1f} M events/s wall {:>7.1f} M/s cpu\n",
                what, t.wall, t.cpu, n / t.wall * 1e-6, n / t.cpu * 1e-6);
@@ -128,24 +143,37 @@ int main(int argc, char** argv) {
         const std::filesystem::path path =
             argc > 2 ? std::filesystem::path(argv[2])
                      : std::filesystem::temp_directory_path() / "drumbeat-analyze-bench.h5";
-        report("write (RunFileWriter)", events, timed([&] { write_file(path, events); }));
+        const int repeats = argc > 3 ? std::max(1, std::stoi(argv[3])) : 5;
+        const bool reuse = argc > 2 && std::filesystem::exists(path) &&
+                           schema::RunFileReader::open(path).event_count() == events;
+        if (!reuse) {
+            report("write (RunFileWriter)", events, timed([&] { write_file(path, events); }));
+        }
         fmt::print("file {:.1f} MiB, {:.1f} B/event\n",
                    static_cast<double>(std::filesystem::file_size(path)) / (1 << 20),
                    static_cast<double>(std::filesystem::file_size(path)) /
                        static_cast<double>(events));
         const auto src = analyzer::FileSource::open(path);
-        for (int rep = 0; rep < 2; ++rep) {
-            std::uint64_t n = 0;
-            report("read analysis columns only", events, timed([&] {
-                       n = src.for_each_event_batch({src.span()}, [](const schema::EventBatch&) {});
-                   }));
-            report("rrte end to end, grid 20", events, timed([&] { rrte_pass(src, {20}); }));
-            report("rrte end to end, grids 10,20,37", events, timed([&] {
-                       rrte_pass(src, {10, 20, 37});
-                   }));
-            if (n != events) {
-                throw std::runtime_error("read " + std::to_string(n) + " events");
-            }
+        fmt::print("median of {} runs\n", repeats);
+        std::uint64_t n = 0;
+        std::uint64_t m = 0;
+        report("read analysis columns as records", events, median_of(repeats, [&] {
+                   n = src.for_each_event_batch({src.span()}, [](const schema::EventBatch&) {});
+               }));
+        report("read analysis columns as columns", events, median_of(repeats, [&] {
+                   const auto span = src.span();
+                   m = src.reader().for_each_column_batch(span.t0, span.t1,
+                                                          analyzer::FileSource::kDefaultBatchRows,
+                                                          [](const schema::EventColumnBatch&) {});
+               }));
+        report("rrte end to end, grid 20", events,
+               median_of(repeats, [&] { rrte_pass(src, {20}); }));
+        report("rrte end to end, grids 10,20,37", events, median_of(repeats, [&] {
+                   rrte_pass(src, {10, 20, 37});
+               }));
+        if (n != events || m != events) {
+            throw std::runtime_error("read " + std::to_string(n) + " / " + std::to_string(m) +
+                                     " events");
         }
         if (argc <= 2) {
             std::filesystem::remove(path);

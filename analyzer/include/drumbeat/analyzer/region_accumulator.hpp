@@ -22,6 +22,7 @@
 #include "drumbeat/analyzer/particle_groups.hpp"
 #include "drumbeat/analyzer/time_window.hpp"
 #include "drumbeat/schema/event_batch.hpp"
+#include "drumbeat/schema/event_column_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
 
 #include <array>
@@ -50,7 +51,10 @@ public:
     RegionAccumulator(std::vector<Grid> grids, std::vector<TimeWindow> windows,
                       const PairSelection& pairs, ParticleGroups particles);
 
+    /// Adds the events of a batch (converted to columns, then as below).
     void add(const schema::EventBatch& batch);
+    /// Adds the events of a column batch: the file replay's fast path, same result.
+    void add(const schema::EventColumnBatch& batch);
     /// Throws SchemaMismatch unless the frame holds one position per particle of the table.
     void add(const schema::Frame& frame);
 
@@ -83,6 +87,7 @@ private:
     std::uint64_t m_events_seen = 0;
     std::uint64_t m_frames_seen = 0;
     // Scratch of one batch (reused).
+    schema::EventColumnBatch m_columns;
     std::vector<float> m_energy;
     std::vector<std::int32_t> m_cell;
     std::vector<std::size_t> m_lo;

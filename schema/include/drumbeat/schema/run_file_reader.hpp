@@ -11,6 +11,7 @@
 /// at the first row with time >= t1: it never scans the whole file. Not thread-safe: one reader
 /// per thread (it reuses its read buffers).
 #include "drumbeat/schema/event_batch.hpp"
+#include "drumbeat/schema/event_column_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
 #include "drumbeat/schema/ledger_record.hpp"
 #include "drumbeat/schema/run_meta.hpp"
@@ -82,6 +83,12 @@ public:
     std::uint64_t for_each_batch(double t0, double t1, std::size_t batch_rows,
                                  const std::function<void(const EventBatch&)>& callback,
                                  ColumnSet columns = event_columns::all) const;
+    /// The same events as for_each_batch(t0, t1, …, event_columns::analysis), delivered as
+    /// columns read straight from the file (no per-event conversion, time read once): the fast
+    /// path of file replay.
+    std::uint64_t
+    for_each_column_batch(double t0, double t1, std::size_t batch_rows,
+                          const std::function<void(const EventColumnBatch&)>& callback) const;
 
     [[nodiscard]] std::uint64_t frame_count() const noexcept;
     [[nodiscard]] std::vector<double> frame_times() const;
@@ -91,6 +98,8 @@ public:
 
 private:
     struct Impl;
+    /// ConfigError for batch_rows == 0.
+    void check_window_args(std::size_t batch_rows) const;
     explicit RunFileReader(std::unique_ptr<Impl> impl);
     std::unique_ptr<Impl> m_impl;
 };
