@@ -15,13 +15,13 @@
 namespace drumbeat::schema {
 
 struct LedgerRecord {
-    double time;                  ///< s
-    double kinetic;               ///< J, Σ ½ m v²
-    double rotational;            ///< J, Σ ½ I ω²
-    double gravitational;         ///< J, Σ −m g·x (zero at the axis)
-    double elastic;               ///< J, energy stored in open contacts (normal + tangential springs)
-    double drive_work;            ///< J, ∫ torque·ω_drum dt
-    double dissipated_normal;     ///< J, normal damping, cumulative
+    double time;              ///< s
+    double kinetic;           ///< J, Σ ½ m v²
+    double rotational;        ///< J, Σ ½ I ω²
+    double gravitational;     ///< J, Σ −m g·x (zero at the axis)
+    double elastic;           ///< J, energy stored in open contacts (normal + tangential springs)
+    double drive_work;        ///< J, ∫ torque·ω_drum dt
+    double dissipated_normal; ///< J, normal damping, cumulative
     double dissipated_tangential; ///< J, tangential damping + Coulomb slip, cumulative
     double dissipated_rolling;    ///< J, rolling friction, cumulative
     double drum_torque;           ///< N·m, torque the drive applies to the drum at `time`
@@ -31,10 +31,15 @@ static_assert(std::is_trivially_copyable_v<LedgerRecord>);
 static_assert(sizeof(LedgerRecord) == 10 * sizeof(double));
 
 /// Column names of the ledger, in struct order (HDF5 `/ledger/<name>`, wire column order).
-inline constexpr std::array<std::string_view, 10> kLedgerColumns = {
-    "time",          "kinetic",           "rotational",
-    "gravitational", "elastic",           "drive_work",
-    "dissipated_normal", "dissipated_tangential", "dissipated_rolling",
-    "drum_torque"};
+inline constexpr std::array<std::string_view, 10> kLedgerColumns = {"time",
+                                                                    "kinetic",
+                                                                    "rotational",
+                                                                    "gravitational",
+                                                                    "elastic",
+                                                                    "drive_work",
+                                                                    "dissipated_normal",
+                                                                    "dissipated_tangential",
+                                                                    "dissipated_rolling",
+                                                                    "drum_torque"};
 
 } // namespace drumbeat::schema

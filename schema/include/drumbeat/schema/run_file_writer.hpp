@@ -1,6 +1,7 @@
 #pragma once
 /// @file run_file_writer.hpp
-/// Writes a run file (HDF5, schema v1; layout in docs/HDF5_LAYOUT.md, names in schema/src/h5_layout.hpp).
+/// Writes a run file (HDF5, schema v1; layout in docs/HDF5_LAYOUT.md, names in
+/// schema/src/h5_layout.hpp).
 ///
 ///   auto writer = RunFileWriter::create("run.h5", meta);
 ///   writer.append_events(batch);   // any number of batches, time non-decreasing across batches

@@ -32,9 +32,9 @@ struct RunMeta {
     std::string scene_json;       ///< the scene exactly as run (after --set overrides)
     std::string software_version; ///< drumbeat version that produced the run
     std::uint64_t seed = 0;
-    double drum_diameter = 0; ///< m
-    double drum_length = 0;   ///< m
-    double drum_speed = 0;    ///< rad/s
+    double drum_diameter = 0;    ///< m
+    double drum_length = 0;      ///< m
+    double drum_speed = 0;       ///< rad/s
     double frame_interval = 0;   ///< s
     double segment_interval = 0; ///< s
     std::vector<SpeciesInfo> species;

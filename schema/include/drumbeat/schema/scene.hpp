@@ -8,11 +8,10 @@
 /// z = L through x = y = 0; y vertical up; gravity default (0, −9.81, 0) m/s².
 #include <array>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace drumbeat::schema {
 
@@ -26,19 +25,19 @@ struct MaterialSpec {
 };
 
 struct SpeciesSpec {
-    std::string name;      ///< unique; letters, digits, '_' (no '-'; "wall" is reserved)
-    double diameter = 0;   ///< m
-    int material = -1;     ///< index into Scene::materials
-    std::string role;      ///< "media" | "abrasive"
+    std::string name;    ///< unique; letters, digits, '_' (no '-'; "wall" is reserved)
+    double diameter = 0; ///< m
+    int material = -1;   ///< index into Scene::materials
+    std::string role;    ///< "media" | "abrasive"
 };
 
 /// Contact parameters of one unordered pair: two species, or a species and the wall.
 struct InteractionSpec {
-    int first = -1;               ///< species index
-    int second = -1;              ///< species index, or kWallSpecies (−1) for the drum wall
-    double restitution = 0;       ///< −, in (0, 1]
-    double static_friction = 0;   ///< −, >= 0
-    double rolling_friction = 0;  ///< −, >= 0
+    int first = -1;              ///< species index
+    int second = -1;             ///< species index, or kWallSpecies (−1) for the drum wall
+    double restitution = 0;      ///< −, in (0, 1]
+    double static_friction = 0;  ///< −, >= 0
+    double rolling_friction = 0; ///< −, >= 0
 };
 
 struct DrumSpec {
@@ -49,8 +48,8 @@ struct DrumSpec {
 };
 
 struct CompositionSpec {
-    double fill_fraction = 0;        ///< bulk bed volume / drum volume, in (0, 0.6]
-    double packing_fraction = 0.60;  ///< solid fraction of the bulk bed, in (0.3, 0.74]
+    double fill_fraction = 0;         ///< bulk bed volume / drum volume, in (0, 0.6]
+    double packing_fraction = 0.60;   ///< solid fraction of the bulk bed, in (0.3, 0.74]
     std::vector<double> volume_share; ///< per species, normalised to sum 1
 };
 
@@ -69,10 +68,10 @@ struct ContactSpec {
 };
 
 struct TimeSpec {
-    double duration = 0;              ///< s of simulated rotation (after settling)
-    double step_fraction = 0.25;      ///< Δt as a fraction of the Rayleigh time, in (0, 1]
-    std::optional<double> step;       ///< s, explicit Δt (overrides step_fraction)
-    double settle_time = 0.5;         ///< s, maximum settling time before rotation starts
+    double duration = 0;         ///< s of simulated rotation (after settling)
+    double step_fraction = 0.25; ///< Δt as a fraction of the Rayleigh time, in (0, 1]
+    std::optional<double> step;  ///< s, explicit Δt (overrides step_fraction)
+    double settle_time = 0.5;    ///< s, maximum settling time before rotation starts
 };
 
 struct StiffnessSpec {
