@@ -84,15 +84,20 @@ void place_particles(Simulation& sim, const schema::Scene& scene) {
 class ProgressLine {
 public:
     explicit ProgressLine(bool enabled, std::size_t particles)
-        : m_enabled(enabled && ::isatty(STDERR_FILENO) != 0), m_particles(particles),
-          m_start(std::chrono::steady_clock::now()) {}
+        : m_enabled(enabled), m_tty(::isatty(STDERR_FILENO) != 0), m_particles(particles),
+          m_start(std::chrono::steady_clock::now()),
+          m_last(m_tty ? std::chrono::steady_clock::time_point{} : m_start) {}
 
     void update(const RunProgress& p, std::uint64_t first_step) {
         if (!m_enabled) {
             return;
         }
+        // On a terminal the line is redrawn four times a second; in a log file (batch runs)
+        // one full line is written per minute so that a long run's rate and ETA can be read.
         const auto now = std::chrono::steady_clock::now();
-        if (now - m_last < std::chrono::milliseconds(250) && p.time < p.end_time) {
+        const auto period =
+            m_tty ? std::chrono::milliseconds(250) : std::chrono::milliseconds(60000);
+        if (now - m_last < period && (p.time < p.end_time || !m_tty)) {
             return;
         }
         m_last = now;
@@ -102,23 +107,25 @@ public:
         const double sim_rate = wall > 0 ? p.time / wall : 0.0;
         const double eta = sim_rate > 0 ? (p.end_time - p.time) / sim_rate : 0.0;
         std::fprintf(stderr,
-                     "\r  t = %.3f / %.3f s  %.0f steps/s  %.2f M particle-steps/s  %.3g "
-                     "events/s  ETA %.0f s   ",
-                     p.time, p.end_time, rate, rate * static_cast<double>(m_particles) * 1e-6,
-                     wall > 0 ? static_cast<double>(p.events) / wall : 0.0, eta);
+                     "%st = %.3f / %.3f s  %.0f steps/s  %.2f M particle-steps/s  %.3g "
+                     "events/s  ETA %.0f s   %s",
+                     m_tty ? "\r  " : "progress: ", p.time, p.end_time, rate,
+                     rate * static_cast<double>(m_particles) * 1e-6,
+                     wall > 0 ? static_cast<double>(p.events) / wall : 0.0, eta, m_tty ? "" : "\n");
         std::fflush(stderr);
     }
     void finish() {
-        if (m_enabled) {
+        if (m_enabled && m_tty) {
             std::fprintf(stderr, "\n");
         }
     }
 
 private:
     bool m_enabled;
+    bool m_tty;
     std::size_t m_particles;
     std::chrono::steady_clock::time_point m_start;
-    std::chrono::steady_clock::time_point m_last{};
+    std::chrono::steady_clock::time_point m_last;
 };
 
 void print_summary(const Simulation& sim, const RunWatch& watch, double wall, double settled,
