@@ -129,6 +129,8 @@ def main():
                         ("run.xmf", "XDMF sidecar: open in ParaView for the particle frames"),
                         ("scene.json", "the scene as given"),
                         ("info.json", "drumbeat-analyze info"), ("rrte.json", "drumbeat-analyze rrte --grid 20"),
+                        ("rrte.h5", "the same RRTE with its 3-D field per cell (--format h5)"),
+                        ("rrte.xmf", "open in ParaView to slice the 3-D RRTE field"),
                         ("live-rrte.json", "final RRTE of drumbeat-analyze live (streamed)"),
                         ("si.json", "drumbeat-analyze si"), ("spectrum.json", "drumbeat-analyze spectrum --pairs all"),
                         ("timeseries.json", "drumbeat-analyze timeseries"), ("logs/", "the log of every step")]:

@@ -7,9 +7,11 @@
 #include "drumbeat/analyzer/rrte.hpp"
 #include "drumbeat/analyzer/rrte_csv_output.hpp"
 #include "drumbeat/analyzer/rrte_h5_output.hpp"
+#include "drumbeat/analyzer/rrte_xdmf_output.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_meta_json.hpp"
 
+#include <filesystem>
 #include <fmt/format.h>
 #include <memory>
 #include <numbers>
@@ -143,8 +145,10 @@ void run_info(const RunArgs& a) {
 
 // ---- rrte -------------------------------------------------------------------------------------
 
-/// Every (grid, window) result of one run, grid-major, from one pass over the events.
-std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& req) {
+/// Every (grid, window) result of one run, grid-major, from one pass over the events; with
+/// `fields`, also each result's 3-D field (for the HDF5/XDMF export).
+std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& req,
+                                std::vector<RrteField>* fields = nullptr) {
     const auto& meta = src.meta();
     auto grids = make_grids(req.grids, meta);
     const ParticleGroups groups(meta);
@@ -155,8 +159,12 @@ std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& re
     std::vector<RrteResult> out;
     for (std::size_t g = 0; g < acc.grids().size(); ++g) {
         for (std::size_t w = 0; w < acc.windows().size(); ++w) {
-            out.push_back(compute_rrte(acc.totals(g, w), acc.grids()[g], req.pair_names,
+            const RegionTotals totals = acc.totals(g, w);
+            out.push_back(compute_rrte(totals, acc.grids()[g], req.pair_names,
                                        groups.counted_total(), req.rrte));
+            if (fields != nullptr) {
+                fields->push_back(compute_rrte_field(totals, out.back()));
+            }
         }
     }
     return out;
@@ -165,13 +173,25 @@ std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& re
 void run_rrte(const RunArgs& a) {
     const auto src = FileSource::open(a.runs.at(0));
     const auto req = resolve(a.options, src.meta(), src.span(), src.path().string(), kMapFormats);
-    const auto results = rrte_of(src, req);
+    if (req.format == OutputFormat::h5 && std::filesystem::path(req.out).extension() == ".xmf") {
+        throw ConfigError("--out", fmt::format("{}: --format h5 writes FILE.h5 and its ParaView "
+                                               "sidecar FILE.xmf; give the .h5 name",
+                                               req.out));
+    }
+    std::vector<RrteField> fields;
+    const auto results = rrte_of(src, req, req.format == OutputFormat::h5 ? &fields : nullptr);
     if (req.format == OutputFormat::csv) {
         std::ostringstream s;
         RrteCsvOutput::write(s, results);
         emit(s.str(), req.out);
     } else if (req.format == OutputFormat::h5) {
-        RrteH5Output::write(req.out, results, src.meta().run_id, src.path().string());
+        // MAPS.h5 and its ParaView description MAPS.xmf (the 3-D fields, sliceable).
+        const FieldGeometry geometry{src.meta().drum_diameter, src.meta().drum_length};
+        const std::filesystem::path h5 = req.out;
+        RrteH5Output::write(h5, results, fields, geometry, src.meta().run_id, src.path().string());
+        std::filesystem::path xmf = h5;
+        xmf.replace_extension(".xmf");
+        RrteXdmfOutput::write(xmf, h5.filename().string(), results, geometry);
     } else {
         nlohmann::json j = nlohmann::json::array();
         for (const auto& r : results) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 
 namespace drumbeat::analyzer {
 
@@ -149,6 +150,24 @@ RrteResult compute_rrte(const RegionTotals& totals, const Grid& grid,
         }
     }
     return r;
+}
+
+RrteField compute_rrte_field(const RegionTotals& totals, const RrteResult& result) {
+    const std::size_t cells = totals.energy.size();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    RrteField f;
+    f.energy = totals.energy;
+    f.events = totals.events;
+    f.particles.resize(cells, nan);
+    f.rrte.resize(cells, nan);
+    for (std::size_t c = 0; c < cells; ++c) {
+        const auto occupancy = static_cast<double>(totals.occupancy[c]);
+        if (totals.frames > 0) {
+            f.particles[c] = occupancy / static_cast<double>(totals.frames);
+        }
+        f.rrte[c] = normalised(totals.energy[c], occupancy, result).value_or(nan);
+    }
+    return f;
 }
 
 namespace {

@@ -57,6 +57,71 @@ void attr_scalar(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, T
     check(H5Awrite(attr.get(), mem_type, &value), "H5Awrite " + std::string(name));
 }
 
+template <typename T>
+void dataset(hid_t group, const char* name, const std::vector<hsize_t>& dims, hid_t file_type,
+             hid_t mem_type, const std::vector<T>& data, const std::string& file) {
+    const Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                       H5Sclose, "H5Screate_simple");
+    const Handle set(
+        H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        H5Dclose, fmt::format("cannot create dataset {} in {}", name, file));
+    if (!data.empty()) {
+        check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+              fmt::format("cannot write dataset {} in {}", name, file));
+    }
+}
+
+/// Grid order (i slowest, z fastest) to the (z, j, i) order of XDMF/VTK (i fastest).
+template <typename T>
+std::vector<T> zji(const std::vector<T>& flat, const RrteResult& r) {
+    std::vector<T> out(flat.size());
+    std::size_t m = 0;
+    for (int k = 0; k < r.axial; ++k) {
+        for (int j = 0; j < r.n_j; ++j) {
+            for (int i = 0; i < r.n; ++i) {
+                out[m++] = flat[static_cast<std::size_t>((i * r.n_j + j) * r.axial + k)];
+            }
+        }
+    }
+    return out;
+}
+
+/// Node coordinates (z, j, i, xyz) of a cylindrical grid: rings r_i = i·D/(2n), sectors
+/// θ_j = 2πj/n_j, planes z_k = k·L/axial; the seam θ = 2π repeats θ = 0.
+std::vector<double> cylinder_nodes(const RrteResult& r, double diameter, double length) {
+    std::vector<double> out;
+    out.reserve(static_cast<std::size_t>((r.axial + 1) * (r.n_j + 1) * (r.n + 1) * 3));
+    const double two_pi = 6.283185307179586;
+    for (int k = 0; k <= r.axial; ++k) {
+        for (int j = 0; j <= r.n_j; ++j) {
+            const double th = two_pi * j / r.n_j;
+            for (int i = 0; i <= r.n; ++i) {
+                const double rad = 0.5 * diameter * i / r.n;
+                out.insert(out.end(),
+                           {rad * std::cos(th), rad * std::sin(th), length * k / r.axial});
+            }
+        }
+    }
+    return out;
+}
+
+void field_datasets(hid_t group, const RrteResult& r, const RrteField& f, double diameter,
+                    double length, const std::string& file) {
+    const Handle g(H5Gcreate2(group, "cells", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+                   "cannot create cells group in " + file);
+    const std::vector<hsize_t> dims = {static_cast<hsize_t>(r.axial), static_cast<hsize_t>(r.n_j),
+                                       static_cast<hsize_t>(r.n)};
+    dataset(g.get(), "energy", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, zji(f.energy, r), file);
+    dataset(g.get(), "events", dims, H5T_STD_U64LE, H5T_NATIVE_UINT64, zji(f.events, r), file);
+    dataset(g.get(), "particles", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, zji(f.particles, r),
+            file);
+    dataset(g.get(), "rrte", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, zji(f.rrte, r), file);
+    if (r.grid.kind == GridKind::cylindrical) {
+        dataset(g.get(), "nodes", {dims[0] + 1, dims[1] + 1, dims[2] + 1, 3}, H5T_IEEE_F64LE,
+                H5T_NATIVE_DOUBLE, cylinder_nodes(r, diameter, length), file);
+    }
+}
+
 void map_dataset(hid_t group, const char* name, const MapRows& rows, std::size_t cols,
                  const std::string& file) {
     std::vector<double> data;
@@ -67,21 +132,18 @@ void map_dataset(hid_t group, const char* name, const MapRows& rows, std::size_t
                                                     : std::numeric_limits<double>::quiet_NaN());
         }
     }
-    const hsize_t dims[2] = {rows.size(), cols};
-    const Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose, "H5Screate_simple");
-    const Handle set(
-        H5Dcreate2(group, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-        H5Dclose, fmt::format("cannot create dataset {} in {}", name, file));
-    if (!data.empty()) {
-        check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
-              fmt::format("cannot write dataset {} in {}", name, file));
-    }
+    dataset(group, name, {rows.size(), cols}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, file);
 }
 
 } // namespace
 
 void RrteH5Output::write(const std::filesystem::path& path, const std::vector<RrteResult>& results,
+                         const std::vector<RrteField>& fields, const FieldGeometry& geometry,
                          const std::string& run_id, const std::string& source) {
+    if (!fields.empty() && fields.size() != results.size()) {
+        throw InternalError(
+            fmt::format("RrteH5Output: {} fields for {} results", fields.size(), results.size()));
+    }
     const std::string file = path.string();
     const Handle f(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
                    fmt::format("cannot create HDF5 output file {}", file));
@@ -118,6 +180,9 @@ void RrteH5Output::write(const std::filesystem::path& path, const std::vector<Rr
                                    file);
         map_dataset(g.get(), "radial", r.radial, static_cast<std::size_t>(r.n_j), file);
         map_dataset(g.get(), "axial", r.axial_map, static_cast<std::size_t>(r.axial), file);
+        if (!fields.empty()) {
+            field_datasets(g.get(), r, fields[k], geometry.diameter, geometry.length, file);
+        }
     }
 }
 

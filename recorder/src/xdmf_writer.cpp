@@ -10,9 +10,7 @@
 
 namespace drumbeat::recorder {
 
-namespace {
-
-std::string xml_escape(const std::string& s) {
+std::string XdmfWriter::xml_escape(const std::string& s) {
     std::string out;
     out.reserve(s.size());
     for (const char c : s) {
@@ -38,6 +36,8 @@ std::string xml_escape(const std::string& s) {
     }
     return out;
 }
+
+namespace {
 
 /// Frame k of an F×N×3 dataset as an N×3 hyperslab (start k 0 0, stride 1 1 1, count 1 N 3).
 void append_slab(std::string& out, const std::string& ref, std::size_t k, std::size_t frames,
@@ -97,7 +97,10 @@ std::string XdmfWriter::render(const std::string& h5_file_name, std::size_t part
 
 void XdmfWriter::write(const std::filesystem::path& xmf_path, const std::string& h5_file_name,
                        std::size_t particles, const std::vector<double>& frame_times) {
-    const std::string text = render(h5_file_name, particles, frame_times);
+    write_text(xmf_path, render(h5_file_name, particles, frame_times));
+}
+
+void XdmfWriter::write_text(const std::filesystem::path& xmf_path, const std::string& text) {
     std::filesystem::path tmp = xmf_path;
     tmp += ".tmp";
     std::FILE* f = std::fopen(tmp.c_str(), "wb");

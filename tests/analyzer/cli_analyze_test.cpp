@@ -140,7 +140,54 @@ TEST_CASE("CLI rrte CSV and HDF5 outputs", "[integration]") {
     REQUIRE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, axial.data()) >= 0);
     CHECK(axial[10 * 10 + 5] == Approx((200 * 2e-3 + 50 * 5e-4) / 0.4).epsilon(1e-6));
     H5Dclose(d);
+
+    // The 3-D field, (z, j, i) order: each chosen abrasive-media cell holds its events'
+    // energy, the particle cells their one particle, and nothing else holds energy.
+    const auto read3 = [&](const char* name, hid_t type, void* out) {
+        const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+        REQUIRE(ds >= 0);
+        REQUIRE(H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) >= 0);
+        H5Dclose(ds);
+    };
+    std::vector<double> energy(10 * 20 * 20);
+    std::vector<double> particles(energy.size());
+    std::vector<double> rrte(energy.size());
+    std::vector<std::uint64_t> events(energy.size());
+    read3("/rrte/000/cells/energy", H5T_NATIVE_DOUBLE, energy.data());
+    read3("/rrte/000/cells/particles", H5T_NATIVE_DOUBLE, particles.data());
+    read3("/rrte/000/cells/rrte", H5T_NATIVE_DOUBLE, rrte.data());
+    read3("/rrte/000/cells/events", H5T_NATIVE_UINT64, events.data());
+    const auto at = [](test::Cell c) {
+        return static_cast<std::size_t>((c.k * 20 + c.j) * 20 + c.i);
+    };
+    double want_total = 0.0;
+    for (const auto& c : test::chosen()) {
+        if (c.pair != 1) {
+            continue;
+        }
+        INFO("cell " << c.cell.i << " " << c.cell.j << " " << c.cell.k);
+        CHECK(energy[at(c.cell)] == Approx(c.count * static_cast<double>(c.energy)).epsilon(1e-6));
+        CHECK(events[at(c.cell)] == static_cast<std::uint64_t>(c.count));
+        CHECK(rrte[at(c.cell)] == Approx(energy[at(c.cell)] / 0.4).epsilon(1e-12));
+        want_total += c.count * static_cast<double>(c.energy);
+    }
+    double total = 0.0;
+    double placed = 0.0;
+    for (std::size_t m = 0; m < energy.size(); ++m) {
+        total += energy[m];
+        placed += particles[m];
+    }
+    CHECK(total == Approx(want_total).epsilon(1e-6));
+    CHECK(placed == Approx(6.0)); // four frames in [0.2, 0.6), six particles in each
+    CHECK(particles[at({15, 2, 0})] == Approx(1.0));
     H5Fclose(f);
+    // Its ParaView description names the cells on the drum's bounding box.
+    const std::string xmf = slurp(dir() / "maps.xmf");
+    CHECK(xmf.find("TopologyType=\"3DCoRectMesh\" Dimensions=\"11 21 21\"") != std::string::npos);
+    CHECK(xmf.find(">0 -0.10000000000000001 -0.10000000000000001<") != std::string::npos);
+    CHECK(xmf.find(">maps.h5:/rrte/000/cells/rrte<") != std::string::npos);
+    expect_bad("rrte " + known() + " --format h5 --out " + (dir() / "maps.xmf").string(),
+               "sidecar");
 }
 
 TEST_CASE("CLI info, spectrum, compare, si, lacey, timeseries", "[integration]") {

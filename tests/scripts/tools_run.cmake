@@ -21,7 +21,7 @@ if(CMAKE_SCRIPT_MODE_FILE)
     if(NOT _err MATCHES "report: ${_dirs}/report.md")
       message(FATAL_ERROR "tools/run did not print where the report is; stderr: ${_err}")
     endif()
-    set(_need run.h5 run.xmf info.json rrte.json live-rrte.json si.json spectrum.json timeseries.json
+    set(_need run.h5 run.xmf info.json rrte.json rrte.h5 rrte.xmf live-rrte.json si.json spectrum.json timeseries.json
               report.md plots/rrte-map.png plots/si.png plots/profile.png plots/spectrum.png
               plots/ledger.png plots/rrte-vs-si.png)
     foreach(_f ${_need})
@@ -35,7 +35,7 @@ if(CMAKE_SCRIPT_MODE_FILE)
     endforeach()
     file(READ ${_dirs}/report.md _report)
     file(GLOB _pngs RELATIVE ${_dirs} ${_dirs}/plots/*.png)
-    foreach(_f ${_pngs} info.json rrte.json si.json spectrum.json timeseries.json run.h5)
+    foreach(_f ${_pngs} info.json rrte.json rrte.h5 rrte.xmf si.json spectrum.json timeseries.json run.h5)
       string(FIND "${_report}" "](${_f})" _at)
       if(_at EQUAL -1)
         message(FATAL_ERROR "report.md does not link ${_f}")

@@ -67,12 +67,26 @@ struct RrteResult {
     double outside_energy = 0.0;
 };
 
+/// The 3-D field behind the maps, one value per grid cell in Grid's flat order
+/// ((i·n_j + j)·n_z + k): what `rrte --format h5` exports for ParaView (docs/ANALYZER_CLI.md).
+struct RrteField {
+    std::vector<double> energy;        ///< E_ijz, J
+    std::vector<std::uint64_t> events; ///< selected events per cell
+    std::vector<double> particles;     ///< time-averaged particles in the cell (NaN if F = 0)
+    std::vector<double> rrte;          ///< E_ijz / (N_obj(i, j, z) · T) by the result's
+                                       ///< normalisation; NaN where undefined
+};
+
 /// Throws ConfigError("--min-particles") unless options.min_particles > 0.
 [[nodiscard]] RrteResult compute_rrte(const RegionTotals& totals, const Grid& grid,
                                       const std::vector<std::string>& pair_names,
                                       std::size_t run_particles, const RrteOptions& options);
 
 [[nodiscard]] nlohmann::json to_json(const RrteResult& result);
+
+/// The per-cell field of `result` (computed from the same totals): the region normalisation
+/// uses each cell's own time-averaged particle count, with the same threshold as the maps.
+[[nodiscard]] RrteField compute_rrte_field(const RegionTotals& totals, const RrteResult& result);
 
 /// One point of the total-RRTE time series (sliding windows).
 struct TotalRrtePoint {

@@ -9,6 +9,12 @@
 ///                (strings), min_particles (f8), frames (u8)
 ///   /rrte/NNN/radial  f8 (n, n_j)     rows i, columns j; NaN where undefined
 ///   /rrte/NNN/axial   f8 (n, axial)   rows i, columns z; NaN where undefined
+///   /rrte/NNN/cells/{energy (f8, J), events (u8), particles (f8), rrte (f8, NaN undefined)}
+///                     (axial, n_j, n): the 3-D field (RrteField), z slowest and i fastest, the
+///                     order of XDMF/VTK structured data; cylindrical grids also get
+///                     /rrte/NNN/cells/nodes f8 (axial+1, n_j+1, n+1, 3), the cell corners (m).
+///                     Written when fields are given (the CLI always gives them) and described
+///                     for ParaView by RrteXdmfOutput.
 #include "drumbeat/analyzer/rrte.hpp"
 
 #include <filesystem>
@@ -17,10 +23,18 @@
 
 namespace drumbeat::analyzer {
 
+/// The drum the grids cover (m).
+struct FieldGeometry {
+    double diameter = 0.0;
+    double length = 0.0;
+};
+
 class RrteH5Output {
 public:
-    /// Creates (truncates) `path`; IoError if it cannot be written.
+    /// Creates (truncates) `path`; IoError if it cannot be written. `fields` is empty or one per
+    /// result.
     static void write(const std::filesystem::path& path, const std::vector<RrteResult>& results,
+                      const std::vector<RrteField>& fields, const FieldGeometry& geometry,
                       const std::string& run_id, const std::string& source);
 };
 

@@ -25,6 +25,12 @@ public:
     /// naming the path if it cannot be written.
     static void write(const std::filesystem::path& xmf_path, const std::string& h5_file_name,
                       std::size_t particles, const std::vector<double>& frame_times);
+
+    /// `s` with & < > " ' replaced by XML entities (for names and paths inside the XML).
+    [[nodiscard]] static std::string xml_escape(const std::string& s);
+    /// Writes `text` to `path` atomically (PATH.tmp, then renamed over PATH); IoError naming the
+    /// path if it cannot. Shared with the analyzer's XDMF of RRTE fields.
+    static void write_text(const std::filesystem::path& path, const std::string& text);
 };
 
 } // namespace drumbeat::recorder
