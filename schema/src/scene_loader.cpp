@@ -85,6 +85,7 @@ void read_drum(JsonReader& root, Scene& s) {
     s.drum.diameter = d.number("diameter", Range::positive(), "m");
     s.drum.length = d.number("length", Range::positive(), "m");
     s.drum.speed_rpm = d.number("speed_rpm", Range::non_negative(), "rev/min");
+    s.drum.spin_up = d.number_or("spin_up", 0.0, Range::non_negative(), "s");
     s.drum.material = lookup(material_names(s), d.require("material", "a material name"),
                              root.source(), d.child("material"), "material");
     d.finish();

@@ -31,8 +31,11 @@ std::string si(double v, const char* unit) {
 
 void print_check(const std::string& file, const Scene& scene, const SceneFigures& f) {
     fmt::print("scene      {} ({})\n", scene.name, file);
-    fmt::print("drum       D = {} m, L = {} m, {} rpm; Froude {}; critical speed {} rpm\n",
+    fmt::print("drum       D = {} m, L = {} m, {} rpm{}; Froude {}; critical speed {} rpm\n",
                scene.drum.diameter, scene.drum.length, scene.drum.speed_rpm,
+               scene.drum.spin_up > 0
+                   ? fmt::format(" reached after a {} s spin-up", scene.drum.spin_up)
+                   : std::string(),
                std::isfinite(f.froude()) ? fmt::format("{:.3g}", f.froude()) : "n/a (g = 0)",
                std::isfinite(f.critical_rpm()) ? fmt::format("{:.1f}", f.critical_rpm()) : "n/a");
     fmt::print("\nparticles  {}\n", scene.particles.empty() ? "random fill" : "explicit list");

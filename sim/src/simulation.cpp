@@ -45,7 +45,7 @@ Simulation::Simulation(const schema::Scene& scene, SimulationOptions options)
       m_model(scene.contact.rolling, scene.contact.clamp_tension),
       m_walls(scene.drum.diameter, scene.drum.length), m_pair_table(scene.species_names()),
       m_gravity(to_vec(scene.gravity)), m_omega(scene.drum_omega()),
-      m_neighbours(default_skin(scene, options.skin)),
+      m_omega_target(scene.drum_omega()), m_neighbours(default_skin(scene, options.skin)),
       m_events(options.event_batch_size, scene.output.event_ids) {
     const std::size_t ns = scene.species.size();
     if (ns == 0) {
@@ -118,8 +118,17 @@ void Simulation::add_scene_particles() {
     }
 }
 
+double Simulation::spun_up_omega() const noexcept {
+    const double spin_up = m_scene.drum.spin_up;
+    if (!(spin_up > 0.0)) {
+        return m_omega_target;
+    }
+    return m_omega_target * std::clamp((m_time - m_time_origin) / spin_up, 0.0, 1.0);
+}
+
 void Simulation::set_drum_omega(double omega) {
-    m_omega = omega;
+    m_omega_target = omega;
+    m_omega = spun_up_omega();
     update_energy_reference();
 }
 
@@ -132,7 +141,7 @@ void Simulation::update_energy_reference() {
             0.5 * m_mass[i] * m_v[i].squaredNorm() + 0.5 / m_inv_inertia[i] * m_w[i].squaredNorm();
     }
     const double d = m_scene.drum.diameter;
-    const double shell = 0.5 * std::abs(m_omega) * d;
+    const double shell = 0.5 * std::abs(m_omega_target) * d;
     const double reference = mass * (m_gravity.norm() * d + 0.5 * shell * shell) + kinetic;
     m_energy_limit = m_options.kinetic_energy_factor * std::max(reference, 1e-300);
 }
@@ -152,6 +161,7 @@ void Simulation::step() {
     ++m_steps;
     ++m_steps_since_origin;
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
+    m_omega = spun_up_omega();
     compute_forces(m_dt);
     double kinetic = 0;
     for (std::size_t i = 0; i < m_x.size(); ++i) {
@@ -280,7 +290,7 @@ schema::RunMeta Simulation::run_meta() const {
     m.scene_json = m_scene.source.is_null() ? std::string{} : m_scene.source.dump();
     m.drum_diameter = m_scene.drum.diameter;
     m.drum_length = m_scene.drum.length;
-    m.drum_speed = m_omega;
+    m.drum_speed = m_omega_target;
     m.frame_interval = m_scene.output.frame_interval;
     m.segment_interval = m_scene.output.segment_interval;
     for (const auto& s : m_scene.species) {

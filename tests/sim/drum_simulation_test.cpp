@@ -91,6 +91,80 @@ TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up"
     CHECK(sink.frames().back().particle_count() == s.size());
 }
 
+namespace {
+
+/// drive − Δ(mechanical + elastic) − dissipated between the first and last ledger rows.
+struct Closure {
+    double drive = 0;
+    double defect = 0;
+};
+Closure closure_of(const std::vector<schema::LedgerRecord>& rows) {
+    const auto& a = rows.front();
+    const auto& b = rows.back();
+    const auto state = [](const schema::LedgerRecord& r) {
+        return r.kinetic + r.rotational + r.gravitational + r.elastic;
+    };
+    const double dissipated =
+        b.dissipated_normal + b.dissipated_tangential + b.dissipated_rolling -
+        (a.dissipated_normal + a.dissipated_tangential + a.dissipated_rolling);
+    Closure c;
+    c.drive = b.drive_work - a.drive_work;
+    c.defect = c.drive - (state(b) - state(a)) - dissipated;
+    return c;
+}
+
+} // namespace
+
+TEST_CASE("spin-up ramps the drum speed linearly and the ledger still closes", "[validation]") {
+    auto scene = small_drum_scene();
+    scene.drum.spin_up = 0.2;
+    sim::Simulation s(scene);
+    fill_lattice(s, scene);
+    recorder::MemorySink sink;
+    (void)s.settle(0.3, 1e-3);
+    const double target = scene.drum_omega();
+    CHECK(s.drum_omega() == 0.0); // rotation starts from rest
+    s.set_sink(&sink);
+    s.run(0.1);
+    // ω(t) = ω_target · t / 0.2 at t = 0.1: half the speed, to one step.
+    CHECK(s.drum_omega() == Approx(0.5 * target).margin(target * s.time_step() / 0.2));
+    s.run(0.15);
+    CHECK(s.drum_omega() == target);
+    const auto c = closure_of(sink.ledger());
+    INFO("drive " << c.drive << " J, closure " << c.defect << " J");
+    CHECK(c.drive > 0.0);
+    CHECK(std::abs(c.defect) < 0.01 * c.drive);
+    CHECK(s.run_meta().drum_speed == target);
+}
+
+TEST_CASE("ledger closes to 1 % of the drive work over 2 s of a 2,000-particle drum",
+          "[validation]") {
+    // D = 0.15 m, L = 0.08 m at 40 rpm, G scaled to 5e7 Pa (the ledger's accounting does not
+    // depend on the stiffness; the soft scale keeps the test at about a minute on 2 cores).
+    // The wall is glass, not acrylic: with the scaled acrylic wall (E* ≈ 1.8e7 Pa) a 12 mm bead
+    // driving a 6 mm bead into the wall at 0.5 m/s overlaps it by ≈ 6 % of its radius, and the
+    // 5 % guard stopped this test at t = 1.19 s; a glass wall (E* ≈ 6.7e7 Pa) keeps it < 4 %.
+    auto scene = test::paper_scene(0.15, 0.08, 40.0, 5e7);
+    scene.drum.material = 0; // glass: see below
+    scene.output.frame_interval = 0.1;
+    scene.output.segment_interval = 0.01;
+    sim::Simulation s(scene);
+    fill_lattice(s, scene);
+    REQUIRE(s.size() >= 2000);
+    recorder::MemorySink sink;
+    (void)s.settle(0.3, 1e-3);
+    s.set_sink(&sink);
+    s.run(2.0);
+    REQUIRE(sink.ledger().size() == 21);
+    const auto c = closure_of(sink.ledger());
+    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << c.drive << " J, closure "
+              << c.defect << " J, events " << s.event_count());
+    CHECK(c.drive > 0.0);
+    CHECK(std::abs(c.defect) < 0.01 * c.drive);
+    CHECK(s.event_energy() + s.open_contact_energy() ==
+          Approx(s.dissipation().total()).epsilon(1e-9));
+}
+
 TEST_CASE("fixed seed and thread count: identical results", "[integration]") {
     const auto scene = small_drum_scene();
     const auto run = [&scene]() {

@@ -45,6 +45,8 @@ struct DrumSpec {
     double length = 0;    ///< m, inner length L (end caps at z = 0 and z = L)
     double speed_rpm = 0; ///< rev/min, about +z; 0 = at rest
     int material = -1;    ///< index into Scene::materials
+    double spin_up =
+        0; ///< s, linear ramp of the speed from 0 at the start of rotation; 0 = at once
 };
 
 struct CompositionSpec {

@@ -85,8 +85,11 @@ public:
     [[nodiscard]] bool stop_requested() const noexcept {
         return m_stop != nullptr && m_stop->load(std::memory_order_relaxed);
     }
-    /// Drum speed (rad/s about +z); the scene's speed by default.
+    /// Drum speed (rad/s about +z) after spin-up; the scene's speed by default. With
+    /// drum.spin_up > 0 the speed of a step is omega · min(1, t / spin_up).
     void set_drum_omega(double omega);
+    /// The drum speed of the current step (rad/s), spin-up applied.
+    [[nodiscard]] double drum_omega() const noexcept { return m_omega; }
 
     /// Advances `duration` (s), writing events, frames and ledger rows every
     /// output.frame_interval (and one at t = 0 on the first call); `progress` is called at each
@@ -166,7 +169,11 @@ private:
     std::vector<std::uint8_t> m_pair_of; ///< species a × b → pair index
     std::vector<std::uint8_t> m_wall_of; ///< species → pair index of (species, wall)
     Vec3 m_gravity;
-    double m_omega = 0;
+    double m_omega = 0;        ///< rad/s, the drum speed of the current step
+    double m_omega_target = 0; ///< rad/s, the speed after spin-up (set_drum_omega)
+    /// ω_target · min(1, t / drum.spin_up), t from the time origin (the start of rotation after
+    /// settling); ω_target when spin_up is 0.
+    [[nodiscard]] double spun_up_omega() const noexcept;
     double m_dt = 0;
     double m_v_ref = 0;
     double m_steps_per_contact = 0;
