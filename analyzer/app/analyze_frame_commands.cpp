@@ -60,23 +60,6 @@ AcnnOptions acnn_options(const FrameArgs& a) {
     return o;
 }
 
-/// Frames to evaluate: all of them, or those inside the given windows (checked against the run).
-std::vector<std::uint64_t> selected_frames(const FileSource& src, const AnalysisOptions& o) {
-    if (o.windows.empty()) {
-        std::vector<std::uint64_t> all(src.frame_times().size());
-        for (std::size_t k = 0; k < all.size(); ++k) {
-            all[k] = k;
-        }
-        return all;
-    }
-    std::vector<TimeWindow> windows;
-    for (const auto& w : o.windows) {
-        windows.push_back(parse_window(w));
-        check_window_in_run(windows.back(), src.span(), src.path().string());
-    }
-    return src.frames_in(windows);
-}
-
 void run_si(const FrameArgs& a) {
     const auto format = parse_format(a.options.format, kTableFormats);
     const auto src = FileSource::open(a.run);

@@ -45,6 +45,11 @@ void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter);
 [[nodiscard]] std::vector<Grid> make_grids(const std::vector<GridSpec>& specs,
                                            const schema::RunMeta& meta);
 
+/// Frames to evaluate: all of them, or those inside the --window options (each checked against
+/// the run's span: ConfigError naming the run otherwise).
+[[nodiscard]] std::vector<std::uint64_t> selected_frames(const FileSource& src,
+                                                         const AnalysisOptions& o);
+
 /// CSV cell of a number (17 significant digits) or an empty cell.
 [[nodiscard]] std::string csv_value(const std::optional<double>& v);
 

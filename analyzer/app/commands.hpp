@@ -14,6 +14,7 @@ void add_si_command(CLI::App& app);
 void add_lacey_command(CLI::App& app);
 void add_spectrum_command(CLI::App& app);
 void add_timeseries_command(CLI::App& app);
+void add_repose_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 // Streams and the service (analyze_live.cpp, analyze_serve.cpp).
 void add_live_command(CLI::App& app);

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
     cmd::add_lacey_command(app);
     cmd::add_spectrum_command(app);
     cmd::add_timeseries_command(app);
+    cmd::add_repose_command(app);
     cmd::add_compare_command(app);
     cmd::add_live_command(app);
     cmd::add_serve_command(app);
