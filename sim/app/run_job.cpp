@@ -184,7 +184,15 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     if (scene.particles.empty() && scene.time.settle_time > 0) {
         fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
                    scene.time.settle_time);
-        settled = sim.settle(scene.time.settle_time);
+        try {
+            settled = sim.settle(scene.time.settle_time);
+        } catch (const StabilityError& e) {
+            // Nothing was recorded yet (the run starts after settling): no run file is begun.
+            fmt::print(stderr, "drumbeat-sim: error: stopped by the stability guard while "
+                               "settling: {}\n",
+                       e.what());
+            return 3;
+        }
     }
     // The run starts after settling: a receiver's silence timeout then only covers the run.
     // (An unwritable --out was already refused by add_output_sinks.)

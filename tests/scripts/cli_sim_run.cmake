@@ -25,3 +25,18 @@ add_test(NAME cli:sim-run:tiny-drum COMMAND $<TARGET_FILE:drumbeat-sim>
          ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 0.05)
 set_tests_properties(cli:sim-run:tiny-drum PROPERTIES LABELS "integration;cli" TIMEOUT 120
   PASS_REGULAR_EXPRESSION "closure +[^\n]* % of the drive work")
+
+# Where the methods fail (docs/VALIDATION.md, "Failure cases"): the stability guard stops the
+# run with exit code 3 and says what to change.
+# A time step of 2 T_R: the tiny drum's contacts overshoot while settling (1 T_R still runs).
+add_test(NAME cli:sim-run:guard-large-step
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--set;time.step=1.03e-4"
+                 -DRC=3 "-DMATCH=stopped by the stability guard while settling: simulation unstable at t = [^\n]* overlap of particle[^\n]*raise the stiffness"
+                 -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
+# G = 1e7 Pa in the study drum: the soft acrylic wall lets a bead overlap it by > 5 % of its radius.
+add_test(NAME cli:sim-run:guard-too-soft
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/scenes/study-small.json;--set;stiffness.shear_modulus=1e7;--duration;0.1"
+                 -DRC=3 "-DMATCH=stopped by the stability guard[^\n]*with the drum wall is [^\n]*% of its radius \\(limit 5.00 %\\); raise the stiffness"
+                 -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
+set_tests_properties(cli:sim-run:guard-large-step cli:sim-run:guard-too-soft
+                     PROPERTIES LABELS "integration;cli" TIMEOUT 120)
