@@ -153,6 +153,7 @@ std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& re
     auto grids = make_grids(req.grids, meta);
     const ParticleGroups groups(meta);
     warn_grid_sizes(grids, groups.media_diameter());
+    warn_windows(req.windows, src, req.rrte.normalize == Normalize::region);
     const PairSelection pairs(meta.pairs, req.pair_list);
     RegionAccumulator acc(grids, req.windows, pairs, groups);
     src.replay(acc);

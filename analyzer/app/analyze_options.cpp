@@ -80,6 +80,27 @@ void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter) {
     }
 }
 
+void warn_windows(const std::vector<TimeWindow>& windows, const FileSource& src,
+                  bool region_normalised) {
+    const double segment = src.meta().segment_interval;
+    for (const auto& w : windows) {
+        if (segment > 0 && w.duration() < segment) {
+            std::cerr << fmt::format("drumbeat-analyze: warning: window [{}, {}) is {:.3g} s long, "
+                                     "shorter than the run's segment interval {} s: events carry "
+                                     "the energy of up to one segment interval, so this window "
+                                     "sees a biased few; use windows of several intervals\n",
+                                     w.t0, w.t1, w.duration(), segment);
+        }
+        if (region_normalised && src.frames_in({w}).empty()) {
+            std::cerr << fmt::format("drumbeat-analyze: warning: window [{}, {}) holds no frame "
+                                     "(frames every {} s): the region normalisation is undefined "
+                                     "and every map value is null; use a window holding frames or "
+                                     "--normalize run\n",
+                                     w.t0, w.t1, src.meta().frame_interval);
+        }
+    }
+}
+
 std::vector<Grid> make_grids(const std::vector<GridSpec>& specs, const schema::RunMeta& meta) {
     std::vector<Grid> grids;
     for (const auto& s : specs) {

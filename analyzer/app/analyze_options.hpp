@@ -41,6 +41,13 @@ void emit(const nlohmann::json& j, const std::string& out);
 /// the media diameter.
 void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter);
 
+/// "drumbeat-analyze: warning: …" on stderr for every window the run cannot resolve: one shorter
+/// than the run's segment interval (an event carries the energy of up to one segment interval
+/// before its time, so such a window sees a biased handful of segment ends), and, with the
+/// region normalisation, one that holds no frame (every map value is then undefined).
+void warn_windows(const std::vector<TimeWindow>& windows, const FileSource& src,
+                  bool region_normalised);
+
 /// Grids of the request for this run's drum.
 [[nodiscard]] std::vector<Grid> make_grids(const std::vector<GridSpec>& specs,
                                            const schema::RunMeta& meta);

@@ -190,6 +190,27 @@ TEST_CASE("CLI rrte CSV and HDF5 outputs", "[integration]") {
                "sidecar");
 }
 
+TEST_CASE("CLI rrte warns about windows the run cannot resolve", "[integration]") {
+    // The known run has frames every 0.1 s and a segment interval of 0.01 s.
+    const auto r = analyze("rrte " + known() + " --window 0.21:0.215");
+    INFO(r.err);
+    REQUIRE(r.rc == 0);
+    CHECK(r.err.find("warning: window [0.21, 0.215) is 0.005 s long, shorter than the run's "
+                     "segment interval 0.01 s") != std::string::npos);
+    CHECK(r.err.find("warning: window [0.21, 0.215) holds no frame (frames every 0.1 s)") !=
+          std::string::npos);
+    const auto j = nlohmann::json::parse(r.out);
+    CHECK(j["radial"][3][4].is_null()); // every value undefined without frames
+    // With the run normalisation the maps are defined and only the length warning remains.
+    const auto run = analyze("rrte " + known() + " --window 0.21:0.215 --normalize run");
+    CHECK(run.rc == 0);
+    CHECK(run.err.find("holds no frame") == std::string::npos);
+    CHECK(run.err.find("shorter than the run's segment interval") != std::string::npos);
+    // A window of several segment intervals holding frames: no warning.
+    const auto fine = analyze("rrte " + known() + " --window 0.2:0.6");
+    CHECK(fine.err.find("window") == std::string::npos);
+}
+
 TEST_CASE("CLI info, spectrum, compare, si, lacey, timeseries", "[integration]") {
     const auto info = json_of("info " + known());
     CHECK(info["run_id"] == "c0ffee");
