@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""paper_findings.py — the paper's findings, point by point, from our runs (docs/VALIDATION.md).
+
+For each run file given (the paper scenes, e.g. runs/paper/F10-n40.h5) it runs drumbeat-analyze
+(info, repose, si, rrte on grid 10 per window, timeseries) into OUT/<run name>/, draws SI(t) of
+all runs together, each run's axial media-fraction profile and RRTE maps with the plot scripts
+of tools/plots/, and writes OUT/findings.json and OUT/findings.md with the figures that the
+paper's claims are compared against:
+
+  * dynamic angle of repose (centroid and surface estimators) over [t_end − 2, t_end) and per
+    second;
+  * radial before axial segregation: the radial Lacey-style split is not measured; we report the
+    ACNN SI(t) (axial) and the radial media fraction inside vs outside half the radius;
+  * axial bands: the media fraction of the end slabs against the middle slabs, last frame;
+  * SI(t): value at each whole second, time to reach 90 % of its final value;
+  * total RRTE per window against SI (timeseries), and the RRTE maps along the axis.
+
+    /usr/bin/python3 tools/study/paper_findings.py RUN.h5 [RUN.h5 ...] [--out docs/paper]
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BIN = os.path.join(os.environ.get("BUILD_DIR", os.path.join(ROOT, "build")), "bin")
+PLOTS = os.path.join(ROOT, "tools", "plots")
+PY = "/usr/bin/python3"
+
+
+def analyze(args, out):
+    cmd = [os.path.join(BIN, "drumbeat-analyze")] + args + ["--out", out]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"paper_findings: {' '.join(cmd)} failed: {p.stderr.strip()}")
+    with open(out) as f:
+        return json.load(f)
+
+
+def plot(script, args):
+    p = subprocess.run([PY, os.path.join(PLOTS, script)] + args, capture_output=True, text=True)
+    if p.returncode != 0:
+        print(f"paper_findings: warning: {script} failed: {p.stderr.strip()}", file=sys.stderr)
+
+
+def media_radial_split(run, t0, t1):
+    """Media volume fraction inside r < R/2 and outside, over the frames in [t0, t1)."""
+    import h5py
+    import numpy as np
+    with h5py.File(run, "r") as f:
+        times = f["/frames/time"][...]
+        species = f["/particles/species"][...]
+        radius = f["/particles/radius"][...].astype("f8")
+        roles = [r.decode() if isinstance(r, bytes) else str(r) for r in f["/meta/species/role"][...]]
+        big_r = float(f["/meta"].attrs["drum_diameter"]) / 2 if "drum_diameter" in f["/meta"].attrs else None
+        if big_r is None:
+            big_r = float(f["/meta/drum_diameter"][()]) / 2
+        media = np.array([roles[s] == "media" for s in species])
+        vol = radius ** 3
+        inner_m = inner_all = outer_m = outer_all = 0.0
+        for k in np.nonzero((times >= t0) & (times < t1))[0]:
+            x = f["/frames/position"][k].astype("f8")
+            rho = np.hypot(x[:, 0], x[:, 1])
+            inner = rho < 0.5 * big_r
+            inner_m += vol[inner & media].sum()
+            inner_all += vol[inner].sum()
+            outer_m += vol[~inner & media].sum()
+            outer_all += vol[~inner].sum()
+    return (inner_m / inner_all if inner_all else None, outer_m / outer_all if outer_all else None)
+
+
+def run_findings(run, out_root):
+    name = os.path.splitext(os.path.basename(run))[0]
+    out = os.path.join(out_root, name)
+    os.makedirs(out, exist_ok=True)
+    info = analyze(["info", run], os.path.join(out, "info.json"))
+    t_end = info["time_span"][1]
+    whole = f"0:{t_end}"
+    fig = {"run": run, "scene": info.get("scene"), "simulated_s": t_end,
+           "particles": info.get("particles")}
+    rep = analyze(["repose", run], os.path.join(out, "repose.json"))
+    fig["repose_per_second"] = {}
+    whole_s = int(math.floor(t_end + 1e-6))
+    for s in range(whole_s):
+        vals = [f["centroid_deg"] for f in rep["frames"] if s <= f["t"] < s + 1 and f["centroid_deg"] is not None]
+        surf = [f["surface_deg"] for f in rep["frames"] if s <= f["t"] < s + 1 and f["surface_deg"] is not None]
+        fig["repose_per_second"][f"{s}-{s + 1}"] = {
+            "centroid_deg": sum(vals) / len(vals) if vals else None,
+            "surface_deg": sum(surf) / len(surf) if surf else None}
+    late = [f for f in rep["frames"] if f["t"] >= max(0.0, t_end - 2.0)]
+    c = [f["centroid_deg"] for f in late if f["centroid_deg"] is not None]
+    s_ = [f["surface_deg"] for f in late if f["surface_deg"] is not None]
+    fig["repose_last_2s"] = {"centroid_deg": sum(c) / len(c) if c else None,
+                             "surface_deg": sum(s_) / len(s_) if s_ else None}
+    si = analyze(["si", run, "--grid", "20"], os.path.join(out, "si.json"))
+    frames = [f for f in si["frames"] if f["si"] is not None]
+    fig["si_at"] = {str(s): min(frames, key=lambda f: abs(f["time"] - s))["si"] for s in range(int(t_end) + 1)} if frames else {}
+    if frames:
+        final = sum(f["si"] for f in frames[-10:]) / len(frames[-10:])
+        fig["si_final"] = final
+        reach = next((f["time"] for f in frames if f["si"] >= 0.9 * final), None) if final > 0 else None
+        fig["si_t90_s"] = reach
+        last = frames[-1]
+        phi = [p for p in last["media_fraction"] if p is not None]
+        n = len(phi)
+        if n >= 6:
+            ends = phi[: n // 6] + phi[-(n // 6):]
+            mid = phi[n // 3: 2 * n // 3]
+            fig["axial_media_fraction_last"] = {"end_sixths": sum(ends) / len(ends), "middle_third": sum(mid) / len(mid),
+                                                "profile": last["media_fraction"], "t": last["time"]}
+    fig["media_fraction_inner_outer_first_s"] = media_radial_split(run, 0.0, min(1.0, t_end))
+    fig["media_fraction_inner_outer_last_s"] = media_radial_split(run, max(0.0, t_end - 1.0), t_end)
+    windows = [f"{s}:{s + 1}" for s in range(whole_s)]
+    args = ["rrte", run, "--grid", "10"]
+    for w in windows:
+        args += ["--window", w]
+    rr = analyze(args, os.path.join(out, "rrte.json"))
+    rr = rr if isinstance(rr, list) else [rr]
+    fig["total_rrte_per_second"] = {f"{r['window'][0]:g}-{r['window'][1]:g}": r["total_rrte"] for r in rr}
+    last_window = rr[-1]
+    axial = last_window["axial"]
+    z_profile = []
+    for k in range(len(axial[0])):
+        col = [row[k] for row in axial if row[k] is not None]
+        z_profile.append(sum(col) / len(col) if col else None)
+    fig["rrte_axial_profile_last_window"] = z_profile
+    width = 1.0 if t_end >= 3 else max(0.2, t_end / 5)
+    analyze(["timeseries", run, "--width", str(width), "--step", str(width / 2)],
+            os.path.join(out, "timeseries.json"))
+    with open(os.path.join(out, "rrte-last.json"), "w") as f:
+        json.dump(last_window, f)
+    plot("rrte_maps.py", [os.path.join(out, "rrte-last.json"), "--info", os.path.join(out, "info.json"),
+                          "--out", os.path.join(out, "rrte-map")])
+    plot("profile.py", [os.path.join(out, "si.json"), "--out", os.path.join(out, "profile.png")])
+    plot("rrte_vs_si.py", [os.path.join(out, "timeseries.json"), "--out", os.path.join(out, "rrte-vs-si.png")])
+    return name, fig
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "paper"))
+    a = ap.parse_args()
+    for r in a.runs:
+        if not os.path.exists(r):
+            sys.exit(f"paper_findings: error: run file {r} does not exist")
+    os.makedirs(a.out, exist_ok=True)
+    findings = dict(run_findings(r, a.out) for r in a.runs)
+    sis = [os.path.join(a.out, n, "si.json") for n in findings]
+    plot("si.py", sis + sum([["--label", n] for n in findings], []) + ["--out", os.path.join(a.out, "si.png")])
+    with open(os.path.join(a.out, "findings.json"), "w") as f:
+        json.dump(findings, f, indent=1)
+    print(json.dumps(findings, indent=1)[:4000])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
