@@ -133,13 +133,14 @@ std::string info_text(const nlohmann::json& j) {
 }
 
 void run_info(const RunArgs& a) {
-    const auto format = parse_format(a.options.format, {OutputFormat::json, OutputFormat::text});
+    const auto format =
+        parse_format(a.options.format, {OutputFormat::json, OutputFormat::text, OutputFormat::h5});
     const auto src = FileSource::open(a.runs.at(0));
     const auto j = info_json(src);
     if (format == OutputFormat::text) {
         emit(info_text(j), a.options.out);
     } else {
-        emit(j, a.options.out);
+        emit_result(j, format, a.options.out);
     }
 }
 
@@ -241,7 +242,7 @@ void run_compare(const RunArgs& a) {
     for (const auto& run : a.runs) {
         const auto src = FileSource::open(run);
         const auto req = resolve(a.options, src.meta(), src.span(), src.path().string(),
-                                 {OutputFormat::json, OutputFormat::csv});
+                                 kMapFormats);
         const auto results = rrte_of(src, req);
         for (std::size_t k = 0; k < results.size(); ++k) {
             entries.push_back({run, src.meta().run_id, k / req.windows.size(), results[k]});
@@ -254,7 +255,7 @@ void run_compare(const RunArgs& a) {
         throw ConfigError("--window", "compare needs at least two windows or two runs "
                                       "(e.g. --window 2:4 --window 6:8)");
     }
-    const auto format = parse_format(a.options.format, {OutputFormat::json, OutputFormat::csv});
+    const auto format = parse_format(a.options.format, kMapFormats);
     nlohmann::json jentries = nlohmann::json::array();
     nlohmann::json jdiff = nlohmann::json::array();
     std::ostringstream csv;
@@ -312,7 +313,8 @@ void run_compare(const RunArgs& a) {
     if (format == OutputFormat::csv) {
         emit(csv.str(), a.options.out);
     } else {
-        emit(nlohmann::json{{"entries", jentries}, {"differences", jdiff}}, a.options.out);
+        emit_result(nlohmann::json{{"entries", jentries}, {"differences", jdiff}}, format,
+                    a.options.out);
     }
 }
 
@@ -355,7 +357,7 @@ void add_compare_command(CLI::App& app) {
                              "with difference maps (each minus the first)",
                              a);
     sub->add_option("runs", a->runs, "run files (HDF5), one or more")->required();
-    add_common_options(*sub, a->options, opt::all, "json|csv");
+    add_common_options(*sub, a->options, opt::all, "json|csv|h5");
     sub->callback([a] { run_compare(*a); });
 }
 

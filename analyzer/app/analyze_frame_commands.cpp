@@ -19,7 +19,8 @@ namespace drumbeat::analyzer::app {
 
 namespace {
 
-const std::vector<OutputFormat> kTableFormats{OutputFormat::json, OutputFormat::csv};
+const std::vector<OutputFormat> kTableFormats{OutputFormat::json, OutputFormat::csv,
+                                              OutputFormat::h5};
 
 struct FrameArgs {
     std::string run;
@@ -85,15 +86,15 @@ void run_si(const FrameArgs& a) {
         emit(csv.str(), a.options.out);
         return;
     }
-    emit(nlohmann::json{{"run", src.meta().run_id},
-                        {"method", a.method},
-                        {"slabs", acnn.grid().n_z()},
-                        {"grid", {{"n", acnn.grid().n_i()}, {"axial", acnn.grid().n_z()}}},
-                        {"repeats", a.repeats},
-                        {"seed", a.seed},
-                        {"orientation", "1 = segregated, 0 = mixed"},
-                        {"frames", frames}},
-         a.options.out);
+    emit_result(nlohmann::json{{"run", src.meta().run_id},
+                               {"method", a.method},
+                               {"slabs", acnn.grid().n_z()},
+                               {"grid", {{"n", acnn.grid().n_i()}, {"axial", acnn.grid().n_z()}}},
+                               {"repeats", a.repeats},
+                               {"seed", a.seed},
+                               {"orientation", "1 = segregated, 0 = mixed"},
+                               {"frames", frames}},
+                format, a.options.out);
 }
 
 void run_lacey(const FrameArgs& a) {
@@ -129,14 +130,15 @@ void run_lacey(const FrameArgs& a) {
         return;
     }
     const auto& g = lacey.grid();
-    emit(nlohmann::json{{"run", src.meta().run_id},
-                        {"grid",
-                         {{"n", g.n_i()},
-                          {"axial", g.n_z()},
-                          {"kind", g.kind() == GridKind::cartesian ? "cartesian" : "cylindrical"}}},
-                        {"n_min", a.n_min},
-                        {"frames", frames}},
-         a.options.out);
+    emit_result(
+        nlohmann::json{{"run", src.meta().run_id},
+                       {"grid",
+                        {{"n", g.n_i()},
+                         {"axial", g.n_z()},
+                         {"kind", g.kind() == GridKind::cartesian ? "cartesian" : "cylindrical"}}},
+                       {"n_min", a.n_min},
+                       {"frames", frames}},
+        format, a.options.out);
 }
 
 void run_timeseries(const FrameArgs& a) {
@@ -192,15 +194,15 @@ void run_timeseries(const FrameArgs& a) {
         emit(csv.str(), a.options.out);
         return;
     }
-    emit(nlohmann::json{{"run", meta.run_id},
-                        {"width", *a.width},
-                        {"step", *a.step},
-                        {"pairs", pairs.names()},
-                        {"time_norm", to_string(time_norm)},
-                        {"particles", acc.particles().counted_total()},
-                        {"si_method", a.method},
-                        {"points", points}},
-         a.options.out);
+    emit_result(nlohmann::json{{"run", meta.run_id},
+                               {"width", *a.width},
+                               {"step", *a.step},
+                               {"pairs", pairs.names()},
+                               {"time_norm", to_string(time_norm)},
+                               {"particles", acc.particles().counted_total()},
+                               {"si_method", a.method},
+                               {"points", points}},
+                format, a.options.out);
 }
 
 CLI::App* frame_command(CLI::App& app, const char* name, const char* help,
@@ -230,7 +232,7 @@ void add_si_command(CLI::App& app) {
                     "grid N or NxNxN' for the slabs and R2 columns "
                     "(default 20)");
     add_acnn_options(*sub, *a);
-    add_common_options(*sub, a->options, opt::window | opt::output, "json|csv");
+    add_common_options(*sub, a->options, opt::window | opt::output, "json|csv|h5");
     sub->callback([a] { run_si(*a); });
 }
 
@@ -245,7 +247,7 @@ void add_lacey_command(CLI::App& app) {
     sub->add_option("--min-particles", a->n_min,
                     "n_min: cells with fewer particles are "
                     "ignored (default 5)");
-    add_common_options(*sub, a->options, opt::window | opt::output, "json|csv");
+    add_common_options(*sub, a->options, opt::window | opt::output, "json|csv|h5");
     sub->callback([a] { run_lacey(*a); });
 }
 
@@ -259,7 +261,7 @@ void add_timeseries_command(CLI::App& app) {
     sub->add_option("--step", a->step, "step S between window starts (s)")->required();
     sub->add_option("--grid", a->grid, "grid of the SI slabs (default 20)");
     add_acnn_options(*sub, *a);
-    add_common_options(*sub, a->options, opt::pairs | opt::time_norm | opt::output, "json|csv");
+    add_common_options(*sub, a->options, opt::pairs | opt::time_norm | opt::output, "json|csv|h5");
     sub->callback([a] { run_timeseries(*a); });
 }
 

@@ -1,5 +1,6 @@
 #include "analyze_options.hpp"
 
+#include "drumbeat/analyzer/json_h5_output.hpp"
 #include "drumbeat/schema/error.hpp"
 
 #include <cstdio>
@@ -70,6 +71,17 @@ void emit(const std::string& text, const std::string& out) {
 
 void emit(const nlohmann::json& j, const std::string& out) {
     emit(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n", out);
+}
+
+void emit_result(const nlohmann::json& j, OutputFormat format, const std::string& out) {
+    if (format != OutputFormat::h5) {
+        emit(j, out);
+        return;
+    }
+    if (out.empty()) {
+        throw ConfigError("--out", "--format h5 needs --out FILE (HDF5 is not written to stdout)");
+    }
+    JsonH5Output::write(out, j);
 }
 
 void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter) {

@@ -37,6 +37,10 @@ void emit(const std::string& text, const std::string& out);
 /// JSON compactly on one line, then a newline.
 void emit(const nlohmann::json& j, const std::string& out);
 
+/// A command's result: JSON through emit, or with --format h5 the same tree as HDF5
+/// (JsonH5Output) in `out`, which must then be given (ConfigError "--out" otherwise).
+void emit_result(const nlohmann::json& j, OutputFormat format, const std::string& out);
+
 /// "drumbeat-analyze: warning: …" on stderr for every grid whose cell size is outside 1.5–2 ×
 /// the media diameter.
 void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter);

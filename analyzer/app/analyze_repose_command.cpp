@@ -20,7 +20,8 @@ struct ReposeArgs {
 };
 
 void run_repose(const ReposeArgs& a) {
-    const auto format = parse_format(a.options.format, {OutputFormat::json, OutputFormat::csv});
+    const auto format =
+        parse_format(a.options.format, {OutputFormat::json, OutputFormat::csv, OutputFormat::h5});
     const auto src = FileSource::open(a.run);
     const auto& meta = src.meta();
     const ParticleGroups groups(meta);
@@ -43,7 +44,7 @@ void run_repose(const ReposeArgs& a) {
     j["run"] = meta.run_id;
     j["drum_speed"] = meta.drum_speed;
     j["sign"] = "positive: the surface rises towards +x (drum turning counter-clockwise about +z)";
-    emit(j, a.options.out);
+    emit_result(j, format, a.options.out);
 }
 
 } // namespace
@@ -62,7 +63,7 @@ void add_repose_command(CLI::App& app) {
     sub->add_option("--wall-margin", a->repose.wall_margin,
                     "surface points this close to the wall are dropped, m (default 2 x the "
                     "largest diameter)");
-    add_common_options(*sub, a->options, opt::window | opt::output, "json|csv");
+    add_common_options(*sub, a->options, opt::window | opt::output, "json|csv|h5");
     sub->callback([a] { run_repose(*a); });
 }
 

@@ -31,7 +31,7 @@ void run_spectrum(const SpectrumArgs& a) {
     const auto src = FileSource::open(a.run);
     const auto& meta = src.meta();
     const auto req = resolve(a.options, meta, src.span(), src.path().string(),
-                             {OutputFormat::json, OutputFormat::csv});
+                             {OutputFormat::json, OutputFormat::csv, OutputFormat::h5});
     if (a.estimator != "exact" && a.estimator != "mc") {
         throw ConfigError("--estimator",
                           fmt::format("unknown estimator '{}'; allowed: exact, mc", a.estimator));
@@ -98,7 +98,7 @@ void run_spectrum(const SpectrumArgs& a) {
     if (req.format == OutputFormat::csv) {
         emit(csv.str(), req.out);
     } else {
-        emit(out.size() == 1 ? out[0] : out, req.out);
+        emit_result(out.size() == 1 ? out[0] : out, req.format, req.out);
     }
 }
 
@@ -118,7 +118,7 @@ void add_spectrum_command(CLI::App& app) {
     sub->add_option("--samples", a->samples, "mc: draws per region K (default 1000)");
     sub->add_option("--seed", a->seed, "mc: seed (default 1)");
     add_common_options(*sub, a->options, opt::grid | opt::window | opt::pairs | opt::output,
-                       "json|csv");
+                       "json|csv|h5");
     sub->callback([a] { run_spectrum(*a); });
 }
 

@@ -7,7 +7,9 @@
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
+#include <fmt/format.h>
 #include <fstream>
 #include <hdf5.h>
 #include <nlohmann/json.hpp>
@@ -188,6 +190,54 @@ TEST_CASE("CLI rrte CSV and HDF5 outputs", "[integration]") {
     CHECK(xmf.find(">maps.h5:/rrte/000/cells/rrte<") != std::string::npos);
     expect_bad("rrte " + known() + " --format h5 --out " + (dir() / "maps.xmf").string(),
                "sidecar");
+}
+
+namespace {
+
+double h5_attr(hid_t obj, const char* name) {
+    const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    REQUIRE(a >= 0);
+    double v = 0;
+    REQUIRE(H5Aread(a, H5T_NATIVE_DOUBLE, &v) >= 0);
+    H5Aclose(a);
+    return v;
+}
+
+} // namespace
+
+TEST_CASE("CLI --format h5 writes the JSON result as an HDF5 tree", "[integration]") {
+    const auto json = json_of("si " + known());
+    const auto h5 = dir() / "si.h5";
+    REQUIRE(analyze("si " + known() + " --format h5 --out " + h5.string()).rc == 0);
+    const hid_t f = H5Fopen(h5.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    CHECK(h5_attr(f, "repeats") == json["repeats"].get<double>());
+    REQUIRE(json["frames"].size() == 10);
+    for (std::size_t k = 0; k < json["frames"].size(); ++k) {
+        const auto& fr = json["frames"][k];
+        const std::string name = fmt::format("frames/{:03}", k);
+        const hid_t g = H5Gopen2(f, name.c_str(), H5P_DEFAULT);
+        REQUIRE(g >= 0);
+        CHECK(h5_attr(g, "time") == fr["time"].get<double>());
+        if (fr["si"].is_null()) {
+            CHECK(std::isnan(h5_attr(g, "si")));
+        } else {
+            CHECK(h5_attr(g, "si") == fr["si"].get<double>());
+        }
+        // The axial media-fraction profile is a dataset, null -> NaN.
+        const hid_t d = H5Dopen2(g, "media_fraction", H5P_DEFAULT);
+        REQUIRE(d >= 0);
+        std::vector<double> phi(fr["media_fraction"].size());
+        REQUIRE(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, phi.data()) >= 0);
+        for (std::size_t z = 0; z < phi.size(); ++z) {
+            const auto& want = fr["media_fraction"][z];
+            CHECK((want.is_null() ? std::isnan(phi[z]) : phi[z] == want.get<double>()));
+        }
+        H5Dclose(d);
+        H5Gclose(g);
+    }
+    H5Fclose(f);
+    expect_bad("si " + known() + " --format h5", "--out");
 }
 
 TEST_CASE("CLI rrte warns about windows the run cannot resolve", "[integration]") {
