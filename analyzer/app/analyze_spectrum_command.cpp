@@ -25,7 +25,55 @@ struct SpectrumArgs {
     std::string estimator = "exact";
     std::uint64_t samples = 1000;
     std::uint64_t seed = 1;
+    std::string cells; ///< --cells: index ranges of the first grid, "" = everywhere
 };
+
+/// "A:B" (half-open) or "*" for one axis of n cells; ConfigError("--cells") otherwise.
+std::pair<int, int> parse_range(const std::string& part, int n, const char* axis,
+                                const std::string& spec) {
+    if (part == "*") {
+        return {0, n};
+    }
+    int a = 0;
+    int b = 0;
+    char colon = 0;
+    std::istringstream in(part);
+    if (!(in >> a >> colon >> b) || colon != ':' || !in.eof() || a < 0 || b > n || a >= b) {
+        throw ConfigError("--cells", fmt::format("bad range '{}' along {} in '{}'; allowed: A:B "
+                                                 "with 0 <= A < B <= {} (cell indices, half-open) "
+                                                 "or *",
+                                                 part, axis, spec, n));
+    }
+    return {a, b};
+}
+
+/// The cells of `grid` named by "I0:I1,J0:J1,K0:K1" (each part may be "*").
+RegionFilter parse_cells(const std::string& spec, const Grid& grid) {
+    std::vector<std::string> parts;
+    std::string part;
+    std::istringstream in(spec);
+    while (std::getline(in, part, ',')) {
+        parts.push_back(part);
+    }
+    if (parts.size() != 3) {
+        throw ConfigError("--cells", fmt::format("bad region '{}'; allowed: I0:I1,J0:J1,K0:K1 "
+                                                 "(cell index ranges of the first --grid, "
+                                                 "half-open, * for all), e.g. *,*,0:2",
+                                                 spec));
+    }
+    const auto [i0, i1] = parse_range(parts[0], grid.n_i(), "i", spec);
+    const auto [j0, j1] = parse_range(parts[1], grid.n_j(), "j", spec);
+    const auto [k0, k1] = parse_range(parts[2], grid.n_z(), "z", spec);
+    RegionFilter r{grid, {}};
+    for (int i = i0; i < i1; ++i) {
+        for (int j = j0; j < j1; ++j) {
+            for (int k = k0; k < k1; ++k) {
+                r.cells.push_back(grid.index(i, j, k));
+            }
+        }
+    }
+    return r;
+}
 
 void run_spectrum(const SpectrumArgs& a) {
     const auto src = FileSource::open(a.run);
@@ -45,8 +93,12 @@ void run_spectrum(const SpectrumArgs& a) {
     std::vector<EnergySpectrum> spectra;
     std::vector<MonteCarloEstimator> estimators;
     const Grid grid(req.grids.front(), meta.drum_diameter, meta.drum_length);
+    std::optional<RegionFilter> region;
+    if (!a.cells.empty()) {
+        region = parse_cells(a.cells, grid);
+    }
     for (const auto& w : req.windows) {
-        spectra.emplace_back(meta.pairs, pairs, bins, w);
+        spectra.emplace_back(meta.pairs, pairs, bins, w, region);
         if (mc) {
             estimators.emplace_back(grid, w, pairs);
         }
@@ -72,6 +124,11 @@ void run_spectrum(const SpectrumArgs& a) {
         j["emin"] = a.e_min;
         j["emax"] = a.e_max;
         j["estimator"] = a.estimator;
+        if (region) {
+            j["region"] = {{"grid", grid.spec().label()},
+                           {"cells", a.cells},
+                           {"cell_count", region->cells.size()}};
+        }
         if (mc) {
             const auto t0 = std::chrono::steady_clock::now();
             const auto r = estimators[w].estimate(a.samples, a.seed);
@@ -117,6 +174,10 @@ void add_spectrum_command(CLI::App& app) {
                     "Carlo estimate of the regional energy)");
     sub->add_option("--samples", a->samples, "mc: draws per region K (default 1000)");
     sub->add_option("--seed", a->seed, "mc: seed (default 1)");
+    sub->add_option("--cells", a->cells,
+                    "only events in these cells of the first --grid: I0:I1,J0:J1,K0:K1 "
+                    "(half-open index ranges, * = all), e.g. '*,*,0:2' for the first two "
+                    "axial slabs");
     add_common_options(*sub, a->options, opt::grid | opt::window | opt::pairs | opt::output,
                        "json|csv|h5");
     sub->callback([a] { run_spectrum(*a); });

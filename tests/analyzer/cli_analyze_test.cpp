@@ -240,6 +240,24 @@ TEST_CASE("CLI --format h5 writes the JSON result as an HDF5 tree", "[integratio
     expect_bad("si " + known() + " --format h5", "--out");
 }
 
+TEST_CASE("CLI spectrum restricted to a region of cells", "[integration]") {
+    // Grid 20 of the known run: cell (10, 10, 5) holds the 200 abrasive-media events of 2e-3 J
+    // in [0.2, 0.6); cell (10, 11, 5) the 50 of 5e-4 J. Bins [1e-6, 1e-5, ..., 1).
+    const std::string base =
+        "spectrum " + known() + " --grid 20 --window 0.2:0.6 --bins 6 --emin 1e-6 --emax 1";
+    const auto one = json_of(base + " --cells 10:11,10:11,5:6");
+    const auto& counts = one["histograms"][0]["counts"];
+    CHECK(counts[3] == 200);
+    CHECK(counts[2] == 0);
+    CHECK(one["region"]["cell_count"] == 1);
+    const auto two = json_of(base + " --cells 10:11,10:12,*");
+    CHECK(two["histograms"][0]["counts"][3] == 200);
+    CHECK(two["histograms"][0]["counts"][2] == 50);
+    CHECK(two["region"]["cell_count"] == 2 * 10);
+    expect_bad(base + " --cells 10:11,10:12", "I0:I1,J0:J1,K0:K1");
+    expect_bad(base + " --cells 10:11,10:12,5:30", "0 <= A < B <= 10");
+}
+
 TEST_CASE("CLI rrte warns about windows the run cannot resolve", "[integration]") {
     // The known run has frames every 0.1 s and a segment interval of 0.01 s.
     const auto r = analyze("rrte " + known() + " --window 0.21:0.215");
