@@ -30,6 +30,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 REFERENCE = "ref-G22e9-f0.25"
+BASE = "G3e8-f0.25"  # the chosen default, and the base of the segment-interval comparison
 E_TARGET = 0.727
 # The binary impact: two 6 mm glass spheres (2500 kg/m³) approaching at 1 m/s.
 MASS = 2500.0 * math.pi / 6.0 * 0.006 ** 3
@@ -85,6 +86,8 @@ def drum_figures(folder, case):
     steps = number(s.get("simulated"), r"in (\d+) steps")
     particles = number(s.get("particles"), r"^(\d+)")
     out["dt_us"] = number(s.get("simulated"), r"steps of ([0-9.]+)")
+    if out["dt_us"] is not None and re.search(r"steps of [0-9.]+ ns", s.get("simulated", "")):
+        out["dt_us"] *= 1e-3
     out["rotation_wall_s"] = number(s.get("wall time"), r"^([0-9.]+) s")
     out["particle_steps"] = steps * particles if steps and particles else None
     out["events"] = number(s.get("events"), r"^(\d+)")
@@ -143,6 +146,7 @@ def main():
         fail(f"the reference case {REFERENCE} is missing or failed in {args.study}")
     ref_fig, ref = drum_figures(*cases[REFERENCE])
     drums, impacts = [], []
+    loaded = {}
     for name, (folder, case) in cases.items():
         if case["kind"] == "impact":
             f = {"name": name, "rc": case["sim"]["rc"], "G": case["overrides"]["stiffness"]["shear_modulus"],
@@ -157,7 +161,16 @@ def main():
         if data is not None and name != REFERENCE:
             compare(fig, data, ref)
         drums.append(fig)
+        loaded[name] = data
     drums.sort(key=lambda f: (f["particle_steps"] or 0))
+    # The segment interval does not change the trajectory: compare those runs with the same run
+    # at the default interval (same seed, modulus and step), not with the reference.
+    base = loaded.get(BASE)
+    for f in drums:
+        if "-seg" in f["name"] and base is not None and loaded.get(f["name"]) is not None:
+            d = {}
+            compare(d, loaded[f["name"]], base)
+            f["vs_base"] = d
     os.makedirs(args.out, exist_ok=True)
     summary = {"reference": ref_fig, "drum": drums, "impact": impacts}
     with open(os.path.join(args.out, "summary.json"), "w") as f:
@@ -169,16 +182,17 @@ def main():
 
 
 def write_tables(drums, impacts, ref, path):
-    lines = ["| case | dt (µs) | particle-steps | wall (s) | events | radial L2 | axial L2 | total RRTE | SI rms | repose (°) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| case | dt (µs) | particle-steps | wall (s) | events | ledger closure (%) | radial L2 | axial L2 | "
+             "total RRTE | SI rms | repose (°) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for d in drums:
         if d["rc"] != 0:
             lines.append(f"| {d['name']} | {fmt(d['dt_us'], '.3g')} | — | {d['wall_s']:.0f} | — | stopped (exit {d['rc']}) at t = "
-                         f"{fmt(d.get('stopped_at_s'), '.3g')} s | | | | |")
+                         f"{fmt(d.get('stopped_at_s'), '.3g')} s | | | | | |")
             continue
         lines.append(
             f"| {d['name']} | {fmt(d['dt_us'], '.3g')} | {fmt(d['particle_steps'], '.3g')} | {d['wall_s']:.0f} | {fmt(d['events'], '.3g')} | "
-            f"{fmt(d.get('err_radial'), '.3f')} | {fmt(d.get('err_axial'), '.3f')} | {fmt(d.get('err_total_rrte'), '.3f')} | "
+            f"{fmt(d.get('closure_pct'), '.3g')} | {fmt(d.get('err_radial'), '.3f')} | {fmt(d.get('err_axial'), '.3f')} | {fmt(d.get('err_total_rrte'), '.3f')} | "
             f"{fmt(d.get('err_si_rms'), '.3f')} | {fmt(d.get('err_repose_deg'), '.2f')} |")
     lines += ["", f"Reference {ref['name']}: total RRTE {fmt(ref.get('total_rrte'), '.4g')} W per particle, dynamic angle "
               f"of repose {fmt(ref.get('repose_deg'), '.1f')}° (centroid) / {fmt(ref.get('repose_surface_deg'), '.1f')}° "
@@ -187,8 +201,16 @@ def write_tables(drums, impacts, ref, path):
     for i in sorted(impacts, key=lambda x: (x["G"], x["step_fraction"])):
         lines.append(f"| {i['G']:.3g} | {i['step_fraction']} | {fmt(i.get('restitution'), '.4f')} | "
                      f"{fmt(i.get('err_restitution'), '.2%')} |")
+    seg = [d for d in drums if "vs_base" in d]
+    if seg:
+        lines += ["", f"| segment interval case | events | against {BASE} (same trajectory): radial L2 | axial L2 | "
+                  "total RRTE |", "|---|---|---|---|---|"]
+        for d in seg:
+            v = d["vs_base"]
+            lines.append(f"| {d['name']} | {fmt(d['events'], '.3g')} | {fmt(v.get('err_radial'), '.2e')} | "
+                         f"{fmt(v.get('err_axial'), '.2e')} | {fmt(v.get('err_total_rrte'), '.2e')} |")
     mc_rows = [(d["name"], k, v) for d in drums for k, v in sorted(d.get("mc", {}).items(), key=lambda kv: int(kv[0]))
-               if d["name"].startswith("G1e8-f0.25") and "-" not in d["name"][len("G1e8-f0.25"):]]
+               if d["name"] == BASE]
     if mc_rows:
         lines += ["", "| Monte Carlo samples per region | estimate / exact − 1 | standard error / exact | wall (s) |",
                   "|---|---|---|---|"]
@@ -243,7 +265,7 @@ def plot(drums, impacts, out):
     fig.savefig(os.path.join(out, "impact.png"), dpi=110)
     plt.close(fig)
 
-    base = next((d for d in drums if d["name"] == "G1e8-f0.25" and d.get("mc")), None)
+    base = next((d for d in drums if d["name"] == BASE and d.get("mc")), None)
     if base:
         ks = sorted(base["mc"], key=int)
         fig, ax = plt.subplots(figsize=(6, 4.2))
