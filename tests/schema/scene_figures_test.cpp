@@ -115,7 +115,8 @@ TEST_CASE("Hertz figures at true stiffness, 1 m/s (physics-spec §1, §3)", "[un
 }
 
 TEST_CASE("Softened paper scene: 100 MPa step, steps and the steps-per-contact warning", "[unit]") {
-    const SceneFigures f(paper("paper-F10-n40"));
+    // physics-spec's table is for G = 1e8 (the scene now uses 3e8, docs/STUDY.md).
+    const SceneFigures f(paper("paper-F10-n40", {"stiffness.shear_modulus=1e8"}));
     CHECK(f.true_shear_modulus() == 22e9);
     CHECK(f.used_shear_modulus() == Approx(1e8));
     CHECK(f.rayleigh_time() == Approx(51.4e-6).epsilon(kTol));

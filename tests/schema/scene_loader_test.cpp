@@ -84,8 +84,10 @@ TEST_CASE("Paper scene F10-n40 carries Table I", "[unit]") {
     CHECK(s.composition.fill_fraction == 0.10);
     CHECK(s.composition.packing_fraction == 0.60);
     CHECK(s.composition.volume_share == std::vector<double>{0.5, 0.5});
-    CHECK(s.stiffness_scale() == Approx(1e8 / 22e9).epsilon(1e-12));
-    CHECK(s.used_shear_modulus(s.drum.material) == Approx(3e9 * 1e8 / 22e9).epsilon(1e-12));
+    // G softened to 3e8 (docs/STUDY.md), the acrylic wall by the same factor; 0.5 s spin-up.
+    CHECK(s.stiffness_scale() == Approx(3e8 / 22e9).epsilon(1e-12));
+    CHECK(s.used_shear_modulus(s.drum.material) == Approx(3e9 * 3e8 / 22e9).epsilon(1e-12));
+    CHECK(s.drum.spin_up == 0.5);
     CHECK(s.source.at("drum").at("speed_rpm") == 40);
 }
 

@@ -44,6 +44,8 @@ while [[ $waited -lt $wait_quiet ]] && awk -v l="$(load1)" -v m="$LOAD_MAX" 'BEG
 done
 echo "measuring at load $(cut -d' ' -f1-3 /proc/loadavg)"
 
+# The peer decks (peers/in.*) and the issue's peer figures are at G = 1e8 Pa: the benchmark stays
+# there (BENCH_G to change it), although the paper scenes now run at 3e8 (docs/STUDY.md).
 out="$build/bench"
 mkdir -p "$out"
 for k in $(seq 1 "$runs"); do
@@ -51,7 +53,8 @@ for k in $(seq 1 "$runs"); do
     [[ $k == 1 ]] && data_opt=(--write-data "$out/bed.data")
     [[ -n ${BED:-} ]] && data_opt+=(--read-data "$BED")
     "$build/bin/sim_bench" --steps "${STEPS:-2000}" --repeats "${REPEATS:-3}" \
-        --settle "${SETTLE:-$([[ -n ${BED:-} ]] && echo 0 || echo 0.1)}" --warmup "${WARMUP:-500}" "${data_opt[@]}" "${extra[@]}" |
+        --settle "${SETTLE:-$([[ -n ${BED:-} ]] && echo 0 || echo 0.1)}" --warmup "${WARMUP:-500}" "${data_opt[@]}" \
+        --set "stiffness.shear_modulus=${BENCH_G:-1e8}" "${extra[@]}" |
         tee "$out/sim_bench.$k.txt"
 done
 if [[ $peers == 1 ]]; then
