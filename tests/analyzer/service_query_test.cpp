@@ -4,8 +4,11 @@
 #include "service_test_run.hpp"
 #include "test_paths.hpp"
 
+#include <array>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <fstream>
+#include <random>
 
 using namespace drumbeat;
 using namespace drumbeat::analyzer;
@@ -128,6 +131,63 @@ TEST_CASE("Service ping, list, info, si, stats", "[integration]") {
     const json st = result_of(s, {{"op", "stats"}});
     CHECK(st["cache"]["entries"] == 2);
     CHECK(st["limits"]["max_grid_n"] == 200);
+}
+
+namespace {
+
+/// A run of 600 media and 1200 abrasive (D = 0.2 m, L = 0.4 m) in two frames: t = 0 random
+/// along z, t = 1 in ideal bands (media within 0.1 m of either end cap, abrasive between).
+void write_band_run(const std::filesystem::path& path) {
+    schema::RunMeta m = test::service_meta();
+    m.drum_diameter = 0.2;
+    m.drum_length = 0.4;
+    m.species = {{"abrasive", "abrasive", "ore", 0.005, 2700},
+                 {"media", "media", "steel", 0.010, 7800}};
+    m.particles = {};
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<std::array<double, 4>> p; // x, y, u_random, u_band
+    for (int k = 0; k < 1800; ++k) {
+        const bool media = k < 600;
+        m.particles.species.push_back(media ? 1 : 0);
+        m.particles.radius.push_back(media ? 0.005f : 0.0025f);
+        const double r = 0.09 * std::sqrt(u(rng));
+        const double th = 6.283185307179586 * u(rng);
+        p.push_back({r * std::cos(th), r * std::sin(th), u(rng), u(rng)});
+    }
+    auto w = schema::RunFileWriter::create(path, m);
+    for (int f = 0; f < 2; ++f) {
+        schema::Frame fr;
+        fr.time = f;
+        for (std::size_t k = 0; k < p.size(); ++k) {
+            const bool media = k < 600;
+            const double b = p[k][3];
+            const double z = f == 0  ? 0.4 * p[k][2]
+                             : media ? (b < 0.5 ? 0.2 * b : 0.3 + 0.2 * (b - 0.5))
+                                     : 0.1 + 0.2 * b;
+            fr.position.insert(
+                fr.position.end(),
+                {static_cast<float>(p[k][0]), static_cast<float>(p[k][1]), static_cast<float>(z)});
+        }
+        fr.velocity.assign(fr.position.size(), 0.0f);
+        w.append_frame(fr);
+    }
+    w.close(2.0);
+}
+
+} // namespace
+
+TEST_CASE("Service si: ideal bands give SI = 1, random positions SI < 0.1", "[integration]") {
+    Fixture fx;
+    write_band_run(fx.data / "bands.h5");
+    QueryService s(options_for(fx.data));
+    for (const char* method : {"r1", "r2"}) {
+        INFO(method);
+        const json si = result_of(s, {{"op", "si"}, {"run", "bands.h5"}, {"method", method}});
+        REQUIRE(si["frames"].size() == 2);
+        CHECK(si["frames"][0]["si"].get<double>() < 0.1);
+        CHECK(si["frames"][1]["si"].get<double>() == Approx(1.0).margin(1e-12));
+    }
 }
 
 TEST_CASE("Service refuses malformed requests and keeps serving", "[unit]") {
