@@ -36,6 +36,7 @@ struct Options {
     std::vector<std::string> overrides;
     std::optional<double> impact_speed;
     bool check = false;
+    unsigned sort_every = 20;
 };
 
 /// "drumbeat-sim: error: <file>: <pointer>: <message>" from a ConfigError whose message starts
@@ -70,6 +71,7 @@ int run(const Options& o) {
     run.scene_file = o.scene;
     run.out = o.out;
     run.streams = o.streams;
+    run.sort_every = o.sort_every;
     return drumbeat::sim::app::run_job(run, scene);
 }
 
@@ -86,6 +88,9 @@ int main(int argc, char** argv) {
     app.add_option("--impact-speed", o.impact_speed,
                    "impact speed for --check contact figures (m/s; default max(wD/2, 1))");
     app.add_flag("--check", o.check, "validate the scene, print derived figures, exit");
+    app.add_option("--sort-every", o.sort_every,
+                   "re-sort the particles in space every N neighbour-list rebuilds for memory "
+                   "locality (default 20; 0 = never; results agree to round-off)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -169,7 +169,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     sinks.add(std::move(watch_owner));
     add_output_sinks(sinks, options.out, options.streams);
 
-    Simulation sim(scene);
+    SimulationOptions sim_options;
+    sim_options.sort_every_rebuilds = options.sort_every;
+    Simulation sim(scene, sim_options);
     place_particles(sim, scene);
     for (const auto& w : sim.warnings()) {
         fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
@@ -188,8 +190,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
             settled = sim.settle(scene.time.settle_time);
         } catch (const StabilityError& e) {
             // Nothing was recorded yet (the run starts after settling): no run file is begun.
-            fmt::print(stderr, "drumbeat-sim: error: stopped by the stability guard while "
-                               "settling: {}\n",
+            fmt::print(stderr,
+                       "drumbeat-sim: error: stopped by the stability guard while "
+                       "settling: {}\n",
                        e.what());
             return 3;
         }

@@ -16,6 +16,7 @@ struct RunOptions {
     std::string out;                  ///< HDF5 run file; empty = none
     std::vector<std::string> streams; ///< stream endpoint specs
     bool progress = true;             ///< progress line on stderr when it is a terminal
+    unsigned sort_every = 20;         ///< spatial re-sort every N neighbour rebuilds (0 = off)
 };
 
 int run_job(const RunOptions& options, const schema::Scene& scene);

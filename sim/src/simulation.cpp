@@ -274,9 +274,10 @@ schema::Frame Simulation::frame() const {
     f.position.resize(3 * m_x.size());
     f.velocity.resize(3 * m_x.size());
     for (std::size_t i = 0; i < m_x.size(); ++i) {
+        const std::size_t at = 3 * static_cast<std::size_t>(m_id[i]); // frames are in id order
         for (int k = 0; k < 3; ++k) {
-            f.position[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m_x[i][k]);
-            f.velocity[3 * i + static_cast<std::size_t>(k)] = static_cast<float>(m_v[i][k]);
+            f.position[at + static_cast<std::size_t>(k)] = static_cast<float>(m_x[i][k]);
+            f.velocity[at + static_cast<std::size_t>(k)] = static_cast<float>(m_v[i][k]);
         }
     }
     return f;
@@ -298,10 +299,12 @@ schema::RunMeta Simulation::run_meta() const {
         m.species.push_back({s.name, s.role, mat.name, s.diameter, mat.density});
     }
     m.pairs = m_pair_table;
-    m.particles.species = m_species;
-    m.particles.radius.reserve(m_radius.size());
-    for (const double r : m_radius) {
-        m.particles.radius.push_back(static_cast<float>(r));
+    // The particle table in id order (the order of the frames).
+    m.particles.species.resize(m_species.size());
+    m.particles.radius.resize(m_radius.size());
+    for (std::size_t i = 0; i < m_id.size(); ++i) {
+        m.particles.species[m_id[i]] = m_species[i];
+        m.particles.radius[m_id[i]] = static_cast<float>(m_radius[i]);
     }
     return m;
 }

@@ -1,13 +1,64 @@
 // Force evaluation, contact bookkeeping and the stability guard of Simulation.
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/simulation.hpp"
+#include "drumbeat/sim/spatial_order.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 
 namespace drumbeat::sim {
+
+namespace {
+
+template <class T>
+void permute(std::vector<T>& values, std::span<const std::uint32_t> order) {
+    values = gather_in_order(values, order);
+}
+
+} // namespace
+
+// Morton order of the positions on a grid of half the smallest diameter (about half the
+// neighbour cutoff, as LAMMPS sorts): neighbours in space become neighbours in memory. Every
+// per-particle array moves with its particle; the neighbour list relabels its pairs in place so
+// the contact histories stay aligned, and the next build() merges against it as usual.
+void Simulation::sort_particles() {
+    double r_min = std::numeric_limits<double>::infinity();
+    for (const double r : m_radius) {
+        r_min = std::min(r_min, r);
+    }
+    if (m_x.size() < 2 || !std::isfinite(r_min)) {
+        return;
+    }
+    const auto order = spatial_order(m_x, r_min);
+    const auto relabel = new_index_of_old(order);
+    for (auto* v : {&m_x, &m_v, &m_w, &m_f, &m_t}) {
+        permute(*v, order);
+    }
+    for (auto* v : {&m_radius, &m_mass, &m_inv_mass, &m_inv_inertia}) {
+        permute(*v, order);
+    }
+    permute(m_species, order);
+    permute(m_id, order);
+    permute(m_wall_contacts, order);
+    // A pair whose new labels are in the other order (the list keeps i < j) swaps bodies 1 and
+    // 2: the history's vectors defined from 1 to 2 change sign and the rolling torques swap.
+    // (torque_2 only enters work_on_2, which counts for wall contacts alone.)
+    const auto pairs = m_neighbours.pairs();
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        if (relabel[pairs[k].i] > relabel[pairs[k].j]) {
+            ContactHistory& h = m_pair_contacts[k].history;
+            h.tangential = -h.tangential;
+            h.normal = -h.normal;
+            h.ft = -h.ft;
+            std::swap(h.roll_1, h.roll_2);
+        }
+    }
+    m_neighbours.apply_permutation(relabel);
+    ++m_sorts;
+}
 
 void Simulation::compute_forces(double dt) {
     const Vec3 zero = Vec3::Zero();
@@ -34,8 +85,7 @@ void Simulation::compute_forces(double dt) {
         const Vec3& x = m_x[i];
         const double r = m_radius[i];
         const double reach = big_r - r;
-        if (w[0].history.active || reach <= 0.0 ||
-            x.x() * x.x() + x.y() * x.y() > reach * reach) {
+        if (w[0].history.active || reach <= 0.0 || x.x() * x.x() + x.y() * x.y() > reach * reach) {
             process_wall(i, WallKind::cylinder, w[0], dt);
         }
         if (w[1].history.active || x.z() < r) {
@@ -51,6 +101,10 @@ void Simulation::compute_forces(double dt) {
 // carried by previous_index(); an open contact missing from the new list (cannot happen while
 // the skin criterion holds) is closed here with its current geometry.
 void Simulation::rebuild_pairs() {
+    const unsigned every = m_options.sort_every_rebuilds;
+    if (every > 0 && m_neighbours.builds() % every == 0 && m_neighbours.builds() > 0) {
+        sort_particles();
+    }
     const auto old_pairs = m_neighbours.pairs();
     m_scratch_pairs.assign(old_pairs.begin(), old_pairs.end());
     m_scratch_contacts.swap(m_pair_contacts);

@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 using namespace drumbeat;
 using sim::Vec3;
@@ -183,6 +184,79 @@ TEST_CASE("fixed seed and thread count: identical results", "[integration]") {
         identical = identical && first.first[i] == second.first[i];
     }
     CHECK(identical);
+}
+
+TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[integration]") {
+    // Two identical runs of the rotating drum (settled, then 0.03 s turning: sliding wall contacts
+    // and sheared pairs carry tangential history). One is re-sorted; until the next neighbour
+    // rebuild every force sum runs in the same order, so both must stay bit-for-bit equal by
+    // id. A pair whose labels swap must flip its history (checked: without the flip of the
+    // tangential spring this fails).
+    const auto scene = small_drum_scene();
+    const auto make = [&scene](unsigned every) {
+        sim::SimulationOptions o;
+        o.sort_every_rebuilds = every;
+        auto s = std::make_unique<sim::Simulation>(scene, o);
+        fill_lattice(*s, scene);
+        return s;
+    };
+    const auto plain = make(0);
+    const auto sorted = make(0);
+    for (auto* s : {plain.get(), sorted.get()}) {
+        (void)s->settle(0.1, 1e-3);
+        s->run(0.03);
+    }
+    sorted->sort_particles();
+    REQUIRE(sorted->sorts() == 1);
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < sorted->size(); ++i) {
+        moved += sorted->ids()[i] != i ? 1 : 0;
+    }
+    CHECK(moved > sorted->size() / 2);
+    const auto builds = plain->neighbour_builds();
+    int steps = 0;
+    while (steps < 400 && plain->neighbour_builds() == builds) {
+        plain->step();
+        sorted->step();
+        ++steps;
+    }
+    INFO(steps << " steps after the sort, before the next rebuild");
+    CHECK(steps > 20);
+    // The last step rebuilt the list (new pair order, other round-off in its force sums), so
+    // its velocities may differ in the last bits; its positions were advanced before that, from
+    // the velocities of the steps that ran in the same order: they must be equal exactly.
+    std::size_t differ = 0;
+    double dv = 0;
+    for (std::size_t i = 0; i < sorted->size(); ++i) {
+        const auto id = sorted->ids()[i];
+        differ += sorted->positions()[i] != plain->positions()[id] ? 1 : 0;
+        dv = std::max(dv, (sorted->velocities()[i] - plain->velocities()[id]).norm());
+    }
+    CHECK(differ == 0);
+    CHECK(dv < 1e-12);
+    CHECK(sorted->open_contacts() == plain->open_contacts());
+    // Frames and the particle table stay in id order.
+    CHECK(sorted->frame().position == plain->frame().position);
+    CHECK(sorted->run_meta().particles.species == plain->run_meta().particles.species);
+    CHECK(sorted->run_meta().particles.radius == plain->run_meta().particles.radius);
+}
+
+TEST_CASE("sorting at every rebuild keeps the ledger closed", "[integration]") {
+    auto scene = small_drum_scene();
+    sim::SimulationOptions o;
+    o.sort_every_rebuilds = 1;
+    sim::Simulation s(scene, o);
+    fill_lattice(s, scene);
+    recorder::MemorySink sink;
+    (void)s.settle(0.1, 1e-3);
+    s.set_sink(&sink);
+    s.run(0.2);
+    CHECK(s.sorts() > 5);
+    const auto c = closure_of(sink.ledger());
+    CHECK(c.drive > 0.0);
+    CHECK(std::abs(c.defect) < 0.01 * c.drive);
+    CHECK(s.event_energy() + s.open_contact_energy() ==
+          Approx(s.dissipation().total()).epsilon(1e-9));
 }
 
 TEST_CASE("stability guard stops with a clear message", "[unit]") {

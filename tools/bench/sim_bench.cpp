@@ -72,6 +72,7 @@ struct Options {
     std::string file_out = "/tmp/drumbeat-sim-bench.h5";
     int threads = 1;
     bool sort = false;
+    unsigned sort_every = 0;
     std::string write_data;
     std::string read_data;
     std::vector<std::string> overrides;
@@ -317,7 +318,9 @@ int run(const Options& o) {
                "region yet, so this does not change its work split\n",
                o.threads);
     const auto scene = drumbeat::schema::SceneLoader::load_file(o.scene, o.overrides);
-    Simulation sim(scene);
+    drumbeat::sim::SimulationOptions sim_options;
+    sim_options.sort_every_rebuilds = o.sort_every;
+    Simulation sim(scene, sim_options);
     const auto t_fill = Clock::now();
     if (o.read_data.empty()) {
         fill_like_cli(sim, scene, o.sort);
@@ -460,6 +463,8 @@ int main(int argc, char** argv) {
     app.add_flag(
         "--sort", o.sort,
         "Morton-sort the particles before adding them (experiment; drumbeat-sim does not)");
+    app.add_option("--sort-every", o.sort_every,
+                   "re-sort spatially every N neighbour rebuilds (drumbeat-sim: 20; default 0)");
     app.add_option("--write-data", o.write_data,
                    "write the warmed-up state as a LAMMPS/LIGGGHTS data file");
     app.add_option("--read-data", o.read_data,

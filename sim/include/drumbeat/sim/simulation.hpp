@@ -51,6 +51,10 @@ struct SimulationOptions {
     double skin = -1;                    ///< m, Verlet skin; < 0: 0.3 × smallest radius
     double impact_speed = -1;            ///< m/s, v_ref for the steps-per-contact check; < 0: auto
     std::size_t event_batch_size = 4096;
+    /// Re-sort the particles in Morton order of their position (spatial_order.hpp) every this
+    /// many neighbour-list rebuilds, for memory locality; 0 = never (particle i stays particle i).
+    /// Frames, the run meta's particle table, events and messages always use particle ids.
+    unsigned sort_every_rebuilds = 0;
 };
 
 struct RunProgress {
@@ -117,7 +121,18 @@ public:
     [[nodiscard]] std::span<const Vec3> angular_velocities() const { return m_w; }
     [[nodiscard]] std::span<const double> radii() const { return m_radius; }
     [[nodiscard]] std::span<const double> masses() const { return m_mass; }
+    /// The id of the particle at each index: index order changes when sorting is on
+    /// (SimulationOptions::sort_every_rebuilds); ids are the order of add_particle().
     [[nodiscard]] std::span<const std::uint32_t> ids() const { return m_id; }
+    /// Spatial re-sorts done so far.
+    [[nodiscard]] std::uint64_t sorts() const noexcept { return m_sorts; }
+    /// Re-sorts the particles now (normally done by SimulationOptions::sort_every_rebuilds):
+    /// every per-particle array moves into Morton order and the neighbour list and contact
+    /// histories are relabelled. Until the next neighbour rebuild every force sum runs in the
+    /// same order as without the sort, so the trajectory is bit-for-bit the same.
+    void sort_particles();
+    /// Neighbour-list builds so far.
+    [[nodiscard]] std::uint64_t neighbour_builds() const noexcept { return m_neighbours.builds(); }
     [[nodiscard]] const std::vector<std::string>& warnings() const noexcept { return m_warnings; }
     [[nodiscard]] const schema::PairTable& pair_table() const noexcept { return m_pair_table; }
     [[nodiscard]] const PairProperties& pair_properties(std::size_t pair) const {
@@ -140,7 +155,6 @@ public:
     /// Energy accumulated in still-open contacts since their last event (J).
     [[nodiscard]] double open_contact_energy() const;
     [[nodiscard]] std::size_t open_contacts() const;
-    [[nodiscard]] std::uint64_t neighbour_builds() const { return m_neighbours.builds(); }
 
 private:
     struct TrackedContact {
@@ -198,6 +212,7 @@ private:
     bool m_forces_ready = false;
     std::uint64_t m_frames_written = 0;
     double m_energy_limit = 0;
+    std::uint64_t m_sorts = 0;
 
     Dissipation m_dissipated;
     double m_drive_work = 0;
