@@ -45,8 +45,12 @@ def plot(script, args):
         print(f"paper_findings: warning: {script} failed: {p.stderr.strip()}", file=sys.stderr)
 
 
-def media_radial_split(run, t0, t1):
-    """Media volume fraction inside r < R/2 and outside, over the frames in [t0, t1)."""
+def radial_core_media(run):
+    """Radial segregation per frame: the media volume fraction of the bed's core against its
+    periphery. In the cross-section, each particle's distance from the bed's centroid (all
+    particles, x-y) splits the bed at the median distance into a core half and an outer half (by
+    count); well mixed, both hold the overall media fraction; radially segregated (small beads in
+    the core), the core holds less media."""
     import h5py
     import numpy as np
     with h5py.File(run, "r") as f:
@@ -54,21 +58,18 @@ def media_radial_split(run, t0, t1):
         species = f["/particles/species"][...]
         radius = f["/particles/radius"][...].astype("f8")
         roles = [r.decode() if isinstance(r, bytes) else str(r) for r in f["/meta/species/role"][...]]
-        big_r = float(f["/meta"].attrs["drum_diameter"]) / 2 if "drum_diameter" in f["/meta"].attrs else None
-        if big_r is None:
-            big_r = float(f["/meta/drum_diameter"][()]) / 2
         media = np.array([roles[s] == "media" for s in species])
         vol = radius ** 3
-        inner_m = inner_all = outer_m = outer_all = 0.0
-        for k in np.nonzero((times >= t0) & (times < t1))[0]:
+        out = []
+        for k in range(len(times)):
             x = f["/frames/position"][k].astype("f8")
-            rho = np.hypot(x[:, 0], x[:, 1])
-            inner = rho < 0.5 * big_r
-            inner_m += vol[inner & media].sum()
-            inner_all += vol[inner].sum()
-            outer_m += vol[~inner & media].sum()
-            outer_all += vol[~inner].sum()
-    return (inner_m / inner_all if inner_all else None, outer_m / outer_all if outer_all else None)
+            cx, cy = x[:, 0].mean(), x[:, 1].mean()
+            d = np.hypot(x[:, 0] - cx, x[:, 1] - cy)
+            core = d <= np.median(d)
+            fc = vol[core & media].sum() / vol[core].sum()
+            fo = vol[~core & media].sum() / vol[~core].sum()
+            out.append((float(times[k]), float(fc), float(fo)))
+    return out
 
 
 def run_findings(run, out_root):
@@ -110,8 +111,14 @@ def run_findings(run, out_root):
             mid = phi[n // 3: 2 * n // 3]
             fig["axial_media_fraction_last"] = {"end_sixths": sum(ends) / len(ends), "middle_third": sum(mid) / len(mid),
                                                 "profile": last["media_fraction"], "t": last["time"]}
-    fig["media_fraction_inner_outer_first_s"] = media_radial_split(run, 0.0, min(1.0, t_end))
-    fig["media_fraction_inner_outer_last_s"] = media_radial_split(run, max(0.0, t_end - 1.0), t_end)
+    radial = radial_core_media(run)
+    fig["radial_core_media_per_second"] = {}
+    for s in range(whole_s):
+        rows = [r for r in radial if s <= r[0] < s + 1]
+        if rows:
+            fig["radial_core_media_per_second"][f"{s}-{s + 1}"] = {
+                "core": sum(r[1] for r in rows) / len(rows), "outer": sum(r[2] for r in rows) / len(rows)}
+    fig["radial_core_media_first_frame"] = {"core": radial[0][1], "outer": radial[0][2]} if radial else None
     windows = [f"{s}:{s + 1}" for s in range(whole_s)]
     args = ["rrte", run, "--grid", "10"]
     for w in windows:
