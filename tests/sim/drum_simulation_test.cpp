@@ -41,6 +41,26 @@ void fill_lattice(sim::Simulation& sim, const schema::Scene& scene) {
     place(1, 0.012, 0.01, 0.03);
 }
 
+/// drive − Δ(mechanical + elastic) − dissipated between the first and last ledger rows.
+struct Closure {
+    double drive = 0;
+    double defect = 0;
+};
+Closure closure_of(const std::vector<schema::LedgerRecord>& rows) {
+    const auto& a = rows.front();
+    const auto& b = rows.back();
+    const auto state = [](const schema::LedgerRecord& r) {
+        return r.kinetic + r.rotational + r.gravitational + r.elastic;
+    };
+    const double dissipated =
+        b.dissipated_normal + b.dissipated_tangential + b.dissipated_rolling -
+        (a.dissipated_normal + a.dissipated_tangential + a.dissipated_rolling);
+    Closure c;
+    c.drive = b.drive_work - a.drive_work;
+    c.defect = c.drive - (state(b) - state(a)) - dissipated;
+    return c;
+}
+
 } // namespace
 
 TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up", "[validation]") {
@@ -54,18 +74,11 @@ TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up"
     s.run(0.4);
     const auto& rows = sink.ledger();
     REQUIRE(rows.size() == 9); // t = 0, 0.05, …, 0.4
-    const auto& a = rows.front();
     const auto& b = rows.back();
-    const auto state = [](const schema::LedgerRecord& r) {
-        return r.kinetic + r.rotational + r.gravitational + r.elastic;
-    };
-    const double dissipated =
-        b.dissipated_normal + b.dissipated_tangential + b.dissipated_rolling -
-        (a.dissipated_normal + a.dissipated_tangential + a.dissipated_rolling);
-    const double drive = b.drive_work - a.drive_work;
-    const double closure = drive - (state(b) - state(a)) - dissipated;
-    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << drive << " J, dE "
-              << state(b) - state(a) << " J, dissipated " << dissipated << " J (n "
+    const Closure c = closure_of(rows);
+    const double drive = c.drive;
+    const double closure = c.defect;
+    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << drive << " J (dissipated n "
               << b.dissipated_normal << " t " << b.dissipated_tangential << " r "
               << b.dissipated_rolling << "), closure " << closure << " J, residual "
               << s.elastic_residual() << " J, events " << s.event_count());
@@ -91,30 +104,6 @@ TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up"
     CHECK(sink.frames().size() == rows.size());
     CHECK(sink.frames().back().particle_count() == s.size());
 }
-
-namespace {
-
-/// drive − Δ(mechanical + elastic) − dissipated between the first and last ledger rows.
-struct Closure {
-    double drive = 0;
-    double defect = 0;
-};
-Closure closure_of(const std::vector<schema::LedgerRecord>& rows) {
-    const auto& a = rows.front();
-    const auto& b = rows.back();
-    const auto state = [](const schema::LedgerRecord& r) {
-        return r.kinetic + r.rotational + r.gravitational + r.elastic;
-    };
-    const double dissipated =
-        b.dissipated_normal + b.dissipated_tangential + b.dissipated_rolling -
-        (a.dissipated_normal + a.dissipated_tangential + a.dissipated_rolling);
-    Closure c;
-    c.drive = b.drive_work - a.drive_work;
-    c.defect = c.drive - (state(b) - state(a)) - dissipated;
-    return c;
-}
-
-} // namespace
 
 TEST_CASE("spin-up ramps the drum speed linearly and the ledger still closes", "[validation]") {
     auto scene = small_drum_scene();

@@ -103,12 +103,19 @@ def analyse(folder, what, args):
     return {"rc": 0, "wall_s": time.monotonic() - t0, "file": os.path.basename(out)}
 
 
-def drum_case(name, overrides, out_dir):
+def case_folder(name, out_dir):
+    """The case's folder (created), its case.json path, and the case already there or None."""
     folder = os.path.join(out_dir, name)
     os.makedirs(folder, exist_ok=True)
     meta_path = os.path.join(folder, "case.json")
-    if os.path.exists(meta_path):
-        return json.load(open(meta_path))
+    done = json.load(open(meta_path)) if os.path.exists(meta_path) else None
+    return folder, meta_path, done
+
+
+def drum_case(name, overrides, out_dir):
+    folder, meta_path, done = case_folder(name, out_dir)
+    if done:
+        return done
     print(f"run_study: {name}: drumbeat-sim {' '.join(sets(overrides))}", flush=True)
     case = {"name": name, "kind": "drum", "overrides": overrides, "sim": run_sim(SCENE, overrides, folder)}
     if case["sim"]["rc"] == 0:
@@ -130,11 +137,9 @@ def drum_case(name, overrides, out_dir):
 
 
 def impact_case(name, overrides, out_dir):
-    folder = os.path.join(out_dir, name)
-    os.makedirs(folder, exist_ok=True)
-    meta_path = os.path.join(folder, "case.json")
-    if os.path.exists(meta_path):
-        return json.load(open(meta_path))
+    folder, meta_path, done = case_folder(name, out_dir)
+    if done:
+        return done
     case = {"name": name, "kind": "impact", "overrides": overrides, "sim": run_sim(IMPACT, overrides, folder)}
     if case["sim"]["rc"] == 0:
         import h5py
