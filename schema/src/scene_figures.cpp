@@ -52,6 +52,15 @@ double SceneFigures::young_modulus(double shear_modulus, double poisson) {
     return 2.0 * shear_modulus * (1.0 + poisson);
 }
 
+double SceneFigures::effective_young(double g1, double nu1, double g2, double nu2) {
+    return 1.0 / ((1.0 - nu1 * nu1) / young_modulus(g1, nu1) +
+                  (1.0 - nu2 * nu2) / young_modulus(g2, nu2));
+}
+
+double SceneFigures::effective_shear(double g1, double nu1, double g2, double nu2) {
+    return 1.0 / ((2.0 - nu1) / g1 + (2.0 - nu2) / g2);
+}
+
 SceneFigures::SceneFigures(const Scene& scene, std::optional<double> impact_speed) {
     if (scene.species.empty() || scene.materials.empty()) {
         throw InternalError("SceneFigures needs a loaded scene with species and materials");
@@ -143,25 +152,20 @@ void SceneFigures::count_particles(const Scene& scene) {
 void SceneFigures::pair_figures(const Scene& scene) {
     const PairTable table(scene.species_names());
     const auto& drum = scene.materials.at(static_cast<std::size_t>(scene.drum.material));
-    const double e_drum =
-        young_modulus(scene.used_shear_modulus(scene.drum.material), drum.poisson);
     const double g_drum = scene.used_shear_modulus(scene.drum.material);
     for (const auto& entry : table.entries()) {
         const auto& si = scene.species.at(static_cast<std::size_t>(entry.first));
         const auto& mi = scene.materials.at(static_cast<std::size_t>(si.material));
         const double gi = scene.used_shear_modulus(si.material);
-        const double ei = young_modulus(gi, mi.poisson);
         const auto& fi = m_species[static_cast<std::size_t>(entry.first)];
         PairFigures p;
         p.name = entry.name;
         p.first = entry.first;
         p.second = entry.second;
-        double inv_e = (1 - mi.poisson * mi.poisson) / ei;
-        double inv_g = (2 - mi.poisson) / gi;
         double r_small = fi.radius;
         if (entry.second == kWallSpecies) {
-            inv_e += (1 - drum.poisson * drum.poisson) / e_drum;
-            inv_g += (2 - drum.poisson) / g_drum;
+            p.e_star = effective_young(gi, mi.poisson, g_drum, drum.poisson);
+            p.g_star = effective_shear(gi, mi.poisson, g_drum, drum.poisson);
             p.r_star = fi.radius;
             p.m_star = fi.mass;
         } else {
@@ -169,14 +173,12 @@ void SceneFigures::pair_figures(const Scene& scene) {
             const auto& mj = scene.materials.at(static_cast<std::size_t>(sj.material));
             const double gj = scene.used_shear_modulus(sj.material);
             const auto& fj = m_species[static_cast<std::size_t>(entry.second)];
-            inv_e += (1 - mj.poisson * mj.poisson) / young_modulus(gj, mj.poisson);
-            inv_g += (2 - mj.poisson) / gj;
+            p.e_star = effective_young(gi, mi.poisson, gj, mj.poisson);
+            p.g_star = effective_shear(gi, mi.poisson, gj, mj.poisson);
             p.r_star = 1.0 / (1.0 / fi.radius + 1.0 / fj.radius);
             p.m_star = 1.0 / (1.0 / fi.mass + 1.0 / fj.mass);
             r_small = std::min(fi.radius, fj.radius);
         }
-        p.e_star = 1.0 / inv_e;
-        p.g_star = 1.0 / inv_g;
         p.restitution = scene.interaction(entry.first, entry.second).restitution;
         p.beta = beta(p.restitution);
         p.contact_time = hertz_contact_time(p.m_star, p.r_star, p.e_star, m_impact_speed);

@@ -10,9 +10,7 @@ namespace drumbeat::sim {
 
 namespace {
 
-double young(double g, double nu) {
-    return schema::SceneFigures::young_modulus(g, nu);
-}
+using Figures = schema::SceneFigures;
 
 void fill_common(PairProperties& p, double restitution, double mu_s, double mu_r) {
     p.beta = damping_beta(restitution);
@@ -29,16 +27,15 @@ double damping_beta(double restitution) {
         throw InternalError(
             fmt::format("restitution {} outside (0, 1] reached the contact model", restitution));
     }
-    return schema::SceneFigures::beta(restitution);
+    return Figures::beta(restitution);
 }
 
 PairProperties PairProperties::particles(const ElasticBody& i, const ElasticBody& j,
                                          double restitution, double static_friction,
                                          double rolling_friction) {
     PairProperties p;
-    p.e_star = 1.0 / ((1.0 - i.poisson * i.poisson) / young(i.shear_modulus, i.poisson) +
-                      (1.0 - j.poisson * j.poisson) / young(j.shear_modulus, j.poisson));
-    p.g_star = 1.0 / ((2.0 - i.poisson) / i.shear_modulus + (2.0 - j.poisson) / j.shear_modulus);
+    p.e_star = Figures::effective_young(i.shear_modulus, i.poisson, j.shear_modulus, j.poisson);
+    p.g_star = Figures::effective_shear(i.shear_modulus, i.poisson, j.shear_modulus, j.poisson);
     p.r_star = i.radius * j.radius / (i.radius + j.radius);
     p.m_star = i.mass * j.mass / (i.mass + j.mass);
     p.wall = false;
@@ -50,9 +47,8 @@ PairProperties PairProperties::particle_wall(const ElasticBody& pb, double g_wal
                                              double restitution, double static_friction,
                                              double rolling_friction) {
     PairProperties p;
-    p.e_star = 1.0 / ((1.0 - pb.poisson * pb.poisson) / young(pb.shear_modulus, pb.poisson) +
-                      (1.0 - nu_wall * nu_wall) / young(g_wall, nu_wall));
-    p.g_star = 1.0 / ((2.0 - pb.poisson) / pb.shear_modulus + (2.0 - nu_wall) / g_wall);
+    p.e_star = Figures::effective_young(pb.shear_modulus, pb.poisson, g_wall, nu_wall);
+    p.g_star = Figures::effective_shear(pb.shear_modulus, pb.poisson, g_wall, nu_wall);
     p.r_star = pb.radius;
     p.m_star = pb.mass;
     p.wall = true;
@@ -62,15 +58,15 @@ PairProperties PairProperties::particle_wall(const ElasticBody& pb, double g_wal
 
 // The closed-form figures live once, in schema::SceneFigures (what `--check` prints).
 double rayleigh_time(double radius, double density, double shear_modulus, double poisson) {
-    return schema::SceneFigures::rayleigh_time(radius, density, shear_modulus, poisson);
+    return Figures::rayleigh_time(radius, density, shear_modulus, poisson);
 }
 
 double hertz_contact_time(const PairProperties& p, double speed) {
-    return schema::SceneFigures::hertz_contact_time(p.m_star, p.r_star, p.e_star, speed);
+    return Figures::hertz_contact_time(p.m_star, p.r_star, p.e_star, speed);
 }
 
 double hertz_peak_overlap(const PairProperties& p, double speed) {
-    return schema::SceneFigures::hertz_peak_overlap(p.m_star, p.r_star, p.e_star, speed);
+    return Figures::hertz_peak_overlap(p.m_star, p.r_star, p.e_star, speed);
 }
 
 } // namespace drumbeat::sim

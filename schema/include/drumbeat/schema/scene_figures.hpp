@@ -75,6 +75,10 @@ public:
                                                    double speed);
     [[nodiscard]] static double beta(double restitution);
     [[nodiscard]] static double young_modulus(double shear_modulus, double poisson);
+    /// E* = 1 / ((1 − ν1²)/E1 + (1 − ν2²)/E2) from the shear moduli and Poisson ratios (Pa).
+    [[nodiscard]] static double effective_young(double g1, double nu1, double g2, double nu2);
+    /// G* = 1 / ((2 − ν1)/G1 + (2 − ν2)/G2) (Pa), the Mindlin tangential modulus.
+    [[nodiscard]] static double effective_shear(double g1, double nu1, double g2, double nu2);
 
     [[nodiscard]] const std::vector<SpeciesFigures>& species() const noexcept { return m_species; }
     [[nodiscard]] const std::vector<PairFigures>& pairs() const noexcept { return m_pairs; }
