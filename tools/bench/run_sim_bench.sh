@@ -45,7 +45,9 @@ done
 echo "measuring at load $(cut -d' ' -f1-3 /proc/loadavg)"
 
 # The peer decks (peers/in.*) and the issue's peer figures are at G = 1e8 Pa: the benchmark stays
-# there (BENCH_G to change it), although the paper scenes now run at 3e8 (docs/STUDY.md).
+# there (BENCH_G to change it), although the paper scenes now run at 3e8 (docs/STUDY.md). The
+# drum turns at full speed from the first step, as in the peer decks (the scenes' 0.5 s spin-up
+# would leave the whole timed window in a nearly resting bed).
 out="$build/bench"
 mkdir -p "$out"
 for k in $(seq 1 "$runs"); do
@@ -54,7 +56,7 @@ for k in $(seq 1 "$runs"); do
     [[ -n ${BED:-} ]] && data_opt+=(--read-data "$BED")
     "$build/bin/sim_bench" --steps "${STEPS:-2000}" --repeats "${REPEATS:-3}" \
         --settle "${SETTLE:-$([[ -n ${BED:-} ]] && echo 0 || echo 0.1)}" --warmup "${WARMUP:-500}" "${data_opt[@]}" \
-        --set "stiffness.shear_modulus=${BENCH_G:-1e8}" "${extra[@]}" |
+        --set "stiffness.shear_modulus=${BENCH_G:-1e8}" --set drum.spin_up=0 "${extra[@]}" |
         tee "$out/sim_bench.$k.txt"
 done
 if [[ $peers == 1 ]]; then
