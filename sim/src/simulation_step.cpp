@@ -256,10 +256,19 @@ void Simulation::check_state(double kinetic) {
 
 void Simulation::fail(int failure, std::int64_t particle, const std::string& what,
                       const std::string& advice) const {
+    // A scene with an explicit time.step ignores time.step_fraction: name the key that acts.
+    std::string hint = advice;
+    if (m_scene.time.step) {
+        const std::string fraction = "/time/step_fraction";
+        for (auto at = hint.find(fraction); at != std::string::npos; at = hint.find(fraction, at)) {
+            hint.replace(at, fraction.size(), "/time/step (set explicitly in this scene)");
+            at += fraction.size();
+        }
+    }
     throw StabilityError(
         static_cast<StabilityFailure>(failure), m_time, m_steps, particle,
         fmt::format("simulation unstable at t = {:.6g} s (step {}, dt = {:.4g} s): {}; {}", m_time,
-                    m_steps, m_dt, what, advice));
+                    m_steps, m_dt, what, hint));
 }
 
 } // namespace drumbeat::sim

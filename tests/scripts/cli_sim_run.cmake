@@ -31,7 +31,7 @@ set_tests_properties(cli:sim-run:tiny-drum PROPERTIES LABELS "integration;cli" T
 # A time step of 2 T_R: the tiny drum's contacts overshoot while settling (1 T_R still runs).
 add_test(NAME cli:sim-run:guard-large-step
          COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--set;time.step=1.03e-4"
-                 -DRC=3 "-DMATCH=stopped by the stability guard while settling: simulation unstable at t = [^\n]* overlap of particle[^\n]*raise the stiffness"
+                 -DRC=3 "-DMATCH=stopped by the stability guard while settling: simulation unstable at t = [^\n]* overlap of particle[^\n]*raise the stiffness[^\n]* or lower /time/step \\(set explicitly in this scene\\)"
                  -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
 # G = 1e7 Pa in the study drum: the soft acrylic wall lets a bead overlap it by > 5 % of its radius.
 add_test(NAME cli:sim-run:guard-too-soft
