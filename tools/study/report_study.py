@@ -228,7 +228,7 @@ def plot(drums, impacts, out):
     metrics = [("err_radial", "radial RRTE map, relative L2"), ("err_axial", "axial RRTE map, relative L2"),
                ("err_total_rrte", "total RRTE, relative error"), ("err_si_rms", "SI(t), rms difference"),
                ("err_repose_deg", "angle of repose, |difference| (°)")]
-    noise = [d for d in ok if "seed" in d["name"]]
+    noise = [d for d in ok if d["name"].startswith(BASE + "-seed")]
     fig, axes = plt.subplots(1, len(metrics), figsize=(4.2 * len(metrics), 4.2))
     for ax, (key, label) in zip(axes, metrics):
         pts = [(d["particle_steps"], d[key], d["name"]) for d in ok if d.get(key) is not None and "seed" not in d["name"]]

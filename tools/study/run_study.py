@@ -31,6 +31,8 @@ WINDOW = "0.5:1.5"
 # name -> overrides of the study scene. "ref" is the reference: the true modulus.
 DRUM_CASES = {
     "ref-G22e9-f0.25": {"stiffness.shear_modulus": 22e9},
+    # The reference's own step error: the same at 10 % of Rayleigh.
+    "G22e9-f0.1": {"stiffness.shear_modulus": 22e9, "time.step_fraction": 0.1},
     # The modulus scale at the default step fraction.
     "G1e7-f0.25": {"stiffness.shear_modulus": 1e7},
     "G1e8-f0.25": {"stiffness.shear_modulus": 1e8},
@@ -51,6 +53,8 @@ DRUM_CASES = {
     # The noise floor: the same setting from other random fills.
     "G3e8-f0.25-seed2": {"stiffness.shear_modulus": 3e8, "seed": 2},
     "G3e8-f0.25-seed3": {"stiffness.shear_modulus": 3e8, "seed": 3},
+    # Is the 1e8 repose offset more than the spread? The same from another fill.
+    "G1e8-f0.25-seed2": {"stiffness.shear_modulus": 1e8, "seed": 2},
 }
 
 # The binary impact (e = 0.727, 1 m/s head on) at every modulus and step fraction.
