@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
+#include <omp.h>
 #include <optional>
 
 namespace drumbeat::sim {
@@ -87,6 +88,19 @@ Simulation::Simulation(const schema::Scene& scene, SimulationOptions options)
     m_v_ref = figures.impact_speed();
     m_steps_per_contact = figures.worst_pair().steps_per_contact;
     m_warnings = figures.warnings();
+    if (m_options.threads < 0) {
+        throw ConfigError("threads", fmt::format("thread count {} is negative", m_options.threads));
+    }
+    set_threads(m_options.threads > 0 ? m_options.threads : omp_get_max_threads());
+}
+
+void Simulation::set_threads(int threads) {
+    if (threads < 1) {
+        throw ConfigError("threads", fmt::format("thread count {} is not at least 1", threads));
+    }
+    m_threads = threads;
+    m_accounts.assign(static_cast<std::size_t>(threads), ForceAccount{});
+    split_pairs();
 }
 
 std::uint32_t Simulation::add_particle(int species, const Vec3& x, const Vec3& v,
@@ -153,7 +167,10 @@ void Simulation::step() {
         m_forces_ready = true;
     }
     const double h = 0.5 * m_dt;
-    for (std::size_t i = 0; i < m_x.size(); ++i) {
+    const std::size_t n = m_x.size();
+    const int threads = m_threads;
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
         m_v[i] += (h * m_inv_mass[i]) * m_f[i];
         m_w[i] += (h * m_inv_inertia[i]) * m_t[i];
         m_x[i] += m_dt * m_v[i];
@@ -163,13 +180,35 @@ void Simulation::step() {
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
     m_omega = spun_up_omega();
     compute_forces(m_dt);
-    double kinetic = 0;
-    for (std::size_t i = 0; i < m_x.size(); ++i) {
-        m_v[i] += (h * m_inv_mass[i]) * m_f[i];
-        m_w[i] += (h * m_inv_inertia[i]) * m_t[i];
-        kinetic += m_mass[i] * m_v[i].squaredNorm() + m_w[i].squaredNorm() / m_inv_inertia[i];
+    // Second half kick; each thread sums the kinetic energy of its fixed range and flags a bad
+    // state (non-finite, outside the drum) for check_state() to name. Partial sums are added
+    // in thread order (reproducible for a fixed thread count).
+    std::array<double, 64> partial{};
+    bool bad = false;
+    const int teams = std::min(threads, static_cast<int>(partial.size()));
+#pragma omp parallel num_threads(teams) if (teams > 1) reduction(|| : bad)
+    {
+        const int t = teams > 1 ? omp_get_thread_num() : 0;
+        const std::size_t begin = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(teams);
+        const std::size_t end =
+            n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(teams);
+        double kinetic = 0;
+        for (std::size_t i = begin; i < end; ++i) {
+            m_v[i] += (h * m_inv_mass[i]) * m_f[i];
+            m_w[i] += (h * m_inv_inertia[i]) * m_t[i];
+            kinetic += m_mass[i] * m_v[i].squaredNorm() + m_w[i].squaredNorm() / m_inv_inertia[i];
+            bad = bad || !m_x[i].allFinite() || !m_v[i].allFinite() || !m_w[i].allFinite() ||
+                  !m_walls.contains(m_x[i]);
+        }
+        partial[static_cast<std::size_t>(t)] = kinetic;
     }
-    check_state(0.5 * kinetic);
+    double kinetic = 0;
+    for (int t = 0; t < teams; ++t) {
+        kinetic += partial[static_cast<std::size_t>(t)];
+    }
+    if (bad || !(0.5 * kinetic <= m_energy_limit)) {
+        check_state(0.5 * kinetic);
+    }
 }
 
 void Simulation::run(double duration, const std::function<void(const RunProgress&)>& progress) {

@@ -8,10 +8,20 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <omp.h>
+#include <utility>
 
 namespace drumbeat::sim {
 
 namespace {
+
+// Ranges [begin, end) of `count` items for thread t of n: fixed by (count, n) alone, so a run
+// is reproducible for a given thread count.
+std::pair<std::size_t, std::size_t> thread_range(std::size_t count, int t, int n) {
+    const auto nn = static_cast<std::size_t>(n);
+    const auto tt = static_cast<std::size_t>(t);
+    return {count * tt / nn, count * (tt + 1) / nn};
+}
 
 template <class T>
 void permute(std::vector<T>& values, std::span<const std::uint32_t> order) {
@@ -60,51 +70,191 @@ void Simulation::sort_particles() {
     ++m_sorts;
 }
 
+void Simulation::prepare_accounts() {
+    const std::size_t n = m_x.size();
+    for (std::size_t t = 0; t < m_accounts.size(); ++t) {
+        ForceAccount& a = m_accounts[t];
+        a.clear_sums();
+        a.events.clear();
+        if (t == 0) {
+            a.force = m_f.data();
+            a.torque = m_t.data();
+            continue;
+        }
+        if (a.own_force.size() != n) {
+            a.own_force.assign(n, Vec3::Zero());
+            a.own_torque.assign(n, Vec3::Zero());
+        }
+        a.force = a.own_force.data();
+        a.torque = a.own_torque.data();
+    }
+}
+
+// Parallel structure (force_account.hpp): gravity, then the pair list split into one range per
+// thread, then the threads' force buffers added in thread order, then the walls split by
+// particle (a wall contact touches its own particle only). An error inside the region is
+// caught per thread and rethrown after it, the first thread's first.
 void Simulation::compute_forces(double dt) {
     const Vec3 zero = Vec3::Zero();
     for (std::size_t i = 0; i < m_x.size(); ++i) {
         m_f[i] = m_mass[i] * m_gravity;
         m_t[i] = zero;
     }
-    m_elastic = 0;
-    m_drum_torque = 0;
-    if (m_neighbours.needs_rebuild(m_x)) {
+    const bool rebuild = m_neighbours.needs_rebuild(m_x);
+    const unsigned every = m_options.sort_every_rebuilds;
+    const auto builds = m_neighbours.builds();
+    if (rebuild && every > 0 && builds > 0 && builds % every == 0) {
+        sort_particles(); // before prepare_accounts(): the sort reallocates the force arrays
+    }
+    prepare_accounts();
+    if (rebuild) {
         rebuild_pairs();
+        split_pairs();
     }
+    const std::size_t n = m_x.size();
+    const int threads = m_threads;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+    {
+        const int t = threads > 1 ? omp_get_thread_num() : 0;
+        ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
+        const std::size_t p0 = m_pair_split[static_cast<std::size_t>(t)];
+        const std::size_t p1 = m_pair_split[static_cast<std::size_t>(t) + 1];
+        try {
+            pair_range(p0, p1, a, dt);
+        } catch (...) {
+            a.failure = std::current_exception();
+        }
+        if (threads > 1) {
+#pragma omp barrier
+        }
+        const auto [i0, i1] = thread_range(n, t, threads);
+        add_thread_forces(i0, i1);
+        try {
+            if (!a.failure) {
+                wall_range(i0, i1, a, dt);
+            }
+        } catch (...) {
+            a.failure = std::current_exception();
+        }
+    }
+    merge_accounts();
+}
+
+// Pair ranges of equal expected work, set at each rebuild: a touching pair costs about ten
+// rejected candidates (measured with sim_bench), so pair k weighs 1 + 9·active_k. The split
+// depends on the state alone (reproducible); between rebuilds the touching set drifts little.
+void Simulation::split_pairs() {
+    const std::size_t n_pairs = m_pair_active.size();
+    const auto threads = static_cast<std::size_t>(m_threads);
+    m_pair_split.assign(threads + 1, n_pairs);
+    m_pair_split[0] = 0;
+    if (threads == 1) {
+        return;
+    }
+    std::size_t total = 0;
+    for (const std::uint8_t a : m_pair_active) {
+        total += 1 + 9 * static_cast<std::size_t>(a);
+    }
+    std::size_t sum = 0;
+    std::size_t t = 1;
+    for (std::size_t k = 0; k < n_pairs && t < threads; ++k) {
+        sum += 1 + 9 * static_cast<std::size_t>(m_pair_active[k]);
+        while (t < threads && sum * threads >= total * t) {
+            m_pair_split[t++] = k + 1;
+        }
+    }
+}
+
+void Simulation::pair_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt) {
     const auto pairs = m_neighbours.pairs();
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-        process_pair(pairs[k].i, pairs[k].j, m_pair_contacts[k], dt);
+    const Vec3* x = m_x.data();
+    const double* radius = m_radius.data();
+    const std::uint8_t* active = m_pair_active.data();
+    for (std::size_t k = begin; k < end; ++k) {
+        const auto [i, j] = pairs[k];
+        const Vec3 d = x[j] - x[i];
+        const double r_sum = radius[i] + radius[j];
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= r_sum * r_sum && active[k] == 0) {
+            continue;
+        }
+        TrackedContact& c = m_pair_contacts[k];
+        process_pair(i, j, d, dist2, c, dt, a);
+        m_pair_active[k] = c.history.active ? 1 : 0;
     }
-    // Walls: most particles touch none. The gates below are the overlap tests of
-    // DrumWalls::contact without its square root (cylinder: ρ + r > R ⇔ ρ² > (R − r)²), so only
-    // touching particles and open contacts (which must see their separation) are evaluated.
+}
+
+void Simulation::add_thread_forces(std::size_t begin, std::size_t end) {
+    const Vec3 zero = Vec3::Zero();
+    for (std::size_t t = 1; t < m_accounts.size(); ++t) {
+        ForceAccount& a = m_accounts[t];
+        for (std::size_t i = begin; i < end; ++i) {
+            m_f[i] += a.own_force[i];
+            m_t[i] += a.own_torque[i];
+            a.own_force[i] = zero;
+            a.own_torque[i] = zero;
+        }
+    }
+}
+
+// Walls: most particles touch none. The gates below are the overlap tests of
+// DrumWalls::contact without its square root (cylinder: ρ + r > R ⇔ ρ² > (R − r)²), so only
+// touching particles and open contacts (which must see their separation) are evaluated.
+void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt) {
     const double big_r = m_walls.radius();
     const double length = m_walls.length();
-    for (std::uint32_t i = 0; i < m_x.size(); ++i) {
+    a.force = m_f.data();
+    a.torque = m_t.data();
+    for (std::size_t k = begin; k < end; ++k) {
+        const auto i = static_cast<std::uint32_t>(k);
         auto& w = m_wall_contacts[i];
         const Vec3& x = m_x[i];
         const double r = m_radius[i];
         const double reach = big_r - r;
         if (w[0].history.active || reach <= 0.0 || x.x() * x.x() + x.y() * x.y() > reach * reach) {
-            process_wall(i, WallKind::cylinder, w[0], dt);
+            process_wall(i, WallKind::cylinder, w[0], dt, a);
         }
         if (w[1].history.active || x.z() < r) {
-            process_wall(i, WallKind::cap_low, w[1], dt);
+            process_wall(i, WallKind::cap_low, w[1], dt, a);
         }
         if (w[2].history.active || x.z() + r > length) {
-            process_wall(i, WallKind::cap_high, w[2], dt);
+            process_wall(i, WallKind::cap_high, w[2], dt, a);
         }
     }
 }
 
-// Plug-in point for the pair candidates: NeighbourList (Verlet list with skin). History is
+void Simulation::merge_accounts() {
+    std::exception_ptr failure;
+    m_elastic = 0;
+    m_drum_torque = 0;
+    for (ForceAccount& a : m_accounts) {
+        if (a.failure && !failure) {
+            failure = a.failure;
+        }
+        m_dissipated += a.dissipated;
+        m_residual += a.residual;
+        m_elastic += a.elastic;
+        m_drive_work += a.drive_work;
+        m_drum_torque += a.drum_torque;
+        for (const PendingEvent& e : a.events) {
+            m_events.push(e.event, e.ids, e.energy);
+        }
+        a.events.clear();
+    }
+    if (failure) {
+        for (std::size_t t = 1; t < m_accounts.size(); ++t) {
+            m_accounts[t].own_force.clear(); // re-zeroed by the next prepare_accounts()
+            m_accounts[t].own_torque.clear();
+        }
+        std::rethrow_exception(failure);
+    }
+}
+
+// Plug-in point for the pair candidates: NeighbourList (Verlet list with skin); compute_forces()
+// re-sorts the particles first every sort_every_rebuilds builds. History is
 // carried by previous_index(); an open contact missing from the new list (cannot happen while
 // the skin criterion holds) is closed here with its current geometry.
 void Simulation::rebuild_pairs() {
-    const unsigned every = m_options.sort_every_rebuilds;
-    if (every > 0 && m_neighbours.builds() % every == 0 && m_neighbours.builds() > 0) {
-        sort_particles();
-    }
     const auto old_pairs = m_neighbours.pairs();
     m_scratch_pairs.assign(old_pairs.begin(), old_pairs.end());
     m_scratch_contacts.swap(m_pair_contacts);
@@ -112,18 +262,21 @@ void Simulation::rebuild_pairs() {
     const auto pairs = m_neighbours.pairs();
     const auto prev = m_neighbours.previous_index();
     m_pair_contacts.assign(pairs.size(), TrackedContact{});
+    m_pair_active.assign(pairs.size(), 0);
     std::vector<bool> carried(m_scratch_contacts.size(), false);
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         if (prev[k] >= 0) {
             const auto p = static_cast<std::size_t>(prev[k]);
             m_pair_contacts[k] = m_scratch_contacts[p];
+            m_pair_active[k] = m_pair_contacts[k].history.active ? 1 : 0;
             carried[p] = true;
         }
     }
     for (std::size_t p = 0; p < m_scratch_contacts.size(); ++p) {
         if (!carried[p] && m_scratch_contacts[p].history.active) {
             const auto [i, j] = m_scratch_pairs[p];
-            process_pair(i, j, m_scratch_contacts[p], m_dt);
+            const Vec3 d = m_x[j] - m_x[i];
+            process_pair(i, j, d, d.squaredNorm(), m_scratch_contacts[p], m_dt, m_accounts[0]);
             if (m_scratch_contacts[p].history.active) {
                 throw InternalError(fmt::format(
                     "open contact ({}, {}) is missing from the rebuilt neighbour list", i, j));
@@ -132,13 +285,10 @@ void Simulation::rebuild_pairs() {
     }
 }
 
-void Simulation::process_pair(std::uint32_t i, std::uint32_t j, TrackedContact& c, double dt) {
-    const Vec3 d = m_x[j] - m_x[i];
+// d = x_j − x_i, dist2 = |d|²; called for touching pairs and for open contacts only.
+void Simulation::process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
+                              TrackedContact& c, double dt, ForceAccount& a) {
     const double r_sum = m_radius[i] + m_radius[j];
-    const double dist2 = d.squaredNorm();
-    if (!c.history.active && dist2 >= r_sum * r_sum) {
-        return;
-    }
     const double dist = std::sqrt(dist2);
     ContactGeometry g;
     g.normal = dist > 0.0 ? Vec3(d / dist) : Vec3(Vec3::UnitX());
@@ -151,10 +301,10 @@ void Simulation::process_pair(std::uint32_t i, std::uint32_t j, TrackedContact& 
     g.omega_2 = m_w[j];
     const auto pair = m_pair_of[m_species[i] * m_scene.species.size() + m_species[j]];
     const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
-    m_f[j] += f.force;
-    m_f[i] -= f.force;
-    m_t[i] += f.torque_1;
-    m_t[j] += f.torque_2;
+    a.force[j] += f.force;
+    a.force[i] -= f.force;
+    a.torque[i] += f.torque_1;
+    a.torque[j] += f.torque_2;
     const double r_min = std::min(m_radius[i], m_radius[j]);
     if (g.overlap > m_options.overlap_limit * r_min) {
         fail(static_cast<int>(StabilityFailure::overlap), m_id[i],
@@ -165,10 +315,11 @@ void Simulation::process_pair(std::uint32_t i, std::uint32_t j, TrackedContact& 
              "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
     }
     const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
-    account(c, f, point, pair, {m_id[i], m_id[j]});
+    account(c, f, point, pair, {m_id[i], m_id[j]}, a);
 }
 
-void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt) {
+void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt,
+                              ForceAccount& a) {
     const WallContact wc = m_walls.contact(wall, m_x[i], m_radius[i]);
     if (!c.history.active && wc.overlap <= 0.0) {
         return;
@@ -184,10 +335,10 @@ void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c,
     g.omega_2 = Vec3(0.0, 0.0, m_omega);
     const auto pair = m_wall_of[m_species[i]];
     const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
-    m_f[i] -= f.force;
-    m_t[i] += f.torque_1;
-    m_drive_work -= f.work_on_2;
-    m_drum_torque -= (wc.point.cross(f.force) + f.torque_2).z();
+    a.force[i] -= f.force;
+    a.torque[i] += f.torque_1;
+    a.drive_work -= f.work_on_2;
+    a.drum_torque -= (wc.point.cross(f.force) + f.torque_2).z();
     if (g.overlap > m_options.overlap_limit * m_radius[i]) {
         fail(static_cast<int>(StabilityFailure::overlap), m_id[i],
              fmt::format("overlap of particle {} with the drum wall is {:.3g} m = {:.2f} % of its "
@@ -197,29 +348,30 @@ void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c,
              "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
     }
     const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
-    account(c, f, point, pair, {m_id[i], schema::kWallId});
+    account(c, f, point, pair, {m_id[i], schema::kWallId}, a);
 }
 
 void Simulation::account(TrackedContact& c, const ContactForce& f, const Vec3& point,
-                         std::uint8_t pair, schema::EventIds ids) {
-    m_dissipated.normal += f.dissipated_normal;
-    m_dissipated.tangential += f.dissipated_tangential;
-    m_dissipated.rolling += f.dissipated_rolling;
-    m_residual += f.elastic_residual;
-    m_elastic += f.elastic_energy;
+                         std::uint8_t pair, schema::EventIds ids, ForceAccount& a) const {
+    a.dissipated.normal += f.dissipated_normal;
+    a.dissipated.tangential += f.dissipated_tangential;
+    a.dissipated.rolling += f.dissipated_rolling;
+    a.residual += f.elastic_residual;
+    a.elastic += f.elastic_energy;
     if (f.opened) {
         c.episode.begin(m_time, f.approach_speed);
     }
     c.episode.add(f.dissipated_normal, f.dissipated_tangential, f.dissipated_rolling, point);
     if (f.closed) {
         const double e = c.episode.energy();
-        m_events.push(c.episode.take_event(m_time, schema::EventKind::closed, pair), ids, e);
+        a.events.push_back({c.episode.take_event(m_time, schema::EventKind::closed, pair), ids, e});
         return;
     }
     const double interval = m_scene.output.segment_interval;
     if (interval > 0.0 && m_time - c.episode.segment_start >= interval - 0.5 * m_dt) {
         const double e = c.episode.energy();
-        m_events.push(c.episode.take_event(m_time, schema::EventKind::segment, pair), ids, e);
+        a.events.push_back(
+            {c.episode.take_event(m_time, schema::EventKind::segment, pair), ids, e});
     }
 }
 

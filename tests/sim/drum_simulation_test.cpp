@@ -2,7 +2,7 @@
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
-#include "scene_builders.hpp"
+#include "small_drum.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -13,33 +13,6 @@ using namespace drumbeat;
 using sim::Vec3;
 
 namespace {
-
-/// D = 0.1 m, L = 0.03 m at 60 rpm, G scaled to 5e7 Pa; 6 mm beads on a square lattice in the
-/// lower part and 12 mm beads above them (~400 particles).
-schema::Scene small_drum_scene() {
-    auto s = test::paper_scene(0.1, 0.03, 60.0, 5e7);
-    s.output.frame_interval = 0.05;
-    s.output.segment_interval = 0.01;
-    return s;
-}
-
-void fill_lattice(sim::Simulation& sim, const schema::Scene& scene) {
-    const double big_r = 0.5 * scene.drum.diameter;
-    const auto place = [&](int species, double d, double y_min, double y_max) {
-        const double pitch = 1.1 * d;
-        for (double z = 0.5 * pitch; z + 0.5 * pitch <= scene.drum.length; z += pitch) {
-            for (double y = y_min; y <= y_max; y += pitch) {
-                for (double x = -big_r; x <= big_r; x += pitch) {
-                    if (std::hypot(x, y) + 0.5 * pitch < big_r) {
-                        sim.add_particle(species, Vec3(x, y, z));
-                    }
-                }
-            }
-        }
-    };
-    place(0, 0.006, -big_r, 0.0);
-    place(1, 0.012, 0.01, 0.03);
-}
 
 /// drive − Δ(mechanical + elastic) − dissipated between the first and last ledger rows.
 struct Closure {
@@ -64,9 +37,9 @@ Closure closure_of(const std::vector<schema::LedgerRecord>& rows) {
 } // namespace
 
 TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up", "[validation]") {
-    const auto scene = small_drum_scene();
+    const auto scene = test::small_drum_scene();
     sim::Simulation s(scene);
-    fill_lattice(s, scene);
+    test::fill_lattice(s, scene);
     REQUIRE(s.size() > 300);
     recorder::MemorySink sink;
     (void)s.settle(0.3, 1e-3);
@@ -106,10 +79,10 @@ TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up"
 }
 
 TEST_CASE("spin-up ramps the drum speed linearly and the ledger still closes", "[validation]") {
-    auto scene = small_drum_scene();
+    auto scene = test::small_drum_scene();
     scene.drum.spin_up = 0.2;
     sim::Simulation s(scene);
-    fill_lattice(s, scene);
+    test::fill_lattice(s, scene);
     recorder::MemorySink sink;
     (void)s.settle(0.3, 1e-3);
     const double target = scene.drum_omega();
@@ -139,7 +112,7 @@ TEST_CASE("ledger closes to 1 % of the drive work over 2 s of a 2,000-particle d
     scene.output.frame_interval = 0.1;
     scene.output.segment_interval = 0.01;
     sim::Simulation s(scene);
-    fill_lattice(s, scene);
+    test::fill_lattice(s, scene);
     REQUIRE(s.size() >= 2000);
     recorder::MemorySink sink;
     (void)s.settle(0.3, 1e-3);
@@ -156,10 +129,10 @@ TEST_CASE("ledger closes to 1 % of the drive work over 2 s of a 2,000-particle d
 }
 
 TEST_CASE("fixed seed and thread count: identical results", "[integration]") {
-    const auto scene = small_drum_scene();
+    const auto scene = test::small_drum_scene();
     const auto run = [&scene]() {
         sim::Simulation s(scene);
-        fill_lattice(s, scene);
+        test::fill_lattice(s, scene);
         s.run(0.05);
         return std::make_pair(std::vector<Vec3>(s.positions().begin(), s.positions().end()),
                               s.event_count());
@@ -177,16 +150,21 @@ TEST_CASE("fixed seed and thread count: identical results", "[integration]") {
 
 TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[integration]") {
     // Two identical runs of the rotating drum (settled, then 0.03 s turning: sliding wall contacts
-    // and sheared pairs carry tangential history). One is re-sorted; until the next neighbour
-    // rebuild every force sum runs in the same order, so both must stay bit-for-bit equal by
-    // id. A pair whose labels swap must flip its history (checked: without the flip of the
-    // tangential spring this fails).
-    const auto scene = small_drum_scene();
-    const auto make = [&scene](unsigned every) {
+    // and sheared pairs carry tangential history). One is re-sorted right after a rebuild; until
+    // the next rebuild every force sum runs in the same order, so both stay equal by id to
+    // rounding: a pair whose labels swap evaluates the same contact with bodies 1 and 2
+    // exchanged, which changes the order of a few floating-point operations (last bits, seen
+    // on 1 of ~400 particles over 70 steps). A pair whose labels swap must flip its history
+    // (checked: without the flip of the tangential spring this fails by far more).
+    const auto scene = test::small_drum_scene();
+    const int threads = GENERATE(1, 2);
+    INFO(threads << " threads");
+    const auto make = [&scene, threads](unsigned every) {
         sim::SimulationOptions o;
         o.sort_every_rebuilds = every;
+        o.threads = threads;
         auto s = std::make_unique<sim::Simulation>(scene, o);
-        fill_lattice(*s, scene);
+        test::fill_lattice(*s, scene);
         return s;
     };
     const auto plain = make(0);
@@ -195,6 +173,13 @@ TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[
         (void)s->settle(0.1, 1e-3);
         s->run(0.03);
     }
+    // Sort right after a rebuild, so that a whole rebuild interval follows.
+    const auto before = plain->neighbour_builds();
+    for (int k = 0; k < 1000 && plain->neighbour_builds() == before; ++k) {
+        plain->step();
+        sorted->step();
+    }
+    REQUIRE(sorted->neighbour_builds() == plain->neighbour_builds());
     sorted->sort_particles();
     REQUIRE(sorted->sorts() == 1);
     std::size_t moved = 0;
@@ -211,17 +196,16 @@ TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[
     }
     INFO(steps << " steps after the sort, before the next rebuild");
     CHECK(steps > 20);
-    // The last step rebuilt the list (new pair order, other round-off in its force sums), so
-    // its velocities may differ in the last bits; its positions were advanced before that, from
-    // the velocities of the steps that ran in the same order: they must be equal exactly.
-    std::size_t differ = 0;
+    // The last step rebuilt the list (new pair order, other round-off in its force sums).
+    double dx = 0;
     double dv = 0;
     for (std::size_t i = 0; i < sorted->size(); ++i) {
         const auto id = sorted->ids()[i];
-        differ += sorted->positions()[i] != plain->positions()[id] ? 1 : 0;
+        dx = std::max(dx, (sorted->positions()[i] - plain->positions()[id]).norm());
         dv = std::max(dv, (sorted->velocities()[i] - plain->velocities()[id]).norm());
     }
-    CHECK(differ == 0);
+    INFO("max |dx| " << dx << " m, max |dv| " << dv << " m/s");
+    CHECK(dx < 1e-14);
     CHECK(dv < 1e-12);
     CHECK(sorted->open_contacts() == plain->open_contacts());
     // Frames and the particle table stay in id order.
@@ -231,11 +215,11 @@ TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[
 }
 
 TEST_CASE("sorting at every rebuild keeps the ledger closed", "[integration]") {
-    auto scene = small_drum_scene();
+    auto scene = test::small_drum_scene();
     sim::SimulationOptions o;
     o.sort_every_rebuilds = 1;
     sim::Simulation s(scene, o);
-    fill_lattice(s, scene);
+    test::fill_lattice(s, scene);
     recorder::MemorySink sink;
     (void)s.settle(0.1, 1e-3);
     s.set_sink(&sink);

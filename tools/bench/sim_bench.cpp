@@ -314,12 +314,13 @@ Sample time_repeat(Simulation& sim, std::uint64_t steps, drumbeat::recorder::Eve
 int run(const Options& o) {
     print_machine();
     omp_set_num_threads(o.threads);
-    fmt::print("threads    {} requested (omp_set_num_threads); the engine's step has no parallel "
-               "region yet, so this does not change its work split\n",
+    fmt::print("threads    {} (the force loop splits the pair list and the walls; "
+               "force_account.hpp)\n",
                o.threads);
     const auto scene = drumbeat::schema::SceneLoader::load_file(o.scene, o.overrides);
     drumbeat::sim::SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = o.sort_every;
+    sim_options.threads = o.threads;
     Simulation sim(scene, sim_options);
     const auto t_fill = Clock::now();
     if (o.read_data.empty()) {
@@ -438,6 +439,11 @@ int run(const Options& o) {
                "(pairs + walls, each once) is the open/N column\n",
                2.0 * static_cast<double>(pair_contacts) / n, pair_contacts,
                static_cast<double>(wall_contacts) / n);
+    fmt::print("pairs      {} candidate pairs in the neighbour list ({:.2f} per particle), "
+               "{:.0f} % of them touching\n",
+               sim.candidate_pairs(), static_cast<double>(sim.candidate_pairs()) / n,
+               100.0 * static_cast<double>(pair_contacts) /
+                   static_cast<double>(std::max<std::size_t>(sim.candidate_pairs(), 1)));
     fmt::print("sizes      CollisionEvent {} B, EventIds {} B (scene output.event_ids = {})\n",
                sizeof(drumbeat::schema::CollisionEvent), sizeof(drumbeat::schema::EventIds),
                scene.output.event_ids);

@@ -32,6 +32,7 @@
 #include "drumbeat/sim/contact_model.hpp"
 #include "drumbeat/sim/drum_walls.hpp"
 #include "drumbeat/sim/event_collector.hpp"
+#include "drumbeat/sim/force_account.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
 #include "drumbeat/sim/vec3.hpp"
 
@@ -55,6 +56,9 @@ struct SimulationOptions {
     /// many neighbour-list rebuilds, for memory locality; 0 = never (particle i stays particle i).
     /// Frames, the run meta's particle table, events and messages always use particle ids.
     unsigned sort_every_rebuilds = 0;
+    /// OpenMP threads of the step (force_account.hpp); 0 = omp_get_max_threads() at
+    /// construction. Results are reproducible for a fixed thread count.
+    int threads = 1;
 };
 
 struct RunProgress {
@@ -62,14 +66,6 @@ struct RunProgress {
     double end_time = 0; ///< s
     std::uint64_t steps = 0;
     std::uint64_t events = 0;
-};
-
-/// Cumulative dissipated energy by mechanism (J).
-struct Dissipation {
-    double normal = 0;
-    double tangential = 0;
-    double rolling = 0;
-    [[nodiscard]] double total() const noexcept { return normal + tangential + rolling; }
 };
 
 class Simulation {
@@ -131,6 +127,15 @@ public:
     /// histories are relabelled. Until the next neighbour rebuild every force sum runs in the
     /// same order as without the sort, so the trajectory is bit-for-bit the same.
     void sort_particles();
+    /// Threads the step runs on.
+    [[nodiscard]] int threads() const noexcept { return m_threads; }
+    /// Changes the thread count between steps (≥ 1; ConfigError otherwise). The following steps
+    /// sum forces in the new count's order: the same physics, other rounding.
+    void set_threads(int threads);
+    /// Candidate pairs in the neighbour list (touching or within the skin).
+    [[nodiscard]] std::size_t candidate_pairs() const noexcept {
+        return m_neighbours.pairs().size();
+    }
     /// Neighbour-list builds so far.
     [[nodiscard]] std::uint64_t neighbour_builds() const noexcept { return m_neighbours.builds(); }
     [[nodiscard]] const std::vector<std::string>& warnings() const noexcept { return m_warnings; }
@@ -164,10 +169,18 @@ private:
 
     void compute_forces(double dt);
     void rebuild_pairs();
-    void process_pair(std::uint32_t i, std::uint32_t j, TrackedContact& c, double dt);
-    void process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt);
+    void prepare_accounts();
+    void split_pairs();
+    void pair_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt);
+    void wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt);
+    void add_thread_forces(std::size_t begin, std::size_t end);
+    void merge_accounts();
+    void process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
+                      TrackedContact& c, double dt, ForceAccount& a);
+    void process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt,
+                      ForceAccount& a);
     void account(TrackedContact& c, const ContactForce& f, const Vec3& point, std::uint8_t pair,
-                 schema::EventIds ids);
+                 schema::EventIds ids, ForceAccount& a) const;
     void check_state(double kinetic);
     void update_energy_reference();
     void write_output();
@@ -200,10 +213,16 @@ private:
 
     NeighbourList m_neighbours;
     std::vector<TrackedContact> m_pair_contacts; ///< aligned with m_neighbours.pairs()
+    /// m_pair_contacts[k].history.active, packed: the pair loop rejects the many candidates
+    /// that neither touch nor were touching without loading their (large) history.
+    std::vector<std::uint8_t> m_pair_active;
     std::vector<TrackedContact> m_scratch_contacts;
     std::vector<PairIJ> m_scratch_pairs;
     std::vector<std::array<TrackedContact, kWallCount>> m_wall_contacts;
     EventCollector m_events;
+    int m_threads = 1;
+    std::vector<ForceAccount> m_accounts;  ///< one per thread
+    std::vector<std::size_t> m_pair_split; ///< thread t takes pairs [split[t], split[t+1])
 
     double m_time = 0;
     double m_time_origin = 0;

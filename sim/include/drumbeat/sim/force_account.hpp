@@ -1,0 +1,61 @@
+#pragma once
+/// @file force_account.hpp
+/// What one thread gathers during one force evaluation of Simulation (DESIGN §4 "Threads"):
+/// its share of the contact forces and torques, the energy sums of its contacts, the events
+/// they closed or segmented, and the first stability failure it met.
+///
+/// Threads split the pair list (and then the particles, for the walls) into fixed contiguous
+/// ranges. Thread 0 adds its pair forces straight into the engine's force arrays; thread t > 0
+/// into its own per-particle buffers (own_force, own_torque), which the engine adds to the force
+/// arrays in thread order after the pair loop and zeroes again. Sums and events are merged in
+/// thread order too, so for a fixed thread count a run is bit-for-bit reproducible; a different
+/// thread count changes the order of the floating-point sums (rounding only).
+#include "drumbeat/schema/collision_event.hpp"
+#include "drumbeat/sim/vec3.hpp"
+
+#include <exception>
+#include <vector>
+
+namespace drumbeat::sim {
+
+/// Cumulative dissipated energy by mechanism (J).
+struct Dissipation {
+    double normal = 0;
+    double tangential = 0;
+    double rolling = 0;
+    [[nodiscard]] double total() const noexcept { return normal + tangential + rolling; }
+    Dissipation& operator+=(const Dissipation& o) noexcept {
+        normal += o.normal;
+        tangential += o.tangential;
+        rolling += o.rolling;
+        return *this;
+    }
+};
+
+/// An event produced inside the parallel force loop, handed to the EventCollector afterwards.
+struct PendingEvent {
+    schema::CollisionEvent event;
+    schema::EventIds ids;
+    double energy; ///< J, in double (for the totals)
+};
+
+struct ForceAccount {
+    Vec3* force = nullptr;  ///< where this thread adds pair forces (N per particle)
+    Vec3* torque = nullptr; ///< N·m per particle
+    std::vector<Vec3> own_force, own_torque;
+    Dissipation dissipated; ///< J, this evaluation
+    double residual = 0;    ///< J, Σ elastic_residual
+    double elastic = 0;     ///< J, U_n + U_t of the open contacts
+    double drive_work = 0;  ///< J, work of the walls on the particles
+    double drum_torque = 0; ///< N·m, about +z
+    std::vector<PendingEvent> events;
+    std::exception_ptr failure; ///< the first error this thread met (its loop then stopped)
+
+    void clear_sums() noexcept {
+        dissipated = {};
+        residual = elastic = drive_work = drum_torque = 0;
+        failure = nullptr;
+    }
+};
+
+} // namespace drumbeat::sim
