@@ -37,6 +37,7 @@ struct Options {
     std::optional<double> impact_speed;
     bool check = false;
     unsigned sort_every = 20;
+    int threads = 0;
 };
 
 /// "drumbeat-sim: error: <file>: <pointer>: <message>" from a ConfigError whose message starts
@@ -72,6 +73,7 @@ int run(const Options& o) {
     run.out = o.out;
     run.streams = o.streams;
     run.sort_every = o.sort_every;
+    run.threads = o.threads;
     return drumbeat::sim::app::run_job(run, scene);
 }
 
@@ -91,6 +93,10 @@ int main(int argc, char** argv) {
     app.add_option("--sort-every", o.sort_every,
                    "re-sort the particles in space every N neighbour-list rebuilds for memory "
                    "locality (default 20; 0 = never; results agree to round-off)");
+    app.add_option("--threads", o.threads,
+                   "OpenMP threads of the step (default: OMP_NUM_THREADS, else every core; "
+                   "a run is reproducible for a fixed thread count)")
+        ->check(CLI::Range(1, 1024));
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -18,6 +18,11 @@ void fill_common(PairProperties& p, double restitution, double mu_s, double mu_r
     p.static_friction = mu_s;
     p.rolling_friction = mu_r;
     p.k_hertz = 4.0 / 3.0 * p.e_star * std::sqrt(p.r_star);
+    constexpr double two_sqrt_5_6 = 1.8257418583505538; // 2√(5/6)
+    p.kn_root = 2.0 * p.e_star * std::sqrt(p.r_star);
+    p.kt_root = 8.0 * p.g_star * std::sqrt(p.r_star);
+    p.cn_quarter = -two_sqrt_5_6 * p.beta * std::sqrt(p.kn_root * p.m_star);
+    p.ct_quarter = -two_sqrt_5_6 * p.beta * std::sqrt(p.kt_root * p.m_star);
 }
 
 } // namespace

@@ -122,6 +122,7 @@ std::uint32_t Simulation::add_particle(int species, const Vec3& x, const Vec3& v
     m_species.push_back(static_cast<std::uint8_t>(species));
     m_id.push_back(index);
     m_wall_contacts.emplace_back();
+    m_wall_active.push_back(0);
     m_forces_ready = false;
     return index;
 }

@@ -53,6 +53,7 @@ void Simulation::sort_particles() {
     permute(m_species, order);
     permute(m_id, order);
     permute(m_wall_contacts, order);
+    permute(m_wall_active, order);
     // A pair whose new labels are in the other order (the list keeps i < j) swaps bodies 1 and
     // 2: the history's vectors defined from 1 to 2 change sign and the rolling torques swap.
     // (torque_2 only enters work_on_2, which counts for wall contacts alone.)
@@ -96,7 +97,10 @@ void Simulation::prepare_accounts() {
 // caught per thread and rethrown after it, the first thread's first.
 void Simulation::compute_forces(double dt) {
     const Vec3 zero = Vec3::Zero();
-    for (std::size_t i = 0; i < m_x.size(); ++i) {
+    const int threads = m_threads;
+    const std::size_t n = m_x.size();
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
         m_f[i] = m_mass[i] * m_gravity;
         m_t[i] = zero;
     }
@@ -111,8 +115,6 @@ void Simulation::compute_forces(double dt) {
         rebuild_pairs();
         split_pairs();
     }
-    const std::size_t n = m_x.size();
-    const int threads = m_threads;
 #pragma omp parallel num_threads(threads) if (threads > 1)
     {
         const int t = threads > 1 ? omp_get_thread_num() : 0;
@@ -140,10 +142,11 @@ void Simulation::compute_forces(double dt) {
     merge_accounts();
 }
 
-// Pair ranges of equal expected work, set at each rebuild: a touching pair costs about ten
-// rejected candidates (measured with sim_bench), so pair k weighs 1 + 9·active_k. The split
-// depends on the state alone (reproducible); between rebuilds the touching set drifts little.
+// Pair ranges of equal expected work, set at each rebuild: a touching pair costs about fifteen
+// rejected candidates (per-thread timings with sim_bench), so pair k weighs 1 + 14·active_k. The
+// split depends on the state alone (reproducible); between rebuilds the touching set drifts little.
 void Simulation::split_pairs() {
+    constexpr std::size_t kTouchingWeight = 14;
     const std::size_t n_pairs = m_pair_active.size();
     const auto threads = static_cast<std::size_t>(m_threads);
     m_pair_split.assign(threads + 1, n_pairs);
@@ -153,12 +156,12 @@ void Simulation::split_pairs() {
     }
     std::size_t total = 0;
     for (const std::uint8_t a : m_pair_active) {
-        total += 1 + 9 * static_cast<std::size_t>(a);
+        total += 1 + kTouchingWeight * static_cast<std::size_t>(a);
     }
     std::size_t sum = 0;
     std::size_t t = 1;
     for (std::size_t k = 0; k < n_pairs && t < threads; ++k) {
-        sum += 1 + 9 * static_cast<std::size_t>(m_pair_active[k]);
+        sum += 1 + kTouchingWeight * static_cast<std::size_t>(m_pair_active[k]);
         while (t < threads && sum * threads >= total * t) {
             m_pair_split[t++] = k + 1;
         }
@@ -207,19 +210,30 @@ void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a,
     a.torque = m_t.data();
     for (std::size_t k = begin; k < end; ++k) {
         const auto i = static_cast<std::uint32_t>(k);
-        auto& w = m_wall_contacts[i];
         const Vec3& x = m_x[i];
         const double r = m_radius[i];
         const double reach = big_r - r;
-        if (w[0].history.active || reach <= 0.0 || x.x() * x.x() + x.y() * x.y() > reach * reach) {
+        const std::uint8_t open = m_wall_active[i];
+        const bool cylinder =
+            (open & 1U) != 0 || reach <= 0.0 || x.x() * x.x() + x.y() * x.y() > reach * reach;
+        const bool low = (open & 2U) != 0 || x.z() < r;
+        const bool high = (open & 4U) != 0 || x.z() + r > length;
+        if (!(cylinder || low || high)) {
+            continue;
+        }
+        auto& w = m_wall_contacts[i];
+        if (cylinder) {
             process_wall(i, WallKind::cylinder, w[0], dt, a);
         }
-        if (w[1].history.active || x.z() < r) {
+        if (low) {
             process_wall(i, WallKind::cap_low, w[1], dt, a);
         }
-        if (w[2].history.active || x.z() + r > length) {
+        if (high) {
             process_wall(i, WallKind::cap_high, w[2], dt, a);
         }
+        m_wall_active[i] = static_cast<std::uint8_t>((w[0].history.active ? 1U : 0U) |
+                                                     (w[1].history.active ? 2U : 0U) |
+                                                     (w[2].history.active ? 4U : 0U));
     }
 }
 

@@ -26,6 +26,16 @@ add_test(NAME cli:sim-run:tiny-drum COMMAND $<TARGET_FILE:drumbeat-sim>
 set_tests_properties(cli:sim-run:tiny-drum PROPERTIES LABELS "integration;cli" TIMEOUT 120
   PASS_REGULAR_EXPRESSION "closure +[^\n]* % of the drive work")
 
+# The step on two threads (force_account.hpp) closes its ledger like one thread.
+add_test(NAME cli:sim-run:tiny-drum-2-threads COMMAND $<TARGET_FILE:drumbeat-sim>
+         ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 0.05 --threads 2)
+set_tests_properties(cli:sim-run:tiny-drum-2-threads PROPERTIES LABELS "integration;cli"
+  TIMEOUT 120 PASS_REGULAR_EXPRESSION "\\(2 threads\\)[^$]*closure +[^\n]* % of the drive work")
+add_test(NAME cli:sim-run:bad-threads
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--threads;0"
+                 -DRC=2 "-DMATCH=--threads: Value 0 not in range 1 to 1024"
+                 -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
+
 # Where the methods fail (docs/VALIDATION.md, "Failure cases"): the stability guard stops the
 # run with exit code 3 and says what to change.
 # A time step of 2 T_R: the tiny drum's contacts overshoot while settling (1 T_R still runs).

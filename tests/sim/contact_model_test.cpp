@@ -181,3 +181,26 @@ TEST_CASE("contact step energies: work of the force samples over the step", "[un
                  f2.elastic_residual)
               .epsilon(1e-10));
 }
+
+TEST_CASE("the model's two-root coefficients equal the Hertz and Mindlin formulas", "[unit]") {
+    // ContactModel::evaluate derives S_n, S_t, c_n, c_t from √δ and δ^{1/4} with per-pair
+    // constants; here against the textbook forms of hertz_normal.hpp / mindlin_tangential.hpp.
+    constexpr double two_sqrt_5_6 = 1.8257418583505538;
+    for (const auto& p :
+         {PairProperties::particles(glass(0.006), glass(0.012), 0.8185, 0.435, 0.01),
+          PairProperties::particle_wall(glass(0.012), 3e9, 0.35, 0.722, 0.5, 0.055)}) {
+        for (const double delta : {1e-9, 3e-7, 2e-5, 1.5e-4}) {
+            const double root = std::sqrt(delta);
+            const double quarter = std::sqrt(root);
+            const double s_t = MindlinTangential::stiffness(p, delta);
+            CHECK(p.kn_root * root == Approx(HertzNormal::stiffness(p, delta)).epsilon(1e-13));
+            CHECK(p.kt_root * root == Approx(s_t).epsilon(1e-13));
+            CHECK(p.cn_quarter * quarter ==
+                  Approx(HertzNormal::damping_coefficient(p, delta)).epsilon(1e-13));
+            CHECK(p.ct_quarter * quarter ==
+                  Approx(-two_sqrt_5_6 * p.beta * std::sqrt(s_t * p.m_star)).epsilon(1e-13));
+            CHECK(0.4 * HertzNormal::elastic_force(p, delta) * delta ==
+                  Approx(HertzNormal::elastic_energy(p, delta)).epsilon(1e-13));
+        }
+    }
+}

@@ -36,7 +36,14 @@ struct PairProperties {
     double static_friction = 0;  ///< μ_s, −
     double rolling_friction = 0; ///< μ_r, −
     double k_hertz = 0;          ///< (4/3)E*√R*, N/m^{3/2}
-    bool wall = false;           ///< second body is the (rigid, driven) drum wall
+    // Derived so that one contact costs two square roots, s = √δ and q = √s = δ^{1/4}
+    // (hertz_normal.hpp, mindlin_tangential.hpp): S_n = kn_root·s, S_t = kt_root·s,
+    // c_n = cn_quarter·q, c_t = ct_quarter·q.
+    double kn_root = 0;    ///< 2E*√R*, N/m^{3/2}
+    double kt_root = 0;    ///< 8G*√R*, N/m^{3/2}
+    double cn_quarter = 0; ///< −2√(5/6)β√(kn_root m*), N·s/m^{5/4}
+    double ct_quarter = 0; ///< −2√(5/6)β√(kt_root m*), N·s/m^{5/4}
+    bool wall = false;     ///< second body is the (rigid, driven) drum wall
 
     /// Two particles i and j.
     static PairProperties particles(const ElasticBody& i, const ElasticBody& j, double restitution,

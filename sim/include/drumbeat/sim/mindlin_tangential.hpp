@@ -37,11 +37,21 @@ struct MindlinTangential {
     /// Advances the history ξ by one step and returns the tangential force.
     static Result update(const PairProperties& p, double overlap, const Vec3& normal,
                          const Vec3& v_t, double normal_force_abs, Vec3& history, double dt) {
+        constexpr double two_sqrt_5_6 = 1.8257418583505538;
+        const double s_t = stiffness(p, overlap);
+        const double c_t = -two_sqrt_5_6 * p.beta * std::sqrt(s_t * p.m_star);
+        return update(p.static_friction, s_t, c_t, normal, v_t, normal_force_abs, history, dt);
+    }
+
+    /// The same with the stiffness S_t (N/m) and damping coefficient c_t (N·s/m) given (the
+    /// contact model derives both from one δ^{1/4}, contact_properties.hpp).
+    static Result update(double static_friction, double s_t, double c_t, const Vec3& normal,
+                         const Vec3& v_t, double normal_force_abs, Vec3& history, double dt) {
         Result r;
         history -= history.dot(normal) * normal;
         history += v_t * dt;
-        r.stiffness = stiffness(p, overlap);
-        const double limit = p.static_friction * normal_force_abs;
+        r.stiffness = s_t;
+        const double limit = static_friction * normal_force_abs;
         if (limit <= 0.0) {
             r.slip = history.norm();
             history.setZero();
@@ -49,8 +59,9 @@ struct MindlinTangential {
             return r;
         }
         const Vec3 spring = -r.stiffness * history;
-        const double spring_abs = spring.norm();
-        if (spring_abs > limit) {
+        const double spring2 = spring.squaredNorm();
+        if (spring2 > limit * limit) {
+            const double spring_abs = std::sqrt(spring2);
             r.force = spring * (limit / spring_abs);
             const Vec3 rescaled = -r.force / r.stiffness;
             r.slip = (history - rescaled).norm();
@@ -58,8 +69,6 @@ struct MindlinTangential {
             r.sliding = true;
             return r;
         }
-        constexpr double two_sqrt_5_6 = 1.8257418583505538;
-        const double c_t = -two_sqrt_5_6 * p.beta * std::sqrt(r.stiffness * p.m_star);
         r.force = spring - c_t * v_t;
         return r;
     }

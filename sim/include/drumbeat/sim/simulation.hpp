@@ -219,6 +219,8 @@ private:
     std::vector<TrackedContact> m_scratch_contacts;
     std::vector<PairIJ> m_scratch_pairs;
     std::vector<std::array<TrackedContact, kWallCount>> m_wall_contacts;
+    /// Bit w set: wall contact w of the particle is open (packed like m_pair_active).
+    std::vector<std::uint8_t> m_wall_active;
     EventCollector m_events;
     int m_threads = 1;
     std::vector<ForceAccount> m_accounts;  ///< one per thread
