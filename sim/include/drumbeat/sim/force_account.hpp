@@ -13,6 +13,7 @@
 #include "drumbeat/schema/collision_event.hpp"
 #include "drumbeat/sim/vec3.hpp"
 
+#include <cstdint>
 #include <exception>
 #include <vector>
 
@@ -49,6 +50,7 @@ struct ForceAccount {
     double drive_work = 0;  ///< J, work of the walls on the particles
     double drum_torque = 0; ///< N·m, about +z
     std::vector<PendingEvent> events;
+    std::vector<std::uint32_t> touching; ///< scratch: pairs of this thread's range to evaluate
     std::exception_ptr failure; ///< the first error this thread met (its loop then stopped)
 
     void clear_sums() noexcept {
