@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <omp.h>
 #include <string>
 
 namespace drumbeat::sim {
@@ -161,30 +162,51 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
     }
 
     const std::size_t plane = dims[0] * dims[1];
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t c = m_cell_of[i];
-        const std::size_t cz = c / plane;
-        const std::size_t cy = (c % plane) / dims[0];
-        const std::size_t cx = c % dims[0];
-        const std::size_t first = m_pairs.size();
-        const Eigen::Vector3d& xi = x[i];
-        const double ri = radius[i];
-        for (std::size_t z = (cz == 0 ? 0 : cz - 1); z <= std::min(cz + 1, dims[2] - 1); ++z) {
-            for (std::size_t y = (cy == 0 ? 0 : cy - 1); y <= std::min(cy + 1, dims[1] - 1); ++y) {
-                const std::size_t row = (z * dims[1] + y) * dims[0];
-                const std::size_t x_lo = row + (cx == 0 ? 0 : cx - 1);
-                const std::size_t x_hi = row + std::min(cx + 1, dims[0] - 1);
-                // Cells x_lo..x_hi are contiguous, so their items are one contiguous range.
-                const std::uint32_t k_end = m_cell_start[x_hi + 1];
-                for (std::uint32_t k = m_cell_start[x_lo]; k < k_end; ++k) {
-                    const std::uint32_t j = m_cell_items[k];
-                    if (j > i && within_cutoff(xi, m_cell_xr[k], ri, m_skin)) {
-                        m_pairs.push_back({static_cast<std::uint32_t>(i), j});
+    // The pairs (i, j > i) of particles [i0, i1), appended to `out` sorted by (i, j).
+    const auto scan = [&](std::size_t i0, std::size_t i1, std::vector<PairIJ>& out) {
+        for (std::size_t i = i0; i < i1; ++i) {
+            const std::size_t c = m_cell_of[i];
+            const std::size_t cz = c / plane;
+            const std::size_t cy = (c % plane) / dims[0];
+            const std::size_t cx = c % dims[0];
+            const std::size_t first = out.size();
+            const Eigen::Vector3d& xi = x[i];
+            const double ri = radius[i];
+            for (std::size_t z = (cz == 0 ? 0 : cz - 1); z <= std::min(cz + 1, dims[2] - 1); ++z) {
+                for (std::size_t y = (cy == 0 ? 0 : cy - 1); y <= std::min(cy + 1, dims[1] - 1);
+                     ++y) {
+                    const std::size_t row = (z * dims[1] + y) * dims[0];
+                    const std::size_t x_lo = row + (cx == 0 ? 0 : cx - 1);
+                    const std::size_t x_hi = row + std::min(cx + 1, dims[0] - 1);
+                    // Cells x_lo..x_hi are contiguous, so their items are one contiguous range.
+                    const std::uint32_t k_end = m_cell_start[x_hi + 1];
+                    for (std::uint32_t k = m_cell_start[x_lo]; k < k_end; ++k) {
+                        const std::uint32_t j = m_cell_items[k];
+                        if (j > i && within_cutoff(xi, m_cell_xr[k], ri, m_skin)) {
+                            out.push_back({static_cast<std::uint32_t>(i), j});
+                        }
                     }
                 }
             }
+            std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
         }
-        std::sort(m_pairs.begin() + static_cast<std::ptrdiff_t>(first), m_pairs.end());
+    };
+    if (m_threads <= 1) {
+        scan(0, n, m_pairs);
+        return;
+    }
+    // Threads scan fixed ranges of i; concatenated in order the list is the one-thread list.
+    const int threads = m_threads;
+    m_thread_pairs.resize(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+    {
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        const auto nt = static_cast<std::size_t>(threads);
+        m_thread_pairs[t].clear();
+        scan(n * t / nt, n * (t + 1) / nt, m_thread_pairs[t]);
+    }
+    for (const auto& part : m_thread_pairs) {
+        m_pairs.insert(m_pairs.end(), part.begin(), part.end());
     }
 }
 

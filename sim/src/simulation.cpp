@@ -99,6 +99,7 @@ void Simulation::set_threads(int threads) {
         throw ConfigError("threads", fmt::format("thread count {} is not at least 1", threads));
     }
     m_threads = threads;
+    m_neighbours.set_threads(threads);
     m_accounts.assign(static_cast<std::size_t>(threads), ForceAccount{});
     split_pairs();
 }

@@ -93,8 +93,9 @@ Config clustered(std::uint64_t seed) {
     return c;
 }
 
-std::vector<PairIJ> built(const Config& c, double skin) {
+std::vector<PairIJ> built(const Config& c, double skin, int threads = 1) {
     NeighbourList list(skin);
+    list.set_threads(threads);
     list.build(c.x, c.r);
     return {list.pairs().begin(), list.pairs().end()};
 }
@@ -127,6 +128,8 @@ TEST_CASE("NeighbourList equals brute force on varied configurations", "[unit]")
         INFO(name);
         const auto expected = oracle(c, skin);
         CHECK(built(c, skin) == expected);
+        CHECK(built(c, skin, 2) == expected); // threads scan ranges of i, concatenated in order
+        CHECK(built(c, skin, 3) == expected);
         CHECK(brute_force_pairs(c.x, c.r, skin) == expected);
     }
     // The dense lattice must hold all 3·10·11² face neighbours and no diagonal ones.

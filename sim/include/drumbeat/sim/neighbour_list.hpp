@@ -65,6 +65,9 @@ public:
     /// build (InternalError otherwise). No-op before the first build.
     void apply_permutation(std::span<const std::uint32_t> new_index_of_old);
 
+    /// OpenMP threads of build() (≥ 1; the list is the same for every count).
+    void set_threads(int threads) { m_threads = threads < 1 ? 1 : threads; }
+
     /// Number of builds so far.
     [[nodiscard]] std::uint64_t builds() const { return m_builds; }
     [[nodiscard]] double skin() const { return m_skin; }
@@ -93,6 +96,8 @@ private:
     std::vector<std::array<double, 4>> m_cell_xr;
     std::vector<PairIJ> m_previous;
     std::vector<std::uint32_t> m_sorted_previous;
+    int m_threads = 1;
+    std::vector<std::vector<PairIJ>> m_thread_pairs;
 };
 
 /// The O(N²) oracle: same definition and order as NeighbourList::build().
