@@ -4,6 +4,7 @@
 #include "drumbeat/sim/stability_error.hpp"
 #include "small_drum.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -214,10 +215,13 @@ TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[
     CHECK(sorted->run_meta().particles.radius == plain->run_meta().particles.radius);
 }
 
-TEST_CASE("sorting at every rebuild keeps the ledger closed", "[integration]") {
+TEST_CASE("sorting at every rebuild keeps the ledger closed on 1 and 2 threads", "[integration]") {
     auto scene = test::small_drum_scene();
+    const int threads = GENERATE(1, 2);
+    INFO(threads << " threads");
     sim::SimulationOptions o;
     o.sort_every_rebuilds = 1;
+    o.threads = threads;
     sim::Simulation s(scene, o);
     test::fill_lattice(s, scene);
     recorder::MemorySink sink;
@@ -226,10 +230,16 @@ TEST_CASE("sorting at every rebuild keeps the ledger closed", "[integration]") {
     s.run(0.2);
     CHECK(s.sorts() > 5);
     const auto c = closure_of(sink.ledger());
+    INFO("drive " << c.drive << " J, closure defect " << c.defect << " J");
     CHECK(c.drive > 0.0);
     CHECK(std::abs(c.defect) < 0.01 * c.drive);
     CHECK(s.event_energy() + s.open_contact_energy() ==
           Approx(s.dissipation().total()).epsilon(1e-9));
+    // Every event reached the sink, in time order (threads merge theirs in thread order).
+    const auto& events = sink.events().events;
+    CHECK(events.size() == s.event_count());
+    CHECK(std::is_sorted(events.begin(), events.end(),
+                         [](const auto& x, const auto& y) { return x.time < y.time; }));
 }
 
 TEST_CASE("stability guard stops with a clear message", "[unit]") {

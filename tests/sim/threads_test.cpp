@@ -1,7 +1,7 @@
 // The step on several OpenMP threads (force_account.hpp): reproducible for a fixed thread
-// count, equal to the one-thread step to rounding, the ledger still closed, and a stability
-// failure met by any thread reported like on one thread.
-#include "drumbeat/recorder/memory_sink.hpp"
+// count, equal to the one-thread step to rounding, and a stability failure met by any thread
+// reported like on one thread. (Ledger closure and sorting on 2 threads:
+// drum_simulation_test.cpp.)
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "small_drum.hpp"
@@ -72,39 +72,6 @@ TEST_CASE("two threads reproduce the one-thread step to rounding", "[integration
     CHECK(two.open_contacts() == one.open_contacts());
     CHECK(two.dissipation().total() == Approx(one.dissipation().total()).epsilon(1e-9));
     CHECK(two.drive_work() == Approx(one.drive_work()).epsilon(1e-9));
-}
-
-TEST_CASE("two threads with sorting: the ledger closes and the events add up", "[integration]") {
-    const auto scene = test::small_drum_scene();
-    auto o = on_threads(2);
-    o.sort_every_rebuilds = 2;
-    sim::Simulation s(scene, o);
-    test::fill_lattice(s, scene);
-    recorder::MemorySink sink;
-    (void)s.settle(0.1, 1e-3);
-    s.set_sink(&sink);
-    s.run(0.2);
-    CHECK(s.sorts() > 2);
-    const auto& rows = sink.ledger();
-    REQUIRE(rows.size() >= 2);
-    const auto state = [](const schema::LedgerRecord& r) {
-        return r.kinetic + r.rotational + r.gravitational + r.elastic;
-    };
-    const auto& a = rows.front();
-    const auto& b = rows.back();
-    const double drive = b.drive_work - a.drive_work;
-    const double dissipated = b.dissipated_normal + b.dissipated_tangential + b.dissipated_rolling -
-                              a.dissipated_normal - a.dissipated_tangential - a.dissipated_rolling;
-    const double defect = drive - (state(b) - state(a)) - dissipated;
-    INFO("drive " << drive << " J, closure defect " << defect << " J");
-    CHECK(drive > 0.0);
-    CHECK(std::abs(defect) < 0.01 * drive);
-    CHECK(s.event_energy() + s.open_contact_energy() ==
-          Approx(s.dissipation().total()).epsilon(1e-9));
-    const auto& events = sink.events().events;
-    CHECK(events.size() == s.event_count());
-    CHECK(std::is_sorted(events.begin(), events.end(),
-                         [](const auto& x, const auto& y) { return x.time < y.time; }));
 }
 
 TEST_CASE("a stability failure met by the second thread stops the step", "[unit]") {

@@ -10,7 +10,8 @@ paper's claims are compared against:
   * dynamic angle of repose (centroid and surface estimators) over [t_end − 2, t_end) and per
     second;
   * radial before axial segregation: the radial Lacey-style split is not measured; we report the
-    ACNN SI(t) (axial) and the radial media fraction inside vs outside half the radius;
+    ACNN SI(t) (axial) and the radial media fraction of the bed's core vs its outer half, for the
+    whole bed and slab by slab along the axis (so the end-cap bands do not mask a radial core);
   * axial bands: the media fraction of the end slabs against the middle slabs, last frame;
   * SI(t): value at each whole second, time to reach 90 % of its final value;
   * total RRTE per window against SI (timeseries), and the RRTE maps along the axis.
@@ -45,12 +46,9 @@ def plot(script, args):
         print(f"paper_findings: warning: {script} failed: {p.stderr.strip()}", file=sys.stderr)
 
 
-def radial_core_media(run):
-    """Radial segregation per frame: the media volume fraction of the bed's core against its
-    periphery. In the cross-section, each particle's distance from the bed's centroid (all
-    particles, x-y) splits the bed at the median distance into a core half and an outer half (by
-    count); well mixed, both hold the overall media fraction; radially segregated (small beads in
-    the core), the core holds less media."""
+def bed_frames(run):
+    """Yields (time, positions (N×3, f8), particle volume ∝ r³, is-media mask, drum length) for
+    each frame of a run file."""
     import h5py
     import numpy as np
     with h5py.File(run, "r") as f:
@@ -59,16 +57,54 @@ def radial_core_media(run):
         radius = f["/particles/radius"][...].astype("f8")
         roles = [r.decode() if isinstance(r, bytes) else str(r) for r in f["/meta/species/role"][...]]
         media = np.array([roles[s] == "media" for s in species])
-        vol = radius ** 3
-        out = []
+        length = float(f["/meta"].attrs["drum_length"])
         for k in range(len(times)):
-            x = f["/frames/position"][k].astype("f8")
-            cx, cy = x[:, 0].mean(), x[:, 1].mean()
-            d = np.hypot(x[:, 0] - cx, x[:, 1] - cy)
-            core = d <= np.median(d)
-            fc = vol[core & media].sum() / vol[core].sum()
-            fo = vol[~core & media].sum() / vol[~core].sum()
-            out.append((float(times[k]), float(fc), float(fo)))
+            yield float(times[k]), f["/frames/position"][k].astype("f8"), radius ** 3, media, length
+
+
+def core_minus_outer(x, vol, media):
+    """Media volume fractions of the core (nearer than the median distance to the centroid in
+    the x-y cross-section) and of the outer half of the particles x."""
+    import numpy as np
+    d = np.hypot(x[:, 0] - x[:, 0].mean(), x[:, 1] - x[:, 1].mean())
+    core = d <= np.median(d)
+    return (vol[core & media].sum() / vol[core].sum(), vol[~core & media].sum() / vol[~core].sum())
+
+
+def radial_core_media(run):
+    """Radial segregation per frame: the media volume fraction of the bed's core against its
+    periphery. In the cross-section, each particle's distance from the bed's centroid (all
+    particles, x-y) splits the bed at the median distance into a core half and an outer half (by
+    count); well mixed, both hold the overall media fraction; radially segregated (small beads in
+    the core), the core holds less media."""
+    out = []
+    for t, x, vol, media, _ in bed_frames(run):
+        fc, fo = core_minus_outer(x, vol, media)
+        out.append((t, float(fc), float(fo)))
+    return out
+
+
+def radial_core_media_slabs(run, slabs=10):
+    """The same core/outer split, done in each of `slabs` axial slabs about that slab's own
+    centroid and median distance, so that the axial bands (media at the end caps) do not mask a
+    radial core: per frame, the mean over the slabs of (core − outer) media volume fraction, for
+    all slabs and for the middle third of them (< 0: less media in the core, the classic radial
+    core of small beads)."""
+    import numpy as np
+    out = []
+    for t, x, vol, media, length in bed_frames(run):
+        edges = np.linspace(0.0, length, slabs + 1)
+        diffs = []
+        for a in range(slabs):
+            sel = (x[:, 2] >= edges[a]) & (x[:, 2] < edges[a + 1])
+            if sel.sum() < 50:
+                diffs.append(None)
+                continue
+            fc, fo = core_minus_outer(x[sel], vol[sel], media[sel])
+            diffs.append(float(fc - fo))
+        valid = [v for v in diffs if v is not None]
+        mid = [v for v in diffs[slabs // 3: slabs - slabs // 3] if v is not None]
+        out.append((t, sum(valid) / len(valid) if valid else None, sum(mid) / len(mid) if mid else None))
     return out
 
 
@@ -119,6 +155,15 @@ def run_findings(run, out_root):
             fig["radial_core_media_per_second"][f"{s}-{s + 1}"] = {
                 "core": sum(r[1] for r in rows) / len(rows), "outer": sum(r[2] for r in rows) / len(rows)}
     fig["radial_core_media_first_frame"] = {"core": radial[0][1], "outer": radial[0][2]} if radial else None
+    slabbed = radial_core_media_slabs(run)
+    fig["radial_core_minus_outer_per_slab_per_second"] = {}
+    for s in range(whole_s):
+        rows = [r for r in slabbed if s <= r[0] < s + 1 and r[1] is not None]
+        if rows:
+            mids = [r[2] for r in rows if r[2] is not None]
+            fig["radial_core_minus_outer_per_slab_per_second"][f"{s}-{s + 1}"] = {
+                "all_slabs": sum(r[1] for r in rows) / len(rows),
+                "middle_third": sum(mids) / len(mids) if mids else None}
     windows = [f"{s}:{s + 1}" for s in range(whole_s)]
     args = ["rrte", run, "--grid", "10"]
     for w in windows:
