@@ -1,6 +1,7 @@
 #include "drumbeat/sim/neighbour_list.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/thread_range.hpp"
 
 #include <algorithm>
 #include <array>
@@ -200,10 +201,11 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
     m_thread_pairs.resize(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
     {
-        const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        const auto nt = static_cast<std::size_t>(threads);
-        m_thread_pairs[t].clear();
-        scan(n * t / nt, n * (t + 1) / nt, m_thread_pairs[t]);
+        const int t = omp_get_thread_num();
+        auto& part = m_thread_pairs[static_cast<std::size_t>(t)];
+        part.clear();
+        const auto [i0, i1] = thread_range(n, t, threads);
+        scan(i0, i1, part);
     }
     for (const auto& part : m_thread_pairs) {
         m_pairs.insert(m_pairs.end(), part.begin(), part.end());

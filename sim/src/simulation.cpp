@@ -3,6 +3,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "drumbeat/sim/thread_range.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -88,10 +89,7 @@ Simulation::Simulation(const schema::Scene& scene, SimulationOptions options)
     m_v_ref = figures.impact_speed();
     m_steps_per_contact = figures.worst_pair().steps_per_contact;
     m_warnings = figures.warnings();
-    if (m_options.threads < 0) {
-        throw ConfigError("threads", fmt::format("thread count {} is negative", m_options.threads));
-    }
-    set_threads(m_options.threads > 0 ? m_options.threads : omp_get_max_threads());
+    set_threads(m_options.threads == 0 ? omp_get_max_threads() : m_options.threads);
 }
 
 void Simulation::set_threads(int threads) {
@@ -185,15 +183,11 @@ void Simulation::step() {
     // Second half kick; each thread sums the kinetic energy of its fixed range and flags a bad
     // state (non-finite, outside the drum) for check_state() to name. Partial sums are added
     // in thread order (reproducible for a fixed thread count).
-    std::array<double, 64> partial{};
     bool bad = false;
-    const int teams = std::min(threads, static_cast<int>(partial.size()));
-#pragma omp parallel num_threads(teams) if (teams > 1) reduction(|| : bad)
+#pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : bad)
     {
-        const int t = teams > 1 ? omp_get_thread_num() : 0;
-        const std::size_t begin = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(teams);
-        const std::size_t end =
-            n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(teams);
+        const int t = threads > 1 ? omp_get_thread_num() : 0;
+        const auto [begin, end] = thread_range(n, t, threads);
         double kinetic = 0;
         for (std::size_t i = begin; i < end; ++i) {
             m_v[i] += (h * m_inv_mass[i]) * m_f[i];
@@ -202,11 +196,11 @@ void Simulation::step() {
             bad = bad || !m_x[i].allFinite() || !m_v[i].allFinite() || !m_w[i].allFinite() ||
                   !m_walls.contains(m_x[i]);
         }
-        partial[static_cast<std::size_t>(t)] = kinetic;
+        m_accounts[static_cast<std::size_t>(t)].kinetic = kinetic;
     }
     double kinetic = 0;
-    for (int t = 0; t < teams; ++t) {
-        kinetic += partial[static_cast<std::size_t>(t)];
+    for (const ForceAccount& a : m_accounts) {
+        kinetic += a.kinetic;
     }
     if (bad || !(0.5 * kinetic <= m_energy_limit)) {
         check_state(0.5 * kinetic);

@@ -3,6 +3,7 @@
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/spatial_order.hpp"
 #include "drumbeat/sim/stability_error.hpp"
+#include "drumbeat/sim/thread_range.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,14 +15,6 @@
 namespace drumbeat::sim {
 
 namespace {
-
-// Ranges [begin, end) of `count` items for thread t of n: fixed by (count, n) alone, so a run
-// is reproducible for a given thread count.
-std::pair<std::size_t, std::size_t> thread_range(std::size_t count, int t, int n) {
-    const auto nn = static_cast<std::size_t>(n);
-    const auto tt = static_cast<std::size_t>(t);
-    return {count * tt / nn, count * (tt + 1) / nn};
-}
 
 template <class T>
 void permute(std::vector<T>& values, std::span<const std::uint32_t> order) {

@@ -49,6 +49,7 @@ struct ForceAccount {
     double elastic = 0;     ///< J, U_n + U_t of the open contacts
     double drive_work = 0;  ///< J, work of the walls on the particles
     double drum_torque = 0; ///< N·m, about +z
+    double kinetic = 0;     ///< J·2, Σ m v² + I ω² of this thread's particles (second kick)
     std::vector<PendingEvent> events;
     std::vector<std::uint32_t> touching; ///< scratch: pairs of this thread's range to evaluate
     std::exception_ptr failure; ///< the first error this thread met (its loop then stopped)
