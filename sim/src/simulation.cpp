@@ -181,8 +181,10 @@ void Simulation::step() {
     m_omega = spun_up_omega();
     compute_forces(m_dt);
     // Second half kick; each thread sums the kinetic energy of its fixed range and flags a bad
-    // state (non-finite, outside the drum) for check_state() to name. Partial sums are added
-    // in thread order (reproducible for a fixed thread count).
+    // state for check_state() to name. Partial sums are added in thread order (reproducible for
+    // a fixed thread count). One test per particle suffices: a non-finite position fails the
+    // drum's bounds (every comparison with NaN is false), and a non-finite v or ω makes the
+    // kinetic sum non-finite, which fails the energy bound below.
     bool bad = false;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : bad)
     {
@@ -193,8 +195,7 @@ void Simulation::step() {
             m_v[i] += (h * m_inv_mass[i]) * m_f[i];
             m_w[i] += (h * m_inv_inertia[i]) * m_t[i];
             kinetic += m_mass[i] * m_v[i].squaredNorm() + m_w[i].squaredNorm() / m_inv_inertia[i];
-            bad = bad || !m_x[i].allFinite() || !m_v[i].allFinite() || !m_w[i].allFinite() ||
-                  !m_walls.contains(m_x[i]);
+            bad = bad || !m_walls.contains(m_x[i]);
         }
         m_accounts[static_cast<std::size_t>(t)].kinetic = kinetic;
     }

@@ -98,6 +98,11 @@ void Simulation::compute_forces(double dt) {
         m_t[i] = zero;
     }
     const bool rebuild = m_neighbours.needs_rebuild(m_x);
+    if (rebuild) {
+        // A position made non-finite (or thrown out) by this step's drift would reach the sort
+        // and the neighbour build before the end-of-step check: name it here (O(N) per rebuild).
+        check_state(0.0);
+    }
     const unsigned every = m_options.sort_every_rebuilds;
     const auto builds = m_neighbours.builds();
     if (rebuild && every > 0 && builds > 0 && builds % every == 0) {
@@ -171,17 +176,20 @@ void Simulation::pair_range(std::size_t begin, std::size_t end, ForceAccount& a,
     const double* radius = m_radius.data();
     const std::uint8_t* active = m_pair_active.data();
     std::vector<std::uint32_t>& todo = a.touching;
-    todo.clear();
+    if (todo.size() < end - begin) {
+        todo.resize(end - begin);
+    }
+    // Branch-free: every candidate is written, the count advances for the listed ones only.
+    std::size_t count = 0;
     for (std::size_t k = begin; k < end; ++k) {
         const auto [i, j] = pairs[k];
         const double r_sum = radius[i] + radius[j];
-        if ((x[j] - x[i]).squaredNorm() < r_sum * r_sum || active[k] != 0) {
-            todo.push_back(static_cast<std::uint32_t>(k));
-        }
+        todo[count] = static_cast<std::uint32_t>(k);
+        count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
+                                          (active[k] != 0));
     }
     constexpr std::size_t kAhead = 4;
     constexpr std::size_t kLines = (sizeof(TrackedContact) + 63) / 64;
-    const std::size_t count = todo.size();
     for (std::size_t m = 0; m < count; ++m) {
         if (m + kAhead < count) {
             const char* next = reinterpret_cast<const char*>(&m_pair_contacts[todo[m + kAhead]]);
@@ -325,7 +333,7 @@ void Simulation::process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, d
     g.velocity_2 = m_v[j];
     g.omega_2 = m_w[j];
     const auto pair = m_pair_of[m_species[i] * m_scene.species.size() + m_species[j]];
-    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
+    const ContactForce f = m_model.evaluate<false>(m_props[pair], g, c.history, dt);
     a.force[j] += f.force;
     a.force[i] -= f.force;
     a.torque[i] += f.torque_1;

@@ -204,3 +204,40 @@ TEST_CASE("the model's two-root coefficients equal the Hertz and Mindlin formula
         }
     }
 }
+
+TEST_CASE("the pair variant (no work on body 2) gives the same forces and energies", "[unit]") {
+    // evaluate<false> skips work_on_2 and the torque_2 history; over an oblique, spinning,
+    // sliding contact history everything else must match evaluate<true> bit for bit.
+    const auto p = PairProperties::particles(glass(0.006), glass(0.012), 0.8185, 0.435, 0.01);
+    const ContactModel model(drumbeat::schema::RollingModel::rvd, false);
+    ContactHistory full;
+    ContactHistory pair;
+    ContactGeometry g;
+    g.normal = Vec3(0.6, 0.8, 0.0);
+    g.lever_1 = 0.003;
+    g.lever_2 = 0.006;
+    g.velocity_1 = Vec3(0.3, -0.2, 0.1);
+    g.omega_1 = Vec3(5.0, -3.0, 20.0);
+    g.omega_2 = Vec3(-4.0, 2.0, 1.0);
+    const double dt = 5e-6;
+    double work_full = 0.0;
+    for (int step = 0; step < 40; ++step) {
+        g.overlap = 2e-5 * std::sin(0.1 * (step + 1)); // opens, grows, closes after step 30
+        const auto a = model.evaluate<true>(p, g, full, dt);
+        const auto b = model.evaluate<false>(p, g, pair, dt);
+        CHECK(b.force == a.force);
+        CHECK(b.torque_1 == a.torque_1);
+        CHECK(b.torque_2 == a.torque_2);
+        CHECK(b.dissipated_normal == a.dissipated_normal);
+        CHECK(b.dissipated_tangential == a.dissipated_tangential);
+        CHECK(b.dissipated_rolling == a.dissipated_rolling);
+        CHECK(b.elastic_residual == a.elastic_residual);
+        CHECK(b.elastic_energy == a.elastic_energy);
+        CHECK(b.closed == a.closed);
+        CHECK(b.work_on_2 == 0.0);
+        CHECK(pair.tangential == full.tangential);
+        work_full += std::abs(a.work_on_2);
+    }
+    CHECK(work_full > 0.0); // the full variant did track work on body 2
+    CHECK_FALSE(full.active);
+}

@@ -259,9 +259,27 @@ TEST_CASE("stability guard stops with a clear message", "[unit]") {
         }
     }
     SECTION("non-finite state") {
-        sim::Simulation s(scene);
-        s.add_particle(0, Vec3(0, 0, 0.5), Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0));
-        CHECK_THROWS_AS(s.step(), sim::StabilityError);
+        // The step's one test per particle (bounds, kinetic sum) must catch a non-finite v
+        // (which makes x non-finite at the drift) or ω (which x never sees), also on a
+        // particle other than the first; check_state names it.
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        const double inf = std::numeric_limits<double>::infinity();
+        for (const bool spin : {false, true}) {
+            for (const double bad : {nan, inf}) {
+                sim::Simulation s(scene);
+                s.add_particle(0, Vec3(0, 0, 0.3));
+                const Vec3 value(0, bad, 0);
+                s.add_particle(0, Vec3(0, 0, 0.5), spin ? Vec3::Zero() : value,
+                               spin ? value : Vec3::Zero());
+                try {
+                    s.step();
+                    FAIL("no StabilityError for a non-finite " << (spin ? "ω" : "v"));
+                } catch (const sim::StabilityError& e) {
+                    CHECK(e.failure() == sim::StabilityFailure::non_finite);
+                    CHECK(e.particle_id() == 1);
+                }
+            }
+        }
     }
     SECTION("a particle outside the drum") {
         sim::SimulationOptions options;

@@ -28,8 +28,8 @@
 /// the run's ledger closes as  drive = Δ(kinetic + rotational + gravitational + elastic)
 /// + Σ dissipated − Σ elastic_residual  exactly (to rounding).
 /// With dt = 0 the call only initialises the force sample (no displacement, no work).
-/// evaluate() is defined in this header so that the force loop inlines it (it runs once per
-/// touching pair per step).
+/// evaluate() is defined in this header and forced inline (GCC 12 kept it out of line even
+/// here: 46 % of the profile behind one call per touching pair per step).
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/contact_properties.hpp"
 #include "drumbeat/sim/mindlin_tangential.hpp"
@@ -61,7 +61,7 @@ struct ContactHistory {
     Vec3 ft = Vec3::Zero();       ///< N
     Vec3 roll_1 = Vec3::Zero();   ///< N·m
     Vec3 roll_2 = Vec3::Zero();   ///< N·m
-    Vec3 torque_2 = Vec3::Zero(); ///< N·m, total torque on body 2
+    Vec3 torque_2 = Vec3::Zero(); ///< N·m, total torque on body 2 (for work_on_2 only)
     double energy_normal = 0;     ///< U_n, J
     double energy_tangential = 0; ///< U_t, J
     bool active = false;          ///< in contact at the previous sample
@@ -92,6 +92,10 @@ public:
     ContactModel(schema::RollingModel rolling, bool clamp_tension)
         : m_rolling{rolling}, m_clamp_tension(clamp_tension) {}
 
+    /// kWork2 = false skips work_on_2 (left 0) and the torque_2 history it needs: the engine
+    /// uses work_on_2 for wall contacts only (the drive work); forces, torques and every other
+    /// energy are the same either way.
+    template <bool kWork2 = true>
     [[nodiscard]] ContactForce evaluate(const PairProperties& p, const ContactGeometry& g,
                                         ContactHistory& history, double dt) const;
 
@@ -103,8 +107,10 @@ private:
     bool m_clamp_tension = false;
 };
 
-inline ContactForce ContactModel::evaluate(const PairProperties& p, const ContactGeometry& g,
-                                           ContactHistory& h, double dt) const {
+template <bool kWork2>
+[[gnu::always_inline]] inline ContactForce
+ContactModel::evaluate(const PairProperties& p, const ContactGeometry& g, ContactHistory& h,
+                       double dt) const {
     ContactForce out;
     // Relative velocity of body 2's contact point, for a given normal (each force sample's work
     // uses the lever arms of its own geometry).
@@ -165,9 +171,11 @@ inline ContactForce ContactModel::evaluate(const PairProperties& p, const Contac
     const double w_t = half * (h.ft.dot(v_rel_prev) + ft.dot(v_rel));
     const double w_roll =
         half * ((h.roll_1 + roll.on_1).dot(g.omega_1) + (h.roll_2 + roll.on_2).dot(g.omega_2));
-    const Vec3 force_prev = (h.fn_elastic + h.fn_damping) * h.normal + h.ft;
-    out.work_on_2 = half * ((force_prev + out.force).dot(g.velocity_2) +
-                            (h.torque_2 + out.torque_2).dot(g.omega_2));
+    if constexpr (kWork2) {
+        const Vec3 force_prev = (h.fn_elastic + h.fn_damping) * h.normal + h.ft;
+        out.work_on_2 = half * ((force_prev + out.force).dot(g.velocity_2) +
+                                (h.torque_2 + out.torque_2).dot(g.omega_2));
+    }
     out.dissipated_normal = -w_damp;
     out.dissipated_tangential = -w_t - (u_t - h.energy_tangential);
     out.dissipated_rolling = -w_roll;
@@ -180,7 +188,9 @@ inline ContactForce ContactModel::evaluate(const PairProperties& p, const Contac
         h.ft = ft;
         h.roll_1 = roll.on_1;
         h.roll_2 = roll.on_2;
-        h.torque_2 = out.torque_2;
+        if constexpr (kWork2) {
+            h.torque_2 = out.torque_2;
+        }
         h.energy_normal = u_n;
         h.energy_tangential = u_t;
         h.active = true;
