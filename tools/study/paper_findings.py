@@ -9,9 +9,11 @@ paper's claims are compared against:
 
   * dynamic angle of repose (centroid and surface estimators) over [t_end − 2, t_end) and per
     second;
-  * radial before axial segregation: the radial Lacey-style split is not measured; we report the
-    ACNN SI(t) (axial) and the radial media fraction of the bed's core vs its outer half, for the
-    whole bed and slab by slab along the axis (so the end-cap bands do not mask a radial core);
+  * radial before axial segregation: R(t) = 1 − mean Lacey index of the cross-sections (z layers
+    of a 20x20x10 grid, each against its own media fraction) beside the ACNN SI(t) (axial), the
+    time each reaches half its final level, and which species holds the core: the media volume
+    fraction of the bed's core vs its outer half, for the whole bed and slab by slab along the
+    axis (so the end-cap bands do not mask a radial core);
   * axial bands: the media fraction of the end slabs against the middle slabs, last frame;
   * SI(t): value at each whole second, time to reach 90 % of its final value;
   * total RRTE per window against SI (timeseries), and the RRTE maps along the axis.
@@ -108,6 +110,37 @@ def radial_core_media_slabs(run, slabs=10):
     return out
 
 
+def first_reach(series, fraction):
+    """Time at which a (t, value) series first reaches `fraction` of its final level (the mean of
+    its last tenth, at least one point); None when the level is not positive."""
+    if not series:
+        return None
+    tail = series[-max(1, len(series) // 10):]
+    level = sum(v for _, v in tail) / len(tail)
+    if level <= 0:
+        return None
+    return next((t for t, v in series if v >= fraction * level), None)
+
+
+def radial_lacey(run, out, grid="20x20x10"):
+    """Radial segregation from the Lacey index of each cross-section (drumbeat-analyze lacey: one
+    index per z layer of the grid, against that layer's own media fraction, so the axial bands do
+    not enter): per frame R = 1 − mean over the layers of M (0 well mixed in every cross-section,
+    1 fully segregated), for all layers and the middle third. Pattern-blind: a core of either
+    species counts. Returns (series of (t, R_all, R_mid), the lacey JSON path)."""
+    path = os.path.join(out, "lacey.json")
+    la = analyze(["lacey", run, "--grid", grid], path)
+    series = []
+    for fr in la["frames"]:
+        secs = fr["sections"]
+        n = len(secs)
+        vals = [s["index"] for s in secs if s.get("index") is not None]
+        mid = [s["index"] for s in secs[n // 3: n - n // 3] if s.get("index") is not None]
+        if vals:
+            series.append((fr["time"], 1.0 - sum(vals) / len(vals), 1.0 - sum(mid) / len(mid) if mid else None))
+    return series, path
+
+
 def run_findings(run, out_root):
     name = os.path.splitext(os.path.basename(run))[0]
     out = os.path.join(out_root, name)
@@ -164,6 +197,26 @@ def run_findings(run, out_root):
             fig["radial_core_minus_outer_per_slab_per_second"][f"{s}-{s + 1}"] = {
                 "all_slabs": sum(r[1] for r in rows) / len(rows),
                 "middle_third": sum(mids) / len(mids) if mids else None}
+    lacey, lacey_path = radial_lacey(run, out)
+    fig["radial_lacey_grid"] = "20x20x10"
+    fig["radial_lacey_first_frame"] = lacey[0][1] if lacey else None
+    fig["radial_lacey_per_second"] = {}
+    for s in range(whole_s):
+        rows = [r for r in lacey if s <= r[0] < s + 1]
+        if rows:
+            mids = [r[2] for r in rows if r[2] is not None]
+            fig["radial_lacey_per_second"][f"{s}-{s + 1}"] = {
+                "all_layers": sum(r[1] for r in rows) / len(rows),
+                "middle_third": sum(mids) / len(mids) if mids else None}
+    # Which comes first: the time each measure's rise above its first frame reaches half of its
+    # final rise.
+    base = lacey[0][1] if lacey else 0.0
+    rel = [(t, r - base) for t, r, _ in lacey]
+    si_series = [(f["time"], f["si"] - frames[0]["si"]) for f in frames] if frames else []
+    fig["radial_vs_axial_t50_s"] = {"radial_lacey": first_reach(rel, 0.5),
+                                    "axial_si": first_reach(si_series, 0.5)}
+    plot("radial_axial.py", [lacey_path, "--si", os.path.join(out, "si.json"), "--middle-third",
+                             "--out", os.path.join(out, "radial-axial.png")])
     windows = [f"{s}:{s + 1}" for s in range(whole_s)]
     args = ["rrte", run, "--grid", "10"]
     for w in windows:
