@@ -32,9 +32,10 @@ struct RollingFriction {
 
     schema::RollingModel model = schema::RollingModel::rvd;
 
-    [[nodiscard]] Torques torques(const PairProperties& p, const Vec3& normal, double lever_1,
-                                  double lever_2, const Vec3& omega_1, const Vec3& omega_2,
-                                  double elastic_normal_force) const {
+    [[nodiscard, gnu::always_inline]] Torques torques(const PairProperties& p, const Vec3& normal,
+                                                      double lever_1, double lever_2,
+                                                      const Vec3& omega_1, const Vec3& omega_2,
+                                                      double elastic_normal_force) const {
         Torques t;
         const double scale = p.rolling_friction * elastic_normal_force;
         if (model == schema::RollingModel::none || scale <= 0.0) {
