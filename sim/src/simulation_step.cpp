@@ -384,8 +384,8 @@ void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c,
     account(c, f, point, pair, {m_id[i], schema::kWallId}, a);
 }
 
-void Simulation::account(TrackedContact& c, const ContactForce& f, const Vec3& point,
-                         std::uint8_t pair, schema::EventIds ids, ForceAccount& a) const {
+inline void Simulation::account(TrackedContact& c, const ContactForce& f, const Vec3& point,
+                                std::uint8_t pair, schema::EventIds ids, ForceAccount& a) const {
     a.dissipated.normal += f.dissipated_normal;
     a.dissipated.tangential += f.dissipated_tangential;
     a.dissipated.rolling += f.dissipated_rolling;

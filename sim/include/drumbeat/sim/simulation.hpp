@@ -179,8 +179,11 @@ private:
                       TrackedContact& c, double dt, ForceAccount& a);
     void process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt,
                       ForceAccount& a);
-    void account(TrackedContact& c, const ContactForce& f, const Vec3& point, std::uint8_t pair,
-                 schema::EventIds ids, ForceAccount& a) const;
+    // Inlined into process_pair/process_wall (simulation_step.cpp, the only callers) so that
+    // the contact model's result stays in registers instead of being stored for the call.
+    [[gnu::always_inline]] inline void account(TrackedContact& c, const ContactForce& f,
+                                               const Vec3& point, std::uint8_t pair,
+                                               schema::EventIds ids, ForceAccount& a) const;
     void check_state(double kinetic);
     void update_energy_reference();
     void write_output();
