@@ -70,12 +70,15 @@ bool NeighbourList::needs_rebuild(std::span<const Eigen::Vector3d> x) const {
         return true;
     }
     const double limit2 = 0.25 * m_skin * m_skin; // (skin/2)²
-    for (std::size_t i = 0; i < x.size(); ++i) {
-        if ((x[i] - m_x_at_build[i]).squaredNorm() > limit2) {
-            return true;
-        }
+    const std::size_t n = x.size();
+    const int threads = m_threads;
+    // Runs every step: on the step's threads (no early exit; a rebuild step is rare).
+    bool moved = false;
+#pragma omp parallel for num_threads(threads) if (threads > 1) reduction(|| : moved)
+    for (std::size_t i = 0; i < n; ++i) {
+        moved = moved || (x[i] - m_x_at_build[i]).squaredNorm() > limit2;
     }
-    return false;
+    return moved;
 }
 
 void NeighbourList::build(std::span<const Eigen::Vector3d> x, std::span<const double> radius) {
