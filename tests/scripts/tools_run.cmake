@@ -59,7 +59,7 @@ if(CMAKE_SCRIPT_MODE_FILE)
     message(STATUS "tools/run ok: ${_dirs}")
   elseif(MODE STREQUAL "plots")
     set(_missing /nonexistent-dir/none.json)
-    foreach(_s rrte_maps si spectrum ledger profile rrte_vs_si radial_axial)
+    foreach(_s rrte_maps si spectrum ledger profile rrte_vs_si radial_axial cross_section)
       execute_process(COMMAND ${PYTHON} ${ROOT}/tools/plots/${_s}.py ${_missing} --out /nonexistent-dir/x.png
                       RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _err)
       string(STRIP "${_err}" _err)
@@ -68,7 +68,7 @@ if(CMAKE_SCRIPT_MODE_FILE)
       endif()
     endforeach()
     # Wrong files: a scene JSON is no analysis JSON, and no run file.
-    foreach(_s rrte_maps si spectrum profile rrte_vs_si ledger radial_axial)
+    foreach(_s rrte_maps si spectrum profile rrte_vs_si ledger radial_axial cross_section)
       execute_process(COMMAND ${PYTHON} ${ROOT}/tools/plots/${_s}.py ${SCENE} --out /nonexistent-dir/x.png
                       RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _err)
       string(STRIP "${_err}" _err)

@@ -215,6 +215,9 @@ def run_findings(run, out_root):
     si_series = [(f["time"], f["si"] - frames[0]["si"]) for f in frames] if frames else []
     fig["radial_vs_axial_t50_s"] = {"radial_lacey": first_reach(rel, 0.5),
                                     "axial_si": first_reach(si_series, 0.5)}
+    for when, tag in [(min(2.0, t_end), "early"), (None, "last")]:
+        plot("cross_section.py", [run, "--out", os.path.join(out, f"cross-section-{tag}.png")] +
+             (["--time", str(when)] if when is not None else []))
     plot("radial_axial.py", [lacey_path, "--si", os.path.join(out, "si.json"), "--middle-third",
                              "--out", os.path.join(out, "radial-axial.png")])
     windows = [f"{s}:{s + 1}" for s in range(whole_s)]
