@@ -110,6 +110,19 @@ def radial_core_media_slabs(run, slabs=10):
     return out
 
 
+def pearson(pairs):
+    """Pearson correlation of (a, b) pairs; None with fewer than 3 pairs or no spread."""
+    if len(pairs) < 3:
+        return None
+    n = len(pairs)
+    ma = sum(a for a, _ in pairs) / n
+    mb = sum(b for _, b in pairs) / n
+    sab = sum((a - ma) * (b - mb) for a, b in pairs)
+    saa = sum((a - ma) ** 2 for a, _ in pairs)
+    sbb = sum((b - mb) ** 2 for _, b in pairs)
+    return sab / math.sqrt(saa * sbb) if saa > 0 and sbb > 0 else None
+
+
 def first_reach(series, fraction):
     """Time at which a (t, value) series first reaches `fraction` of its final level (the mean of
     its last tenth, at least one point); None when the level is not positive."""
@@ -235,8 +248,14 @@ def run_findings(run, out_root):
         z_profile.append(sum(col) / len(col) if col else None)
     fig["rrte_axial_profile_last_window"] = z_profile
     width = 1.0 if t_end >= 3 else max(0.2, t_end / 5)
-    analyze(["timeseries", run, "--width", str(width), "--step", str(width / 2)],
-            os.path.join(out, "timeseries.json"))
+    ts = analyze(["timeseries", run, "--width", str(width), "--step", str(width / 2)],
+                 os.path.join(out, "timeseries.json"))
+    # Total RRTE against SI over the windows centred at t >= 1 s (after the initial lift), and
+    # from t = 10 s where the run is that long.
+    fig["pearson_rrte_si"] = {f"from_{t0:g}s": pearson([(p["total_rrte"], p["si"]) for p in ts["points"]
+                                                         if p["t"] >= t0 and p.get("si") is not None
+                                                         and p.get("total_rrte") is not None])
+                              for t0 in (1.0, 10.0)}
     with open(os.path.join(out, "rrte-last.json"), "w") as f:
         json.dump(last_window, f)
     plot("rrte_maps.py", [os.path.join(out, "rrte-last.json"), "--info", os.path.join(out, "info.json"),
