@@ -160,20 +160,30 @@ void Simulation::update_energy_reference() {
     m_energy_limit = m_options.kinetic_energy_factor * std::max(reference, 1e-300);
 }
 
-void Simulation::step() {
+void Simulation::prepare_forces() {
     if (!m_forces_ready) {
         update_energy_reference();
+        reset_forces();
         compute_forces(0.0);
         m_forces_ready = true;
     }
+}
+
+void Simulation::step() {
+    prepare_forces();
     const double h = 0.5 * m_dt;
     const std::size_t n = m_x.size();
     const int threads = m_threads;
+    const Vec3 zero = Vec3::Zero();
+    // First half kick and drift; the forces, used for the last time, restart from gravity (one
+    // pass instead of two).
 #pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         m_v[i] += (h * m_inv_mass[i]) * m_f[i];
         m_w[i] += (h * m_inv_inertia[i]) * m_t[i];
         m_x[i] += m_dt * m_v[i];
+        m_f[i] = m_mass[i] * m_gravity;
+        m_t[i] = zero;
     }
     ++m_steps;
     ++m_steps_since_origin;
@@ -212,11 +222,7 @@ void Simulation::run(double duration, const std::function<void(const RunProgress
     const auto n = static_cast<std::uint64_t>(std::llround(std::max(duration, 0.0) / m_dt));
     const double end_time = m_time + static_cast<double>(n) * m_dt;
     if (m_frames_written == 0) {
-        if (!m_forces_ready) {
-            update_energy_reference();
-            compute_forces(0.0);
-            m_forces_ready = true;
-        }
+        prepare_forces();
         write_output();
     }
     const double interval = m_scene.output.frame_interval;

@@ -84,11 +84,7 @@ void Simulation::prepare_accounts() {
     }
 }
 
-// Parallel structure (force_account.hpp): gravity, then the pair list split into one range per
-// thread, then the threads' force buffers added in thread order, then the walls split by
-// particle (a wall contact touches its own particle only). An error inside the region is
-// caught per thread and rethrown after it, the first thread's first.
-void Simulation::compute_forces(double dt) {
+void Simulation::reset_forces() {
     const Vec3 zero = Vec3::Zero();
     const int threads = m_threads;
     const std::size_t n = m_x.size();
@@ -97,6 +93,16 @@ void Simulation::compute_forces(double dt) {
         m_f[i] = m_mass[i] * m_gravity;
         m_t[i] = zero;
     }
+}
+
+// Parallel structure (force_account.hpp): the pair list split into one range per thread, then
+// the threads' force buffers added in thread order, then the walls split by particle (a wall
+// contact touches its own particle only). An error inside the region is caught per thread and
+// rethrown after it, the first thread's first. The forces start from gravity alone (set by
+// reset_forces() or by the step's drift pass).
+void Simulation::compute_forces(double dt) {
+    const int threads = m_threads;
+    const std::size_t n = m_x.size();
     const bool rebuild = m_neighbours.needs_rebuild(m_x);
     if (rebuild) {
         // A position made non-finite (or thrown out) by this step's drift would reach the sort

@@ -167,6 +167,8 @@ private:
         ContactEpisode episode;
     };
 
+    void prepare_forces(); ///< the first force sample, once after a change of the state
+    void reset_forces();   ///< F = m g, T = 0
     void compute_forces(double dt);
     void rebuild_pairs();
     void prepare_accounts();
