@@ -49,7 +49,7 @@ void Simulation::sort_particles() {
     permute(m_wall_active, order);
     // A pair whose new labels are in the other order (the list keeps i < j) swaps bodies 1 and
     // 2: the history's vectors defined from 1 to 2 change sign and the rolling torques swap.
-    // (torque_2 only enters work_on_2, which counts for wall contacts alone.)
+    // (A pair history keeps no torque_2: it enters work_on_2, which counts for walls alone.)
     const auto pairs = m_neighbours.pairs();
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         if (relabel[pairs[k].i] > relabel[pairs[k].j]) {
@@ -195,7 +195,8 @@ void Simulation::pair_range(std::size_t begin, std::size_t end, ForceAccount& a,
                                           (active[k] != 0));
     }
     constexpr std::size_t kAhead = 4;
-    constexpr std::size_t kLines = (sizeof(TrackedContact) + 63) / 64;
+    constexpr std::size_t kLines = sizeof(TrackedContact) / 64;
+    static_assert(kLines == 4, "a pair contact record should fill four cache lines");
     for (std::size_t m = 0; m < count; ++m) {
         if (m + kAhead < count) {
             const char* next = reinterpret_cast<const char*>(&m_pair_contacts[todo[m + kAhead]]);
@@ -339,7 +340,7 @@ void Simulation::process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, d
     g.velocity_2 = m_v[j];
     g.omega_2 = m_w[j];
     const auto pair = m_pair_of[m_species[i] * m_scene.species.size() + m_species[j]];
-    const ContactForce f = m_model.evaluate<false>(m_props[pair], g, c.history, dt);
+    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
     a.force[j] += f.force;
     a.force[i] -= f.force;
     a.torque[i] += f.torque_1;
@@ -354,10 +355,10 @@ void Simulation::process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, d
              "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
     }
     const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
-    account(c, f, point, pair, {m_id[i], m_id[j]}, a);
+    account(c.episode, f, point, pair, {m_id[i], m_id[j]}, a);
 }
 
-void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt,
+void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt,
                               ForceAccount& a) {
     const WallContact wc = m_walls.contact(wall, m_x[i], m_radius[i]);
     if (!c.history.active && wc.overlap <= 0.0) {
@@ -387,10 +388,10 @@ void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedContact& c,
              "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
     }
     const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
-    account(c, f, point, pair, {m_id[i], schema::kWallId}, a);
+    account(c.episode, f, point, pair, {m_id[i], schema::kWallId}, a);
 }
 
-inline void Simulation::account(TrackedContact& c, const ContactForce& f, const Vec3& point,
+inline void Simulation::account(ContactEpisode& episode, const ContactForce& f, const Vec3& point,
                                 std::uint8_t pair, schema::EventIds ids, ForceAccount& a) const {
     a.dissipated.normal += f.dissipated_normal;
     a.dissipated.tangential += f.dissipated_tangential;
@@ -398,19 +399,18 @@ inline void Simulation::account(TrackedContact& c, const ContactForce& f, const 
     a.residual += f.elastic_residual;
     a.elastic += f.elastic_energy;
     if (f.opened) {
-        c.episode.begin(m_time, f.approach_speed);
+        episode.begin(m_time, f.approach_speed);
     }
-    c.episode.add(f.dissipated_normal, f.dissipated_tangential, f.dissipated_rolling, point);
+    episode.add(f.dissipated_normal, f.dissipated_tangential, f.dissipated_rolling, point);
     if (f.closed) {
-        const double e = c.episode.energy();
-        a.events.push_back({c.episode.take_event(m_time, schema::EventKind::closed, pair), ids, e});
+        const double e = episode.energy();
+        a.events.push_back({episode.take_event(m_time, schema::EventKind::closed, pair), ids, e});
         return;
     }
     const double interval = m_scene.output.segment_interval;
-    if (interval > 0.0 && m_time - c.episode.segment_start >= interval - 0.5 * m_dt) {
-        const double e = c.episode.energy();
-        a.events.push_back(
-            {c.episode.take_event(m_time, schema::EventKind::segment, pair), ids, e});
+    if (interval > 0.0 && m_time - episode.segment_start >= interval - 0.5 * m_dt) {
+        const double e = episode.energy();
+        a.events.push_back({episode.take_event(m_time, schema::EventKind::segment, pair), ids, e});
     }
 }
 

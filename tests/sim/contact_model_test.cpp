@@ -206,11 +206,12 @@ TEST_CASE("the model's two-root coefficients equal the Hertz and Mindlin formula
 }
 
 TEST_CASE("the pair variant (no work on body 2) gives the same forces and energies", "[unit]") {
-    // evaluate<false> skips work_on_2 and the torque_2 history; over an oblique, spinning,
-    // sliding contact history everything else must match evaluate<true> bit for bit.
+    // With a ContactHistory evaluate skips work_on_2 and the torque_2 history; over an oblique,
+    // spinning, sliding contact everything else must match the WallContactHistory variant bit
+    // for bit.
     const auto p = PairProperties::particles(glass(0.006), glass(0.012), 0.8185, 0.435, 0.01);
     const ContactModel model(drumbeat::schema::RollingModel::rvd, false);
-    ContactHistory full;
+    WallContactHistory full;
     ContactHistory pair;
     ContactGeometry g;
     g.normal = Vec3(0.6, 0.8, 0.0);
@@ -223,8 +224,8 @@ TEST_CASE("the pair variant (no work on body 2) gives the same forces and energi
     double work_full = 0.0;
     for (int step = 0; step < 40; ++step) {
         g.overlap = 2e-5 * std::sin(0.1 * (step + 1)); // opens, grows, closes after step 30
-        const auto a = model.evaluate<true>(p, g, full, dt);
-        const auto b = model.evaluate<false>(p, g, pair, dt);
+        const auto a = model.evaluate(p, g, full, dt);
+        const auto b = model.evaluate(p, g, pair, dt);
         CHECK(b.force == a.force);
         CHECK(b.torque_1 == a.torque_1);
         CHECK(b.torque_2 == a.torque_2);

@@ -37,6 +37,7 @@
 #include "drumbeat/sim/vec3.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 namespace drumbeat::sim {
 
@@ -61,10 +62,15 @@ struct ContactHistory {
     Vec3 ft = Vec3::Zero();       ///< N
     Vec3 roll_1 = Vec3::Zero();   ///< N·m
     Vec3 roll_2 = Vec3::Zero();   ///< N·m
-    Vec3 torque_2 = Vec3::Zero(); ///< N·m, total torque on body 2 (for work_on_2 only)
     double energy_normal = 0;     ///< U_n, J
     double energy_tangential = 0; ///< U_t, J
     bool active = false;          ///< in contact at the previous sample
+};
+
+/// A wall contact's history also keeps the previous torque on body 2 (the drum), which its
+/// work_on_2 (the drive work) needs; particle pairs do without (160 bytes instead of 184).
+struct WallContactHistory : ContactHistory {
+    Vec3 torque_2 = Vec3::Zero(); ///< N·m, total torque on body 2
 };
 
 struct ContactForce {
@@ -92,12 +98,12 @@ public:
     ContactModel(schema::RollingModel rolling, bool clamp_tension)
         : m_rolling{rolling}, m_clamp_tension(clamp_tension) {}
 
-    /// kWork2 = false skips work_on_2 (left 0) and the torque_2 history it needs: the engine
-    /// uses work_on_2 for wall contacts only (the drive work); forces, torques and every other
-    /// energy are the same either way.
-    template <bool kWork2 = true>
+    /// History = WallContactHistory also gives work_on_2; with ContactHistory work_on_2 is 0
+    /// (the engine uses it for wall contacts only, as the drive work). Forces, torques and every
+    /// other energy are the same either way.
+    template <class History>
     [[nodiscard]] ContactForce evaluate(const PairProperties& p, const ContactGeometry& g,
-                                        ContactHistory& history, double dt) const;
+                                        History& history, double dt) const;
 
     [[nodiscard]] schema::RollingModel rolling_model() const noexcept { return m_rolling.model; }
     [[nodiscard]] bool clamp_tension() const noexcept { return m_clamp_tension; }
@@ -107,10 +113,12 @@ private:
     bool m_clamp_tension = false;
 };
 
-template <bool kWork2>
-[[gnu::always_inline]] inline ContactForce
-ContactModel::evaluate(const PairProperties& p, const ContactGeometry& g, ContactHistory& h,
-                       double dt) const {
+template <class History>
+[[gnu::always_inline]] inline ContactForce ContactModel::evaluate(const PairProperties& p,
+                                                                  const ContactGeometry& g,
+                                                                  History& h, double dt) const {
+    static_assert(std::is_base_of_v<ContactHistory, History>);
+    constexpr bool kWork2 = std::is_base_of_v<WallContactHistory, History>;
     ContactForce out;
     // Relative velocity of body 2's contact point, for a given normal (each force sample's work
     // uses the lever arms of its own geometry).
@@ -195,7 +203,7 @@ ContactModel::evaluate(const PairProperties& p, const ContactGeometry& g, Contac
         h.energy_tangential = u_t;
         h.active = true;
     } else {
-        h = ContactHistory{};
+        h = History{};
     }
     return out;
 }

@@ -162,8 +162,14 @@ public:
     [[nodiscard]] std::size_t open_contacts() const;
 
 private:
-    struct TrackedContact {
+    // A pair contact fills exactly four cache lines (160 + 96 bytes, aligned), the unit the pair
+    // loop prefetches; a wall contact adds the drum's torque history.
+    struct alignas(64) TrackedContact {
         ContactHistory history;
+        ContactEpisode episode;
+    };
+    struct TrackedWallContact {
+        WallContactHistory history;
         ContactEpisode episode;
     };
 
@@ -179,11 +185,11 @@ private:
     void merge_accounts();
     void process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
                       TrackedContact& c, double dt, ForceAccount& a);
-    void process_wall(std::uint32_t i, WallKind wall, TrackedContact& c, double dt,
+    void process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt,
                       ForceAccount& a);
     // Inlined into process_pair/process_wall (simulation_step.cpp, the only callers) so that
     // the contact model's result stays in registers instead of being stored for the call.
-    [[gnu::always_inline]] inline void account(TrackedContact& c, const ContactForce& f,
+    [[gnu::always_inline]] inline void account(ContactEpisode& episode, const ContactForce& f,
                                                const Vec3& point, std::uint8_t pair,
                                                schema::EventIds ids, ForceAccount& a) const;
     void check_state(double kinetic);
@@ -223,7 +229,7 @@ private:
     std::vector<std::uint8_t> m_pair_active;
     std::vector<TrackedContact> m_scratch_contacts;
     std::vector<PairIJ> m_scratch_pairs;
-    std::vector<std::array<TrackedContact, kWallCount>> m_wall_contacts;
+    std::vector<std::array<TrackedWallContact, kWallCount>> m_wall_contacts;
     /// Bit w set: wall contact w of the particle is open (packed like m_pair_active).
     std::vector<std::uint8_t> m_wall_active;
     EventCollector m_events;
