@@ -10,7 +10,7 @@ paper's claims are compared against:
   * dynamic angle of repose (centroid and surface estimators) over [t_end − 2, t_end) and per
     second;
   * radial before axial segregation: R(t) = 1 − mean Lacey index of the cross-sections (z layers
-    of a 20x20x10 grid, each against its own media fraction) beside the ACNN SI(t) (axial), the
+    of a RADIAL_GRID grid, each against its own media fraction) beside the ACNN SI(t) (axial), the
     time each reaches half its final level, and which species holds the core: the media volume
     fraction of the bed's core vs its outer half, for the whole bed and slab by slab along the
     axis (so the end-cap bands do not mask a radial core);
@@ -135,7 +135,10 @@ def first_reach(series, fraction):
     return next((t for t, v in series if v >= fraction * level), None)
 
 
-def radial_lacey(run, out, grid="20x20x10"):
+RADIAL_GRID = "20x20x10"  # cells 2 x 2 x 4 cm in the paper drums: 1.7 media diameters across
+
+
+def radial_lacey(run, out, grid=RADIAL_GRID):
     """Radial segregation from the Lacey index of each cross-section (drumbeat-analyze lacey: one
     index per z layer of the grid, against that layer's own media fraction, so the axial bands do
     not enter): per frame R = 1 − mean over the layers of M (0 well mixed in every cross-section,
@@ -211,7 +214,7 @@ def run_findings(run, out_root):
                 "all_slabs": sum(r[1] for r in rows) / len(rows),
                 "middle_third": sum(mids) / len(mids) if mids else None}
     lacey, lacey_path = radial_lacey(run, out)
-    fig["radial_lacey_grid"] = "20x20x10"
+    fig["radial_lacey_grid"] = RADIAL_GRID
     fig["radial_lacey_first_frame"] = lacey[0][1] if lacey else None
     fig["radial_lacey_per_second"] = {}
     for s in range(whole_s):
