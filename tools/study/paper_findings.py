@@ -10,8 +10,8 @@ paper's claims are compared against:
   * dynamic angle of repose (centroid and surface estimators) over [t_end − 2, t_end) and per
     second;
   * radial before axial segregation: R(t) = 1 − mean Lacey index of the cross-sections (z layers
-    of the 20x20x10 grid RADIAL_GRID, each against its own media fraction) beside the ACNN SI(t) (axial), the
-    time each reaches half its final level, and which species holds the core: the media volume
+    of the 20x20x10 grid RADIAL_GRID, each against its own media fraction) beside the ACNN SI(t)
+    (axial), the time each reaches half its final level, and which species holds the core: the media volume
     fraction of the bed's core vs its outer half, for the whole bed and slab by slab along the
     axis (so the end-cap bands do not mask a radial core);
   * axial bands: the media fraction of the end slabs against the middle slabs, last frame;
