@@ -66,10 +66,10 @@ NeighbourList::NeighbourList(double skin) : m_skin(skin) {
 }
 
 bool NeighbourList::needs_rebuild(std::span<const Eigen::Vector3d> x) const {
-    if (!m_built || x.size() != m_x_at_build.size()) {
+    if (!built_for(x.size())) {
         return true;
     }
-    const double limit2 = 0.25 * m_skin * m_skin; // (skin/2)²
+    const double limit2 = displacement_limit2(); // (skin/2)²
     const std::size_t n = x.size();
     const int threads = m_threads;
     // Runs every step: on the step's threads (no early exit; a rebuild step is rare).

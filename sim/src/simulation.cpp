@@ -164,7 +164,7 @@ void Simulation::prepare_forces() {
     if (!m_forces_ready) {
         update_energy_reference();
         reset_forces();
-        compute_forces(0.0);
+        compute_forces(0.0, m_neighbours.needs_rebuild(m_x));
         m_forces_ready = true;
     }
 }
@@ -175,39 +175,72 @@ void Simulation::step() {
     const std::size_t n = m_x.size();
     const int threads = m_threads;
     const Vec3 zero = Vec3::Zero();
-    // First half kick and drift; the forces, used for the last time, restart from gravity (one
-    // pass instead of two).
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+    // First half kick and drift; the forces, used for the last time, restart from gravity, and
+    // the displacement since the neighbour build is checked (NeighbourList::needs_rebuild, one
+    // pass instead of three). Before a first build the list is stale anyway.
+    const bool built = m_neighbours.built_for(n);
+    const Vec3* x_build = built ? m_neighbours.build_positions().data() : m_x.data();
+    const double limit2 = m_neighbours.displacement_limit2();
+    bool stale = !built;
+    // Local pointers: through the members the compiler reloads every array's data pointer after
+    // each store (it cannot rule out aliasing), ~40 % more instructions in these loops.
+    Vec3* x = m_x.data();
+    Vec3* v = m_v.data();
+    Vec3* w = m_w.data();
+    Vec3* f = m_f.data();
+    Vec3* t = m_t.data();
+    const double* mass = m_mass.data();
+    const double* inv_mass = m_inv_mass.data();
+    const double* inv_inertia = m_inv_inertia.data();
+    const double* radius = m_radius.data();
+    const double dt = m_dt;
+    const Vec3 gravity = m_gravity;
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(||       \
+                                                                                          : stale)
     for (std::size_t i = 0; i < n; ++i) {
-        m_v[i] += (h * m_inv_mass[i]) * m_f[i];
-        m_w[i] += (h * m_inv_inertia[i]) * m_t[i];
-        m_x[i] += m_dt * m_v[i];
-        m_f[i] = m_mass[i] * m_gravity;
-        m_t[i] = zero;
+        v[i] += (h * inv_mass[i]) * f[i];
+        w[i] += (h * inv_inertia[i]) * t[i];
+        x[i] += dt * v[i];
+        f[i] = mass[i] * gravity;
+        t[i] = zero;
+        stale = stale | ((x[i] - x_build[i]).squaredNorm() > limit2);
     }
     ++m_steps;
     ++m_steps_since_origin;
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
     m_omega = spun_up_omega();
-    compute_forces(m_dt);
+    compute_forces(m_dt, stale);
     // Second half kick; each thread sums the kinetic energy of its fixed range and flags a bad
     // state for check_state() to name. Partial sums are added in thread order (reproducible for
     // a fixed thread count). One test per particle suffices: a non-finite position fails the
     // drum's bounds (every comparison with NaN is false), and a non-finite v or ω makes the
     // kinetic sum non-finite, which fails the energy bound below.
+    // compute_forces() may have re-sorted the particles (new arrays): take the pointers again.
+    v = m_v.data();
+    w = m_w.data();
+    x = m_x.data();
+    f = m_f.data();
+    t = m_t.data();
+    mass = m_mass.data();
+    inv_mass = m_inv_mass.data();
+    inv_inertia = m_inv_inertia.data();
+    radius = m_radius.data();
     bool bad = false;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : bad)
     {
-        const int t = threads > 1 ? omp_get_thread_num() : 0;
-        const auto [begin, end] = thread_range(n, t, threads);
+        const int thread = threads > 1 ? omp_get_thread_num() : 0;
+        const auto [begin, end] = thread_range(n, thread, threads);
+        const DrumWalls walls = m_walls;
         double kinetic = 0;
         for (std::size_t i = begin; i < end; ++i) {
-            m_v[i] += (h * m_inv_mass[i]) * m_f[i];
-            m_w[i] += (h * m_inv_inertia[i]) * m_t[i];
-            kinetic += m_mass[i] * m_v[i].squaredNorm() + m_w[i].squaredNorm() / m_inv_inertia[i];
-            bad = bad || !m_walls.contains(m_x[i]);
+            v[i] += (h * inv_mass[i]) * f[i];
+            w[i] += (h * inv_inertia[i]) * t[i];
+            // I = (2/5) m r² (add_particle), without the division of 1 / m_inv_inertia.
+            const double r2 = radius[i] * radius[i];
+            kinetic += mass[i] * (v[i].squaredNorm() + 0.4 * r2 * w[i].squaredNorm());
+            bad = bad | !walls.contains(x[i]);
         }
-        m_accounts[static_cast<std::size_t>(t)].kinetic = kinetic;
+        m_accounts[static_cast<std::size_t>(thread)].kinetic = kinetic;
     }
     double kinetic = 0;
     for (const ForceAccount& a : m_accounts) {

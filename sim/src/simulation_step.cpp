@@ -100,10 +100,10 @@ void Simulation::reset_forces() {
 // contact touches its own particle only). An error inside the region is caught per thread and
 // rethrown after it, the first thread's first. The forces start from gravity alone (set by
 // reset_forces() or by the step's drift pass).
-void Simulation::compute_forces(double dt) {
+void Simulation::compute_forces(double dt, bool stale_list) {
     const int threads = m_threads;
     const std::size_t n = m_x.size();
-    const bool rebuild = m_neighbours.needs_rebuild(m_x);
+    const bool rebuild = stale_list;
     if (rebuild) {
         // A position made non-finite (or thrown out) by this step's drift would reach the sort
         // and the neighbour build before the end-of-step check: name it here (O(N) per rebuild).
@@ -228,38 +228,58 @@ void Simulation::add_thread_forces(std::size_t begin, std::size_t end) {
 
 // Walls: most particles touch none. The gates below are the overlap tests of
 // DrumWalls::contact without its square root (cylinder: ρ + r > R ⇔ ρ² > (R − r)²), so only
-// touching particles and open contacts (which must see their separation) are evaluated.
+// touching particles and open contacts (which must see their separation) are evaluated. As for
+// the pairs, the particles to evaluate are listed first and their wall records (one per wall,
+// 280 bytes, scattered through a 12 MB array on the paper scene) prefetched a few ahead.
 void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt) {
     const double big_r = m_walls.radius();
     const double length = m_walls.length();
     a.force = m_f.data();
     a.torque = m_t.data();
+    std::vector<std::uint32_t>& todo = a.at_walls;
+    todo.clear();
     for (std::size_t k = begin; k < end; ++k) {
-        const auto i = static_cast<std::uint32_t>(k);
-        const Vec3& x = m_x[i];
-        const double r = m_radius[i];
+        const Vec3& x = m_x[k];
+        const double r = m_radius[k];
         const double reach = big_r - r;
-        const std::uint8_t open = m_wall_active[i];
+        const unsigned open = m_wall_active[k];
         const bool cylinder =
             (open & 1U) != 0 || reach <= 0.0 || x.x() * x.x() + x.y() * x.y() > reach * reach;
         const bool low = (open & 2U) != 0 || x.z() < r;
         const bool high = (open & 4U) != 0 || x.z() + r > length;
-        if (!(cylinder || low || high)) {
-            continue;
+        const unsigned mask = (cylinder ? 1U : 0U) | (low ? 2U : 0U) | (high ? 4U : 0U);
+        if (mask != 0) {
+            todo.push_back(static_cast<std::uint32_t>(8 * k + mask));
         }
+    }
+    constexpr std::size_t kAhead = 4;
+    constexpr std::size_t kRecordLines = (sizeof(TrackedWallContact) + 63) / 64;
+    for (std::size_t m = 0; m < todo.size(); ++m) {
+        if (m + kAhead < todo.size()) {
+            const std::uint32_t next = todo[m + kAhead];
+            const auto& w = m_wall_contacts[next / 8];
+            for (std::size_t wall = 0; wall < kWallCount; ++wall) {
+                if ((next & (1U << wall)) != 0) {
+                    const char* record = reinterpret_cast<const char*>(&w[wall]);
+                    for (std::size_t line = 0; line <= kRecordLines; ++line) {
+                        __builtin_prefetch(record + 64 * line, 1);
+                    }
+                }
+            }
+        }
+        const std::uint32_t i = todo[m] / 8;
+        const unsigned mask = todo[m] % 8;
+        // A wall left out of the mask was not open, and stays closed: only the evaluated
+        // records are read (the others may not be in cache).
         auto& w = m_wall_contacts[i];
-        if (cylinder) {
-            process_wall(i, WallKind::cylinder, w[0], dt, a);
+        unsigned still_open = 0;
+        for (std::size_t wall = 0; wall < kWallCount; ++wall) {
+            if ((mask & (1U << wall)) != 0) {
+                process_wall(i, static_cast<WallKind>(wall), w[wall], dt, a);
+                still_open |= w[wall].history.active ? 1U << wall : 0U;
+            }
         }
-        if (low) {
-            process_wall(i, WallKind::cap_low, w[1], dt, a);
-        }
-        if (high) {
-            process_wall(i, WallKind::cap_high, w[2], dt, a);
-        }
-        m_wall_active[i] = static_cast<std::uint8_t>((w[0].history.active ? 1U : 0U) |
-                                                     (w[1].history.active ? 2U : 0U) |
-                                                     (w[2].history.active ? 4U : 0U));
+        m_wall_active[i] = static_cast<std::uint8_t>(still_open);
     }
 }
 
@@ -325,37 +345,46 @@ void Simulation::rebuild_pairs() {
     }
 }
 
-// d = x_j − x_i, dist2 = |d|²; called for touching pairs and for open contacts only.
+// d = x_j − x_i, dist2 = |d|²; called for touching pairs and for open contacts only. Every
+// input is read before the first store: Eigen's SSE stores may alias anything, so a member read
+// after one is reloaded through `this` (measured: ~10 % of this function's instructions).
 void Simulation::process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
                               TrackedContact& c, double dt, ForceAccount& a) {
-    const double r_sum = m_radius[i] + m_radius[j];
+    const double r_i = m_radius[i];
+    const double r_j = m_radius[j];
+    const double r_min = std::min(r_i, r_j);
+    const double overlap_bound = m_options.overlap_limit * r_min;
+    const Vec3 x_i = m_x[i];
+    const schema::EventIds ids{m_id[i], m_id[j]};
+    const auto pair = m_pair_of[m_species[i] * m_scene.species.size() + m_species[j]];
+    const PairProperties& props = m_props[pair];
+    Vec3* const force = a.force;
+    Vec3* const torque = a.torque;
     const double dist = std::sqrt(dist2);
     ContactGeometry g;
-    g.normal = dist > 0.0 ? Vec3(d / dist) : Vec3(Vec3::UnitX());
-    g.overlap = r_sum - dist;
-    g.lever_1 = m_radius[i];
-    g.lever_2 = m_radius[j];
+    g.normal = dist > 0.0 ? Vec3(d * (1.0 / dist)) : Vec3(Vec3::UnitX());
+    g.overlap = (r_i + r_j) - dist;
+    g.lever_1 = r_i;
+    g.lever_2 = r_j;
     g.velocity_1 = m_v[i];
     g.omega_1 = m_w[i];
     g.velocity_2 = m_v[j];
     g.omega_2 = m_w[j];
-    const auto pair = m_pair_of[m_species[i] * m_scene.species.size() + m_species[j]];
-    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
-    a.force[j] += f.force;
-    a.force[i] -= f.force;
-    a.torque[i] += f.torque_1;
-    a.torque[j] += f.torque_2;
-    const double r_min = std::min(m_radius[i], m_radius[j]);
-    if (g.overlap > m_options.overlap_limit * r_min) {
-        fail(static_cast<int>(StabilityFailure::overlap), m_id[i],
+    const ContactForce f = m_model.evaluate(props, g, c.history, dt);
+    force[j] += f.force;
+    force[i] -= f.force;
+    torque[i] += f.torque_1;
+    torque[j] += f.torque_2;
+    if (g.overlap > overlap_bound) {
+        fail(static_cast<int>(StabilityFailure::overlap), ids.first,
              fmt::format("overlap of particles {} and {} is {:.3g} m = {:.2f} % of the smaller "
                          "radius (limit {:.2f} %)",
-                         m_id[i], m_id[j], g.overlap, 100.0 * g.overlap / r_min,
+                         ids.first, ids.second, g.overlap, 100.0 * g.overlap / r_min,
                          100.0 * m_options.overlap_limit),
              "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
     }
-    const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
-    account(c.episode, f, point, pair, {m_id[i], m_id[j]}, a);
+    const Vec3 point = x_i + (r_i - 0.5 * g.overlap) * g.normal;
+    account(c.episode, f, point, pair, ids, a);
 }
 
 void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt,

@@ -215,6 +215,52 @@ TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[
     CHECK(sorted->run_meta().particles.radius == plain->run_meta().particles.radius);
 }
 
+TEST_CASE("a sort inside a step leaves that step's second kick on the sorted arrays",
+          "[integration]") {
+    // The sort runs inside the force evaluation, between the two half kicks of velocity Verlet,
+    // and reallocates every per-particle array. A second kick that kept pointers from before
+    // the force evaluation would update the freed arrays: the sorted run would lose half a
+    // kick (|dv| ~ F dt / 2m ~ 1e-4 m/s here) or crash. Two runs, one sorting at every rebuild
+    // inside step(), one never, agree by id after the step that sorted (to the rounding of the
+    // rebuilt list's new pair order, as in the test above). The sorting run sorts at its third
+    // rebuild only; until then both runs are the same computation, bit for bit.
+    const auto scene = test::small_drum_scene();
+    const int threads = GENERATE(1, 2);
+    INFO(threads << " threads");
+    const auto make = [&scene, threads](unsigned every) {
+        sim::SimulationOptions o;
+        o.sort_every_rebuilds = every;
+        o.threads = threads;
+        auto s = std::make_unique<sim::Simulation>(scene, o);
+        test::fill_lattice(*s, scene);
+        return s;
+    };
+    const auto plain = make(0);
+    const auto sorted = make(3);
+    for (int k = 0; k < 5000 && sorted->sorts() == 0; ++k) {
+        plain->step();
+        sorted->step();
+    }
+    REQUIRE(sorted->sorts() == 1);
+    std::size_t moved = 0;
+    double dx = 0;
+    double dv = 0;
+    double dw = 0;
+    for (std::size_t i = 0; i < sorted->size(); ++i) {
+        const auto id = sorted->ids()[i];
+        moved += id != i ? 1 : 0;
+        dx = std::max(dx, (sorted->positions()[i] - plain->positions()[id]).norm());
+        dv = std::max(dv, (sorted->velocities()[i] - plain->velocities()[id]).norm());
+        dw = std::max(dw,
+                      (sorted->angular_velocities()[i] - plain->angular_velocities()[id]).norm());
+    }
+    INFO("max |dx| " << dx << " m, |dv| " << dv << " m/s, |dw| " << dw << " rad/s");
+    CHECK(moved > 0);
+    CHECK(dx < 1e-14);
+    CHECK(dv < 1e-12);
+    CHECK(dw < 1e-9);
+}
+
 TEST_CASE("sorting at every rebuild keeps the ledger closed on 1 and 2 threads", "[integration]") {
     auto scene = test::small_drum_scene();
     const int threads = GENERATE(1, 2);

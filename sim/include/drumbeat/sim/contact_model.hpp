@@ -121,10 +121,12 @@ template <class History>
     constexpr bool kWork2 = std::is_base_of_v<WallContactHistory, History>;
     ContactForce out;
     // Relative velocity of body 2's contact point, for a given normal (each force sample's work
-    // uses the lever arms of its own geometry).
-    const auto v_rel_at = [&g](const Vec3& n) -> Vec3 {
-        return g.velocity_2 - g.omega_2.cross(g.lever_2 * n) - g.velocity_1 -
-               g.omega_1.cross(g.lever_1 * n);
+    // uses the lever arms of its own geometry):
+    //   v_2 − ω_2 × (R_2 n̂) − v_1 − ω_1 × (R_1 n̂) = (v_2 − v_1) − (R_1 ω_1 + R_2 ω_2) × n̂.
+    const Vec3 dv = g.velocity_2 - g.velocity_1;
+    const Vec3 spin_sum = g.lever_1 * g.omega_1 + g.lever_2 * g.omega_2;
+    const auto v_rel_at = [&dv, &spin_sum](const Vec3& n) -> Vec3 {
+        return dv - spin_sum.cross(n);
     };
     const Vec3& n = g.normal;
     const Vec3 v_rel = v_rel_at(n);
@@ -163,8 +165,10 @@ template <class History>
         out.normal_force = fn;
     }
     out.force = (fn_el + fn_d) * n + ft;
-    out.torque_1 = (g.lever_1 * n).cross(-ft) + roll.on_1;
-    out.torque_2 = (-g.lever_2 * n).cross(ft) + roll.on_2;
+    // Lever torques (R_1 n̂) × (−F_t) and (−R_2 n̂) × F_t: both −R_k (n̂ × F_t).
+    const Vec3 n_cross_ft = n.cross(ft);
+    out.torque_1 = roll.on_1 - g.lever_1 * n_cross_ft;
+    out.torque_2 = roll.on_2 - g.lever_2 * n_cross_ft;
     out.elastic_energy = u_n + u_t;
     out.in_contact = touching;
     out.opened = touching && !h.active;

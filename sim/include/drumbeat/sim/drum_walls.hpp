@@ -40,7 +40,8 @@ public:
         switch (wall) {
         case WallKind::cylinder: {
             const double rho = std::sqrt(x.x() * x.x() + x.y() * x.y()); // no overflow here
-            c.normal = rho > 0.0 ? Vec3(x.x() / rho, x.y() / rho, 0.0) : Vec3(Vec3::UnitX());
+            const double inv = rho > 0.0 ? 1.0 / rho : 0.0;
+            c.normal = rho > 0.0 ? Vec3(x.x() * inv, x.y() * inv, 0.0) : Vec3(Vec3::UnitX());
             c.overlap = rho + r - m_radius;
             c.point = m_radius * c.normal + Vec3(0.0, 0.0, x.z());
             break;

@@ -52,6 +52,7 @@ struct ForceAccount {
     double kinetic = 0;     ///< J·2, Σ m v² + I ω² of this thread's particles (second kick)
     std::vector<PendingEvent> events;
     std::vector<std::uint32_t> touching; ///< scratch: pairs of this thread's range to evaluate
+    std::vector<std::uint32_t> at_walls; ///< scratch: 8·particle + wall mask (bit k: wall k)
     std::exception_ptr failure; ///< the first error this thread met (its loop then stopped)
 
     void clear_sums() noexcept {

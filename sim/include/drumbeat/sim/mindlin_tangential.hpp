@@ -61,9 +61,10 @@ struct MindlinTangential {
         const Vec3 spring = -r.stiffness * history;
         const double spring2 = spring.squaredNorm();
         if (spring2 > limit * limit) {
-            const double spring_abs = std::sqrt(spring2);
-            r.force = spring * (limit / spring_abs);
-            const Vec3 rescaled = -r.force / r.stiffness;
+            // F = −S_t ξ·(limit/|S_t ξ|): the history shrinks by the same factor, ξ' = −F/S_t.
+            const double shrink = limit / std::sqrt(spring2);
+            r.force = spring * shrink;
+            const Vec3 rescaled = history * shrink;
             r.slip = (history - rescaled).norm();
             history = rescaled;
             r.sliding = true;

@@ -43,6 +43,15 @@ public:
     /// whenever some particle has moved more than skin/2 since the last build.
     [[nodiscard]] bool needs_rebuild(std::span<const Eigen::Vector3d> x) const;
 
+    /// The pieces of needs_rebuild() for a caller that moves the particles itself and checks the
+    /// displacement in the same pass: whether the last build was for n particles, the positions
+    /// of that build, and the squared displacement (m²) beyond which the list is stale.
+    [[nodiscard]] bool built_for(std::size_t n) const {
+        return m_built && n == m_x_at_build.size();
+    }
+    [[nodiscard]] std::span<const Eigen::Vector3d> build_positions() const { return m_x_at_build; }
+    [[nodiscard]] double displacement_limit2() const { return 0.25 * m_skin * m_skin; }
+
     /// Rebuilds the list from positions x (m) and radii (m); radius.size() must equal x.size()
     /// (InternalError otherwise, also for non-finite positions or negative radii). Moves the
     /// current list to "previous" and fills previous_index().

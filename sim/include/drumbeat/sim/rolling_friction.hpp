@@ -43,7 +43,7 @@ struct RollingFriction {
         }
         const auto unit = [](const Vec3& v) -> Vec3 {
             const double n = v.norm();
-            return n > 0.0 ? Vec3(v / n) : Vec3(Vec3::Zero());
+            return n > 0.0 ? Vec3(v * (1.0 / n)) : Vec3(Vec3::Zero());
         };
         const auto perp = [&normal](const Vec3& v) -> Vec3 { return v - v.dot(normal) * normal; };
         switch (model) {
