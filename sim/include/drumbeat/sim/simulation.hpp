@@ -175,7 +175,7 @@ private:
 
     void prepare_forces(); ///< the first force sample, once after a change of the state
     void reset_forces();   ///< F = m g, T = 0
-    void compute_forces(double dt);
+    void compute_forces(double dt, bool stale_list); ///< stale_list: rebuild the neighbours
     void rebuild_pairs();
     void prepare_accounts();
     void split_pairs();
