@@ -166,16 +166,20 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
     }
 
     const std::size_t plane = dims[0] * dims[1];
-    // The pairs (i, j > i) of particles [i0, i1), appended to `out` sorted by (i, j).
+    // The pairs (i, j > i) of particles [i0, i1), appended to `out` sorted by (i, j). The test
+    // of each stencil item is branch-free (every j is written, the count advances for the kept
+    // ones): about half the items fail j > i at random, which as a branch mispredicted often.
     const auto scan = [&](std::size_t i0, std::size_t i1, std::vector<PairIJ>& out) {
+        std::vector<std::uint32_t> kept;
         for (std::size_t i = i0; i < i1; ++i) {
             const std::size_t c = m_cell_of[i];
             const std::size_t cz = c / plane;
             const std::size_t cy = (c % plane) / dims[0];
             const std::size_t cx = c % dims[0];
-            const std::size_t first = out.size();
             const Eigen::Vector3d& xi = x[i];
             const double ri = radius[i];
+            const auto self = static_cast<std::uint32_t>(i);
+            std::size_t count = 0;
             for (std::size_t z = (cz == 0 ? 0 : cz - 1); z <= std::min(cz + 1, dims[2] - 1); ++z) {
                 for (std::size_t y = (cy == 0 ? 0 : cy - 1); y <= std::min(cy + 1, dims[1] - 1);
                      ++y) {
@@ -183,16 +187,24 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
                     const std::size_t x_lo = row + (cx == 0 ? 0 : cx - 1);
                     const std::size_t x_hi = row + std::min(cx + 1, dims[0] - 1);
                     // Cells x_lo..x_hi are contiguous, so their items are one contiguous range.
+                    const std::uint32_t k_begin = m_cell_start[x_lo];
                     const std::uint32_t k_end = m_cell_start[x_hi + 1];
-                    for (std::uint32_t k = m_cell_start[x_lo]; k < k_end; ++k) {
+                    if (kept.size() < count + (k_end - k_begin)) {
+                        kept.resize(2 * (count + (k_end - k_begin)));
+                    }
+                    std::uint32_t* to = kept.data();
+                    for (std::uint32_t k = k_begin; k < k_end; ++k) {
                         const std::uint32_t j = m_cell_items[k];
-                        if (j > i && within_cutoff(xi, m_cell_xr[k], ri, m_skin)) {
-                            out.push_back({static_cast<std::uint32_t>(i), j});
-                        }
+                        to[count] = j;
+                        count += static_cast<std::size_t>(
+                            (j > self) & within_cutoff(xi, m_cell_xr[k], ri, m_skin));
                     }
                 }
             }
-            std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+            std::sort(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(count));
+            for (std::size_t m = 0; m < count; ++m) {
+                out.push_back({self, kept[m]});
+            }
         }
     };
     if (m_threads <= 1) {

@@ -99,7 +99,10 @@ void Simulation::set_threads(int threads) {
     m_threads = threads;
     m_neighbours.set_threads(threads);
     m_accounts.assign(static_cast<std::size_t>(threads), ForceAccount{});
-    split_pairs();
+    if (m_pair_split.empty()) { // first call, from the constructor
+        m_pair_split.assign(static_cast<std::size_t>(threads) + 1, 0);
+    }
+    repack_contacts(); // the split and the tables follow the thread count
 }
 
 std::uint32_t Simulation::add_particle(int species, const Vec3& x, const Vec3& v,
@@ -300,8 +303,10 @@ double Simulation::settle(double max_time, double speed_threshold) {
     m_steps_since_origin = 0;
     m_dissipated = {};
     m_drive_work = m_residual = 0;
-    for (auto& c : m_pair_contacts) {
-        c.episode.begin(0.0, 0.0);
+    for (auto& table : m_contact_tables) {
+        for (auto& c : table.records) {
+            c.episode.begin(0.0, 0.0);
+        }
     }
     for (auto& w : m_wall_contacts) {
         for (auto& c : w) {
@@ -386,8 +391,10 @@ schema::RunMeta Simulation::run_meta() const {
 
 double Simulation::open_contact_energy() const {
     double e = 0;
-    for (const auto& c : m_pair_contacts) {
-        e += c.history.active ? c.episode.energy() : 0.0;
+    for (const auto& table : m_contact_tables) { // released slots are inactive
+        for (const auto& c : table.records) {
+            e += c.history.active ? c.episode.energy() : 0.0;
+        }
     }
     for (const auto& w : m_wall_contacts) {
         for (const auto& c : w) {
@@ -399,8 +406,10 @@ double Simulation::open_contact_energy() const {
 
 std::size_t Simulation::open_contacts() const {
     std::size_t n = 0;
-    for (const auto& c : m_pair_contacts) {
-        n += c.history.active ? 1 : 0;
+    for (const auto& table : m_contact_tables) {
+        for (const auto& c : table.records) {
+            n += c.history.active ? 1 : 0;
+        }
     }
     for (const auto& w : m_wall_contacts) {
         for (const auto& c : w) {

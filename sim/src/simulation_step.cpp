@@ -52,8 +52,9 @@ void Simulation::sort_particles() {
     // (A pair history keeps no torque_2: it enters work_on_2, which counts for walls alone.)
     const auto pairs = m_neighbours.pairs();
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-        if (relabel[pairs[k].i] > relabel[pairs[k].j]) {
-            ContactHistory& h = m_pair_contacts[k].history;
+        TrackedContact* c = pair_record(k);
+        if (c != nullptr && relabel[pairs[k].i] > relabel[pairs[k].j]) {
+            ContactHistory& h = c->history;
             h.tangential = -h.tangential;
             h.normal = -h.normal;
             h.ft = -h.ft;
@@ -116,8 +117,7 @@ void Simulation::compute_forces(double dt, bool stale_list) {
     }
     prepare_accounts();
     if (rebuild) {
-        rebuild_pairs();
-        split_pairs();
+        rebuild_pairs(); // and the thread split (pack_contacts)
     }
 #pragma omp parallel num_threads(threads) if (threads > 1)
     {
@@ -126,7 +126,7 @@ void Simulation::compute_forces(double dt, bool stale_list) {
         const std::size_t p0 = m_pair_split[static_cast<std::size_t>(t)];
         const std::size_t p1 = m_pair_split[static_cast<std::size_t>(t) + 1];
         try {
-            pair_range(p0, p1, a, dt);
+            pair_range(p0, p1, m_contact_tables[static_cast<std::size_t>(t)], a, dt);
         } catch (...) {
             a.failure = std::current_exception();
         }
@@ -146,41 +146,17 @@ void Simulation::compute_forces(double dt, bool stale_list) {
     merge_accounts();
 }
 
-// Pair ranges of equal expected work, set at each rebuild: a touching pair costs about fifteen
-// rejected candidates (per-thread timings with sim_bench), so pair k weighs 1 + 14·active_k. The
-// split depends on the state alone (reproducible); between rebuilds the touching set drifts little.
-void Simulation::split_pairs() {
-    constexpr std::size_t kTouchingWeight = 14;
-    const std::size_t n_pairs = m_pair_active.size();
-    const auto threads = static_cast<std::size_t>(m_threads);
-    m_pair_split.assign(threads + 1, n_pairs);
-    m_pair_split[0] = 0;
-    if (threads == 1) {
-        return;
-    }
-    std::size_t total = 0;
-    for (const std::uint8_t a : m_pair_active) {
-        total += 1 + kTouchingWeight * static_cast<std::size_t>(a);
-    }
-    std::size_t sum = 0;
-    std::size_t t = 1;
-    for (std::size_t k = 0; k < n_pairs && t < threads; ++k) {
-        sum += 1 + kTouchingWeight * static_cast<std::size_t>(m_pair_active[k]);
-        while (t < threads && sum * threads >= total * t) {
-            m_pair_split[t++] = k + 1;
-        }
-    }
-}
-
-// Two passes: the candidates that touch or were touching are listed first (positions and radii
-// only, all in cache after the spatial sort), then evaluated with their contact records
-// prefetched a few pairs ahead (the records are large and the touching ones are scattered
-// through the list, so without the prefetch each one is a cache miss: ~18 % of the step).
-void Simulation::pair_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt) {
+// Two passes: the candidates that touch or were touching are listed first (positions, radii
+// and slots only, all in cache after the spatial sort), then evaluated with their records
+// prefetched a few pairs ahead. The records of this range sit in its own table in pair order
+// (simulation_contacts.cpp), so the second pass walks them forwards; a pair that starts to touch
+// takes a released slot or a new one at the end, and gives it back when it separates.
+void Simulation::pair_range(std::size_t begin, std::size_t end, ContactTable& table,
+                            ForceAccount& a, double dt) {
     const auto pairs = m_neighbours.pairs();
     const Vec3* x = m_x.data();
     const double* radius = m_radius.data();
-    const std::uint8_t* active = m_pair_active.data();
+    std::int32_t* slot = m_pair_slot.data();
     std::vector<std::uint32_t>& todo = a.touching;
     if (todo.size() < end - begin) {
         todo.resize(end - begin);
@@ -192,14 +168,15 @@ void Simulation::pair_range(std::size_t begin, std::size_t end, ForceAccount& a,
         const double r_sum = radius[i] + radius[j];
         todo[count] = static_cast<std::uint32_t>(k);
         count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
-                                          (active[k] != 0));
+                                          (slot[k] >= 0));
     }
     constexpr std::size_t kAhead = 4;
     constexpr std::size_t kLines = sizeof(TrackedContact) / 64;
     static_assert(kLines == 4, "a pair contact record should fill four cache lines");
     for (std::size_t m = 0; m < count; ++m) {
-        if (m + kAhead < count) {
-            const char* next = reinterpret_cast<const char*>(&m_pair_contacts[todo[m + kAhead]]);
+        if (m + kAhead < count && slot[todo[m + kAhead]] >= 0) {
+            const auto ahead = static_cast<std::size_t>(slot[todo[m + kAhead]]);
+            const char* next = reinterpret_cast<const char*>(table.records.data() + ahead);
             for (std::size_t line = 0; line < kLines; ++line) {
                 __builtin_prefetch(next + 64 * line, 1);
             }
@@ -207,9 +184,16 @@ void Simulation::pair_range(std::size_t begin, std::size_t end, ForceAccount& a,
         const std::size_t k = todo[m];
         const auto [i, j] = pairs[k];
         const Vec3 d = x[j] - x[i];
-        TrackedContact& c = m_pair_contacts[k];
+        const std::uint32_t s =
+            slot[k] >= 0 ? static_cast<std::uint32_t>(slot[k]) : table.acquire();
+        TrackedContact& c = table.records[s];
         process_pair(i, j, d, d.squaredNorm(), c, dt, a);
-        m_pair_active[k] = c.history.active ? 1 : 0;
+        if (c.history.active) {
+            slot[k] = static_cast<std::int32_t>(s);
+        } else {
+            table.release(s);
+            slot[k] = -1;
+        }
     }
 }
 
@@ -307,41 +291,6 @@ void Simulation::merge_accounts() {
             m_accounts[t].own_torque.clear();
         }
         std::rethrow_exception(failure);
-    }
-}
-
-// Plug-in point for the pair candidates: NeighbourList (Verlet list with skin); compute_forces()
-// re-sorts the particles first every sort_every_rebuilds builds. History is
-// carried by previous_index(); an open contact missing from the new list (cannot happen while
-// the skin criterion holds) is closed here with its current geometry.
-void Simulation::rebuild_pairs() {
-    const auto old_pairs = m_neighbours.pairs();
-    m_scratch_pairs.assign(old_pairs.begin(), old_pairs.end());
-    m_scratch_contacts.swap(m_pair_contacts);
-    m_neighbours.build(m_x, m_radius);
-    const auto pairs = m_neighbours.pairs();
-    const auto prev = m_neighbours.previous_index();
-    m_pair_contacts.assign(pairs.size(), TrackedContact{});
-    m_pair_active.assign(pairs.size(), 0);
-    std::vector<bool> carried(m_scratch_contacts.size(), false);
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-        if (prev[k] >= 0) {
-            const auto p = static_cast<std::size_t>(prev[k]);
-            m_pair_contacts[k] = m_scratch_contacts[p];
-            m_pair_active[k] = m_pair_contacts[k].history.active ? 1 : 0;
-            carried[p] = true;
-        }
-    }
-    for (std::size_t p = 0; p < m_scratch_contacts.size(); ++p) {
-        if (!carried[p] && m_scratch_contacts[p].history.active) {
-            const auto [i, j] = m_scratch_pairs[p];
-            const Vec3 d = m_x[j] - m_x[i];
-            process_pair(i, j, d, d.squaredNorm(), m_scratch_contacts[p], m_dt, m_accounts[0]);
-            if (m_scratch_contacts[p].history.active) {
-                throw InternalError(fmt::format(
-                    "open contact ({}, {}) is missing from the rebuilt neighbour list", i, j));
-            }
-        }
     }
 }
 

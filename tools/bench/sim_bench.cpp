@@ -73,6 +73,7 @@ struct Options {
     int threads = 1;
     bool sort = false;
     unsigned sort_every = 0;
+    double skin = -1; ///< m; < 0: the engine's default (0.3 × the smallest radius)
     std::string write_data;
     std::string read_data;
     std::vector<std::string> overrides;
@@ -320,6 +321,7 @@ int run(const Options& o) {
     const auto scene = drumbeat::schema::SceneLoader::load_file(o.scene, o.overrides);
     drumbeat::sim::SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = o.sort_every;
+    sim_options.skin = o.skin;
     sim_options.threads = o.threads;
     Simulation sim(scene, sim_options);
     const auto t_fill = Clock::now();
@@ -471,6 +473,9 @@ int main(int argc, char** argv) {
         "Morton-sort the particles before adding them (experiment; drumbeat-sim does not)");
     app.add_option("--sort-every", o.sort_every,
                    "re-sort spatially every N neighbour rebuilds (drumbeat-sim: 20; default 0)");
+    app.add_option("--skin", o.skin,
+                   "Verlet skin (m; default: 0.3 x the smallest radius, as drumbeat-sim)")
+        ->check(CLI::PositiveNumber);
     app.add_option("--write-data", o.write_data,
                    "write the warmed-up state as a LAMMPS/LIGGGHTS data file");
     app.add_option("--read-data", o.read_data,

@@ -172,6 +172,15 @@ private:
         WallContactHistory history;
         ContactEpisode episode;
     };
+    /// The records of the pair contacts open in one thread's range of the pair list
+    /// (simulation_contacts.cpp): dense, in pair order after each rebuild (so the pair loop
+    /// walks them forwards), new contacts in released slots or at the end until the next one.
+    struct ContactTable {
+        std::vector<TrackedContact> records;
+        std::vector<std::uint32_t> released;
+        std::uint32_t acquire();
+        void release(std::uint32_t slot) { released.push_back(slot); }
+    };
 
     void prepare_forces(); ///< the first force sample, once after a change of the state
     void reset_forces();   ///< F = m g, T = 0
@@ -179,7 +188,13 @@ private:
     void rebuild_pairs();
     void prepare_accounts();
     void split_pairs();
-    void pair_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt);
+    /// Splits the pair list for the thread count and moves the records of the open contacts
+    /// (source[k]: pair k's record, or null) into one table per thread, in pair order.
+    void pack_contacts(std::span<const TrackedContact* const> source);
+    void repack_contacts(); ///< pack_contacts() of the current records (thread count changed)
+    [[nodiscard]] TrackedContact* pair_record(std::size_t k); ///< null: not in contact
+    void pair_range(std::size_t begin, std::size_t end, ContactTable& table, ForceAccount& a,
+                    double dt);
     void wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt);
     void add_thread_forces(std::size_t begin, std::size_t end);
     void merge_accounts();
@@ -223,14 +238,18 @@ private:
     std::vector<std::uint32_t> m_id;
 
     NeighbourList m_neighbours;
-    std::vector<TrackedContact> m_pair_contacts; ///< aligned with m_neighbours.pairs()
-    /// m_pair_contacts[k].history.active, packed: the pair loop rejects the many candidates
-    /// that neither touch nor were touching without loading their (large) history.
-    std::vector<std::uint8_t> m_pair_active;
-    std::vector<TrackedContact> m_scratch_contacts;
+    /// Aligned with m_neighbours.pairs(): the slot of pair k's record in the table of the
+    /// thread whose range holds k, or −1 (not in contact). The pair loop rejects the many
+    /// candidates that neither touch nor were touching without loading any record.
+    std::vector<std::int32_t> m_pair_slot;
+    std::vector<ContactTable> m_contact_tables; ///< one per thread
+    std::vector<ContactTable> m_scratch_tables;
+    std::vector<std::int32_t> m_scratch_slots;
+    std::vector<std::size_t> m_scratch_split;
     std::vector<PairIJ> m_scratch_pairs;
+    std::vector<const TrackedContact*> m_scratch_source;
     std::vector<std::array<TrackedWallContact, kWallCount>> m_wall_contacts;
-    /// Bit w set: wall contact w of the particle is open (packed like m_pair_active).
+    /// Bit w set: wall contact w of the particle is open (the walls' m_pair_slot).
     std::vector<std::uint8_t> m_wall_active;
     EventCollector m_events;
     int m_threads = 1;
