@@ -12,6 +12,15 @@
 #include <omp.h>
 #include <utility>
 
+// The pair loop is compiled twice, for x86-64 and for x86-64-v3 (AVX2, FMA), and the loader
+// picks the one the CPU runs (GCC function multiversioning; measured 2026-12-18: +4–7 % of the
+// whole step on one thread, docs/PERFORMANCE.md). Off where the compiler or the target lacks it.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__)
+#define DRUMBEAT_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define DRUMBEAT_HOT_CLONES
+#endif
+
 namespace drumbeat::sim {
 
 namespace {
@@ -125,11 +134,7 @@ void Simulation::compute_forces(double dt, bool stale_list) {
         ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
         const std::size_t p0 = m_pair_split[static_cast<std::size_t>(t)];
         const std::size_t p1 = m_pair_split[static_cast<std::size_t>(t) + 1];
-        try {
-            pair_range(p0, p1, m_contact_tables[static_cast<std::size_t>(t)], a, dt);
-        } catch (...) {
-            a.failure = std::current_exception();
-        }
+        pair_range(p0, p1, m_contact_tables[static_cast<std::size_t>(t)], a, dt);
         if (threads > 1) {
 #pragma omp barrier
         }
@@ -151,8 +156,20 @@ void Simulation::compute_forces(double dt, bool stale_list) {
 // prefetched a few pairs ahead. The records of this range sit in its own table in pair order
 // (simulation_contacts.cpp), so the second pass walks them forwards; a pair that starts to touch
 // takes a released slot or a new one at the end, and gives it back when it separates.
+DRUMBEAT_HOT_CLONES
 void Simulation::pair_range(std::size_t begin, std::size_t end, ContactTable& table,
-                            ForceAccount& a, double dt) {
+                            ForceAccount& a, double dt) noexcept {
+    // An exception must not leave a cloned function (GCC 12 terminates the program when one
+    // unwinds through the clones' dispatcher): the first error is kept for the caller.
+    try {
+        pair_loop(begin, end, table, a, dt);
+    } catch (...) {
+        a.failure = std::current_exception();
+    }
+}
+
+inline void Simulation::pair_loop(std::size_t begin, std::size_t end, ContactTable& table,
+                                  ForceAccount& a, double dt) {
     const auto pairs = m_neighbours.pairs();
     const Vec3* x = m_x.data();
     const double* radius = m_radius.data();
@@ -187,7 +204,7 @@ void Simulation::pair_range(std::size_t begin, std::size_t end, ContactTable& ta
         const std::uint32_t s =
             slot[k] >= 0 ? static_cast<std::uint32_t>(slot[k]) : table.acquire();
         TrackedContact& c = table.records[s];
-        process_pair(i, j, d, d.squaredNorm(), c, dt, a);
+        pair_kernel(i, j, d, d.squaredNorm(), c, dt, a);
         if (c.history.active) {
             slot[k] = static_cast<std::int32_t>(s);
         } else {
@@ -299,6 +316,11 @@ void Simulation::merge_accounts() {
 // after one is reloaded through `this` (measured: ~10 % of this function's instructions).
 void Simulation::process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
                               TrackedContact& c, double dt, ForceAccount& a) {
+    pair_kernel(i, j, d, dist2, c, dt, a);
+}
+
+inline void Simulation::pair_kernel(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
+                                    TrackedContact& c, double dt, ForceAccount& a) {
     const double r_i = m_radius[i];
     const double r_j = m_radius[j];
     const double r_min = std::min(r_i, r_j);

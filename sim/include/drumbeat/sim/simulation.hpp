@@ -193,13 +193,21 @@ private:
     void pack_contacts(std::span<const TrackedContact* const> source);
     void repack_contacts(); ///< pack_contacts() of the current records (thread count changed)
     [[nodiscard]] TrackedContact* pair_record(std::size_t k); ///< null: not in contact
+    /// The pairs [begin, end) of the list; an error is stored in a.failure (not thrown).
     void pair_range(std::size_t begin, std::size_t end, ContactTable& table, ForceAccount& a,
-                    double dt);
+                    double dt) noexcept;
+    [[gnu::always_inline]] inline void pair_loop(std::size_t begin, std::size_t end,
+                                                 ContactTable& table, ForceAccount& a, double dt);
     void wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt);
     void add_thread_forces(std::size_t begin, std::size_t end);
     void merge_accounts();
     void process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
                       TrackedContact& c, double dt, ForceAccount& a);
+    /// process_pair()'s body, inlined into the pair loop (compiled there once per instruction
+    /// set of its clones, simulation_step.cpp).
+    [[gnu::always_inline]] inline void pair_kernel(std::uint32_t i, std::uint32_t j, const Vec3& d,
+                                                   double dist2, TrackedContact& c, double dt,
+                                                   ForceAccount& a);
     void process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt,
                       ForceAccount& a);
     // Inlined into process_pair/process_wall (simulation_step.cpp, the only callers) so that
