@@ -140,12 +140,8 @@ void Simulation::compute_forces(double dt, bool stale_list) {
         }
         const auto [i0, i1] = thread_range(n, t, threads);
         add_thread_forces(i0, i1);
-        try {
-            if (!a.failure) {
-                wall_range(i0, i1, a, dt);
-            }
-        } catch (...) {
-            a.failure = std::current_exception();
+        if (!a.failure) {
+            wall_range(i0, i1, a, dt);
         }
     }
     merge_accounts();
@@ -232,7 +228,17 @@ void Simulation::add_thread_forces(std::size_t begin, std::size_t end) {
 // touching particles and open contacts (which must see their separation) are evaluated. As for
 // the pairs, the particles to evaluate are listed first and their wall records (one per wall,
 // 280 bytes, scattered through a 12 MB array on the paper scene) prefetched a few ahead.
-void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt) {
+DRUMBEAT_HOT_CLONES
+void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a,
+                            double dt) noexcept {
+    try { // as pair_range(): nothing may unwind through a clone
+        wall_loop(begin, end, a, dt);
+    } catch (...) {
+        a.failure = std::current_exception();
+    }
+}
+
+inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccount& a, double dt) {
     const double big_r = m_walls.radius();
     const double length = m_walls.length();
     a.force = m_f.data();
@@ -358,8 +364,8 @@ inline void Simulation::pair_kernel(std::uint32_t i, std::uint32_t j, const Vec3
     account(c.episode, f, point, pair, ids, a);
 }
 
-void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt,
-                              ForceAccount& a) {
+inline void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c,
+                                     double dt, ForceAccount& a) {
     const WallContact wc = m_walls.contact(wall, m_x[i], m_radius[i]);
     if (!c.history.active && wc.overlap <= 0.0) {
         return;

@@ -198,7 +198,10 @@ private:
                     double dt) noexcept;
     [[gnu::always_inline]] inline void pair_loop(std::size_t begin, std::size_t end,
                                                  ContactTable& table, ForceAccount& a, double dt);
-    void wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt);
+    /// The walls of particles [begin, end); an error is stored in a.failure (not thrown).
+    void wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt) noexcept;
+    [[gnu::always_inline]] inline void wall_loop(std::size_t begin, std::size_t end,
+                                                 ForceAccount& a, double dt);
     void add_thread_forces(std::size_t begin, std::size_t end);
     void merge_accounts();
     void process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
@@ -208,8 +211,8 @@ private:
     [[gnu::always_inline]] inline void pair_kernel(std::uint32_t i, std::uint32_t j, const Vec3& d,
                                                    double dist2, TrackedContact& c, double dt,
                                                    ForceAccount& a);
-    void process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt,
-                      ForceAccount& a);
+    [[gnu::always_inline]] inline void
+    process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt, ForceAccount& a);
     // Inlined into process_pair/process_wall (simulation_step.cpp, the only callers) so that
     // the contact model's result stays in registers instead of being stored for the call.
     [[gnu::always_inline]] inline void account(ContactEpisode& episode, const ContactForce& f,
