@@ -4,6 +4,7 @@
 #include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/schema/version.hpp"
 #include "drumbeat/sim/thread_range.hpp"
+#include "hot_clones.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -174,10 +175,8 @@ void Simulation::prepare_forces() {
 
 void Simulation::step() {
     prepare_forces();
-    const double h = 0.5 * m_dt;
     const std::size_t n = m_x.size();
     const int threads = m_threads;
-    const Vec3 zero = Vec3::Zero();
     // First half kick and drift; the forces, used for the last time, restart from gravity, and
     // the displacement since the neighbour build is checked (NeighbourList::needs_rebuild, one
     // pass instead of three). Before a first build the list is stale anyway.
@@ -185,28 +184,11 @@ void Simulation::step() {
     const Vec3* x_build = built ? m_neighbours.build_positions().data() : m_x.data();
     const double limit2 = m_neighbours.displacement_limit2();
     bool stale = !built;
-    // Local pointers: through the members the compiler reloads every array's data pointer after
-    // each store (it cannot rule out aliasing), ~40 % more instructions in these loops.
-    Vec3* x = m_x.data();
-    Vec3* v = m_v.data();
-    Vec3* w = m_w.data();
-    Vec3* f = m_f.data();
-    Vec3* t = m_t.data();
-    const double* mass = m_mass.data();
-    const double* inv_mass = m_inv_mass.data();
-    const double* inv_inertia = m_inv_inertia.data();
-    const double* radius = m_radius.data();
-    const double dt = m_dt;
-    const Vec3 gravity = m_gravity;
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(||       \
-                                                                                          : stale)
-    for (std::size_t i = 0; i < n; ++i) {
-        v[i] += (h * inv_mass[i]) * f[i];
-        w[i] += (h * inv_inertia[i]) * t[i];
-        x[i] += dt * v[i];
-        f[i] = mass[i] * gravity;
-        t[i] = zero;
-        stale = stale | ((x[i] - x_build[i]).squaredNorm() > limit2);
+#pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
+    {
+        const int thread = threads > 1 ? omp_get_thread_num() : 0;
+        const auto [begin, end] = thread_range(n, thread, threads);
+        stale = stale | kick_drift(begin, end, x_build, limit2);
     }
     ++m_steps;
     ++m_steps_since_origin;
@@ -218,32 +200,13 @@ void Simulation::step() {
     // a fixed thread count). One test per particle suffices: a non-finite position fails the
     // drum's bounds (every comparison with NaN is false), and a non-finite v or ω makes the
     // kinetic sum non-finite, which fails the energy bound below.
-    // compute_forces() may have re-sorted the particles (new arrays): take the pointers again.
-    v = m_v.data();
-    w = m_w.data();
-    x = m_x.data();
-    f = m_f.data();
-    t = m_t.data();
-    mass = m_mass.data();
-    inv_mass = m_inv_mass.data();
-    inv_inertia = m_inv_inertia.data();
-    radius = m_radius.data();
     bool bad = false;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : bad)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
         const auto [begin, end] = thread_range(n, thread, threads);
-        const DrumWalls walls = m_walls;
-        double kinetic = 0;
-        for (std::size_t i = begin; i < end; ++i) {
-            v[i] += (h * inv_mass[i]) * f[i];
-            w[i] += (h * inv_inertia[i]) * t[i];
-            // I = (2/5) m r² (add_particle), without the division of 1 / m_inv_inertia.
-            const double r2 = radius[i] * radius[i];
-            kinetic += mass[i] * (v[i].squaredNorm() + 0.4 * r2 * w[i].squaredNorm());
-            bad = bad | !walls.contains(x[i]);
-        }
-        m_accounts[static_cast<std::size_t>(thread)].kinetic = kinetic;
+        ForceAccount& a = m_accounts[static_cast<std::size_t>(thread)];
+        bad = bad | second_kick(begin, end, a.kinetic);
     }
     double kinetic = 0;
     for (const ForceAccount& a : m_accounts) {
@@ -252,6 +215,62 @@ void Simulation::step() {
     if (bad || !(0.5 * kinetic <= m_energy_limit)) {
         check_state(0.5 * kinetic);
     }
+}
+
+// Local pointers in both passes: through the members the compiler reloads every array's data
+// pointer after each store (Eigen's SSE stores may alias anything), ~40 % more instructions.
+DRUMBEAT_HOT_CLONES
+bool Simulation::kick_drift(std::size_t begin, std::size_t end, const Vec3* x_build,
+                            double limit2) noexcept {
+    const double dt = m_dt;
+    const double h = 0.5 * dt;
+    Vec3* const x = m_x.data();
+    Vec3* const v = m_v.data();
+    Vec3* const w = m_w.data();
+    Vec3* const f = m_f.data();
+    Vec3* const t = m_t.data();
+    const double* const mass = m_mass.data();
+    const double* const inv_mass = m_inv_mass.data();
+    const double* const inv_inertia = m_inv_inertia.data();
+    const Vec3 gravity = m_gravity;
+    const Vec3 zero = Vec3::Zero();
+    bool stale = false;
+    for (std::size_t i = begin; i < end; ++i) {
+        v[i] += (h * inv_mass[i]) * f[i];
+        w[i] += (h * inv_inertia[i]) * t[i];
+        x[i] += dt * v[i];
+        f[i] = mass[i] * gravity;
+        t[i] = zero;
+        stale = stale | ((x[i] - x_build[i]).squaredNorm() > limit2);
+    }
+    return stale;
+}
+
+DRUMBEAT_HOT_CLONES
+bool Simulation::second_kick(std::size_t begin, std::size_t end, double& kinetic) noexcept {
+    const double h = 0.5 * m_dt;
+    const Vec3* const x = m_x.data();
+    Vec3* const v = m_v.data();
+    Vec3* const w = m_w.data();
+    const Vec3* const f = m_f.data();
+    const Vec3* const t = m_t.data();
+    const double* const mass = m_mass.data();
+    const double* const inv_mass = m_inv_mass.data();
+    const double* const inv_inertia = m_inv_inertia.data();
+    const double* const radius = m_radius.data();
+    const DrumWalls walls = m_walls;
+    double sum = 0;
+    bool bad = false;
+    for (std::size_t i = begin; i < end; ++i) {
+        v[i] += (h * inv_mass[i]) * f[i];
+        w[i] += (h * inv_inertia[i]) * t[i];
+        // I = (2/5) m r² (add_particle), without the division of 1 / m_inv_inertia.
+        const double r2 = radius[i] * radius[i];
+        sum += mass[i] * (v[i].squaredNorm() + 0.4 * r2 * w[i].squaredNorm());
+        bad = bad | !walls.contains(x[i]);
+    }
+    kinetic = sum;
+    return bad;
 }
 
 void Simulation::run(double duration, const std::function<void(const RunProgress&)>& progress) {

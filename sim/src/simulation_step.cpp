@@ -4,6 +4,7 @@
 #include "drumbeat/sim/spatial_order.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "drumbeat/sim/thread_range.hpp"
+#include "hot_clones.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,15 +12,6 @@
 #include <limits>
 #include <omp.h>
 #include <utility>
-
-// The pair loop is compiled twice, for x86-64 and for x86-64-v3 (AVX2, FMA), and the loader
-// picks the one the CPU runs (GCC function multiversioning; measured 2026-12-18: +4–7 % of the
-// whole step on one thread, docs/PERFORMANCE.md). Off where the compiler or the target lacks it.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__)
-#define DRUMBEAT_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define DRUMBEAT_HOT_CLONES
-#endif
 
 namespace drumbeat::sim {
 
@@ -155,9 +147,7 @@ void Simulation::compute_forces(double dt, bool stale_list) {
 DRUMBEAT_HOT_CLONES
 void Simulation::pair_range(std::size_t begin, std::size_t end, ContactTable& table,
                             ForceAccount& a, double dt) noexcept {
-    // An exception must not leave a cloned function (GCC 12 terminates the program when one
-    // unwinds through the clones' dispatcher): the first error is kept for the caller.
-    try {
+    try { // nothing may unwind through a clone (hot_clones.hpp)
         pair_loop(begin, end, table, a, dt);
     } catch (...) {
         a.failure = std::current_exception();
@@ -231,7 +221,7 @@ void Simulation::add_thread_forces(std::size_t begin, std::size_t end) {
 DRUMBEAT_HOT_CLONES
 void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a,
                             double dt) noexcept {
-    try { // as pair_range(): nothing may unwind through a clone
+    try { // nothing may unwind through a clone (hot_clones.hpp)
         wall_loop(begin, end, a, dt);
     } catch (...) {
         a.failure = std::current_exception();

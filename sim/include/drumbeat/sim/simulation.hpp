@@ -184,6 +184,12 @@ private:
 
     void prepare_forces(); ///< the first force sample, once after a change of the state
     void reset_forces();   ///< F = m g, T = 0
+    /// First half kick, drift and force reset of particles [begin, end); true if one of them
+    /// moved more than √limit2 from x_build (the neighbour list is stale).
+    bool kick_drift(std::size_t begin, std::size_t end, const Vec3* x_build,
+                    double limit2) noexcept;
+    /// Second half kick of [begin, end): kinetic = Σ m v² + I ω²; true if one left the drum.
+    bool second_kick(std::size_t begin, std::size_t end, double& kinetic) noexcept;
     void compute_forces(double dt, bool stale_list); ///< stale_list: rebuild the neighbours
     void rebuild_pairs();
     void prepare_accounts();
