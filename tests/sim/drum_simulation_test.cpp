@@ -35,6 +35,17 @@ Closure closure_of(const std::vector<schema::LedgerRecord>& rows) {
     return c;
 }
 
+/// The small test drum filled on a lattice, sorting every `every` rebuilds (0: never).
+std::unique_ptr<sim::Simulation> lattice_drum(const schema::Scene& scene, unsigned every,
+                                              int threads) {
+    sim::SimulationOptions o;
+    o.sort_every_rebuilds = every;
+    o.threads = threads;
+    auto s = std::make_unique<sim::Simulation>(scene, o);
+    test::fill_lattice(*s, scene);
+    return s;
+}
+
 } // namespace
 
 TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up", "[validation]") {
@@ -160,16 +171,8 @@ TEST_CASE("spatial sorting relabels particles and contact histories exactly", "[
     const auto scene = test::small_drum_scene();
     const int threads = GENERATE(1, 2);
     INFO(threads << " threads");
-    const auto make = [&scene, threads](unsigned every) {
-        sim::SimulationOptions o;
-        o.sort_every_rebuilds = every;
-        o.threads = threads;
-        auto s = std::make_unique<sim::Simulation>(scene, o);
-        test::fill_lattice(*s, scene);
-        return s;
-    };
-    const auto plain = make(0);
-    const auto sorted = make(0);
+    const auto plain = lattice_drum(scene, 0, threads);
+    const auto sorted = lattice_drum(scene, 0, threads);
     for (auto* s : {plain.get(), sorted.get()}) {
         (void)s->settle(0.1, 1e-3);
         s->run(0.03);
@@ -220,23 +223,15 @@ TEST_CASE("a sort inside a step leaves that step's second kick on the sorted arr
     // The sort runs inside the force evaluation, between the two half kicks of velocity Verlet,
     // and reallocates every per-particle array. A second kick that kept pointers from before
     // the force evaluation would update the freed arrays: the sorted run would lose half a
-    // kick (|dv| ~ F dt / 2m ~ 1e-4 m/s here) or crash. Two runs, one sorting at every rebuild
-    // inside step(), one never, agree by id after the step that sorted (to the rounding of the
-    // rebuilt list's new pair order, as in the test above). The sorting run sorts at its third
-    // rebuild only; until then both runs are the same computation, bit for bit.
+    // kick (|dv| ~ F dt / 2m ~ 1e-4 m/s here) or crash. Two runs, one sorting at its third
+    // rebuild inside step(), one never, are the same computation until then, and agree by id
+    // after the step that sorted (bound: the rounding of the rebuilt list's new pair order, as
+    // in the test above; found bit for bit equal).
     const auto scene = test::small_drum_scene();
     const int threads = GENERATE(1, 2);
     INFO(threads << " threads");
-    const auto make = [&scene, threads](unsigned every) {
-        sim::SimulationOptions o;
-        o.sort_every_rebuilds = every;
-        o.threads = threads;
-        auto s = std::make_unique<sim::Simulation>(scene, o);
-        test::fill_lattice(*s, scene);
-        return s;
-    };
-    const auto plain = make(0);
-    const auto sorted = make(3);
+    const auto plain = lattice_drum(scene, 0, threads);
+    const auto sorted = lattice_drum(scene, 3, threads);
     for (int k = 0; k < 5000 && sorted->sorts() == 0; ++k) {
         plain->step();
         sorted->step();
