@@ -2,10 +2,12 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/thread_range.hpp"
+#include "hot_clones.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <omp.h>
 #include <string>
@@ -98,6 +100,76 @@ void NeighbourList::build(std::span<const Eigen::Vector3d> x, std::span<const do
     ++m_builds;
 }
 
+namespace {
+
+/// What the stencil scan reads: the particles, and the cell grid of build_pairs().
+struct CellScan {
+    std::span<const Eigen::Vector3d> x;
+    std::span<const double> radius;
+    const std::uint32_t* cell_of;
+    const std::uint32_t* cell_start;
+    const std::uint32_t* cell_items;
+    const std::array<double, 4>* cell_xr;
+    std::array<std::size_t, 3> dims;
+    double skin;
+};
+
+// The pairs (i, j > i) of particles [i0, i1), appended to `out` sorted by (i, j). The test
+// of each stencil item is branch-free (every j is written, the count advances for the kept
+// ones): about half the items fail j > i at random, which as a branch mispredicted often.
+// Compiled for x86-64-v3 too (hot_clones.hpp): nothing may leave it by an exception, the first
+// one is kept in `error`.
+DRUMBEAT_HOT_CLONES
+void scan_cells(const CellScan& g, std::size_t i0, std::size_t i1, std::vector<PairIJ>& out,
+                std::exception_ptr& error) noexcept {
+    try {
+        const auto& dims = g.dims;
+        const std::size_t plane = dims[0] * dims[1];
+        const auto x = g.x;
+        const auto radius = g.radius;
+        std::vector<std::uint32_t> kept;
+        for (std::size_t i = i0; i < i1; ++i) {
+            const std::size_t c = g.cell_of[i];
+            const std::size_t cz = c / plane;
+            const std::size_t cy = (c % plane) / dims[0];
+            const std::size_t cx = c % dims[0];
+            const Eigen::Vector3d& xi = x[i];
+            const double ri = radius[i];
+            const auto self = static_cast<std::uint32_t>(i);
+            std::size_t count = 0;
+            for (std::size_t z = (cz == 0 ? 0 : cz - 1); z <= std::min(cz + 1, dims[2] - 1); ++z) {
+                for (std::size_t y = (cy == 0 ? 0 : cy - 1); y <= std::min(cy + 1, dims[1] - 1);
+                     ++y) {
+                    const std::size_t row = (z * dims[1] + y) * dims[0];
+                    const std::size_t x_lo = row + (cx == 0 ? 0 : cx - 1);
+                    const std::size_t x_hi = row + std::min(cx + 1, dims[0] - 1);
+                    // Cells x_lo..x_hi are contiguous, so their items are one contiguous range.
+                    const std::uint32_t k_begin = g.cell_start[x_lo];
+                    const std::uint32_t k_end = g.cell_start[x_hi + 1];
+                    if (kept.size() < count + (k_end - k_begin)) {
+                        kept.resize(2 * (count + (k_end - k_begin)));
+                    }
+                    std::uint32_t* to = kept.data();
+                    for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                        const std::uint32_t j = g.cell_items[k];
+                        to[count] = j;
+                        count += static_cast<std::size_t>(
+                            (j > self) & within_cutoff(xi, g.cell_xr[k], ri, g.skin));
+                    }
+                }
+            }
+            std::sort(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(count));
+            for (std::size_t m = 0; m < count; ++m) {
+                out.push_back({self, kept[m]});
+            }
+        }
+    } catch (...) {
+        error = std::current_exception();
+    }
+}
+
+} // namespace
+
 void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
                                 std::span<const double> radius) {
     m_pairs.clear();
@@ -165,62 +237,33 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
         }
     }
 
-    const std::size_t plane = dims[0] * dims[1];
-    // The pairs (i, j > i) of particles [i0, i1), appended to `out` sorted by (i, j). The test
-    // of each stencil item is branch-free (every j is written, the count advances for the kept
-    // ones): about half the items fail j > i at random, which as a branch mispredicted often.
-    const auto scan = [&](std::size_t i0, std::size_t i1, std::vector<PairIJ>& out) {
-        std::vector<std::uint32_t> kept;
-        for (std::size_t i = i0; i < i1; ++i) {
-            const std::size_t c = m_cell_of[i];
-            const std::size_t cz = c / plane;
-            const std::size_t cy = (c % plane) / dims[0];
-            const std::size_t cx = c % dims[0];
-            const Eigen::Vector3d& xi = x[i];
-            const double ri = radius[i];
-            const auto self = static_cast<std::uint32_t>(i);
-            std::size_t count = 0;
-            for (std::size_t z = (cz == 0 ? 0 : cz - 1); z <= std::min(cz + 1, dims[2] - 1); ++z) {
-                for (std::size_t y = (cy == 0 ? 0 : cy - 1); y <= std::min(cy + 1, dims[1] - 1);
-                     ++y) {
-                    const std::size_t row = (z * dims[1] + y) * dims[0];
-                    const std::size_t x_lo = row + (cx == 0 ? 0 : cx - 1);
-                    const std::size_t x_hi = row + std::min(cx + 1, dims[0] - 1);
-                    // Cells x_lo..x_hi are contiguous, so their items are one contiguous range.
-                    const std::uint32_t k_begin = m_cell_start[x_lo];
-                    const std::uint32_t k_end = m_cell_start[x_hi + 1];
-                    if (kept.size() < count + (k_end - k_begin)) {
-                        kept.resize(2 * (count + (k_end - k_begin)));
-                    }
-                    std::uint32_t* to = kept.data();
-                    for (std::uint32_t k = k_begin; k < k_end; ++k) {
-                        const std::uint32_t j = m_cell_items[k];
-                        to[count] = j;
-                        count += static_cast<std::size_t>(
-                            (j > self) & within_cutoff(xi, m_cell_xr[k], ri, m_skin));
-                    }
-                }
-            }
-            std::sort(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(count));
-            for (std::size_t m = 0; m < count; ++m) {
-                out.push_back({self, kept[m]});
-            }
-        }
-    };
+    const CellScan grid{
+        x,    radius, m_cell_of.data(), m_cell_start.data(), m_cell_items.data(), m_cell_xr.data(),
+        dims, m_skin};
     if (m_threads <= 1) {
-        scan(0, n, m_pairs);
+        std::exception_ptr error;
+        scan_cells(grid, 0, n, m_pairs, error);
+        if (error) {
+            std::rethrow_exception(error);
+        }
         return;
     }
     // Threads scan fixed ranges of i; concatenated in order the list is the one-thread list.
     const int threads = m_threads;
     m_thread_pairs.resize(static_cast<std::size_t>(threads));
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
     {
         const int t = omp_get_thread_num();
         auto& part = m_thread_pairs[static_cast<std::size_t>(t)];
         part.clear();
         const auto [i0, i1] = thread_range(n, t, threads);
-        scan(i0, i1, part);
+        scan_cells(grid, i0, i1, part, errors[static_cast<std::size_t>(t)]);
+    }
+    for (const auto& error : errors) {
+        if (error) {
+            std::rethrow_exception(error);
+        }
     }
     for (const auto& part : m_thread_pairs) {
         m_pairs.insert(m_pairs.end(), part.begin(), part.end());
