@@ -65,7 +65,7 @@ void Simulation::split_pairs() {
     }
 }
 
-void Simulation::pack_contacts(std::span<const TrackedContact* const> source) {
+void Simulation::pack_contacts(std::span<TrackedContact* const> source) {
     const auto threads = static_cast<std::size_t>(m_threads);
     m_pair_slot.assign(source.size(), -1);
     for (std::size_t k = 0; k < source.size(); ++k) {
@@ -86,23 +86,27 @@ void Simulation::pack_contacts(std::span<const TrackedContact* const> source) {
     }
 }
 
+void Simulation::records_by_pair(std::span<const std::int32_t> slots,
+                                 std::vector<TrackedContact*>& out) {
+    out.assign(slots.size(), nullptr);
+    std::size_t t = 0;
+    for (std::size_t k = 0; k < slots.size(); ++k) {
+        while (k >= m_scratch_split[t + 1]) {
+            ++t;
+        }
+        if (slots[k] >= 0) {
+            out[k] = &m_scratch_tables[t].records[static_cast<std::size_t>(slots[k])];
+        }
+    }
+}
+
 void Simulation::repack_contacts() {
     // The old split is still in m_pair_split and the old tables in m_contact_tables until
     // pack_contacts() overwrites them: copy out first.
     m_scratch_tables.swap(m_contact_tables);
     m_scratch_split = m_pair_split;
-    std::vector<const TrackedContact*>& source = m_scratch_source;
-    source.assign(m_pair_slot.size(), nullptr);
-    std::size_t t = 0;
-    for (std::size_t k = 0; k < m_pair_slot.size(); ++k) {
-        while (k >= m_scratch_split[t + 1]) {
-            ++t;
-        }
-        if (m_pair_slot[k] >= 0) {
-            source[k] = &m_scratch_tables[t].records[static_cast<std::size_t>(m_pair_slot[k])];
-        }
-    }
-    pack_contacts(source);
+    records_by_pair(m_pair_slot, m_scratch_source);
+    pack_contacts(m_scratch_source);
 }
 
 // Plug-in point for the pair candidates: NeighbourList (Verlet list with skin); compute_forces()
@@ -118,19 +122,9 @@ void Simulation::rebuild_pairs() {
     m_neighbours.build(m_x, m_radius);
     const auto pairs = m_neighbours.pairs();
     const auto prev = m_neighbours.previous_index();
-    // The old record of each old pair (its owner from the old split).
-    std::vector<TrackedContact*> old_record(m_scratch_pairs.size(), nullptr);
-    std::size_t t = 0;
-    for (std::size_t p = 0; p < m_scratch_pairs.size(); ++p) {
-        while (p >= m_scratch_split[t + 1]) {
-            ++t;
-        }
-        if (m_scratch_slots[p] >= 0) {
-            old_record[p] =
-                &m_scratch_tables[t].records[static_cast<std::size_t>(m_scratch_slots[p])];
-        }
-    }
-    std::vector<const TrackedContact*>& source = m_scratch_source;
+    std::vector<TrackedContact*>& old_record = m_scratch_old_records; // by old pair
+    records_by_pair(m_scratch_slots, old_record);
+    std::vector<TrackedContact*>& source = m_scratch_source;
     source.assign(pairs.size(), nullptr);
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         if (prev[k] >= 0) {

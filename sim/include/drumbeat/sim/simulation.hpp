@@ -196,7 +196,10 @@ private:
     void split_pairs();
     /// Splits the pair list for the thread count and moves the records of the open contacts
     /// (source[k]: pair k's record, or null) into one table per thread, in pair order.
-    void pack_contacts(std::span<const TrackedContact* const> source);
+    void pack_contacts(std::span<TrackedContact* const> source);
+    /// For each pair k of a list with the given slots, split by m_scratch_split into the tables
+    /// m_scratch_tables (the state before a rebuild or a new split): its record, or null.
+    void records_by_pair(std::span<const std::int32_t> slots, std::vector<TrackedContact*>& out);
     void repack_contacts(); ///< pack_contacts() of the current records (thread count changed)
     [[nodiscard]] TrackedContact* pair_record(std::size_t k); ///< null: not in contact
     /// The pairs [begin, end) of the list; an error is stored in a.failure (not thrown).
@@ -264,7 +267,8 @@ private:
     std::vector<std::int32_t> m_scratch_slots;
     std::vector<std::size_t> m_scratch_split;
     std::vector<PairIJ> m_scratch_pairs;
-    std::vector<const TrackedContact*> m_scratch_source;
+    std::vector<TrackedContact*> m_scratch_source;
+    std::vector<TrackedContact*> m_scratch_old_records;
     std::vector<std::array<TrackedWallContact, kWallCount>> m_wall_contacts;
     /// Bit w set: wall contact w of the particle is open (the walls' m_pair_slot).
     std::vector<std::uint8_t> m_wall_active;
