@@ -173,20 +173,40 @@ inline void Simulation::pair_loop(std::size_t begin, std::size_t end, ContactTab
         count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
                                           (slot[k] >= 0));
     }
+    if (!m_options.pair_batches ||
+        m_model.rolling_model() == schema::RollingModel::constant_torque) {
+        listed_pairs_one_by_one(count, table, a, dt);
+    } else {
+        listed_pairs_batched(count, table, a, dt);
+    }
+}
+
+namespace {
+constexpr std::size_t kRecordLines = 4; // a TrackedContact (simulation.hpp)
+inline void prefetch_lines(const void* record, std::size_t lines) {
+    const char* at = static_cast<const char*>(record);
+    for (std::size_t line = 0; line < lines; ++line) {
+        __builtin_prefetch(at + 64 * line, 1);
+    }
+}
+} // namespace
+
+// The constant-torque rolling model has no batched form (contact_batch.hpp): one pair at a time.
+inline void Simulation::listed_pairs_one_by_one(std::size_t count, ContactTable& table,
+                                                ForceAccount& a, double dt) {
+    static_assert(sizeof(TrackedContact) == 64 * kRecordLines);
+    const auto pairs = m_neighbours.pairs();
+    std::int32_t* slot = m_pair_slot.data();
+    const std::uint32_t* todo = a.touching.data();
     constexpr std::size_t kAhead = 4;
-    constexpr std::size_t kLines = sizeof(TrackedContact) / 64;
-    static_assert(kLines == 4, "a pair contact record should fill four cache lines");
     for (std::size_t m = 0; m < count; ++m) {
         if (m + kAhead < count && slot[todo[m + kAhead]] >= 0) {
             const auto ahead = static_cast<std::size_t>(slot[todo[m + kAhead]]);
-            const char* next = reinterpret_cast<const char*>(table.records.data() + ahead);
-            for (std::size_t line = 0; line < kLines; ++line) {
-                __builtin_prefetch(next + 64 * line, 1);
-            }
+            prefetch_lines(table.records.data() + ahead, kRecordLines);
         }
         const std::size_t k = todo[m];
         const auto [i, j] = pairs[k];
-        const Vec3 d = x[j] - x[i];
+        const Vec3 d = m_x[j] - m_x[i];
         const std::uint32_t s =
             slot[k] >= 0 ? static_cast<std::uint32_t>(slot[k]) : table.acquire();
         TrackedContact& c = table.records[s];
@@ -198,6 +218,113 @@ inline void Simulation::pair_loop(std::size_t begin, std::size_t end, ContactTab
             slot[k] = -1;
         }
     }
+}
+
+// ContactBatch::kLanes listed pairs at a time: their state gathered into the batch's lanes
+// (the records of the next batch prefetched meanwhile), evaluated in SIMD registers, and
+// scattered back in pair order, so forces add up in the same order as one by one. A pair that
+// starts to touch takes its record only once it is known to touch.
+inline void Simulation::listed_pairs_batched(std::size_t count, ContactTable& table,
+                                             ForceAccount& a, double dt) {
+    constexpr std::size_t kLanes = ContactBatch::kLanes;
+    const auto pairs = m_neighbours.pairs();
+    std::int32_t* slot = m_pair_slot.data();
+    const std::uint32_t* todo = a.touching.data();
+    const std::size_t n_species = m_scene.species.size();
+    const schema::RollingModel rolling = m_model.rolling_model();
+    const bool clamp = m_model.clamp_tension();
+    ContactBatch& b = a.batch;
+    std::array<std::uint8_t, kLanes> lane_pair{};
+    for (std::size_t m0 = 0; m0 < count; m0 += kLanes) {
+        const std::size_t lanes = std::min(kLanes, count - m0);
+        for (std::size_t l = 0; l < lanes; ++l) {
+            const std::size_t m = m0 + l;
+            if (m + kLanes < count && slot[todo[m + kLanes]] >= 0) {
+                const auto ahead = static_cast<std::size_t>(slot[todo[m + kLanes]]);
+                prefetch_lines(table.records.data() + ahead, kRecordLines);
+            }
+            const std::size_t k = todo[m];
+            const auto [i, j] = pairs[k];
+            const std::uint8_t pair = m_pair_of[m_species[i] * n_species + m_species[j]];
+            lane_pair[l] = pair;
+            const PairProperties& p = m_props[pair];
+            for (int c = 0; c < 3; ++c) {
+                b.d[c][l] = m_x[j][c] - m_x[i][c];
+                b.v_1[c][l] = m_v[i][c];
+                b.w_1[c][l] = m_w[i][c];
+                b.v_2[c][l] = m_v[j][c];
+                b.w_2[c][l] = m_w[j][c];
+            }
+            b.r_1[l] = m_radius[i];
+            b.r_2[l] = m_radius[j];
+            b.k_hertz[l] = p.k_hertz;
+            b.cn_quarter[l] = p.cn_quarter;
+            b.kt_root[l] = p.kt_root;
+            b.ct_quarter[l] = p.ct_quarter;
+            b.static_friction[l] = p.static_friction;
+            b.rolling_friction[l] = p.rolling_friction;
+            b.r_star[l] = p.r_star;
+            if (slot[k] >= 0) {
+                b.load_history(l, table.records[static_cast<std::size_t>(slot[k])].history);
+            } else {
+                b.load_history(l, ContactHistory{});
+            }
+        }
+        b.evaluate(rolling, clamp, dt);
+        for (std::size_t l = 0; l < lanes; ++l) {
+            const std::size_t k = todo[m0 + l];
+            const auto [i, j] = pairs[k];
+            const bool was_open = slot[k] >= 0;
+            const bool touching = b.overlap[l] > 0.0;
+            if (!was_open && !touching) {
+                continue; // listed by the distance test, apart by rounding: nothing happened
+            }
+            const std::uint32_t s =
+                was_open ? static_cast<std::uint32_t>(slot[k]) : table.acquire();
+            TrackedContact& c = table.records[s];
+            b.store_history(l, c.history);
+            scatter_lane(b, l, i, j, lane_pair[l], c.episode, was_open, a);
+            if (touching) {
+                slot[k] = static_cast<std::int32_t>(s);
+            } else {
+                table.release(s);
+                slot[k] = -1;
+            }
+        }
+    }
+}
+
+// One evaluated lane: forces and torques added, the overlap bound checked, the energies
+// accounted (as pair_kernel() does for one pair).
+inline void Simulation::scatter_lane(const ContactBatch& b, std::size_t l, std::uint32_t i,
+                                     std::uint32_t j, std::uint8_t pair, ContactEpisode& episode,
+                                     bool was_open, ForceAccount& a) {
+    const Vec3 force(b.force[0][l], b.force[1][l], b.force[2][l]);
+    a.force[j] += force;
+    a.force[i] -= force;
+    a.torque[i] += Vec3(b.torque_1[0][l], b.torque_1[1][l], b.torque_1[2][l]);
+    a.torque[j] += Vec3(b.torque_2[0][l], b.torque_2[1][l], b.torque_2[2][l]);
+    const double r_i = m_radius[i];
+    const double r_min = std::min(r_i, m_radius[j]);
+    const double overlap = b.overlap[l];
+    const schema::EventIds ids{m_id[i], m_id[j]};
+    if (overlap > m_options.overlap_limit * r_min) {
+        fail_overlap(ids, overlap, r_min);
+    }
+    ContactForce f;
+    f.approach_speed = b.approach_speed[l];
+    f.elastic_energy = b.elastic_energy[l];
+    f.dissipated_normal = b.dissipated_normal[l];
+    f.dissipated_tangential = b.dissipated_tangential[l];
+    f.dissipated_rolling = b.dissipated_rolling[l];
+    f.elastic_residual = b.elastic_residual[l];
+    const bool touching = overlap > 0.0;
+    f.in_contact = touching;
+    f.opened = touching && !was_open;
+    f.closed = !touching && was_open;
+    const Vec3 n(b.normal[0][l], b.normal[1][l], b.normal[2][l]);
+    const Vec3 point = m_x[i] + (r_i - 0.5 * overlap) * n;
+    account(episode, f, point, pair, ids, a);
 }
 
 void Simulation::add_thread_forces(std::size_t begin, std::size_t end) {
@@ -343,15 +470,19 @@ inline void Simulation::pair_kernel(std::uint32_t i, std::uint32_t j, const Vec3
     torque[i] += f.torque_1;
     torque[j] += f.torque_2;
     if (g.overlap > overlap_bound) {
-        fail(static_cast<int>(StabilityFailure::overlap), ids.first,
-             fmt::format("overlap of particles {} and {} is {:.3g} m = {:.2f} % of the smaller "
-                         "radius (limit {:.2f} %)",
-                         ids.first, ids.second, g.overlap, 100.0 * g.overlap / r_min,
-                         100.0 * m_options.overlap_limit),
-             "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
+        fail_overlap(ids, g.overlap, r_min);
     }
     const Vec3 point = x_i + (r_i - 0.5 * g.overlap) * g.normal;
     account(c.episode, f, point, pair, ids, a);
+}
+
+void Simulation::fail_overlap(schema::EventIds ids, double overlap, double r_min) const {
+    fail(static_cast<int>(StabilityFailure::overlap), ids.first,
+         fmt::format("overlap of particles {} and {} is {:.3g} m = {:.2f} % of the smaller "
+                     "radius (limit {:.2f} %)",
+                     ids.first, ids.second, overlap, 100.0 * overlap / r_min,
+                     100.0 * m_options.overlap_limit),
+         "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
 }
 
 inline void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c,

@@ -94,3 +94,42 @@ TEST_CASE("a stability failure met by the second thread stops the step", "[unit]
         CHECK_THAT(e.what(), Catch::Contains("particles 38 and 39"));
     }
 }
+
+TEST_CASE("the batched pair loop reproduces the one-by-one loop to rounding", "[integration]") {
+    // As above: one settled, turning state continued with the touching pairs evaluated in SIMD
+    // lanes (contact_batch.hpp) and one by one (contact_model.hpp), on one and on two threads.
+    const auto scene = test::small_drum_scene();
+    sim::Simulation batched(scene, on_threads(1));
+    test::fill_lattice(batched, scene);
+    (void)batched.settle(0.1, 1e-3);
+    batched.run(0.03);
+    REQUIRE(batched.open_contacts() > batched.size() / 2);
+    for (const int threads : {1, 2}) {
+        sim::Simulation a = batched;
+        sim::Simulation b = batched;
+        a.set_threads(threads);
+        b.set_threads(threads);
+        b.set_pair_batches(false);
+        for (int k = 0; k < 10; ++k) {
+            a.step();
+            b.step();
+        }
+        double dx = 0;
+        double dw = 0;
+        double w_max = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            dx = std::max(dx, (a.positions()[i] - b.positions()[i]).norm());
+            dw = std::max(dw, (a.angular_velocities()[i] - b.angular_velocities()[i]).norm());
+            w_max = std::max(w_max, a.angular_velocities()[i].norm());
+        }
+        INFO(threads << " threads: max |dx| " << dx << " m, max |dw| " << dw << " rad/s");
+        CHECK(dx < 1e-12);
+        CHECK(dw < 1e-9 * w_max);
+        CHECK(a.event_count() == b.event_count());
+        CHECK(a.open_contacts() == b.open_contacts());
+        CHECK(a.dissipation().tangential == Approx(b.dissipation().tangential).epsilon(1e-9));
+        CHECK(a.dissipation().rolling == Approx(b.dissipation().rolling).epsilon(1e-9));
+        CHECK(a.event_energy() == Approx(b.event_energy()).epsilon(1e-9));
+        CHECK(a.drive_work() == Approx(b.drive_work()).epsilon(1e-9));
+    }
+}

@@ -74,6 +74,7 @@ struct Options {
     bool sort = false;
     unsigned sort_every = 0;
     double skin = -1; ///< m; < 0: the engine's default (0.3 × the smallest radius)
+    bool one_by_one = false;
     std::string write_data;
     std::string read_data;
     std::vector<std::string> overrides;
@@ -318,11 +319,14 @@ int run(const Options& o) {
     fmt::print("threads    {} (the force loop splits the pair list and the walls; "
                "force_account.hpp)\n",
                o.threads);
+    fmt::print("pairs      {}\n", o.one_by_one ? "one by one (contact_model.hpp)"
+                                               : "in SIMD batches (contact_batch.hpp)");
     const auto scene = drumbeat::schema::SceneLoader::load_file(o.scene, o.overrides);
     drumbeat::sim::SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = o.sort_every;
     sim_options.skin = o.skin;
     sim_options.threads = o.threads;
+    sim_options.pair_batches = !o.one_by_one;
     Simulation sim(scene, sim_options);
     const auto t_fill = Clock::now();
     if (o.read_data.empty()) {
@@ -476,6 +480,8 @@ int main(int argc, char** argv) {
     app.add_option("--skin", o.skin,
                    "Verlet skin (m; default: 0.3 x the smallest radius, as drumbeat-sim)")
         ->check(CLI::PositiveNumber);
+    app.add_flag("--one-by-one", o.one_by_one,
+                 "evaluate the touching pairs one by one, not in SIMD batches (contact_batch.hpp)");
     app.add_option("--write-data", o.write_data,
                    "write the warmed-up state as a LAMMPS/LIGGGHTS data file");
     app.add_option("--read-data", o.read_data,

@@ -11,6 +11,7 @@
 /// thread order too, so for a fixed thread count a run is bit-for-bit reproducible; a different
 /// thread count changes the order of the floating-point sums (rounding only).
 #include "drumbeat/schema/collision_event.hpp"
+#include "drumbeat/sim/contact_batch.hpp"
 #include "drumbeat/sim/vec3.hpp"
 
 #include <cstdint>
@@ -53,6 +54,7 @@ struct ForceAccount {
     std::vector<PendingEvent> events;
     std::vector<std::uint32_t> touching; ///< scratch: pairs of this thread's range to evaluate
     std::vector<std::uint32_t> at_walls; ///< scratch: 8·particle + wall mask (bit k: wall k)
+    ContactBatch batch;                  ///< scratch: the pairs being evaluated together
     std::exception_ptr failure; ///< the first error this thread met (its loop then stopped)
 
     void clear_sums() noexcept {

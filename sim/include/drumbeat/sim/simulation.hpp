@@ -59,6 +59,10 @@ struct SimulationOptions {
     /// OpenMP threads of the step (force_account.hpp); 0 = omp_get_max_threads() at
     /// construction. Results are reproducible for a fixed thread count.
     int threads = 1;
+    /// Evaluate the touching pairs ContactBatch::kLanes at a time in SIMD lanes
+    /// (contact_batch.hpp); false: one by one through ContactModel (the oracle; also what the
+    /// constant-torque rolling model always uses). The same physics to rounding.
+    bool pair_batches = true;
 };
 
 struct RunProgress {
@@ -132,6 +136,8 @@ public:
     /// Changes the thread count between steps (≥ 1; ConfigError otherwise). The following steps
     /// sum forces in the new count's order: the same physics, other rounding.
     void set_threads(int threads);
+    /// SimulationOptions::pair_batches between steps.
+    void set_pair_batches(bool on) noexcept { m_options.pair_batches = on; }
     /// Candidate pairs in the neighbour list (touching or within the skin).
     [[nodiscard]] std::size_t candidate_pairs() const noexcept {
         return m_neighbours.pairs().size();
@@ -207,6 +213,15 @@ private:
                     double dt) noexcept;
     [[gnu::always_inline]] inline void pair_loop(std::size_t begin, std::size_t end,
                                                  ContactTable& table, ForceAccount& a, double dt);
+    /// The pairs listed by pair_loop() (a.touching[0, count)), one by one or in batches.
+    [[gnu::always_inline]] inline void
+    listed_pairs_one_by_one(std::size_t count, ContactTable& table, ForceAccount& a, double dt);
+    [[gnu::always_inline]] inline void listed_pairs_batched(std::size_t count, ContactTable& table,
+                                                            ForceAccount& a, double dt);
+    [[gnu::always_inline]] inline void scatter_lane(const ContactBatch& b, std::size_t l,
+                                                    std::uint32_t i, std::uint32_t j,
+                                                    std::uint8_t pair, ContactEpisode& episode,
+                                                    bool was_open, ForceAccount& a);
     /// The walls of particles [begin, end); an error is stored in a.failure (not thrown).
     void wall_range(std::size_t begin, std::size_t end, ForceAccount& a, double dt) noexcept;
     [[gnu::always_inline]] inline void wall_loop(std::size_t begin, std::size_t end,
@@ -230,6 +245,7 @@ private:
     void check_state(double kinetic);
     void update_energy_reference();
     void write_output();
+    [[noreturn]] void fail_overlap(schema::EventIds ids, double overlap, double r_min) const;
     [[noreturn]] void fail(int failure, std::int64_t particle, const std::string& what,
                            const std::string& advice) const;
 
