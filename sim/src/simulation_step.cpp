@@ -531,13 +531,15 @@ inline void Simulation::account(ContactEpisode& episode, const ContactForce& f, 
     episode.add(f.dissipated_normal, f.dissipated_tangential, f.dissipated_rolling, point);
     if (f.closed) {
         const double e = episode.energy();
-        a.events.push_back({episode.take_event(m_time, schema::EventKind::closed, pair), ids, e});
+        a.events.push_back(
+            {episode.take_event(m_time, schema::EventKind::closed, pair, point), ids, e});
         return;
     }
     const double interval = m_scene.output.segment_interval;
     if (interval > 0.0 && m_time - episode.segment_start >= interval - 0.5 * m_dt) {
         const double e = episode.energy();
-        a.events.push_back({episode.take_event(m_time, schema::EventKind::segment, pair), ids, e});
+        a.events.push_back(
+            {episode.take_event(m_time, schema::EventKind::segment, pair, point), ids, e});
     }
 }
 

@@ -27,7 +27,6 @@ struct ContactEpisode {
     double energy_rolling = 0;
     Vec3 weighted_point = Vec3::Zero(); ///< Σ |ΔE| x, J·m
     double weight = 0;                  ///< Σ |ΔE|, J
-    Vec3 last_point = Vec3::Zero();
     float impact_speed = 0;
     bool impact_pending = false;
 
@@ -45,19 +44,19 @@ struct ContactEpisode {
         const double w = std::abs(normal) + std::abs(tangential) + std::abs(rolling);
         weighted_point += w * point;
         weight += w;
-        last_point = point;
     }
 
     [[nodiscard]] double energy() const noexcept {
         return energy_normal + energy_tangential + energy_rolling;
     }
 
-    /// The event of the segment or episode that ends at `time`; resets the segment sums.
+    /// The event of the segment or episode that ends at `time`, whose contact point at that
+    /// step is `point` (the event's position when no energy was dissipated); resets the sums.
     [[nodiscard]] schema::CollisionEvent take_event(double time, schema::EventKind kind,
-                                                    std::uint8_t pair) {
+                                                    std::uint8_t pair, const Vec3& point) {
         schema::CollisionEvent e{};
         e.time = time;
-        const Vec3 x = weight > 0.0 ? Vec3(weighted_point / weight) : last_point;
+        const Vec3 x = weight > 0.0 ? Vec3(weighted_point / weight) : point;
         for (int k = 0; k < 3; ++k) {
             e.position[k] = static_cast<float>(x[k]);
         }

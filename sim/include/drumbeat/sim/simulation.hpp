@@ -168,7 +168,7 @@ public:
     [[nodiscard]] std::size_t open_contacts() const;
 
 private:
-    // A pair contact fills exactly four cache lines (160 + 96 bytes, aligned), the unit the pair
+    // A pair contact fills exactly four cache lines (160 + 72 bytes, aligned), the unit the pair
     // loop prefetches; a wall contact adds the drum's torque history.
     struct alignas(64) TrackedContact {
         ContactHistory history;
