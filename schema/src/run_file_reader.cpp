@@ -25,6 +25,11 @@ struct RunFileReader::Impl {
     RunMeta meta;
     bool complete = false;
     double end_time = 0.0;
+    // /meta event_count, frame_count, ledger_count: the rows committed by the last flush or
+    // close (max when a file lacks them). Rows past them may be extended, unwritten space.
+    std::uint64_t committed_events = std::numeric_limits<std::uint64_t>::max();
+    std::uint64_t committed_frames = std::numeric_limits<std::uint64_t>::max();
+    std::uint64_t committed_ledger = std::numeric_limits<std::uint64_t>::max();
 
     H5Column time, position, pair, energy, energy_normal, energy_tangential, energy_rolling,
         impact_speed, kind, ids;
@@ -69,6 +74,7 @@ struct RunFileReader::Impl {
             ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path);
             count = std::min<std::uint64_t>(count, ids.rows());
         }
+        count = std::min(count, committed_events);
         stride = h5_read_attribute<std::uint64_t>(e, L::kIndexStride, w);
         if (stride == 0) {
             throw SchemaMismatch(fmt::format("{}: index_stride is 0", w));
@@ -97,7 +103,8 @@ struct RunFileReader::Impl {
             frame_time = H5Column::open(g.get(), L::kFrames, L::kTime, {}, path);
             frame_position = H5Column::open(g.get(), L::kFrames, L::kPosition, {n, 3}, path);
             frame_velocity = H5Column::open(g.get(), L::kFrames, L::kVelocity, {n, 3}, path);
-            frames = std::min({frame_time.rows(), frame_position.rows(), frame_velocity.rows()});
+            frames = std::min<std::uint64_t>({frame_time.rows(), frame_position.rows(),
+                                              frame_velocity.rows(), committed_frames});
         }
         const std::string w = where(L::kLedger);
         const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kLedger, H5P_DEFAULT), w);
@@ -107,6 +114,7 @@ struct RunFileReader::Impl {
                 H5Column::open(g.get(), L::kLedger, std::string(kLedgerColumns[k]), {}, path);
             ledger_rows = std::min<std::uint64_t>(ledger_rows, ledger_columns[k].rows());
         }
+        ledger_rows = std::min(ledger_rows, committed_ledger);
     }
 };
 
@@ -145,6 +153,14 @@ RunFileReader RunFileReader::open(const std::filesystem::path& path) {
         if (h5_has_attribute(g.get(), L::kEndTime, w)) {
             impl->end_time = h5_read_attribute<double>(g.get(), L::kEndTime, w);
         }
+        const auto committed = [&](const char* name, std::uint64_t& out) {
+            if (h5_has_attribute(g.get(), name, w)) {
+                out = h5_read_attribute<std::uint64_t>(g.get(), name, w);
+            }
+        };
+        committed(L::kEventCount, impl->committed_events);
+        committed(L::kFrameCount, impl->committed_frames);
+        committed(L::kLedgerCount, impl->committed_ledger);
     }
     impl->open_events();
     impl->open_frames_and_ledger();

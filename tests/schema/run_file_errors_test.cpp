@@ -155,3 +155,66 @@ TEST_CASE("Run file writer refuses a frame of the wrong size", "[unit]") {
     frame.velocity.assign(9, 0.0f);
     REQUIRE_THROWS_AS(writer.append_frame(frame), drumbeat::SchemaMismatch);
 }
+
+TEST_CASE("Run file cut by a kill: the reader stops at the counts of the last flush", "[unit]") {
+    // A SIGKILL between flushes can leave datasets extended past the last flush with nothing
+    // written there (HDF5 evicts metadata from its cache at any time; seen in the recorder's
+    // kill tests, 2026-12-17). Simulated here: a file flushed with 3 events, 2 frames and 2
+    // ledger rows, then every column extended by the raw C API and complete = 0 kept.
+    const auto path = drumbeat::test::fresh_temp_dir("cut_by_kill") / "run.h5";
+    {
+        auto writer = RunFileWriter::create(path, tiny_meta());
+        EventBatch batch;
+        batch.events = {event_at(0.1), event_at(0.2), event_at(0.3)};
+        writer.append_events(batch);
+        for (int f = 0; f < 2; ++f) {
+            Frame frame;
+            frame.time = 0.1 * (f + 1);
+            frame.position = {0.01f, 0.02f, 0.03f, 0.04f, 0.05f, 0.06f};
+            frame.velocity = {1, 2, 3, 4, 5, 6};
+            writer.append_frame(frame);
+            LedgerRecord row{};
+            row.time = frame.time;
+            writer.append_ledger(row);
+        }
+        writer.flush();
+        // Destroyed without close(): complete stays 0 (as after a kill) and the counts are the
+        // flush's; the destructor writes nothing more here (nothing is buffered).
+    }
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    const auto grow = [file](const char* name, hsize_t rows) {
+        const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+        REQUIRE(d >= 0);
+        const hid_t s = H5Dget_space(d);
+        hsize_t dims[3] = {0, 0, 0};
+        const int rank = H5Sget_simple_extent_dims(s, dims, nullptr);
+        H5Sclose(s);
+        REQUIRE(rank >= 1);
+        dims[0] += rows;
+        REQUIRE(H5Dset_extent(d, dims) >= 0);
+        H5Dclose(d);
+    };
+    for (const char* c : {"time", "position", "pair", "energy", "energy_normal",
+                          "energy_tangential", "energy_rolling", "impact_speed", "kind"}) {
+        grow((std::string("/events/") + c).c_str(), 1000);
+    }
+    for (const char* c : {"/frames/time", "/frames/position", "/frames/velocity"}) {
+        grow(c, 5);
+    }
+    for (const auto& c : kLedgerColumns) {
+        grow((std::string("/ledger/") + std::string(c)).c_str(), 5);
+    }
+    H5Fclose(file);
+
+    const auto reader = RunFileReader::open(path);
+    CHECK_FALSE(reader.complete());
+    CHECK(reader.event_count() == 3);
+    CHECK(reader.frame_count() == 2);
+    CHECK(reader.ledger().size() == 2);
+    EventBatch got;
+    reader.read_events(0, 3, event_columns::all, got);
+    REQUIRE(got.events.size() == 3);
+    CHECK(got.events[2].time == 0.3);
+    CHECK(reader.read_frame(1).position[5] == 0.06f);
+}

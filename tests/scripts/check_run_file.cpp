@@ -9,7 +9,8 @@
 //   --may-not-open     a file that does not open passes (full-disk test)
 //   --flag-only        check only that it opens (or not, with --may-not-open) and the flag
 //
-// Checks: every /events column and every /frames dataset the same length; every event, id,
+// Checks: every /events, /frames and /ledger column at least as long as what the reader reads
+// (the counts committed by the last flush, /meta); every event, id,
 // frame and ledger row bit-identical to the generator's; times non-decreasing; ledger rows =
 // frames or frames − 1 (a kill between the two). Exit 0 and one "check_run_file: OK" line, or 1
 // and one line per failed check.
@@ -49,7 +50,11 @@ long long rows_of(hid_t file, const std::string& name) {
     return static_cast<long long>(dims[0]);
 }
 
-void check_lengths(const std::string& path, bool ids) {
+// Every column holds at least the rows the reader reports (the counts /meta committed at the
+// last flush): a kill may leave a column extended past them (unwritten space, 2026-12-17), which
+// the reader does not read; it must never leave one shorter.
+void check_lengths(const std::string& path, bool ids, std::uint64_t events, std::uint64_t frames,
+                   std::uint64_t ledger_rows) {
     const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     if (file < 0) {
         fail("H5Fopen failed on " + path);
@@ -61,21 +66,20 @@ void check_lengths(const std::string& path, bool ids) {
     if (ids) {
         columns.emplace_back("ids");
     }
-    const long long n = rows_of(file, "/events/time");
+    const auto at_least = [&](const std::string& name, std::uint64_t rows) {
+        const long long r = rows_of(file, name);
+        if (r < 0 || static_cast<std::uint64_t>(r) < rows) {
+            fail(name + " has " + std::to_string(r) + " rows, fewer than the " +
+                 std::to_string(rows) + " readable");
+        }
+    };
     for (const auto& c : columns) {
-        const long long r = rows_of(file, "/events/" + c);
-        if (r != n) {
-            fail("/events/" + c + " has " + std::to_string(r) + " rows, /events/time " +
-                 std::to_string(n));
-        }
+        at_least("/events/" + c, events);
     }
-    const long long f = rows_of(file, "/frames/time");
-    for (const char* c : {"/frames/position", "/frames/velocity"}) {
-        if (rows_of(file, c) != f) {
-            fail(std::string(c) + " has " + std::to_string(rows_of(file, c)) +
-                 " rows, /frames/time " + std::to_string(f));
-        }
+    for (const char* c : {"/frames/time", "/frames/position", "/frames/velocity"}) {
+        at_least(c, frames);
     }
+    at_least("/ledger/time", ledger_rows);
     H5Fclose(file);
 }
 
@@ -135,8 +139,8 @@ int main(int argc, char** argv) {
                         static_cast<unsigned long long>(reader.event_count()));
             return g_failures == 0 ? 0 : 1;
         }
-        check_lengths(path, ids);
         const std::uint64_t n = reader.event_count();
+        check_lengths(path, ids, n, reader.frame_count(), reader.ledger().size());
         if (min_events >= 0 && n < static_cast<std::uint64_t>(min_events)) {
             fail(std::to_string(n) + " events, fewer than the " + std::to_string(min_events) +
                  " reported flushed");
