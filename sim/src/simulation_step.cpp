@@ -257,13 +257,7 @@ inline void Simulation::listed_pairs_batched(std::size_t count, ContactTable& ta
             }
             b.r_1[l] = m_radius[i];
             b.r_2[l] = m_radius[j];
-            b.k_hertz[l] = p.k_hertz;
-            b.cn_quarter[l] = p.cn_quarter;
-            b.kt_root[l] = p.kt_root;
-            b.ct_quarter[l] = p.ct_quarter;
-            b.static_friction[l] = p.static_friction;
-            b.rolling_friction[l] = p.rolling_friction;
-            b.r_star[l] = p.r_star;
+            b.load_properties(l, p);
             if (slot[k] >= 0) {
                 b.load_history(l, table.records[static_cast<std::size_t>(slot[k])].history);
             } else {

@@ -110,13 +110,7 @@ void run_episodes(RollingModel rolling, bool clamp, std::uint64_t seed, Agreemen
             b.r_1[l] = lane.r_1;
             b.r_2[l] = lane.r_2;
             const PairProperties& p = lane.props;
-            b.k_hertz[l] = p.k_hertz;
-            b.cn_quarter[l] = p.cn_quarter;
-            b.kt_root[l] = p.kt_root;
-            b.ct_quarter[l] = p.ct_quarter;
-            b.static_friction[l] = p.static_friction;
-            b.rolling_friction[l] = p.rolling_friction;
-            b.r_star[l] = p.r_star;
+            b.load_properties(l, p);
             b.load_history(l, lane.history); // the oracle's: differences cannot build up
         }
         b.evaluate(rolling, clamp, dt);

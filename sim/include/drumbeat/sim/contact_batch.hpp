@@ -19,6 +19,7 @@
 /// contraction into FMA may differ); tests/sim/contact_batch_test.cpp checks that.
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/contact_model.hpp"
+#include "drumbeat/sim/contact_properties.hpp"
 
 #include <cmath>
 #include <cstddef>
@@ -51,6 +52,16 @@ public:
 
     /// Every lane a separated contact with no history (so unused lanes stay finite).
     void reset();
+    /// Lane l's pair properties (contact_properties.hpp).
+    void load_properties(std::size_t l, const PairProperties& p) {
+        k_hertz[l] = p.k_hertz;
+        cn_quarter[l] = p.cn_quarter;
+        kt_root[l] = p.kt_root;
+        ct_quarter[l] = p.ct_quarter;
+        static_friction[l] = p.static_friction;
+        rolling_friction[l] = p.rolling_friction;
+        r_star[l] = p.r_star;
+    }
     /// Lane l's history from / to a contact record.
     void load_history(std::size_t l, const ContactHistory& h);
     void store_history(std::size_t l, ContactHistory& h) const;
