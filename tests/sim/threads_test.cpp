@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <span>
 #include <vector>
 
 using namespace drumbeat;
@@ -20,6 +21,36 @@ sim::SimulationOptions on_threads(int threads) {
     sim::SimulationOptions o;
     o.threads = threads;
     return o;
+}
+
+/// The small drum settled and turning for 0.03 s on one thread, most particles in contact: the
+/// common start of the comparisons below.
+sim::Simulation turning_drum() {
+    const auto scene = test::small_drum_scene();
+    sim::Simulation s(scene, on_threads(1));
+    test::fill_lattice(s, scene);
+    (void)s.settle(0.1, 1e-3);
+    s.run(0.03);
+    REQUIRE(s.open_contacts() > s.size() / 2);
+    return s;
+}
+
+/// max_i |a_i − b_i|.
+double largest_difference(std::span<const Vec3> a, std::span<const Vec3> b) {
+    double d = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        d = std::max(d, (a[i] - b[i]).norm());
+    }
+    return d;
+}
+
+/// max_i |a_i|.
+double largest_norm(std::span<const Vec3> a) {
+    double m = 0;
+    for (const Vec3& v : a) {
+        m = std::max(m, v.norm());
+    }
+    return m;
 }
 
 } // namespace
@@ -44,12 +75,7 @@ TEST_CASE("two threads reproduce the one-thread step to rounding", "[integration
     // One settled, turning state; a copy continues on two threads. The pair forces are the same
     // numbers summed in another order, so over a few steps (too few for the flow's chaos to
     // amplify 1e-16 into anything visible) the states agree to ~1e-12.
-    const auto scene = test::small_drum_scene();
-    sim::Simulation one(scene, on_threads(1));
-    test::fill_lattice(one, scene);
-    (void)one.settle(0.1, 1e-3);
-    one.run(0.03);
-    REQUIRE(one.open_contacts() > one.size() / 2);
+    sim::Simulation one = turning_drum();
     sim::Simulation two = one;
     two.set_threads(2);
     REQUIRE(two.threads() == 2);
@@ -57,14 +83,9 @@ TEST_CASE("two threads reproduce the one-thread step to rounding", "[integration
         one.step();
         two.step();
     }
-    double dx = 0;
-    double dv = 0;
-    double v_max = 0;
-    for (std::size_t i = 0; i < one.size(); ++i) {
-        dx = std::max(dx, (one.positions()[i] - two.positions()[i]).norm());
-        dv = std::max(dv, (one.velocities()[i] - two.velocities()[i]).norm());
-        v_max = std::max(v_max, one.velocities()[i].norm());
-    }
+    const double dx = largest_difference(one.positions(), two.positions());
+    const double dv = largest_difference(one.velocities(), two.velocities());
+    const double v_max = largest_norm(one.velocities());
     INFO("max |dx| " << dx << " m, max |dv| " << dv << " m/s, max |v| " << v_max << " m/s");
     CHECK(dx < 1e-12);
     CHECK(dv < 1e-9 * v_max);
@@ -98,12 +119,7 @@ TEST_CASE("a stability failure met by the second thread stops the step", "[unit]
 TEST_CASE("the batched pair loop reproduces the one-by-one loop to rounding", "[integration]") {
     // As above: one settled, turning state continued with the touching pairs evaluated in SIMD
     // lanes (contact_batch.hpp) and one by one (contact_model.hpp), on one and on two threads.
-    const auto scene = test::small_drum_scene();
-    sim::Simulation batched(scene, on_threads(1));
-    test::fill_lattice(batched, scene);
-    (void)batched.settle(0.1, 1e-3);
-    batched.run(0.03);
-    REQUIRE(batched.open_contacts() > batched.size() / 2);
+    const sim::Simulation batched = turning_drum();
     for (const int threads : {1, 2}) {
         sim::Simulation a = batched;
         sim::Simulation b = batched;
@@ -114,14 +130,9 @@ TEST_CASE("the batched pair loop reproduces the one-by-one loop to rounding", "[
             a.step();
             b.step();
         }
-        double dx = 0;
-        double dw = 0;
-        double w_max = 0;
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            dx = std::max(dx, (a.positions()[i] - b.positions()[i]).norm());
-            dw = std::max(dw, (a.angular_velocities()[i] - b.angular_velocities()[i]).norm());
-            w_max = std::max(w_max, a.angular_velocities()[i].norm());
-        }
+        const double dx = largest_difference(a.positions(), b.positions());
+        const double dw = largest_difference(a.angular_velocities(), b.angular_velocities());
+        const double w_max = largest_norm(a.angular_velocities());
         INFO(threads << " threads: max |dx| " << dx << " m, max |dw| " << dw << " rad/s");
         CHECK(dx < 1e-12);
         CHECK(dw < 1e-9 * w_max);
