@@ -30,13 +30,19 @@ if(CMAKE_SCRIPT_MODE_FILE)
       set(EXTRA 0.1)
     endif()
     # Positional: $1 fake_run, $2 file, $3 log, $4 flush lines to wait for, $5 extra sleep,
-    # $6 signal, $7 flush interval (ms). Prints the exit status of fake_run last.
+    # $6 signal, $7 flush interval (ms). Prints the exit status of fake_run last. The log is
+    # created before fake_run starts: a grep on a log not yet opened by the background shell
+    # printed nothing, the comparison failed and the wait ended at once (CI, stop 13).
     set(_sh [=[
+: > "$3"
 "$1" "$2" --rate 2000000 --flush-ms "$7" --seed 11 --particles 64 --events-per-frame 20000 \
-    --ids > "$3" 2>&1 &
+    --ids >> "$3" 2>&1 &
 pid=$!
 n=0
-while [ "$(grep -c '^flush' "$3")" -lt "$4" ] && [ $n -lt 400 ]; do sleep 0.025; n=$((n+1)); done
+while [ $n -lt 400 ]; do
+  c=$(grep -c '^flush' "$3" 2>/dev/null); [ "${c:-0}" -ge "$4" ] && break
+  sleep 0.025; n=$((n+1))
+done
 sleep "$5"
 kill -s "$6" $pid
 wait $pid
