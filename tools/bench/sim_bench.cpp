@@ -3,7 +3,8 @@
 // Not a timed test: it prints figures for docs/PERFORMANCE.md.
 //
 // Procedure. Load the scene (with --set overrides), fill it exactly as drumbeat-sim does
-// (DrumFiller with the scene's seed, insertion order, no spatial sort unless --sort), settle
+// (DrumFiller with the scene's seed, insertion order; Morton-sorted once when --sort-every > 0, as
+// a run is after its first re-sorts, or before adding with --sort), settle
 // with the drum at rest for --settle seconds (default 0.1 s: shorter than the scene's
 // time.settle_time so that a benchmark run takes minutes, not a quarter of an hour; the bed has
 // landed and is close to rest by then), rotate for --warmup steps, then time --repeats repeats
@@ -334,13 +335,23 @@ int run(const Options& o) {
     } else {
         read_data_file(sim, scene, o.read_data, o.sort);
     }
+    // A drumbeat-sim run re-sorts every `--sort-every` rebuilds from its 20th on: any window a
+    // user times lies after such a sort. Without this the timed steps began in the file's (or
+    // the filler's) order and ran ~1.25x slower on two threads until the first re-sort
+    // (docs/PERFORMANCE.md "Sorted at the start", 2026-12-18).
+    const bool sorted_at_start = o.sort_every > 0 && !o.sort;
+    if (sorted_at_start) {
+        sim.sort_particles();
+    }
     const double n = static_cast<double>(sim.size());
     fmt::print("scene      {} ({}): {} particles, dt = {:.4g} us, min steps per contact {:.1f}, "
                "fill {:.2f} s{}\n",
                scene.name, o.scene, sim.size(), sim.time_step() * 1e6, sim.min_steps_per_contact(),
                std::chrono::duration<double>(Clock::now() - t_fill).count(),
                (o.read_data.empty() ? std::string() : " (state read from " + o.read_data + ")") +
-                   (o.sort ? std::string(" (Morton-sorted: --sort)") : std::string()));
+                   (o.sort ? std::string(" (Morton-sorted: --sort)") : std::string()) +
+                   (sorted_at_start ? std::string(" (sorted once at the start: --sort-every)")
+                                    : std::string()));
     for (std::size_t m = 0; m < scene.materials.size(); ++m) {
         const auto& mat = scene.materials[m];
         const double g = scene.used_shear_modulus(static_cast<int>(m));
@@ -474,9 +485,11 @@ int main(int argc, char** argv) {
     app.add_option("--threads", o.threads, "OpenMP threads")->check(CLI::PositiveNumber);
     app.add_flag(
         "--sort", o.sort,
-        "Morton-sort the particles before adding them (experiment; drumbeat-sim does not)");
+        "Morton-sort the particles before adding them (with --sort-every 0: a sorted start "
+        "that is never re-sorted)");
     app.add_option("--sort-every", o.sort_every,
-                   "re-sort spatially every N neighbour rebuilds (drumbeat-sim: 20; default 0)");
+                   "re-sort spatially every N neighbour rebuilds, and once before the warm-up "
+                   "(drumbeat-sim: 20; default 0)");
     app.add_option("--skin", o.skin,
                    "Verlet skin (m; default: 0.3 x the smallest radius, as drumbeat-sim)")
         ->check(CLI::PositiveNumber);
