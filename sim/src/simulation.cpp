@@ -100,10 +100,51 @@ void Simulation::set_threads(int threads) {
     m_threads = threads;
     m_neighbours.set_threads(threads);
     m_accounts.assign(static_cast<std::size_t>(threads), ForceAccount{});
+    m_shares.assign(static_cast<std::size_t>(threads), 1.0 / threads);
+    m_equal_shares = true;
     if (m_pair_split.empty()) { // first call, from the constructor
         m_pair_split.assign(static_cast<std::size_t>(threads) + 1, 0);
     }
     repack_contacts(); // the split and the tables follow the thread count
+}
+
+void Simulation::set_thread_shares(std::span<const double> shares) {
+    if (shares.size() != static_cast<std::size_t>(m_threads)) {
+        throw ConfigError("threads",
+                          fmt::format("{} thread shares for {} threads", shares.size(), m_threads));
+    }
+    double sum = 0;
+    for (const double share : shares) {
+        if (!(share > 0.0) || !std::isfinite(share)) {
+            throw ConfigError("threads", fmt::format("thread share {} is not positive", share));
+        }
+        sum += share;
+    }
+    for (std::size_t t = 0; t < shares.size(); ++t) {
+        m_shares[t] = shares[t] / sum;
+    }
+    m_equal_shares = false;
+    repack_contacts();
+}
+
+std::pair<std::size_t, std::size_t> Simulation::particle_range(int t) const noexcept {
+    const std::size_t n = m_x.size();
+    if (m_particle_split.size() != static_cast<std::size_t>(m_threads) + 1 ||
+        m_particle_split.back() != n) {
+        return thread_range(n, t, m_threads);
+    }
+    return {m_particle_split[static_cast<std::size_t>(t)],
+            m_particle_split[static_cast<std::size_t>(t) + 1]};
+}
+
+void Simulation::rebalance() {
+    std::vector<double> busy(m_accounts.size());
+    for (std::size_t t = 0; t < m_accounts.size(); ++t) {
+        busy[t] = m_accounts[t].busy;
+        m_accounts[t].busy = 0;
+    }
+    m_shares = rebalanced_shares(m_shares, busy);
+    m_equal_shares = false;
 }
 
 std::uint32_t Simulation::add_particle(int species, const Vec3& x, const Vec3& v,
@@ -184,11 +225,16 @@ void Simulation::step() {
     const Vec3* x_build = built ? m_neighbours.build_positions().data() : m_x.data();
     const double limit2 = m_neighbours.displacement_limit2();
     bool stale = !built;
+    const bool timed = m_options.balance_by_time && threads > 1;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
-        const auto [begin, end] = thread_range(n, thread, threads);
+        const auto [begin, end] = particle_range(thread);
+        const double start = timed ? omp_get_wtime() : 0.0;
         stale = stale | kick_drift(begin, end, x_build, limit2);
+        if (timed) {
+            m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
+        }
     }
     ++m_steps;
     ++m_steps_since_origin;
@@ -204,9 +250,13 @@ void Simulation::step() {
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : bad)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
-        const auto [begin, end] = thread_range(n, thread, threads);
+        const auto [begin, end] = particle_range(thread);
         ForceAccount& a = m_accounts[static_cast<std::size_t>(thread)];
+        const double start = timed ? omp_get_wtime() : 0.0;
         bad = bad | second_kick(begin, end, a.kinetic);
+        if (timed) {
+            a.busy += omp_get_wtime() - start;
+        }
     }
     double kinetic = 0;
     for (const ForceAccount& a : m_accounts) {

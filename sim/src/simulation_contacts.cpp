@@ -8,6 +8,7 @@
 // they fill ~2 MB that the loop walks forwards.
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/simulation.hpp"
+#include "drumbeat/sim/thread_range.hpp"
 
 #include <fmt/format.h>
 
@@ -42,12 +43,25 @@ Simulation::TrackedContact* Simulation::pair_record(std::size_t k) {
 // Pair ranges of equal expected work: a touching pair costs about fifteen rejected candidates
 // (per-thread timings with sim_bench), so pair k weighs 1 + 14·[k has a record]. The split
 // depends on the state alone (reproducible); between rebuilds the touching set drifts little.
+// With unequal shares (set_thread_shares, balance_by_time) thread t's range ends where the
+// cumulative weight reaches Σ_{u≤t} share_u of the total, and its particles are the same
+// fraction of the particle list.
 void Simulation::split_pairs() {
     constexpr std::size_t kTouchingWeight = 14;
     const std::size_t n_pairs = m_pair_slot.size();
     const auto threads = static_cast<std::size_t>(m_threads);
+    const std::size_t n = m_x.size();
     m_pair_split.assign(threads + 1, n_pairs);
     m_pair_split[0] = 0;
+    if (m_equal_shares || m_shares.size() != threads) {
+        m_particle_split.resize(threads + 1);
+        for (std::size_t t = 0; t < threads; ++t) {
+            m_particle_split[t] = thread_range(n, static_cast<int>(t), m_threads).first;
+        }
+        m_particle_split[threads] = n;
+    } else {
+        m_particle_split = share_bounds(n, m_shares);
+    }
     if (threads == 1) {
         return;
     }
@@ -55,11 +69,24 @@ void Simulation::split_pairs() {
     for (const std::int32_t slot : m_pair_slot) {
         total += 1 + (slot >= 0 ? kTouchingWeight : 0);
     }
+    std::vector<double> reach(threads, 1.0); // cumulative share at the end of each range
+    if (!m_equal_shares && m_shares.size() == threads) {
+        double cumulative = 0;
+        for (std::size_t t = 0; t < threads; ++t) {
+            cumulative += m_shares[t];
+            reach[t] = cumulative;
+        }
+    }
     std::size_t sum = 0;
     std::size_t t = 1;
     for (std::size_t k = 0; k < n_pairs && t < threads; ++k) {
         sum += 1 + (m_pair_slot[k] >= 0 ? kTouchingWeight : 0);
-        while (t < threads && sum * threads >= total * t) {
+        const auto reached = [&] {
+            return m_equal_shares
+                       ? sum * threads >= total * t
+                       : static_cast<double>(sum) >= reach[t - 1] * static_cast<double>(total);
+        };
+        while (t < threads && reached()) {
             m_pair_split[t++] = k + 1;
         }
     }

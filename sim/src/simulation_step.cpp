@@ -104,7 +104,6 @@ void Simulation::reset_forces() {
 // reset_forces() or by the step's drift pass).
 void Simulation::compute_forces(double dt, bool stale_list) {
     const int threads = m_threads;
-    const std::size_t n = m_x.size();
     const bool rebuild = stale_list;
     if (rebuild) {
         // A position made non-finite (or thrown out) by this step's drift would reach the sort
@@ -117,7 +116,11 @@ void Simulation::compute_forces(double dt, bool stale_list) {
         sort_particles(); // before prepare_accounts(): the sort reallocates the force arrays
     }
     prepare_accounts();
+    const bool timed = m_options.balance_by_time && threads > 1;
     if (rebuild) {
+        if (timed) {
+            rebalance(); // the shares of the new split
+        }
         rebuild_pairs(); // and the thread split (pack_contacts)
     }
 #pragma omp parallel num_threads(threads) if (threads > 1)
@@ -126,14 +129,22 @@ void Simulation::compute_forces(double dt, bool stale_list) {
         ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
         const std::size_t p0 = m_pair_split[static_cast<std::size_t>(t)];
         const std::size_t p1 = m_pair_split[static_cast<std::size_t>(t) + 1];
+        double start = timed ? omp_get_wtime() : 0.0;
         pair_range(p0, p1, m_contact_tables[static_cast<std::size_t>(t)], a, dt);
+        if (timed) {
+            a.busy += omp_get_wtime() - start;
+        }
         if (threads > 1) {
 #pragma omp barrier
         }
-        const auto [i0, i1] = thread_range(n, t, threads);
+        start = timed ? omp_get_wtime() : 0.0;
+        const auto [i0, i1] = particle_range(t);
         add_thread_forces(i0, i1);
         if (!a.failure) {
             wall_range(i0, i1, a, dt);
+        }
+        if (timed) {
+            a.busy += omp_get_wtime() - start;
         }
     }
     merge_accounts();

@@ -258,11 +258,14 @@ TEST_CASE("a sort inside a step leaves that step's second kick on the sorted arr
 
 TEST_CASE("sorting at every rebuild keeps the ledger closed on 1 and 2 threads", "[integration]") {
     auto scene = test::small_drum_scene();
-    const int threads = GENERATE(1, 2);
-    INFO(threads << " threads");
+    // 2 threads twice: fixed shares, and shares balanced by time (re-split at every rebuild).
+    const int run = GENERATE(1, 2, 3);
+    const int threads = run == 1 ? 1 : 2;
+    INFO(threads << " threads" << (run == 3 ? ", balanced by time" : ""));
     sim::SimulationOptions o;
     o.sort_every_rebuilds = 1;
     o.threads = threads;
+    o.balance_by_time = run == 3;
     sim::Simulation s(scene, o);
     test::fill_lattice(s, scene);
     recorder::MemorySink sink;
@@ -270,6 +273,11 @@ TEST_CASE("sorting at every rebuild keeps the ledger closed on 1 and 2 threads",
     s.set_sink(&sink);
     s.run(0.2);
     CHECK(s.sorts() > 5);
+    if (run == 3) {
+        const auto shares = s.thread_shares();
+        CHECK(shares[0] + shares[1] == Approx(1.0).epsilon(1e-12));
+        CHECK(std::min(shares[0], shares[1]) >= 0.1);
+    }
     const auto c = closure_of(sink.ledger());
     INFO("drive " << c.drive << " J, closure defect " << c.defect << " J");
     CHECK(c.drive > 0.0);

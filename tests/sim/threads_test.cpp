@@ -2,6 +2,7 @@
 // count, equal to the one-thread step to rounding, and a stability failure met by any thread
 // reported like on one thread. (Ledger closure and sorting on 2 threads:
 // drum_simulation_test.cpp.)
+#include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "small_drum.hpp"
@@ -93,6 +94,35 @@ TEST_CASE("two threads reproduce the one-thread step to rounding", "[integration
     CHECK(two.open_contacts() == one.open_contacts());
     CHECK(two.dissipation().total() == Approx(one.dissipation().total()).epsilon(1e-9));
     CHECK(two.drive_work() == Approx(one.drive_work()).epsilon(1e-9));
+}
+
+TEST_CASE("uneven thread shares reproduce the one-thread step to rounding", "[integration]") {
+    // The split that balance_by_time chooses, imposed: 80 % of the pair weight and of the
+    // particles to thread 0. Particle ranges that did not tile the particles would leave some
+    // unkicked (errors of mm, not 1e-12 m).
+    sim::Simulation one = turning_drum();
+    sim::Simulation two = one;
+    two.set_threads(2);
+    const std::vector<double> shares = {0.8, 0.2};
+    two.set_thread_shares(shares);
+    REQUIRE(two.thread_shares()[0] == Approx(0.8));
+    for (int k = 0; k < 10; ++k) {
+        one.step();
+        two.step();
+    }
+    const double dx = largest_difference(one.positions(), two.positions());
+    const double dv = largest_difference(one.velocities(), two.velocities());
+    const double v_max = largest_norm(one.velocities());
+    INFO("max |dx| " << dx << " m, max |dv| " << dv << " m/s");
+    CHECK(dx < 1e-12);
+    CHECK(dv < 1e-9 * v_max);
+    CHECK(two.event_count() == one.event_count());
+    CHECK(two.open_contacts() == one.open_contacts());
+    CHECK(two.dissipation().total() == Approx(one.dissipation().total()).epsilon(1e-9));
+    CHECK_THROWS_AS(two.set_thread_shares(std::vector<double>{1.0}), ConfigError);
+    CHECK_THROWS_AS(two.set_thread_shares(std::vector<double>{0.5, -0.5}), ConfigError);
+    two.set_threads(2); // back to the fixed split
+    CHECK(two.thread_shares()[0] == 0.5);
 }
 
 TEST_CASE("a stability failure met by the second thread stops the step", "[unit]") {

@@ -51,6 +51,8 @@ struct ForceAccount {
     double drive_work = 0;  ///< J, work of the walls on the particles
     double drum_torque = 0; ///< N·m, about +z
     double kinetic = 0;     ///< J·2, Σ m v² + I ω² of this thread's particles (second kick)
+    /// s in the step's loops since the last rebalance (balance_by_time; not a per-step sum)
+    double busy = 0;
     std::vector<PendingEvent> events;
     std::vector<std::uint32_t> touching; ///< scratch: pairs of this thread's range to evaluate
     std::vector<std::uint32_t> at_walls; ///< scratch: 8·particle + wall mask (bit k: wall k)

@@ -63,6 +63,12 @@ struct SimulationOptions {
     /// (contact_batch.hpp); false: one by one through ContactModel (the oracle; also what the
     /// constant-torque rolling model always uses). The same physics to rounding.
     bool pair_batches = true;
+    /// Split the pair list and the particles among the threads in proportion to their measured
+    /// speeds, re-chosen at every neighbour rebuild (thread_range.hpp rebalanced_shares):
+    /// faster where the cores do not run at one speed (a shared VM), but the grouping of the
+    /// force sums then follows the timing, so a run is not bit-for-bit reproducible (the same
+    /// physics to rounding). false: fixed, equal shares (reproducible for a thread count).
+    bool balance_by_time = false;
 };
 
 struct RunProgress {
@@ -136,6 +142,14 @@ public:
     /// Changes the thread count between steps (≥ 1; ConfigError otherwise). The following steps
     /// sum forces in the new count's order: the same physics, other rounding.
     void set_threads(int threads);
+    /// The threads' shares of the pair list (by the split's weights) and of the particles, from
+    /// now on (ConfigError unless one positive, finite share per thread; they are normalised
+    /// to Σ = 1). balance_by_time sets them itself at every rebuild; set_threads() resets them
+    /// to equal, the fixed split.
+    void set_thread_shares(std::span<const double> shares);
+    [[nodiscard]] std::span<const double> thread_shares() const noexcept { return m_shares; }
+    /// SimulationOptions::balance_by_time.
+    [[nodiscard]] bool balance_by_time() const noexcept { return m_options.balance_by_time; }
     /// SimulationOptions::pair_batches between steps.
     void set_pair_batches(bool on) noexcept { m_options.pair_batches = on; }
     /// Candidate pairs in the neighbour list (touching or within the skin).
@@ -227,6 +241,10 @@ private:
     [[gnu::always_inline]] inline void wall_loop(std::size_t begin, std::size_t end,
                                                  ForceAccount& a, double dt);
     void add_thread_forces(std::size_t begin, std::size_t end);
+    /// Thread t's particles (kicks, force sums, walls): m_particle_split, set with the pair
+    /// split; thread_range() when the count changed since.
+    [[nodiscard]] std::pair<std::size_t, std::size_t> particle_range(int t) const noexcept;
+    void rebalance(); ///< balance_by_time: new shares from the threads' busy times
     void merge_accounts();
     void process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
                       TrackedContact& c, double dt, ForceAccount& a);
@@ -290,8 +308,11 @@ private:
     std::vector<std::uint8_t> m_wall_active;
     EventCollector m_events;
     int m_threads = 1;
-    std::vector<ForceAccount> m_accounts;  ///< one per thread
-    std::vector<std::size_t> m_pair_split; ///< thread t takes pairs [split[t], split[t+1])
+    std::vector<ForceAccount> m_accounts;      ///< one per thread
+    std::vector<std::size_t> m_pair_split;     ///< thread t takes pairs [split[t], split[t+1])
+    std::vector<std::size_t> m_particle_split; ///< and particles [split[t], split[t+1])
+    std::vector<double> m_shares;              ///< of the work per thread, Σ = 1
+    bool m_equal_shares = true;                ///< the fixed split (integer boundaries)
 
     double m_time = 0;
     double m_time_origin = 0;
