@@ -38,6 +38,7 @@ struct Options {
     bool check = false;
     unsigned sort_every = 20;
     int threads = 0;
+    std::string balance = "fixed";
 };
 
 /// "drumbeat-sim: error: <file>: <pointer>: <message>" from a ConfigError whose message starts
@@ -74,6 +75,7 @@ int run(const Options& o) {
     run.streams = o.streams;
     run.sort_every = o.sort_every;
     run.threads = o.threads;
+    run.balance_by_time = o.balance == "time";
     return drumbeat::sim::app::run_job(run, scene);
 }
 
@@ -97,6 +99,12 @@ int main(int argc, char** argv) {
                    "OpenMP threads of the step (default: OMP_NUM_THREADS, else every core; "
                    "a run is reproducible for a fixed thread count)")
         ->check(CLI::Range(1, 1024));
+    app.add_option("--balance", o.balance,
+                   "the threads' shares of the work: fixed (default; a run is reproducible for "
+                   "a fixed thread count) or time (follow the threads' measured speeds, "
+                   "re-chosen at each neighbour rebuild: faster where the cores run at "
+                   "different speeds, reproducible to rounding only)")
+        ->check(CLI::IsMember({"fixed", "time"}));
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -141,8 +141,11 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
     const double defect = work - (mech_b - mech_a) - dissipated;
     const double scale = std::max({std::abs(work), dissipated, 1e-300});
     const double steps = static_cast<double>(run_steps);
-    fmt::print("particles  {} ({} thread{})\n", sim.size(), sim.threads(),
-               sim.threads() == 1 ? "" : "s");
+    fmt::print("particles  {} ({} thread{}{})\n", sim.size(), sim.threads(),
+               sim.threads() == 1 ? "" : "s",
+               sim.balance_by_time() && sim.threads() > 1
+                   ? ", shares balanced by time: not bit-for-bit reproducible"
+                   : "");
     if (settled > 0) {
         fmt::print("settling   {:.3f} s (drum at rest)\n", settled);
     }
@@ -173,6 +176,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = options.sort_every;
     sim_options.threads = options.threads;
+    sim_options.balance_by_time = options.balance_by_time;
     Simulation sim(scene, sim_options);
     place_particles(sim, scene);
     for (const auto& w : sim.warnings()) {

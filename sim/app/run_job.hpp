@@ -18,6 +18,7 @@ struct RunOptions {
     bool progress = true;             ///< progress line on stderr when it is a terminal
     unsigned sort_every = 20;         ///< spatial re-sort every N neighbour rebuilds (0 = off)
     int threads = 0;                  ///< OpenMP threads of the step; 0 = omp_get_max_threads()
+    bool balance_by_time = false;     ///< SimulationOptions::balance_by_time (--balance time)
 };
 
 int run_job(const RunOptions& options, const schema::Scene& scene);

@@ -31,6 +31,18 @@ add_test(NAME cli:sim-run:tiny-drum-2-threads COMMAND $<TARGET_FILE:drumbeat-sim
          ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 0.05 --threads 2)
 set_tests_properties(cli:sim-run:tiny-drum-2-threads PROPERTIES LABELS "integration;cli"
   TIMEOUT 120 PASS_REGULAR_EXPRESSION "\\(2 threads\\)[^$]*closure +[^\n]* % of the drive work")
+# Shares balanced by time (--balance time): the ledger still closes, the summary says the run
+# is not bit-for-bit reproducible; an unknown balance is refused.
+add_test(NAME cli:sim-run:tiny-drum-balance-time COMMAND $<TARGET_FILE:drumbeat-sim>
+         ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 0.05 --threads 2
+         --balance time)
+set_tests_properties(cli:sim-run:tiny-drum-balance-time PROPERTIES LABELS "integration;cli"
+  TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "\\(2 threads, shares balanced by time: not bit-for-bit reproducible\\)[^$]*closure +[^\n]* % of the drive work")
+add_test(NAME cli:sim-run:bad-balance
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--balance;even"
+                 -DRC=2 "-DMATCH=--balance: even not in {fixed,time}"
+                 -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
 add_test(NAME cli:sim-run:bad-threads
          COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--threads;0"
                  -DRC=2 "-DMATCH=--threads: Value 0 not in range 1 to 1024"

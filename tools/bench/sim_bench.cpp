@@ -76,6 +76,7 @@ struct Options {
     unsigned sort_every = 0;
     double skin = -1; ///< m; < 0: the engine's default (0.3 × the smallest radius)
     bool one_by_one = false;
+    std::string balance = "fixed";
     std::string write_data;
     std::string read_data;
     std::vector<std::string> overrides;
@@ -318,8 +319,8 @@ int run(const Options& o) {
     print_machine();
     omp_set_num_threads(o.threads);
     fmt::print("threads    {} (the force loop splits the pair list and the walls; "
-               "force_account.hpp)\n",
-               o.threads);
+               "force_account.hpp), shares {}\n",
+               o.threads, o.balance == "time" ? "balanced by time" : "fixed");
     fmt::print("pairs      {}\n", o.one_by_one ? "one by one (contact_model.hpp)"
                                                : "in SIMD batches (contact_batch.hpp)");
     const auto scene = drumbeat::schema::SceneLoader::load_file(o.scene, o.overrides);
@@ -328,6 +329,7 @@ int run(const Options& o) {
     sim_options.skin = o.skin;
     sim_options.threads = o.threads;
     sim_options.pair_batches = !o.one_by_one;
+    sim_options.balance_by_time = o.balance == "time";
     Simulation sim(scene, sim_options);
     const auto t_fill = Clock::now();
     if (o.read_data.empty()) {
@@ -464,6 +466,8 @@ int run(const Options& o) {
     fmt::print("sizes      CollisionEvent {} B, EventIds {} B (scene output.event_ids = {})\n",
                sizeof(drumbeat::schema::CollisionEvent), sizeof(drumbeat::schema::EventIds),
                scene.output.event_ids);
+    fmt::print("shares     of the threads' work at the end: {:.3f}\n",
+               fmt::join(sim.thread_shares(), " "));
     fmt::print("load       {} (1, 5, 15 min) at the end\n", load_average());
     return 0;
 }
@@ -483,6 +487,8 @@ int main(int argc, char** argv) {
     app.add_option("--sink", o.sinks, "comma list of none|null|memory|file (none = events off)");
     app.add_option("--file-out", o.file_out, "run file of the `file` sink mode");
     app.add_option("--threads", o.threads, "OpenMP threads")->check(CLI::PositiveNumber);
+    app.add_option("--balance", o.balance, "threads' shares: fixed (default) or time")
+        ->check(CLI::IsMember({"fixed", "time"}));
     app.add_flag(
         "--sort", o.sort,
         "Morton-sort the particles before adding them (with --sort-every 0: a sorted start "
