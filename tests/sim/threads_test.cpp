@@ -54,6 +54,34 @@ double largest_norm(std::span<const Vec3> a) {
     return m;
 }
 
+/// Steps both copies of one state 10 times and checks that they agree to rounding: positions to
+/// 1e-12 m, velocities and spins to 1e-9 of the largest, the same events and open contacts, the
+/// energies by mechanism to 1e-9.
+void step_and_compare(sim::Simulation& one, sim::Simulation& two) {
+    for (int k = 0; k < 10; ++k) {
+        one.step();
+        two.step();
+    }
+    const double dx = largest_difference(one.positions(), two.positions());
+    const double dv = largest_difference(one.velocities(), two.velocities());
+    const double dw = largest_difference(one.angular_velocities(), two.angular_velocities());
+    const double v_max = largest_norm(one.velocities());
+    const double w_max = largest_norm(one.angular_velocities());
+    INFO("max |dx| " << dx << " m, max |dv| " << dv << " m/s, max |dw| " << dw << " rad/s");
+    CHECK(dx < 1e-12);
+    CHECK(dv < 1e-9 * v_max);
+    CHECK(dw < 1e-9 * w_max);
+    CHECK(two.event_count() == one.event_count());
+    CHECK(two.open_contacts() == one.open_contacts());
+    const auto& a = one.dissipation();
+    const auto& b = two.dissipation();
+    CHECK(b.normal == Approx(a.normal).epsilon(1e-9));
+    CHECK(b.tangential == Approx(a.tangential).epsilon(1e-9));
+    CHECK(b.rolling == Approx(a.rolling).epsilon(1e-9));
+    CHECK(two.event_energy() == Approx(one.event_energy()).epsilon(1e-9));
+    CHECK(two.drive_work() == Approx(one.drive_work()).epsilon(1e-9));
+}
+
 } // namespace
 
 TEST_CASE("two threads: the same run twice is identical bit for bit", "[integration]") {
@@ -80,20 +108,7 @@ TEST_CASE("two threads reproduce the one-thread step to rounding", "[integration
     sim::Simulation two = one;
     two.set_threads(2);
     REQUIRE(two.threads() == 2);
-    for (int k = 0; k < 10; ++k) {
-        one.step();
-        two.step();
-    }
-    const double dx = largest_difference(one.positions(), two.positions());
-    const double dv = largest_difference(one.velocities(), two.velocities());
-    const double v_max = largest_norm(one.velocities());
-    INFO("max |dx| " << dx << " m, max |dv| " << dv << " m/s, max |v| " << v_max << " m/s");
-    CHECK(dx < 1e-12);
-    CHECK(dv < 1e-9 * v_max);
-    CHECK(two.event_count() == one.event_count());
-    CHECK(two.open_contacts() == one.open_contacts());
-    CHECK(two.dissipation().total() == Approx(one.dissipation().total()).epsilon(1e-9));
-    CHECK(two.drive_work() == Approx(one.drive_work()).epsilon(1e-9));
+    step_and_compare(one, two);
 }
 
 TEST_CASE("uneven thread shares reproduce the one-thread step to rounding", "[integration]") {
@@ -106,19 +121,7 @@ TEST_CASE("uneven thread shares reproduce the one-thread step to rounding", "[in
     const std::vector<double> shares = {0.8, 0.2};
     two.set_thread_shares(shares);
     REQUIRE(two.thread_shares()[0] == Approx(0.8));
-    for (int k = 0; k < 10; ++k) {
-        one.step();
-        two.step();
-    }
-    const double dx = largest_difference(one.positions(), two.positions());
-    const double dv = largest_difference(one.velocities(), two.velocities());
-    const double v_max = largest_norm(one.velocities());
-    INFO("max |dx| " << dx << " m, max |dv| " << dv << " m/s");
-    CHECK(dx < 1e-12);
-    CHECK(dv < 1e-9 * v_max);
-    CHECK(two.event_count() == one.event_count());
-    CHECK(two.open_contacts() == one.open_contacts());
-    CHECK(two.dissipation().total() == Approx(one.dissipation().total()).epsilon(1e-9));
+    step_and_compare(one, two);
     CHECK_THROWS_AS(two.set_thread_shares(std::vector<double>{1.0}), ConfigError);
     CHECK_THROWS_AS(two.set_thread_shares(std::vector<double>{0.5, -0.5}), ConfigError);
     two.set_threads(2); // back to the fixed split
@@ -156,21 +159,7 @@ TEST_CASE("the batched pair loop reproduces the one-by-one loop to rounding", "[
         a.set_threads(threads);
         b.set_threads(threads);
         b.set_pair_batches(false);
-        for (int k = 0; k < 10; ++k) {
-            a.step();
-            b.step();
-        }
-        const double dx = largest_difference(a.positions(), b.positions());
-        const double dw = largest_difference(a.angular_velocities(), b.angular_velocities());
-        const double w_max = largest_norm(a.angular_velocities());
-        INFO(threads << " threads: max |dx| " << dx << " m, max |dw| " << dw << " rad/s");
-        CHECK(dx < 1e-12);
-        CHECK(dw < 1e-9 * w_max);
-        CHECK(a.event_count() == b.event_count());
-        CHECK(a.open_contacts() == b.open_contacts());
-        CHECK(a.dissipation().tangential == Approx(b.dissipation().tangential).epsilon(1e-9));
-        CHECK(a.dissipation().rolling == Approx(b.dissipation().rolling).epsilon(1e-9));
-        CHECK(a.event_energy() == Approx(b.event_energy()).epsilon(1e-9));
-        CHECK(a.drive_work() == Approx(b.drive_work()).epsilon(1e-9));
+        INFO(threads << " threads");
+        step_and_compare(a, b);
     }
 }
