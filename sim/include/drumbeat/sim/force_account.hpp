@@ -7,9 +7,9 @@
 /// Threads split the pair list (and then the particles, for the walls) into contiguous ranges:
 /// fixed equal shares by default, or shares that follow the threads' measured speeds with
 /// SimulationOptions::balance_by_time (re-chosen at each rebuild; then a run is reproducible to
-/// round-off only). Thread 0 adds its pair forces straight into the engine's force arrays; thread t > 0
-/// into its own per-particle buffers (own_force, own_torque), which the engine adds to the force
-/// arrays in thread order after the pair loop and zeroes again. Sums and events are merged in
+/// round-off only). Thread 0 adds its pair forces straight into the engine's force arrays; thread t
+/// > 0 into its own per-particle buffers (own_force, own_torque), which the engine adds to the
+/// force arrays in thread order after the pair loop and zeroes again. Sums and events are merged in
 /// thread order too, so for a fixed thread count a run is bit-for-bit reproducible; a different
 /// thread count changes the order of the floating-point sums (rounding only).
 #include "drumbeat/schema/collision_event.hpp"
