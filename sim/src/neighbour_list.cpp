@@ -210,63 +210,76 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
         return std::min(c, dim - 1);
     };
 
-    // Counting sort of the particles by cell; items within a cell are in increasing index.
+    // Counting sort of the particles by cell, items within a cell in increasing index. With
+    // several threads each bins and places its own range of particles (the one it scans
+    // below), so the cell data a thread reads were written by its own core: read across cores
+    // right after the other core wrote them, the first scan of a build ran ~35 % slower per
+    // item (docs/PERFORMANCE.md, session 8). Thread t's items of a cell follow those of the
+    // threads before it, so the order is the one-thread order.
+    const int threads = m_threads;
+    const auto n_threads = static_cast<std::size_t>(threads);
     m_cell_of.resize(n);
     m_cell_start.assign(n_cells + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t c =
-            (coord(x[i].z(), lo.z(), dims[2]) * dims[1] + coord(x[i].y(), lo.y(), dims[1])) *
-                dims[0] +
-            coord(x[i].x(), lo.x(), dims[0]);
-        m_cell_of[i] = static_cast<std::uint32_t>(c);
-        ++m_cell_start[c + 1];
-    }
-    for (std::size_t c = 0; c < n_cells; ++c) {
-        m_cell_start[c + 1] += m_cell_start[c];
-    }
-    // Items and their coordinates (x, y, z, r) in cell order, so that the stencil scan below
-    // streams contiguous memory.
+    m_cell_counts.assign(n_threads * n_cells, 0);
     m_cell_items.resize(n);
     m_cell_xr.resize(n);
+    m_thread_pairs.resize(n_threads);
+    std::vector<std::exception_ptr> errors(n_threads);
+    const CellScan grid{
+        x,    radius, m_cell_of.data(), m_cell_start.data(), m_cell_items.data(), m_cell_xr.data(),
+        dims, m_skin};
+#pragma omp parallel num_threads(threads) if (threads > 1)
     {
-        std::vector<std::uint32_t> fill(m_cell_start.begin(), m_cell_start.end() - 1);
-        for (std::size_t i = 0; i < n; ++i) {
+        const auto t = static_cast<std::size_t>(threads > 1 ? omp_get_thread_num() : 0);
+        const auto [i0, i1] = thread_range(n, static_cast<int>(t), threads);
+        std::uint32_t* count = m_cell_counts.data() + t * n_cells;
+        for (std::size_t i = i0; i < i1; ++i) {
+            const std::size_t c =
+                (coord(x[i].z(), lo.z(), dims[2]) * dims[1] + coord(x[i].y(), lo.y(), dims[1])) *
+                    dims[0] +
+                coord(x[i].x(), lo.x(), dims[0]);
+            m_cell_of[i] = static_cast<std::uint32_t>(c);
+            ++count[c];
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            // Cell starts, and each thread's first slot in each cell (replacing its count).
+            std::uint32_t start = 0;
+            for (std::size_t c = 0; c < n_cells; ++c) {
+                m_cell_start[c] = start;
+                for (std::size_t u = 0; u < n_threads; ++u) {
+                    std::uint32_t& slot = m_cell_counts[u * n_cells + c];
+                    const std::uint32_t items = slot;
+                    slot = start;
+                    start += items;
+                }
+            }
+            m_cell_start[n_cells] = start;
+        }
+        // Items and their coordinates (x, y, z, r) in cell order, so that the stencil scan
+        // streams contiguous memory.
+        std::uint32_t* fill = count;
+        for (std::size_t i = i0; i < i1; ++i) {
             const std::uint32_t slot = fill[m_cell_of[i]]++;
             m_cell_items[slot] = static_cast<std::uint32_t>(i);
             m_cell_xr[slot] = {x[i].x(), x[i].y(), x[i].z(), radius[i]};
         }
-    }
-
-    const CellScan grid{
-        x,    radius, m_cell_of.data(), m_cell_start.data(), m_cell_items.data(), m_cell_xr.data(),
-        dims, m_skin};
-    if (m_threads <= 1) {
-        std::exception_ptr error;
-        scan_cells(grid, 0, n, m_pairs, error);
-        if (error) {
-            std::rethrow_exception(error);
-        }
-        return;
-    }
-    // Threads scan fixed ranges of i; concatenated in order the list is the one-thread list.
-    const int threads = m_threads;
-    m_thread_pairs.resize(static_cast<std::size_t>(threads));
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-#pragma omp parallel num_threads(threads)
-    {
-        const int t = omp_get_thread_num();
-        auto& part = m_thread_pairs[static_cast<std::size_t>(t)];
+#pragma omp barrier
+        // Threads scan their ranges of i; concatenated in order the list is the one-thread list.
+        auto& part = threads > 1 ? m_thread_pairs[t] : m_pairs;
         part.clear();
-        const auto [i0, i1] = thread_range(n, t, threads);
-        scan_cells(grid, i0, i1, part, errors[static_cast<std::size_t>(t)]);
+        scan_cells(grid, i0, i1, part, errors[t]);
     }
     for (const auto& error : errors) {
         if (error) {
             std::rethrow_exception(error);
         }
     }
-    for (const auto& part : m_thread_pairs) {
-        m_pairs.insert(m_pairs.end(), part.begin(), part.end());
+    if (threads > 1) {
+        for (const auto& part : m_thread_pairs) {
+            m_pairs.insert(m_pairs.end(), part.begin(), part.end());
+        }
     }
 }
 

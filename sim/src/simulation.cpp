@@ -240,24 +240,13 @@ void Simulation::step() {
     ++m_steps_since_origin;
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
     m_omega = spun_up_omega();
-    compute_forces(m_dt, stale);
-    // Second half kick; each thread sums the kinetic energy of its fixed range and flags a bad
-    // state for check_state() to name. Partial sums are added in thread order (reproducible for
-    // a fixed thread count). One test per particle suffices: a non-finite position fails the
-    // drum's bounds (every comparison with NaN is false), and a non-finite v or ω makes the
-    // kinetic sum non-finite, which fails the energy bound below.
-    bool bad = false;
-#pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : bad)
-    {
-        const int thread = threads > 1 ? omp_get_thread_num() : 0;
-        const auto [begin, end] = particle_range(thread);
-        ForceAccount& a = m_accounts[static_cast<std::size_t>(thread)];
-        const double start = timed ? omp_get_wtime() : 0.0;
-        bad = bad | second_kick(begin, end, a.kinetic);
-        if (timed) {
-            a.busy += omp_get_wtime() - start;
-        }
-    }
+    // The second half kick runs inside the force region (compute_forces, finish): each thread
+    // sums the kinetic energy of its range and flags a bad state for check_state() to name.
+    // Partial sums are added in thread order (reproducible for a fixed thread count). One test
+    // per particle suffices: a non-finite position fails the drum's bounds (every comparison
+    // with NaN is false), and a non-finite v or ω makes the kinetic sum non-finite, which fails
+    // the energy bound below.
+    const bool bad = compute_forces(m_dt, stale, true);
     double kinetic = 0;
     for (const ForceAccount& a : m_accounts) {
         kinetic += a.kinetic;

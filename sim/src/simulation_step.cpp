@@ -102,7 +102,7 @@ void Simulation::reset_forces() {
 // contact touches its own particle only). An error inside the region is caught per thread and
 // rethrown after it, the first thread's first. The forces start from gravity alone (set by
 // reset_forces() or by the step's drift pass).
-void Simulation::compute_forces(double dt, bool stale_list) {
+bool Simulation::compute_forces(double dt, bool stale_list, bool finish) {
     const int threads = m_threads;
     const bool rebuild = stale_list;
     if (rebuild) {
@@ -123,7 +123,8 @@ void Simulation::compute_forces(double dt, bool stale_list) {
         }
         rebuild_pairs(); // and the thread split (pack_contacts)
     }
-#pragma omp parallel num_threads(threads) if (threads > 1)
+    bool bad = false;
+#pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : bad)
     {
         const int t = threads > 1 ? omp_get_thread_num() : 0;
         ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
@@ -143,11 +144,15 @@ void Simulation::compute_forces(double dt, bool stale_list) {
         if (!a.failure) {
             wall_range(i0, i1, a, dt);
         }
+        if (finish && !a.failure) {
+            bad = bad | second_kick(i0, i1, a.kinetic);
+        }
         if (timed) {
             a.busy += omp_get_wtime() - start;
         }
     }
     merge_accounts();
+    return bad;
 }
 
 // Two passes: the candidates that touch or were touching are listed first (positions, radii

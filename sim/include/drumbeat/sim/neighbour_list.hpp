@@ -102,6 +102,7 @@ private:
     std::vector<std::uint32_t> m_cell_start;
     std::vector<std::uint32_t> m_cell_items;
     std::vector<std::uint32_t> m_cell_of;
+    std::vector<std::uint32_t> m_cell_counts; // per thread and cell: items, then first slot
     std::vector<std::array<double, 4>> m_cell_xr;
     std::vector<PairIJ> m_previous;
     std::vector<std::uint32_t> m_sorted_previous;

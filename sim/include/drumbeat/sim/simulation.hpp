@@ -210,7 +210,13 @@ private:
                     double limit2) noexcept;
     /// Second half kick of [begin, end): kinetic = Σ m v² + I ω²; true if one left the drum.
     bool second_kick(std::size_t begin, std::size_t end, double& kinetic) noexcept;
-    void compute_forces(double dt, bool stale_list); ///< stale_list: rebuild the neighbours
+    /// The forces of the current positions; stale_list: rebuild the neighbours first. With
+    /// finish, each thread then gives its particles the step's second half kick (second_kick)
+    /// in the same parallel region, as soon as their walls are done: a particle's force is final
+    /// once its own thread has added the other threads' buffers and its wall contacts. Returns
+    /// whether a particle left the drum (false without finish); the kinetic sums are in the
+    /// accounts. A failure met by one thread stops its loops only: the state is then mid-step.
+    bool compute_forces(double dt, bool stale_list, bool finish = false);
     void rebuild_pairs();
     void prepare_accounts();
     void split_pairs();
