@@ -212,10 +212,8 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
 
     // Counting sort of the particles by cell, items within a cell in increasing index. With
     // several threads each bins and places its own range of particles (the one it scans
-    // below), so the cell data a thread reads were written by its own core: read across cores
-    // right after the other core wrote them, the first scan of a build ran ~35 % slower per
-    // item (docs/PERFORMANCE.md, session 8). Thread t's items of a cell follow those of the
-    // threads before it, so the order is the one-thread order.
+    // below); thread t's items of a cell follow those of the threads before it, so the order
+    // is the one-thread order.
     const int threads = m_threads;
     const auto n_threads = static_cast<std::size_t>(threads);
     m_cell_of.resize(n);
@@ -267,7 +265,7 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
         }
 #pragma omp barrier
         // Threads scan their ranges of i; concatenated in order the list is the one-thread list.
-        auto& part = threads > 1 ? m_thread_pairs[t] : m_pairs;
+        auto& part = threads > 1 ? m_thread_pairs[t].pairs : m_pairs;
         part.clear();
         scan_cells(grid, i0, i1, part, errors[t]);
     }
@@ -278,7 +276,7 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
     }
     if (threads > 1) {
         for (const auto& part : m_thread_pairs) {
-            m_pairs.insert(m_pairs.end(), part.begin(), part.end());
+            m_pairs.insert(m_pairs.end(), part.pairs.begin(), part.pairs.end());
         }
     }
 }

@@ -107,7 +107,13 @@ private:
     std::vector<PairIJ> m_previous;
     std::vector<std::uint32_t> m_sorted_previous;
     int m_threads = 1;
-    std::vector<std::vector<PairIJ>> m_thread_pairs;
+    /// A thread's pairs during build(), on cache lines of its own: adjacent vectors shared a
+    /// line, and each push_back of one thread (writing its end pointer) evicted the other's
+    /// (false sharing: the threaded scan ran ~35 % slower per item; docs/PERFORMANCE.md).
+    struct alignas(64) ThreadPairs {
+        std::vector<PairIJ> pairs;
+    };
+    std::vector<ThreadPairs> m_thread_pairs;
 };
 
 /// The O(N²) oracle: same definition and order as NeighbourList::build().

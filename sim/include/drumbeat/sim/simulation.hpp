@@ -195,7 +195,10 @@ private:
     /// The records of the pair contacts open in one thread's range of the pair list
     /// (simulation_contacts.cpp): dense, in pair order after each rebuild (so the pair loop
     /// walks them forwards), new contacts in released slots or at the end until the next one.
-    struct ContactTable {
+    /// One cache line or more each: the tables of two threads side by side shared a line, and
+    /// every acquire/release of one thread (writing its vectors' ends) evicted the other
+    /// thread's copy of its records' pointer (false sharing).
+    struct alignas(64) ContactTable {
         std::vector<TrackedContact> records;
         std::vector<std::uint32_t> released;
         std::uint32_t acquire();
