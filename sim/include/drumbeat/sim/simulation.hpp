@@ -315,6 +315,16 @@ private:
     std::vector<std::array<TrackedWallContact, kWallCount>> m_wall_contacts;
     /// Bit w set: wall contact w of the particle is open (the walls' m_pair_slot).
     std::vector<std::uint8_t> m_wall_active;
+    /// sort_particles() gathers into these and swaps them with the state's arrays.
+    struct SortScratch {
+        std::vector<std::vector<Vec3>> vec3;
+        std::vector<std::vector<double>> real;
+        std::vector<std::uint8_t> species;
+        std::vector<std::uint32_t> id;
+        std::vector<std::array<TrackedWallContact, kWallCount>> walls;
+        std::vector<std::uint8_t> wall_active;
+    };
+    SortScratch m_sort_scratch;
     EventCollector m_events;
     int m_threads = 1;
     std::vector<ForceAccount> m_accounts;      ///< one per thread
