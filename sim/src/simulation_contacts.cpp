@@ -10,6 +10,7 @@
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/thread_range.hpp"
 
+#include <exception>
 #include <fmt/format.h>
 
 namespace drumbeat::sim {
@@ -100,15 +101,28 @@ void Simulation::pack_contacts(std::span<TrackedContact* const> source) {
     }
     split_pairs();
     m_contact_tables.resize(threads);
+    // Each thread copies the records of its own range (its table is then in its cache, and
+    // mostly read from its own old table).
+    std::vector<std::exception_ptr> errors(threads);
+#pragma omp parallel for num_threads(m_threads) if (m_threads > 1) schedule(static, 1)
     for (std::size_t t = 0; t < threads; ++t) {
-        ContactTable& table = m_contact_tables[t];
-        table.records.clear();
-        table.released.clear();
-        for (std::size_t k = m_pair_split[t]; k < m_pair_split[t + 1]; ++k) {
-            if (source[k] != nullptr) {
-                m_pair_slot[k] = static_cast<std::int32_t>(table.records.size());
-                table.records.push_back(*source[k]);
+        try {
+            ContactTable& table = m_contact_tables[t];
+            table.records.clear();
+            table.released.clear();
+            for (std::size_t k = m_pair_split[t]; k < m_pair_split[t + 1]; ++k) {
+                if (source[k] != nullptr) {
+                    m_pair_slot[k] = static_cast<std::int32_t>(table.records.size());
+                    table.records.push_back(*source[k]);
+                }
             }
+        } catch (...) {
+            errors[t] = std::current_exception();
+        }
+    }
+    for (const auto& error : errors) {
+        if (error) {
+            std::rethrow_exception(error);
         }
     }
 }
@@ -141,8 +155,6 @@ void Simulation::repack_contacts() {
 // previous_index(); an open contact missing from the new list (cannot happen while the skin
 // criterion holds) is closed here with its current geometry.
 void Simulation::rebuild_pairs() {
-    const auto old_pairs = m_neighbours.pairs();
-    m_scratch_pairs.assign(old_pairs.begin(), old_pairs.end());
     m_scratch_slots.swap(m_pair_slot);
     m_scratch_tables.swap(m_contact_tables);
     m_scratch_split = m_pair_split;
@@ -160,10 +172,11 @@ void Simulation::rebuild_pairs() {
             old_record[p] = nullptr; // carried
         }
     }
-    for (std::size_t p = 0; p < m_scratch_pairs.size(); ++p) {
+    const auto old_pairs = m_neighbours.previous_pairs();
+    for (std::size_t p = 0; p < old_record.size(); ++p) {
         TrackedContact* c = old_record[p];
         if (c != nullptr && c->history.active) {
-            const auto [i, j] = m_scratch_pairs[p];
+            const auto [i, j] = old_pairs[p];
             const Vec3 d = m_x[j] - m_x[i];
             process_pair(i, j, d, d.squaredNorm(), *c, m_dt, m_accounts[0]);
             if (c->history.active) {

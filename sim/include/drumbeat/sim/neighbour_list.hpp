@@ -61,6 +61,10 @@ public:
     /// relabelled into the new indices, in the same order (so history arrays stay aligned).
     [[nodiscard]] std::span<const PairIJ> pairs() const { return m_pairs; }
 
+    /// The list before the last build(), as pairs() returned it then (what previous_index()
+    /// refers to); empty before the second build.
+    [[nodiscard]] std::span<const PairIJ> previous_pairs() const { return m_previous; }
+
     /// For each pair k of the current list, the index of the same (i, j) in the previous list, or
     /// −1 (new pair). Empty before the first build; all −1 after the first build.
     [[nodiscard]] std::span<const std::int32_t> previous_index() const { return m_previous_index; }

@@ -309,7 +309,6 @@ private:
     std::vector<ContactTable> m_scratch_tables;
     std::vector<std::int32_t> m_scratch_slots;
     std::vector<std::size_t> m_scratch_split;
-    std::vector<PairIJ> m_scratch_pairs;
     std::vector<TrackedContact*> m_scratch_source;
     std::vector<TrackedContact*> m_scratch_old_records;
     std::vector<std::array<TrackedWallContact, kWallCount>> m_wall_contacts;
