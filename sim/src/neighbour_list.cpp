@@ -88,14 +88,14 @@ void NeighbourList::build(std::span<const Eigen::Vector3d> x, std::span<const do
     const bool had_list = m_built;
     const bool previous_sorted = m_pairs_sorted;
     m_previous.swap(m_pairs); // the current list becomes the previous one
-    build_pairs(x, radius);
+    m_x_at_build.resize(x.size());
+    build_pairs(x, radius); // and copies x into m_x_at_build
     m_pairs_sorted = true;
     if (had_list) {
         merge_previous(m_previous, previous_sorted);
     } else {
         m_previous_index.assign(m_pairs.size(), -1);
     }
-    m_x_at_build.assign(x.begin(), x.end());
     m_built = true;
     ++m_builds;
 }
@@ -172,10 +172,11 @@ void scan_cells(const CellScan& g, std::size_t i0, std::size_t i1, std::vector<P
 
 void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
                                 std::span<const double> radius) {
-    m_pairs.clear();
     m_last_cell_size = 0.0;
     const std::size_t n = x.size();
     if (n < 2) {
+        m_pairs.clear();
+        std::copy(x.begin(), x.end(), m_x_at_build.begin());
         return;
     }
     Eigen::Vector3d lo = x[0];
@@ -222,7 +223,8 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
     m_cell_items.resize(n);
     m_cell_xr.resize(n);
     m_thread_pairs.resize(n_threads);
-    std::vector<std::exception_ptr> errors(n_threads);
+    m_part_offset.assign(n_threads + 1, 0);
+    std::vector<std::exception_ptr> errors(n_threads + 1);
     const CellScan grid{
         x,    radius, m_cell_of.data(), m_cell_start.data(), m_cell_items.data(), m_cell_xr.data(),
         dims, m_skin};
@@ -268,15 +270,33 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
         auto& part = threads > 1 ? m_thread_pairs[t].pairs : m_pairs;
         part.clear();
         scan_cells(grid, i0, i1, part, errors[t]);
+        // Each thread also writes what the step's threads read of this build afterwards: the
+        // positions of its particles (needs_rebuild, every step) and its part of the list.
+        std::copy(x.begin() + static_cast<std::ptrdiff_t>(i0),
+                  x.begin() + static_cast<std::ptrdiff_t>(i1),
+                  m_x_at_build.begin() + static_cast<std::ptrdiff_t>(i0));
+        if (threads > 1) {
+#pragma omp barrier
+#pragma omp single
+            {
+                try {
+                    for (std::size_t u = 0; u < n_threads; ++u) {
+                        m_part_offset[u + 1] = m_part_offset[u] + m_thread_pairs[u].pairs.size();
+                    }
+                    m_pairs.resize(m_part_offset[n_threads]); // value-initialises growth only
+                } catch (...) {
+                    errors[n_threads] = std::current_exception();
+                }
+            }
+            if (!errors[n_threads]) {
+                std::copy(part.begin(), part.end(),
+                          m_pairs.begin() + static_cast<std::ptrdiff_t>(m_part_offset[t]));
+            }
+        }
     }
     for (const auto& error : errors) {
         if (error) {
             std::rethrow_exception(error);
-        }
-    }
-    if (threads > 1) {
-        for (const auto& part : m_thread_pairs) {
-            m_pairs.insert(m_pairs.end(), part.pairs.begin(), part.pairs.end());
         }
     }
 }

@@ -118,6 +118,7 @@ private:
         std::vector<PairIJ> pairs;
     };
     std::vector<ThreadPairs> m_thread_pairs;
+    std::vector<std::size_t> m_part_offset; ///< where thread t's pairs start in m_pairs
 };
 
 /// The O(N²) oracle: same definition and order as NeighbourList::build().
