@@ -10,6 +10,7 @@
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/thread_range.hpp"
 
+#include <algorithm>
 #include <exception>
 #include <fmt/format.h>
 
@@ -101,8 +102,9 @@ void Simulation::pack_contacts(std::span<TrackedContact* const> source) {
     }
     split_pairs();
     m_contact_tables.resize(threads);
+    m_pair_reach.resize(threads);
     // Each thread copies the records of its own range (its table is then in its cache, and
-    // mostly read from its own old table).
+    // mostly read from its own old table), and finds the particles its pairs reach.
     std::vector<std::exception_ptr> errors(threads);
 #pragma omp parallel for num_threads(m_threads) if (m_threads > 1) schedule(static, 1)
     for (std::size_t t = 0; t < threads; ++t) {
@@ -116,6 +118,7 @@ void Simulation::pack_contacts(std::span<TrackedContact* const> source) {
                     table.records.push_back(*source[k]);
                 }
             }
+            find_pair_reach(t);
         } catch (...) {
             errors[t] = std::current_exception();
         }
@@ -125,6 +128,17 @@ void Simulation::pack_contacts(std::span<TrackedContact* const> source) {
             std::rethrow_exception(error);
         }
     }
+}
+
+void Simulation::find_pair_reach(std::size_t t) {
+    const auto pairs = m_neighbours.pairs();
+    std::size_t low = m_x.size();
+    std::size_t high = 0;
+    for (std::size_t k = m_pair_split[t]; k < m_pair_split[t + 1]; ++k) {
+        low = std::min<std::size_t>(low, pairs[k].i); // i < j
+        high = std::max<std::size_t>(high, pairs[k].j + std::size_t{1});
+    }
+    m_pair_reach[t] = {std::min(low, high), high};
 }
 
 void Simulation::records_by_pair(std::span<const std::int32_t> slots,

@@ -101,6 +101,9 @@ void Simulation::sort_particles() {
         }
     }
     m_neighbours.apply_permutation(relabel);
+    for (std::size_t t = 0; t < m_pair_reach.size(); ++t) {
+        find_pair_reach(t); // the same pairs under new labels
+    }
     ++m_sorts;
 }
 
@@ -375,11 +378,14 @@ inline void Simulation::scatter_lane(const ContactBatch& b, std::size_t l, std::
     account(episode, f, point, pair, ids, a);
 }
 
+// Thread t ≥ 1 wrote its pair forces only within m_pair_reach[t] (zero elsewhere): the sum
+// reads that span of its buffer, and clears what it read.
 void Simulation::add_thread_forces(std::size_t begin, std::size_t end) {
     const Vec3 zero = Vec3::Zero();
     for (std::size_t t = 1; t < m_accounts.size(); ++t) {
         ForceAccount& a = m_accounts[t];
-        for (std::size_t i = begin; i < end; ++i) {
+        const auto [low, high] = m_pair_reach[t];
+        for (std::size_t i = std::max(begin, low); i < std::min(end, high); ++i) {
             m_f[i] += a.own_force[i];
             m_t[i] += a.own_torque[i];
             a.own_force[i] = zero;

@@ -223,6 +223,7 @@ private:
     void rebuild_pairs();
     void prepare_accounts();
     void split_pairs();
+    void find_pair_reach(std::size_t t); ///< m_pair_reach[t] from the list and the split
     /// Splits the pair list for the thread count and moves the records of the open contacts
     /// (source[k]: pair k's record, or null) into one table per thread, in pair order.
     void pack_contacts(std::span<TrackedContact* const> source);
@@ -329,8 +330,11 @@ private:
     std::vector<ForceAccount> m_accounts;      ///< one per thread
     std::vector<std::size_t> m_pair_split;     ///< thread t takes pairs [split[t], split[t+1])
     std::vector<std::size_t> m_particle_split; ///< and particles [split[t], split[t+1])
-    std::vector<double> m_shares;              ///< of the work per thread, Σ = 1
-    bool m_equal_shares = true;                ///< the fixed split (integer boundaries)
+    /// The particles thread t's pairs reach: [first, second) holds every i and j of its range,
+    /// so its force buffer is zero outside (add_thread_forces() reads that span only).
+    std::vector<std::pair<std::size_t, std::size_t>> m_pair_reach;
+    std::vector<double> m_shares; ///< of the work per thread, Σ = 1
+    bool m_equal_shares = true;   ///< the fixed split (integer boundaries)
 
     double m_time = 0;
     double m_time_origin = 0;
