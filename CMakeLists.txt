@@ -21,6 +21,7 @@ option(DRUMBEAT_NATIVE "Compile for the build machine's CPU (-march=native)" OFF
 
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
+include(cmake/Sanitizers.cmake)
 
 # Where the shipped scenes live, for tests and --check defaults.
 set(DRUMBEAT_SOURCE_DIR ${PROJECT_SOURCE_DIR})
