@@ -10,43 +10,7 @@
 namespace drumbeat::analyzer {
 
 bool is_loopback_endpoint(std::string_view endpoint) {
-    if (endpoint.starts_with("ipc://") || endpoint.starts_with("inproc://")) {
-        return true;
-    }
-    if (!endpoint.starts_with("tcp://")) {
-        return false;
-    }
-    const std::string_view rest = endpoint.substr(6);
-    std::string_view host;
-    if (rest.starts_with("[")) {
-        const auto close = rest.find(']');
-        if (close == std::string_view::npos) {
-            return false;
-        }
-        host = rest.substr(1, close - 1);
-        return host == "::1" && rest.substr(close + 1).starts_with(":");
-    }
-    const auto colon = rest.rfind(':');
-    if (colon == std::string_view::npos) {
-        return false;
-    }
-    host = rest.substr(0, colon);
-    if (host == "localhost") {
-        return true;
-    }
-    // 127.a.b.c with decimal octets.
-    if (!host.starts_with("127.")) {
-        return false;
-    }
-    int dots = 0;
-    for (const char c : host) {
-        if (c == '.') {
-            ++dots;
-        } else if (c < '0' || c > '9') {
-            return false;
-        }
-    }
-    return dots == 3;
+    return recorder::StreamEndpoint::is_local(endpoint);
 }
 
 struct QueryServer::Impl {
@@ -60,13 +24,7 @@ QueryServer::QueryServer(QueryService& service, QueryServerOptions options)
     if (!bind.starts_with("inproc://")) {
         recorder::StreamEndpoint::check_address(bind, true, "--bind");
     }
-    if (!m_options.allow_remote && !is_loopback_endpoint(bind)) {
-        throw ConfigError("--bind", fmt::format("'{}' is reachable from other machines; allowed: "
-                                                "tcp://127.0.0.1:PORT, tcp://localhost:PORT, "
-                                                "tcp://[::1]:PORT, ipc://PATH — or pass "
-                                                "--allow-remote",
-                                                bind));
-    }
+    recorder::StreamEndpoint::check_bind(bind, m_options.allow_remote, "--bind");
     auto& s = m_impl->socket;
     s.set(zmq::sockopt::linger, 0);
     s.set(zmq::sockopt::maxmsgsize, kMaxMessageBytes);
@@ -74,7 +32,7 @@ QueryServer::QueryServer(QueryService& service, QueryServerOptions options)
         s.set(zmq::sockopt::ipv6, 1);
     }
     try {
-        s.bind(bind);
+        s.bind(recorder::StreamEndpoint::bind_address(bind));
     } catch (const zmq::error_t& e) {
         throw IoError(fmt::format("cannot bind '{}': {}", bind, e.what()));
     }

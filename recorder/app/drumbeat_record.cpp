@@ -1,10 +1,12 @@
 // drumbeat-record --listen ENDPOINT --out RUN.h5 [--timeout S] [--wait S] [--forward pub:ENDPOINT]
+//                 [--allow-remote]
 //
 // Binds a PULL socket at ENDPOINT, records one streamed run through the file sink (the file is
 // the one `drumbeat-sim --out` writes), checks the bye totals and prints a summary
-// (docs/RECORDER_STREAMS.md "Streams"). Exit codes: 0 the run is complete and every total
-// matches; 2 bad options or an output that cannot be written; 1 anything else (incomplete run,
-// mismatch, sender died, signal, no run received).
+// (docs/RECORDER_STREAMS.md "Streams"). Binds loopback and ipc only, unless --allow-remote.
+// Exit codes: 0 the run is complete and every total matches; 2 bad options or an output that
+// cannot be written (also when writing fails during the run: a full disk); 1 anything else
+// (incomplete run, mismatch, sender died, signal, no run received).
 #include "drumbeat/recorder/fan_out_sink.hpp"
 #include "drumbeat/recorder/file_sink.hpp"
 #include "drumbeat/recorder/stream_endpoint.hpp"
@@ -16,6 +18,8 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <csignal>
 #include <filesystem>
 #include <fmt/format.h>
@@ -75,6 +79,7 @@ int run(int argc, char** argv) {
     double wait_s = -1.0;
     std::string forward;
     int hwm = 64;
+    bool allow_remote = false;
     app.add_option("--listen", listen,
                    "endpoint to bind a PULL socket at: tcp://HOST:PORT, tcp://127.0.0.1:* (the "
                    "port is printed), ipc:///PATH")
@@ -88,6 +93,9 @@ int run(int argc, char** argv) {
     app.add_option("--forward", forward,
                    "also forward the run to live viewers: pub:ENDPOINT (best effort, binds)");
     app.add_option("--hwm", hwm, "receive high-water mark in messages")->capture_default_str();
+    app.add_flag("--allow-remote", allow_remote,
+                 "allow --listen and --forward to bind an address reachable from other machines "
+                 "(default: loopback and ipc only)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -100,10 +108,13 @@ int run(int argc, char** argv) {
     try {
         options.silence_timeout = seconds_option(timeout_s, "--timeout", false);
         options.hello_timeout = seconds_option(wait_s, "--wait", true);
+        recorder::StreamEndpoint::check_address(listen, true, "--listen");
+        recorder::StreamEndpoint::check_bind(listen, allow_remote, "--listen");
         check_output(out);
         recorder::StreamReceiverOptions ro;
         ro.endpoint = listen;
         ro.mode = recorder::ReceiveMode::pull_bind;
+        ro.allow_remote = allow_remote;
         ro.high_water_mark = hwm;
         ro.log_name = "drumbeat-record";
         receiver = std::make_unique<recorder::StreamReceiver>(ro);
@@ -115,7 +126,10 @@ int run(int argc, char** argv) {
                                                            "that binds, for live viewers)",
                                                            forward));
             }
-            auto pub = std::make_unique<recorder::StreamSink>(spec, recorder::StreamSinkOptions{});
+            recorder::StreamEndpoint::check_bind(spec.address, allow_remote, "--forward");
+            recorder::StreamSinkOptions fo;
+            fo.allow_remote = allow_remote;
+            auto pub = std::make_unique<recorder::StreamSink>(spec, fo);
             fmt::print(stderr, "drumbeat-record: forwarding on pub:{}\n", pub->endpoint());
             sinks.add(std::move(pub));
         }
@@ -133,10 +147,20 @@ int run(int argc, char** argv) {
 
     recorder::StreamRecorder recorder(*receiver, sinks, options);
     const recorder::RecordResult result = recorder.run(g_stop);
-    if (result.end == recorder::RecordEnd::sink_error && result.events == 0 && result.frames == 0) {
-        // The file could not even be created: an unwritable output.
+    if (result.end == recorder::RecordEnd::sink_error) {
+        // The output failed (not creatable, or a full disk during the run). The receiver is
+        // closed, so the sender has stopped; the file sink has closed what HDF5 let it close.
+        // HDF5 1.10.8 keeps a file whose close failed in its id table and its atexit handler
+        // then crashes closing it again (docs/RECORDER.md): leave without atexit handlers.
         fmt::print(stderr, "drumbeat-record: error: {}\n", result.message);
-        return 2;
+        if (result.events > 0 || result.frames > 0) {
+            fmt::print(stderr, "drumbeat-record: {}\n", recorder::summary_line(result));
+            fmt::print(stderr, "drumbeat-record: wrote INCOMPLETE {} (what was flushed before the "
+                               "failure)\n",
+                       out);
+        }
+        std::fflush(nullptr);
+        std::_Exit(2);
     }
     const bool wrote = result.end != recorder::RecordEnd::no_hello;
     fmt::print(stderr, "drumbeat-record: {}\n", recorder::summary_line(result));

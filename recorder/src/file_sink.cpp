@@ -200,6 +200,9 @@ struct FileSink::Impl {
     }
 
     void finish(const RunStatus& status) {
+        if (!status.complete && !status.reason.empty()) {
+            writer->set_stop_reason(status.reason); // /meta stop_reason, flushed just below
+        }
         // Flush first: a full disk shows here, before complete = 1 is ever set.
         writer->flush();
         if (status.complete) {

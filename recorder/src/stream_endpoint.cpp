@@ -50,6 +50,74 @@ void StreamEndpoint::check_address(std::string_view address, bool binds, std::st
     }
 }
 
+bool StreamEndpoint::is_local(std::string_view address) {
+    if (address.starts_with("ipc://") || address.starts_with("inproc://")) {
+        return true;
+    }
+    if (!address.starts_with("tcp://")) {
+        return false;
+    }
+    const std::string_view rest = address.substr(6);
+    if (rest.starts_with("[")) {
+        const auto close = rest.find(']');
+        return close != std::string_view::npos && rest.substr(1, close - 1) == "::1" &&
+               rest.substr(close + 1).starts_with(":");
+    }
+    const auto colon = rest.rfind(':');
+    if (colon == std::string_view::npos) {
+        return false;
+    }
+    const std::string_view host = rest.substr(0, colon);
+    if (host == "localhost") {
+        return true;
+    }
+    // 127.A.B.C with decimal octets (each 0..255).
+    if (!host.starts_with("127.")) {
+        return false;
+    }
+    int dots = 0;
+    unsigned octet = 0;
+    std::size_t digits = 0;
+    for (const char c : host) {
+        if (c == '.') {
+            if (digits == 0) {
+                return false;
+            }
+            ++dots;
+            octet = 0;
+            digits = 0;
+        } else if (c >= '0' && c <= '9') {
+            octet = octet * 10 + static_cast<unsigned>(c - '0');
+            if (++digits > 3 || octet > 255) {
+                return false;
+            }
+        } else {
+            return false;
+        }
+    }
+    return dots == 3 && digits > 0;
+}
+
+void StreamEndpoint::check_bind(std::string_view address, bool allow_remote,
+                                std::string_view option) {
+    if (allow_remote || is_local(address)) {
+        return;
+    }
+    throw ConfigError(std::string(option),
+                      "'" + std::string(address) +
+                          "' is reachable from other machines; allowed: tcp://127.0.0.1:PORT, "
+                          "tcp://localhost:PORT, tcp://[::1]:PORT, ipc://PATH — or pass "
+                          "--allow-remote");
+}
+
+std::string StreamEndpoint::bind_address(std::string_view address) {
+    constexpr std::string_view kLocalhost = "tcp://localhost:";
+    if (address.starts_with(kLocalhost)) {
+        return "tcp://127.0.0.1:" + std::string(address.substr(kLocalhost.size()));
+    }
+    return std::string(address);
+}
+
 StreamEndpoint StreamEndpoint::parse(std::string_view spec) {
     StreamEndpoint out;
     std::string_view address = spec;

@@ -44,6 +44,10 @@ struct StreamReceiver::Impl {
     explicit Impl(StreamReceiverOptions o) : options(std::move(o)), decoder(options.limits) {
         const bool pull = options.mode == ReceiveMode::pull_bind;
         StreamEndpoint::check_address(options.endpoint, pull, "stream receiver endpoint");
+        if (pull) {
+            StreamEndpoint::check_bind(options.endpoint, options.allow_remote,
+                                       "stream receiver endpoint");
+        }
         if (options.high_water_mark <= 0) {
             throw ConfigError("", "stream receiver option high_water_mark = " +
                                       std::to_string(options.high_water_mark) +
@@ -54,8 +58,11 @@ struct StreamReceiver::Impl {
             socket.set(zmq::sockopt::rcvhwm, options.high_water_mark);
             socket.set(zmq::sockopt::linger, 0);
             socket.set(zmq::sockopt::maxmsgsize, largest_part(options.limits));
+            if (options.endpoint.starts_with("tcp://[")) {
+                socket.set(zmq::sockopt::ipv6, 1);
+            }
             if (pull) {
-                socket.bind(options.endpoint);
+                socket.bind(StreamEndpoint::bind_address(options.endpoint));
             } else {
                 if (options.subscriptions.empty()) {
                     socket.set(zmq::sockopt::subscribe, "");

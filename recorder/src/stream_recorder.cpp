@@ -292,8 +292,10 @@ RecordResult StreamRecorder::run(const std::atomic<bool>& stop) {
                 last_message = Clock::now();
             }
         }
+        // Closing tells a lossless sender that everything arrived (after the bye) or, before
+        // it, that this recording has stopped: its next send fails at once.
+        m_receiver.close();
         if (finished) {
-            m_receiver.close(); // tells a lossless sender that everything arrived
             judge_bye(r);
         } else if (r.end == RecordEnd::no_hello) {
             r.message += "; nothing was recorded";
@@ -302,6 +304,7 @@ RecordResult StreamRecorder::run(const std::atomic<bool>& stop) {
             session.finish(r.end == RecordEnd::complete, r.message);
         }
     } catch (const drumbeat::Error& e) {
+        m_receiver.close(); // the sender stops at once instead of filling its queue
         r.end = RecordEnd::sink_error;
         r.message = std::string("writing failed: ") + e.what();
         if (session.open()) {

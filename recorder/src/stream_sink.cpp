@@ -5,6 +5,8 @@
 #include "drumbeat/schema/wire_encoder.hpp"
 #include "zmq_transport.hpp"
 
+#include <array>
+#include <cerrno>
 #include <span>
 #include <thread>
 
@@ -53,6 +55,9 @@ struct StreamSink::Impl {
     std::optional<schema::WireEncoder> encoder;
     schema::RunMeta meta; // kept in PUB mode for repeated hellos
     bool ended = false;
+    bool stopped = false;       // PUSH: gave up after the stop flag (StreamSinkOptions::stop)
+    bool failed = false;        // a send threw IoError: end_run only closes
+    bool receiver_left = false; // PUSH: the monitor saw the receiver close its connection
     Clock::time_point last_hello{};
 
     schema::EventBatch pending;
@@ -63,13 +68,19 @@ struct StreamSink::Impl {
     Impl(const StreamEndpoint& endpoint, const StreamSinkOptions& o) : spec(endpoint), options(o) {
         check_options(options);
         const bool pub = spec.mode == StreamMode::pub_bind;
+        if (pub) {
+            StreamEndpoint::check_bind(spec.address, options.allow_remote, "stream endpoint");
+        }
         try {
             socket = zmq::socket_t(context, pub ? zmq::socket_type::pub : zmq::socket_type::push);
             socket.set(zmq::sockopt::sndhwm, options.high_water_mark);
             socket.set(zmq::sockopt::linger, detail::to_zmq_ms(options.linger));
-            socket.set(zmq::sockopt::sndtimeo, pub ? 0 : detail::to_zmq_ms(options.send_timeout));
+            socket.set(zmq::sockopt::sndtimeo, 0); // PUSH waits in push_send (poll), PUB never
+            if (spec.address.starts_with("tcp://[")) {
+                socket.set(zmq::sockopt::ipv6, 1);
+            }
             if (pub) {
-                socket.bind(spec.address);
+                socket.bind(StreamEndpoint::bind_address(spec.address));
             } else {
                 // Watch for the receiver closing its end: after the bye that is the only sign
                 // that everything arrived (see end_run).
@@ -88,6 +99,17 @@ struct StreamSink::Impl {
                           " '" + spec.address + "': " + e.what());
         }
         pending.events.reserve(options.batch_events);
+    }
+
+    /// Closes the monitor, the socket and the context (the last waits up to ZMQ_LINGER while
+    /// ZeroMQ delivers what is queued).
+    void close() {
+        if (monitor.handle() != nullptr) {
+            zmq_socket_monitor(socket.handle(), nullptr, 0);
+            monitor.close();
+        }
+        socket.close();
+        context.close();
     }
 
     void require_open(const char* what) const {
@@ -112,17 +134,31 @@ struct StreamSink::Impl {
     void send(schema::WireMessage&& message) {
         const bool pub = spec.mode == StreamMode::pub_bind;
         const std::uint64_t bytes = message_bytes(message);
+        if (stopped) {
+            ++stats.dropped_after_stop;
+            return;
+        }
         bool queued = false;
         try {
-            queued = detail::send_message(socket, std::move(message), pub);
+            queued = pub ? detail::send_message(socket, message, true)
+                         : push_send(message, options.send_timeout);
         } catch (const zmq::error_t& e) {
+            failed = true;
             throw IoError("stream sink '" + spec.to_string() + "': send failed: " + e.what());
+        } catch (const IoError&) {
+            failed = true;
+            throw;
+        }
+        if (stopped) {
+            ++stats.dropped_after_stop;
+            return;
         }
         if (!queued) {
             if (pub) {
                 ++stats.not_queued;
                 return;
             }
+            failed = true;
             throw IoError("stream sink '" + spec.to_string() + "': the receiver took nothing for " +
                           std::to_string(options.send_timeout.count()) +
                           " ms (send_timeout); is drumbeat-record still running?");
@@ -131,16 +167,86 @@ struct StreamSink::Impl {
         stats.bytes += bytes;
     }
 
-    /// Counts the disconnections reported so far without waiting; with `wait` > 0, waits up to
-    /// that long for one more. Returns true if one came (while waiting).
-    bool disconnected(std::chrono::milliseconds wait) {
+    [[nodiscard]] bool stop_requested() const noexcept {
+        return options.stop != nullptr && options.stop->load();
+    }
+
+    /// PUSH: throws IoError once the receiver has closed its connection (a disconnection seen
+    /// by the monitor): it stopped recording, so nothing sent from now on would be recorded.
+    void require_receiver() {
         std::vector<zmq::message_t> parts;
-        while (detail::receive_message(monitor, parts, std::chrono::milliseconds(0))) {
+        while (!receiver_left &&
+               detail::receive_message(monitor, parts, std::chrono::milliseconds(0))) {
+            receiver_left = true;
+            socket.set(zmq::sockopt::linger, 0); // nothing queued can reach it any more
         }
-        if (wait.count() <= 0) {
-            return false;
+        if (receiver_left) {
+            throw IoError("stream sink '" + spec.to_string() +
+                          "': the receiver closed the connection during the run (drumbeat-record "
+                          "stops recording on a full disk, a signal or a silence timeout: see "
+                          "its log); the stream is incomplete");
         }
-        return detail::receive_message(monitor, parts, wait);
+    }
+
+    /// PUSH: queues `message`, waiting at the high-water mark for room, up to `timeout`
+    /// (negative: forever). Returns false on timeout. Sets `stopped` (and returns false) when it
+    /// would wait, or a signal interrupts the wait, while the stop flag is set. Throws IoError
+    /// at once when the receiver has closed its end, also while waiting.
+    bool push_send(schema::WireMessage& message, std::chrono::milliseconds timeout) {
+        const auto start = Clock::now();
+        for (;;) {
+            require_receiver();
+            if (detail::send_message(socket, message, true)) {
+                return true;
+            }
+            if (stop_requested()) {
+                stop_sending();
+                return false;
+            }
+            std::chrono::milliseconds wait{-1};
+            if (timeout.count() >= 0) {
+                const auto left = timeout - std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                Clock::now() - start);
+                if (left.count() <= 0) {
+                    return false;
+                }
+                wait = left;
+            }
+            std::array<zmq::pollitem_t, 2> items = {{{socket.handle(), 0, ZMQ_POLLOUT, 0},
+                                                     {monitor.handle(), 0, ZMQ_POLLIN, 0}}};
+            try {
+                zmq::poll(items.data(), items.size(), wait);
+            } catch (const zmq::error_t& e) {
+                if (e.num() != EINTR) {
+                    throw;
+                }
+                // A signal: the loop looks at the stop flag before waiting again.
+            }
+        }
+    }
+
+    /// Gives up sending for good (the caller is stopping): later messages are dropped and
+    /// closing does not wait for queued ones.
+    void stop_sending() {
+        stopped = true;
+        socket.set(zmq::sockopt::linger, 0);
+    }
+
+    /// Waits up to `wait` for the receiver to close its end; true if it did. A signal ends the
+    /// wait early (false).
+    bool receiver_closes(std::chrono::milliseconds wait) {
+        if (receiver_left) {
+            return true;
+        }
+        std::vector<zmq::message_t> parts;
+        try {
+            return detail::receive_message(monitor, parts, wait);
+        } catch (const zmq::error_t& e) {
+            if (e.num() == EINTR) {
+                return false;
+            }
+            throw;
+        }
     }
 
     void send_hello() {
@@ -263,6 +369,13 @@ void StreamSink::flush() {
 void StreamSink::end_run(const RunStatus& status) {
     Impl& s = *m_impl;
     s.require_open("end_run");
+    if (s.failed) {
+        // A send already threw (the receiver left or took nothing): no bye, no lingering.
+        s.ended = true;
+        s.socket.set(zmq::sockopt::linger, 0);
+        s.close();
+        return;
+    }
     s.send_pending();
     schema::StreamTotals totals;
     totals.complete = status.complete;
@@ -277,28 +390,39 @@ void StreamSink::end_run(const RunStatus& status) {
     const bool push = s.spec.mode == StreamMode::push_connect;
     bool queued = false;
     try {
-        if (push) {
-            s.disconnected(std::chrono::milliseconds(0)); // forget earlier reconnections
+        if (s.stopped) {
+            // Stopping: the bye goes out only if ZeroMQ takes it at once.
+            queued = detail::send_message(s.socket, bye, true);
+        } else if (push) {
+            queued = s.push_send(bye, s.options.bye_timeout);
+        } else {
+            s.socket.set(zmq::sockopt::sndtimeo, detail::to_zmq_ms(s.options.bye_timeout));
+            queued = detail::send_message(s.socket, bye, false);
         }
-        s.socket.set(zmq::sockopt::sndtimeo, detail::to_zmq_ms(s.options.bye_timeout));
-        queued = detail::send_message(s.socket, std::move(bye), false);
         // ZeroMQ has no delivery receipt, and a PULL that is behind (its queue at the high-water
         // mark) loses what it had buffered if the sender closes first (seen with libzmq 4.3 on
         // ipc and tcp). So the sender waits for the receiver to close its end, which a
         // recorder does once it has read the bye (and with it everything before it).
-        if (push && queued) {
-            s.stats.receiver_closed = s.disconnected(s.options.linger);
+        if (push && queued && !s.stopped) {
+            s.stats.receiver_closed = s.receiver_closes(s.options.linger);
         }
     } catch (const zmq::error_t& e) {
-        s.socket.close();
+        s.close();
         throw IoError("stream sink '" + s.spec.to_string() + "': sending bye failed: " + e.what());
+    } catch (const IoError&) {
+        s.close(); // the receiver left before the bye
+        throw;
     }
-    if (s.monitor.handle() != nullptr) {
-        zmq_socket_monitor(s.socket.handle(), nullptr, 0);
-        s.monitor.close();
+    s.close(); // waits while ZeroMQ delivers what is queued, for up to `linger`
+    if (s.stopped) {
+        if (!queued) {
+            ++s.stats.dropped_after_stop;
+        } else {
+            ++s.stats.messages;
+            s.stats.bytes += bytes;
+        }
+        return;
     }
-    s.socket.close();
-    s.context.close(); // waits while ZeroMQ delivers what is queued, for up to `linger`
     if (!queued) {
         throw IoError("stream sink '" + s.spec.to_string() +
                       "': the receiver did not take the bye "

@@ -14,27 +14,33 @@ void free_part(void* /*data*/, void* hint) noexcept {
 
 } // namespace
 
-bool send_message(zmq::socket_t& socket, schema::WireMessage&& message, bool dont_wait) {
+bool send_message(zmq::socket_t& socket, schema::WireMessage& message, bool dont_wait) {
     for (std::size_t k = 0; k < message.size(); ++k) {
-        auto owned = std::make_unique<schema::WirePart>(std::move(message[k]));
-        void* data = owned->data();
-        const std::size_t size = owned->size();
-        zmq::message_t part(data, size, &free_part, owned.get());
-        owned.release(); // ZeroMQ owns it now (free_part runs even if the send below fails)
         zmq::send_flags flags =
             k + 1 < message.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
         if (dont_wait) {
             flags = flags | zmq::send_flags::dontwait;
         }
-        const zmq::send_result_t sent = socket.send(part, flags);
-        if (!sent) {
-            if (k == 0) {
+        if (k == 0) {
+            // The first part (the type name, a few bytes) is copied, so that a send ZeroMQ does
+            // not take leaves `message` whole for a retry.
+            zmq::message_t first(message[0].data(), message[0].size());
+            if (!socket.send(first, flags)) {
                 return false;
             }
+            continue;
+        }
+        auto owned = std::make_unique<schema::WirePart>(std::move(message[k]));
+        void* data = owned->data();
+        const std::size_t size = owned->size();
+        zmq::message_t part(data, size, &free_part, owned.get());
+        owned.release(); // ZeroMQ owns it now (free_part runs even if the send below fails)
+        if (!socket.send(part, flags)) {
             // Cannot happen per ZeroMQ (a message is atomic once its first part is queued).
             throw zmq::error_t();
         }
     }
+    message.clear();
     return true;
 }
 

@@ -12,13 +12,13 @@
 
 namespace drumbeat::recorder::detail {
 
-/// Sends every part of `message`, handing each part's buffer to ZeroMQ without a copy (it is
-/// freed by ZeroMQ once sent). With `dont_wait` the call returns false instead of blocking when
-/// the socket cannot take the first part (PUSH at its high-water mark with dont_wait, or a send
-/// timeout elapsed); a PUB socket at its high-water mark drops the message and returns true, as
-/// ZeroMQ does. Once the first part is taken, the whole message is. Throws zmq::error_t on
-/// other errors.
-bool send_message(zmq::socket_t& socket, schema::WireMessage&& message, bool dont_wait);
+/// Sends every part of `message`, handing the buffers of parts 1.. to ZeroMQ without a copy
+/// (freed by ZeroMQ once sent; `message` is left empty). With `dont_wait` the call returns false
+/// instead of blocking when the socket cannot take the first part (PUSH at its high-water mark,
+/// or a send timeout elapsed); `message` is then left whole, for a retry. A PUB socket at its
+/// high-water mark drops the message and returns true, as ZeroMQ does. Once the first part is
+/// taken, the whole message is. Throws zmq::error_t on other errors (EINTR included).
+bool send_message(zmq::socket_t& socket, schema::WireMessage& message, bool dont_wait);
 
 /// Receives one multipart message if one arrives within `timeout` (negative: wait forever).
 /// Returns false on timeout. Throws zmq::error_t on socket errors.

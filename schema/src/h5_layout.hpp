@@ -17,6 +17,7 @@ inline constexpr const char* kFrameInterval = "frame_interval";     ///< f8, s
 inline constexpr const char* kSegmentInterval = "segment_interval"; ///< f8, s
 inline constexpr const char* kComplete = "complete";                ///< u1, 1 after close()
 inline constexpr const char* kEndTime = "end_time";                 ///< f8, s
+inline constexpr const char* kStopReason = "stop_reason"; ///< string, why a run did not finish
 inline constexpr const char* kEventCount = "event_count";           ///< u8
 inline constexpr const char* kFrameCount = "frame_count";           ///< u8
 inline constexpr const char* kLedgerCount = "ledger_count";         ///< u8

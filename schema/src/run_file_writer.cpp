@@ -352,6 +352,14 @@ void RunFileWriter::close(double end_time) {
     s.close_all();
 }
 
+void RunFileWriter::set_stop_reason(const std::string& reason) {
+    Impl& s = *m_impl;
+    s.require_open("set_stop_reason");
+    constexpr std::size_t kMaxBytes = 4096; // an attribute lives in the object header (64 KiB)
+    h5_write_string_attribute(s.meta.get(), L::kStopReason, reason.substr(0, kMaxBytes),
+                              s.where() + ", group /meta");
+}
+
 std::uint64_t RunFileWriter::event_count() const noexcept {
     return m_impl->events_total();
 }

@@ -39,6 +39,7 @@ struct Options {
     unsigned sort_every = 20;
     int threads = 0;
     std::string balance = "fixed";
+    bool allow_remote = false;
 };
 
 /// "drumbeat-sim: error: <file>: <pointer>: <message>" from a ConfigError whose message starts
@@ -76,6 +77,7 @@ int run(const Options& o) {
     run.sort_every = o.sort_every;
     run.threads = o.threads;
     run.balance_by_time = o.balance == "time";
+    run.allow_remote = o.allow_remote;
     return drumbeat::sim::app::run_job(run, scene);
 }
 
@@ -87,6 +89,9 @@ int main(int argc, char** argv) {
     app.add_option("scene", o.scene, "scene file (JSON, docs/SCENE_FORMAT.md)")->required();
     app.add_option("--out", o.out, "HDF5 run file to write");
     app.add_option("--stream", o.streams, "ZeroMQ endpoint to stream events to (repeatable)");
+    app.add_flag("--allow-remote", o.allow_remote,
+                 "let a --stream pub:ENDPOINT bind an address reachable from other machines "
+                 "(default: loopback and ipc only)");
     app.add_option("--duration", o.duration, "override time.duration (s)");
     app.add_option("--set", o.overrides, "override a scene key: KEY=VALUE (repeatable)");
     app.add_option("--impact-speed", o.impact_speed,

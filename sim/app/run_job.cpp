@@ -171,7 +171,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     auto watch_owner = std::make_unique<RunWatch>();
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
-    add_output_sinks(sinks, options.out, options.streams);
+    add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop);
 
     SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = options.sort_every;

@@ -19,6 +19,7 @@ struct RunOptions {
     unsigned sort_every = 20;         ///< spatial re-sort every N neighbour rebuilds (0 = off)
     int threads = 0;                  ///< OpenMP threads of the step; 0 = omp_get_max_threads()
     bool balance_by_time = false;     ///< SimulationOptions::balance_by_time (--balance time)
+    bool allow_remote = false;        ///< --allow-remote: a pub: stream may bind beyond loopback
 };
 
 int run_job(const RunOptions& options, const schema::Scene& scene);

@@ -35,16 +35,28 @@ void check_writable(const std::filesystem::path& path) {
 } // namespace
 
 void add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
-                      const std::vector<std::string>& streams) {
+                      const std::vector<std::string>& streams, bool allow_remote,
+                      const std::atomic<bool>* stop) {
+    std::vector<recorder::StreamEndpoint> specs;
+    for (const auto& spec : streams) {
+        specs.push_back(recorder::StreamEndpoint::parse(spec));
+        if (specs.back().mode == recorder::StreamMode::pub_bind) {
+            recorder::StreamEndpoint::check_bind(specs.back().address, allow_remote, "--stream");
+        }
+    }
     if (!out.empty()) {
         check_writable(out);
         sinks.add(std::make_unique<recorder::FileSink>(out));
     }
-    for (const auto& spec : streams) {
-        // Lossless streams block while the receiver is busy (backpressure), but a receiver that
-        // takes nothing for a minute is gone: stop with a clear error rather than hang.
+    for (const auto& spec : specs) {
+        // Lossless streams block while the receiver is busy (backpressure). A receiver that
+        // stops (drumbeat-record on a full disk, a signal, a silence timeout) or dies closes its
+        // connection and the next send fails at once; one that is alive but takes nothing for
+        // a minute is stuck: stop with a clear error rather than hang.
         recorder::StreamSinkOptions options;
-        options.send_timeout = std::chrono::seconds(60);
+        options.send_timeout = kStreamSendTimeout;
+        options.stop = stop;
+        options.allow_remote = allow_remote;
         sinks.add(std::make_unique<recorder::StreamSink>(spec, options));
     }
 }

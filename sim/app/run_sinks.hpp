@@ -4,12 +4,22 @@
 /// `--stream SPEC` (stream sink); with neither, events are counted and discarded.
 #include "drumbeat/recorder/fan_out_sink.hpp"
 
+#include <atomic>
+#include <chrono>
 #include <string>
 #include <vector>
 
 namespace drumbeat::sim::app {
 
+/// How long a lossless --stream waits for a receiver that takes nothing (StreamSinkOptions::
+/// send_timeout; docs/RECORDER_STREAMS.md "Recording a run").
+inline constexpr std::chrono::seconds kStreamSendTimeout{60};
+
+/// `allow_remote`: --allow-remote (a `pub:` stream may bind beyond loopback). `stop`: the run's
+/// SIGINT/SIGTERM flag: a stream blocked on its receiver gives up when it is set, so a signal
+/// stops the run cleanly.
 void add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
-                      const std::vector<std::string>& streams);
+                      const std::vector<std::string>& streams, bool allow_remote = false,
+                      const std::atomic<bool>* stop = nullptr);
 
 } // namespace drumbeat::sim::app

@@ -35,6 +35,22 @@ struct StreamEndpoint {
     /// allowed) or connects. Throws ConfigError as parse() does; `what` names the option.
     static void check_address(std::string_view address, bool binds, std::string_view what);
 
+    /// True for an address only this machine can reach: ipc://, inproc://, tcp://127.A.B.C:PORT
+    /// (decimal octets), tcp://localhost:PORT and tcp://[::1]:PORT (PORT may be '*').
+    [[nodiscard]] static bool is_local(std::string_view address);
+
+    /// The one rule of every socket drumbeat binds (drumbeat-record --listen and --forward,
+    /// drumbeat-sim --stream pub:, drumbeat-analyze live --listen and serve --bind): loopback and
+    /// ipc by default; an address reachable from other machines (tcp://0.0.0.0, tcp://*, an
+    /// interface name or address) only with `allow_remote`. Throws ConfigError with pointer
+    /// `option` naming the address and what is allowed.
+    static void check_bind(std::string_view address, bool allow_remote, std::string_view option);
+
+    /// The address to hand to ZeroMQ's bind: tcp://localhost:PORT becomes tcp://127.0.0.1:PORT
+    /// (ZeroMQ binds interface names and addresses, not host names: "No such device"); every
+    /// other address is returned as it is.
+    [[nodiscard]] static std::string bind_address(std::string_view address);
+
     /// The spec again ("pub:" + address for PUB).
     [[nodiscard]] std::string to_string() const;
 };

@@ -41,6 +41,9 @@ struct StreamReceiverOptions {
     /// ipc:///PATH.
     std::string endpoint;
     ReceiveMode mode = ReceiveMode::pull_bind;
+    /// pull_bind: bind an address reachable from other machines (StreamEndpoint::check_bind);
+    /// without it only loopback and ipc.
+    bool allow_remote = false;
     /// Timeout of receive() without argument; negative: wait forever.
     std::chrono::milliseconds receive_timeout{1'000};
     /// ZMQ_RCVHWM in messages (> 0).

@@ -18,6 +18,11 @@
 ///                differed.
 ///   silence      no message for `silence_timeout` after the hello (the sender died): the file
 ///                is closed marked incomplete. The `stop` flag (SIGINT/SIGTERM) does the same.
+///   sink error   the sink failed (a full disk): the receiver is closed at once (a lossless
+///                StreamSink then fails its next send instead of filling its queue), the sink is
+///                ended incomplete as far as it can be.
+/// However the recording ends, the receiver is closed before the sink is ended, so a sender
+/// still running learns at once that nothing more is recorded.
 ///
 /// Malformed and unknown-version messages never reach this class: the receiver rejects, logs
 /// and counts them (reported here as `rejected`).

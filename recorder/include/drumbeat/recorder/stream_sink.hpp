@@ -13,7 +13,9 @@
 ///
 /// PUSH mode (lossless): every send blocks while the high-water mark is reached (backpressure to
 /// the simulation); nothing is dropped. If `send_timeout` is finite and a send waits longer, the
-/// sink throws IoError (the receiver is gone or stuck). PUB mode (best effort): sends never
+/// sink throws IoError (the receiver is stuck). A receiver that closes its connection during the
+/// run (drumbeat-record stopping on a full disk, a signal or a silence timeout; a receiver that
+/// dies) makes the sink throw IoError at once. PUB mode (best effort): sends never
 /// block; a message that finds the queue of a subscriber full is dropped for that subscriber
 /// (ZeroMQ counts nothing: the receiver sees the gap in the sequence numbers). In PUB mode the
 /// hello is repeated every `hello_interval` of wall time (same run id, next sequence number) so a
@@ -25,6 +27,7 @@
 #include "drumbeat/recorder/event_sink.hpp"
 #include "drumbeat/recorder/stream_endpoint.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -43,8 +46,21 @@ struct StreamSinkOptions {
     /// sign ZeroMQ gives that everything arrived; see end_run).
     std::chrono::milliseconds linger{10'000};
     /// PUSH: longest wait of one data send at the high-water mark; negative = wait forever
-    /// (lossless backpressure, the default). Exceeding it throws IoError.
+    /// (lossless backpressure, the default). Exceeding it throws IoError. A receiver that closes
+    /// its end during the run (drumbeat-record does when it stops recording) makes the next send,
+    /// or the one waiting, throw IoError at once, whatever this timeout.
     std::chrono::milliseconds send_timeout{-1};
+    /// PUSH: a stop flag (set by the program's SIGINT/SIGTERM handler), or null. A send that
+    /// would have to wait while it is set, or is interrupted by a signal (EINTR) once it is set,
+    /// gives up instead: that message and every later one are dropped and counted
+    /// (stats().dropped_after_stop), end_run sends the bye only if ZeroMQ takes it at once and
+    /// throws nothing for it, and closing does not linger. The caller is stopping and marks its
+    /// run incomplete; the receiver sees a stream that ends early. Without a flag a send
+    /// interrupted by a signal goes on waiting.
+    const std::atomic<bool>* stop = nullptr;
+    /// PUB: bind an address reachable from other machines (StreamEndpoint::check_bind); without
+    /// it only loopback and ipc.
+    bool allow_remote = false;
     /// Longest wait to queue the final `bye` (both modes); exceeding it makes end_run throw
     /// IoError after closing the socket.
     std::chrono::milliseconds bye_timeout{10'000};
@@ -63,6 +79,8 @@ struct StreamSinkStats {
     std::uint64_t ledger_rows = 0; ///< ledger rows sent
     std::uint64_t bytes = 0;       ///< payload bytes of all parts sent
     std::uint64_t not_queued = 0;  ///< PUB: messages ZeroMQ refused (never in PUSH mode)
+    /// PUSH: messages given up after the stop flag was set (see StreamSinkOptions::stop).
+    std::uint64_t dropped_after_stop = 0;
     /// PUSH: the receiver closed its end after the bye (within `linger`): everything arrived.
     /// false: it did not within `linger` (it may still be reading, or it keeps its socket open).
     bool receiver_closed = false;

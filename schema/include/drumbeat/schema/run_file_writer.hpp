@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 namespace drumbeat::schema {
 
@@ -63,6 +64,11 @@ public:
     /// defaults to the latest time seen in events, frames and ledger.
     void close();
     void close(double end_time);
+
+    /// Sets the /meta attribute `stop_reason` (string, at most 4,096 bytes kept) that says why a
+    /// run did not finish (docs/HDF5_LAYOUT.md); it reaches the file with the next flush or
+    /// close. Replaces an earlier reason.
+    void set_stop_reason(const std::string& reason);
 
     [[nodiscard]] std::uint64_t event_count() const noexcept;
     [[nodiscard]] std::uint64_t frame_count() const noexcept;
