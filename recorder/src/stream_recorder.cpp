@@ -293,8 +293,11 @@ RecordResult StreamRecorder::run(const std::atomic<bool>& stop) {
             }
         }
         // Closing tells a lossless sender that everything arrived (after the bye) or, before
-        // it, that this recording has stopped: its next send fails at once.
-        m_receiver.close();
+        // it, that this recording has stopped: its next send fails at once. Without a hello
+        // nobody is recorded and the receiver stays open (the caller may use it again).
+        if (finished || session.open()) {
+            m_receiver.close();
+        }
         if (finished) {
             judge_bye(r);
         } else if (r.end == RecordEnd::no_hello) {

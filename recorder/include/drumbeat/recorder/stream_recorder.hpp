@@ -21,8 +21,9 @@
 ///   sink error   the sink failed (a full disk): the receiver is closed at once (a lossless
 ///                StreamSink then fails its next send instead of filling its queue), the sink is
 ///                ended incomplete as far as it can be.
-/// However the recording ends, the receiver is closed before the sink is ended, so a sender
-/// still running learns at once that nothing more is recorded.
+/// However a recording that got its hello ends, the receiver is closed before the sink is ended,
+/// so a sender still running learns at once that nothing more is recorded (without a hello the
+/// receiver stays open).
 ///
 /// Malformed and unknown-version messages never reach this class: the receiver rejects, logs
 /// and counts them (reported here as `rejected`).
