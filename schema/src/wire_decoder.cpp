@@ -1,6 +1,7 @@
 #include "drumbeat/schema/wire_decoder.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/json_text.hpp"
 #include "drumbeat/schema/run_meta_json.hpp"
 #include "drumbeat/schema/wire_checksum.hpp"
 #include "wire_bytes.hpp"
@@ -92,9 +93,14 @@ HelloMessage decode_hello(const WireHeader& h, std::span<const WirePartView> col
     }
     nlohmann::json json;
     try {
-        json = nlohmann::json::parse(as_text(cols[0]));
+        // Depth-limited (a deeply nested hello would overflow the stack of whatever walks it)
+        // and duplicate keys refused, as for every JSON the project reads.
+        json = parse_json_text(as_text(cols[0]), "meta JSON");
+    } catch (const JsonTextError& e) {
+        throw SchemaMismatch(fmt::format("hello message: {}", e.what()));
     } catch (const nlohmann::json::exception& e) {
-        throw SchemaMismatch(fmt::format("hello message: malformed meta JSON: {}", e.what()));
+        // parse_json_text lets a few parser errors through (a number out of range: 1e309).
+        throw SchemaMismatch(fmt::format("hello message: meta JSON: not valid JSON: {}", e.what()));
     }
     HelloMessage out{run_meta_from_json(json)};
     if (RunId::from_hex(out.meta.run_id) != h.run_id) {

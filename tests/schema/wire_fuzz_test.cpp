@@ -1,14 +1,24 @@
-// Deterministic fuzzing of the wire decoder: valid messages of every type, truncated, bit-flipped,
-// with parts dropped, duplicated or inserted — resealed half of the time so the checks behind the
-// checksum are reached. The decoder must return or throw SchemaMismatch, nothing else (no other
-// exception, no crash; build with -fsanitize=address,undefined to check for UB).
+// Deterministic fuzzing of the wire decoder, from a fixed-seed corpus of valid messages of every
+// type (hello, events with and without ids, empty events, frames, ledger, bye):
+//   - byte level: truncated, bit-flipped, parts dropped, duplicated or inserted, header bytes
+//     overwritten — resealed half of the time so the checks behind the checksum are reached;
+//   - JSON level: the hello's meta JSON mutated by FuzzMutator (deep nesting up to 100000
+//     levels, huge numbers, duplicate keys, wrong types, dropped and spliced values) and the
+//     bye's reason text mutated, always resealed.
+// The decoder must return or throw SchemaMismatch, nothing else (no other exception, no crash,
+// no decode slower than a second; build with -fsanitize=address,undefined to check for UB).
+// CI runs a few seconds' worth; DRUMBEAT_FUZZ_ITERATIONS=N sets the count of each test for a
+// longer campaign: DRUMBEAT_FUZZ_ITERATIONS=1000000 build/bin/drumbeat_schema_tests "[fuzz]".
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/version.hpp"
 #include "drumbeat/schema/wire_checksum.hpp"
 #include "drumbeat/schema/wire_decoder.hpp"
 #include "drumbeat/schema/wire_encoder.hpp"
 
+#include "fuzz_mutator.hpp"
+
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <exception>
 #include <random>
 #include <string>
@@ -104,40 +114,88 @@ void mutate(WireMessage& m, std::mt19937& rng) {
     }
 }
 
+/// Decodes `m`: true if accepted, false if refused with SchemaMismatch; FAILs on anything else
+/// and on a decode slower than a second (a hang).
+bool decode_or_refuse(const WireDecoder& dec, const WireMessage& m, std::size_t iteration) {
+    const auto t0 = std::chrono::steady_clock::now();
+    bool accepted = false;
+    try {
+        (void)dec.decode(m);
+        accepted = true;
+    } catch (const drumbeat::SchemaMismatch&) {
+        accepted = false;
+    } catch (const std::exception& e) {
+        FAIL("iteration " << iteration << ": unexpected exception: " << e.what());
+    } catch (...) {
+        FAIL("iteration " << iteration << ": unexpected non-standard exception");
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (s > 1.0) {
+        FAIL("iteration " << iteration << ": decode took " << s << " s");
+    }
+    return accepted;
+}
+
+WirePart bytes_of(const std::string& s) {
+    const auto* b = reinterpret_cast<const std::byte*>(s.data());
+    return {b, b + s.size()};
+}
+
+std::string text_of(const WirePart& p) {
+    return {reinterpret_cast<const char*>(p.data()), p.size()};
+}
+
 } // namespace
 
-TEST_CASE("Wire decoder survives 20,000 mutated messages", "[unit]") {
+TEST_CASE("Wire decoder survives mutated messages of every type", "[unit][fuzz]") {
     const std::vector<WireMessage> base = corpus();
     const WireDecoder dec;
     for (const WireMessage& m : base) {
         REQUIRE_NOTHROW(dec.decode(m));
     }
+    const std::size_t n = drumbeat::test::fuzz_iterations(20'000);
     std::mt19937 rng(20240611u);
-    int accepted = 0;
-    int refused = 0;
-    int resealed = 0;
-    for (int iteration = 0; iteration < 20'000; ++iteration) {
+    std::size_t accepted = 0;
+    std::size_t refused = 0;
+    std::size_t resealed = 0;
+    for (std::size_t iteration = 0; iteration < n; ++iteration) {
         WireMessage m = base[static_cast<std::size_t>(rng() % base.size())];
-        for (unsigned k = 0, n = 1 + rng() % 3; k < n; ++k) {
+        for (unsigned k = 0, rounds = 1 + rng() % 3; k < rounds; ++k) {
             mutate(m, rng);
         }
         if (rng() % 2 && m.size() >= 2 && m[1].size() == kWireHeaderSize) {
             WireChecksum::seal(m);
             ++resealed;
         }
-        try {
-            (void)dec.decode(m);
-            ++accepted;
-        } catch (const drumbeat::SchemaMismatch&) {
-            ++refused;
-        } catch (const std::exception& e) {
-            FAIL("iteration " << iteration << ": unexpected exception: " << e.what());
-        } catch (...) {
-            FAIL("iteration " << iteration << ": unexpected non-standard exception");
-        }
+        ++(decode_or_refuse(dec, m, iteration) ? accepted : refused);
     }
     INFO("accepted " << accepted << ", refused " << refused << ", resealed " << resealed);
-    CHECK(accepted + refused == 20'000);
-    CHECK(refused > 10'000); // most mutations must be caught
-    CHECK(accepted > 100);   // resealed value flips (energies, positions) decode fine
+    CHECK(accepted + refused == n);
+    CHECK(refused > n / 2); // most mutations must be caught
+    CHECK(accepted > n / 200); // resealed value flips (energies, positions) decode fine
+}
+
+TEST_CASE("Wire decoder survives hellos with mutated meta JSON and byes with mutated reasons",
+          "[unit][fuzz]") {
+    const std::vector<WireMessage> base = corpus();
+    const WireMessage& hello = base.front();
+    const WireMessage& bye = base.back();
+    REQUIRE(hello[0] == bytes_of("hello"));
+    REQUIRE(bye[0] == bytes_of("bye"));
+    const WireDecoder dec;
+    drumbeat::test::FuzzMutator mutator(20261218u);
+    const std::size_t n = drumbeat::test::fuzz_iterations(4'000);
+    std::size_t accepted = 0;
+    std::size_t refused = 0;
+    for (std::size_t iteration = 0; iteration < n; ++iteration) {
+        WireMessage m = iteration % 8 == 7 ? bye : hello;
+        WirePart& text = m[m[0] == bytes_of("bye") ? 3 : 2];
+        text = bytes_of(mutator.mutate(text_of(text)));
+        WireChecksum::seal(m); // always: the JSON checks lie behind the checksum
+        ++(decode_or_refuse(dec, m, iteration) ? accepted : refused);
+    }
+    INFO("accepted " << accepted << ", refused " << refused << " of " << n);
+    CHECK(accepted + refused == n);
+    CHECK(refused > n / 4);  // most mutated metas are not valid RunMetas
+    CHECK(accepted > n / 20); // byes with any reason text, metas with a harmless change
 }

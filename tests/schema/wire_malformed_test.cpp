@@ -172,7 +172,26 @@ TEST_CASE("Malformed messages are refused with SchemaMismatch naming the defect"
         {"ledger out of order", Base::ledger, [](WireMessage& m) { put<double>(m[2], 8, -1.0); },
          true, "not in time order"},
         {"hello JSON malformed", Base::hello, [](WireMessage& m) { m[2] = text("{\"run_id\": "); },
-         true, "malformed meta JSON"},
+         true, "meta JSON: not valid JSON"},
+        // Depth-limited before anything walks the document (100000 levels crashed the decoder's
+        // error message with a stack overflow; a deep unknown key was accepted).
+        {"hello JSON 100000 levels deep", Base::hello,
+         [](WireMessage& m) { m[2] = text(std::string(100000, '[') + std::string(100000, ']')); },
+         true, "meta JSON: JSON nested 100000 levels deep"},
+        {"hello unknown key 65 levels deep", Base::hello,
+         [](WireMessage& m) {
+             std::string j = run_meta_to_json(meta()).dump();
+             j.insert(1, "\"extra\": " + std::string(65, '[') + std::string(65, ']') + ", ");
+             m[2] = text(j);
+         },
+         true, "allowed: at most 64 levels"},
+        {"hello duplicate key", Base::hello,
+         [](WireMessage& m) {
+             std::string j = run_meta_to_json(meta()).dump();
+             j.insert(1, "\"seed\": 7, ");
+             m[2] = text(j);
+         },
+         true, "duplicate key \"seed\""},
         {"hello JSON not a RunMeta", Base::hello, [](WireMessage& m) { m[2] = text("[1, 2]"); },
          true, "expected an object"},
         {"hello meta missing key", Base::hello,
