@@ -3,6 +3,7 @@
 #include "analyze_options.hpp"
 #include "commands.hpp"
 #include "drumbeat/analyzer/live_source.hpp"
+#include "drumbeat/recorder/stream_endpoint.hpp"
 #include "drumbeat/recorder/stream_receiver.hpp"
 #include "drumbeat/schema/error.hpp"
 
@@ -27,6 +28,7 @@ struct LiveArgs {
     std::string listen;
     double every = 1.0;
     double idle_timeout = 0.0;
+    bool allow_remote = false;
     AnalysisOptions options;
 };
 
@@ -75,6 +77,10 @@ void run_live(const LiveArgs& a) {
     ro.mode =
         a.connect.empty() ? recorder::ReceiveMode::pull_bind : recorder::ReceiveMode::sub_connect;
     ro.log_name = "drumbeat-analyze live";
+    ro.allow_remote = a.allow_remote;
+    if (!a.listen.empty()) {
+        recorder::StreamEndpoint::check_bind(a.listen, a.allow_remote, "--listen");
+    }
     recorder::StreamReceiver rx(ro);
     std::cerr << fmt::format("drumbeat-analyze live: {} {}\n",
                              a.connect.empty() ? "listening on" : "connected to", rx.endpoint());
@@ -136,6 +142,9 @@ void add_live_command(CLI::App& app) {
     auto* l = sub->add_option("--listen", a->listen,
                               "PULL-bind ENDPOINT (lossless; the sim's --stream connects)");
     c->excludes(l);
+    sub->add_flag("--allow-remote", a->allow_remote,
+                  "let --listen bind an address reachable from other machines (default: "
+                  "loopback and ipc only)");
     sub->add_option("--every", a->every,
                     "seconds of simulated time between progress lines on stderr (default 1; "
                     "0: none)");

@@ -18,9 +18,9 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <csignal>
 #include <filesystem>
 #include <fmt/format.h>
 #include <unistd.h>
@@ -155,8 +155,9 @@ int run(int argc, char** argv) {
         fmt::print(stderr, "drumbeat-record: error: {}\n", result.message);
         if (result.events > 0 || result.frames > 0) {
             fmt::print(stderr, "drumbeat-record: {}\n", recorder::summary_line(result));
-            fmt::print(stderr, "drumbeat-record: wrote INCOMPLETE {} (what was flushed before the "
-                               "failure)\n",
+            fmt::print(stderr,
+                       "drumbeat-record: wrote INCOMPLETE {} (what was flushed before the "
+                       "failure)\n",
                        out);
         }
         std::fflush(nullptr);

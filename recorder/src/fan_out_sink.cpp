@@ -42,7 +42,7 @@ void FanOutSink::fail_all(const std::string& why) {
     for (auto& s : m_sinks) {
         try {
             s->end_run(status); // the failed sink too: it closes what it can
-        } catch (...) { // NOLINT(bugprone-empty-catch): the first error is the one reported
+        } catch (...) {         // NOLINT(bugprone-empty-catch): the first error is the one reported
         }
     }
 }

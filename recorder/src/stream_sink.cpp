@@ -212,8 +212,8 @@ struct StreamSink::Impl {
                 }
                 wait = left;
             }
-            std::array<zmq::pollitem_t, 2> items = {{{socket.handle(), 0, ZMQ_POLLOUT, 0},
-                                                     {monitor.handle(), 0, ZMQ_POLLIN, 0}}};
+            std::array<zmq::pollitem_t, 2> items = {
+                {{socket.handle(), 0, ZMQ_POLLOUT, 0}, {monitor.handle(), 0, ZMQ_POLLIN, 0}}};
             try {
                 zmq::poll(items.data(), items.size(), wait);
             } catch (const zmq::error_t& e) {

@@ -278,9 +278,9 @@ TEST_CASE("drumbeat-record --forward pub: passes the run on to a live viewer", "
 TEST_CASE("drumbeat-record binds other interfaces only with --allow-remote", "[integration]") {
     const auto dir = test::fresh_temp_dir("record-proc-remote");
     // Before the rule, this bound every interface and waited for a hello.
-    RecordProcess open({"--listen", "tcp://0.0.0.0:*", "--out", (dir / "a.h5").string(), "--wait",
-                        "0.2"},
-                       dir / "stderr1.txt");
+    RecordProcess open(
+        {"--listen", "tcp://0.0.0.0:*", "--out", (dir / "a.h5").string(), "--wait", "0.2"},
+        dir / "stderr1.txt");
     CHECK(open.wait_exit() == 2);
     CHECK_THAT(open.log(), Catch::StartsWith("drumbeat-record: error: --listen: 'tcp://0.0.0.0:*' "
                                              "is reachable from other machines") &&
@@ -295,9 +295,9 @@ TEST_CASE("drumbeat-record binds other interfaces only with --allow-remote", "[i
                           dir / "stderr3.txt");
     CHECK(allowed.wait_exit() == 1); // bound; no hello within 0.2 s
     CHECK_THAT(allowed.log(), Catch::Contains("listening on tcp://0.0.0.0:"));
-    RecordProcess localhost({"--listen", "tcp://localhost:*", "--out", (dir / "d.h5").string(),
-                             "--wait", "0.2"},
-                            dir / "stderr4.txt");
+    RecordProcess localhost(
+        {"--listen", "tcp://localhost:*", "--out", (dir / "d.h5").string(), "--wait", "0.2"},
+        dir / "stderr4.txt");
     CHECK(localhost.wait_exit() == 1);
     CHECK_THAT(localhost.log(), Catch::Contains("listening on tcp://127.0.0.1:"));
     std::filesystem::remove_all(dir);

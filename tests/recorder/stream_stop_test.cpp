@@ -48,8 +48,8 @@ public:
 TEST_CASE("A lossless sender blocked on a receiver that closes its end fails at once",
           "[integration]") {
     const auto dir = test::fresh_temp_dir("stream-stop-closed");
-    recorder::StreamReceiver rx({.endpoint = test::ipc_endpoint(dir, "rx.sock"),
-                                 .high_water_mark = 2});
+    recorder::StreamReceiver rx(
+        {.endpoint = test::ipc_endpoint(dir, "rx.sock"), .high_water_mark = 2});
     // send_timeout 10 s: before the receiver's close was noticed, the sender sat out the whole
     // timeout (messages queue for a reconnection that never comes) and then failed with
     // "the receiver took nothing for 10000 ms".
@@ -98,9 +98,9 @@ TEST_CASE("A signal with the stop flag set ends a blocked send cleanly (no EINTR
     // Nobody listens: the PUSH queues its high-water mark and then blocks (send_timeout 60 s,
     // as drumbeat-sim). Before the stop flag, the signal made the blocked send throw
     // IoError("... send failed: Interrupted system call").
-    recorder::StreamSink sink(test::ipc_endpoint(dir, "nobody.sock"),
-                              {.batch_events = 10, .high_water_mark = 1, .send_timeout = 60s,
-                               .stop = &g_stop});
+    recorder::StreamSink sink(
+        test::ipc_endpoint(dir, "nobody.sock"),
+        {.batch_events = 10, .high_water_mark = 1, .send_timeout = 60s, .stop = &g_stop});
     sink.begin_run(test::stream_meta(kSeed, kParticles));
     const pthread_t self = pthread_self();
     std::thread signaller([self] {
@@ -151,8 +151,7 @@ TEST_CASE("FanOutSink: a sink failing mid-run ends every sink with the error as 
     CHECK(f->ended == 1);
 }
 
-TEST_CASE("Binds: loopback and ipc by default, other interfaces only with allow_remote",
-          "[unit]") {
+TEST_CASE("Binds: loopback and ipc by default, other interfaces only with allow_remote", "[unit]") {
     using recorder::StreamEndpoint;
     for (const char* local : {"ipc:///tmp/x.sock", "inproc://x", "tcp://127.0.0.1:5555",
                               "tcp://127.1.2.3:*", "tcp://localhost:5555", "tcp://[::1]:5555"}) {

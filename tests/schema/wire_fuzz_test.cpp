@@ -14,7 +14,6 @@
 #include "drumbeat/schema/wire_checksum.hpp"
 #include "drumbeat/schema/wire_decoder.hpp"
 #include "drumbeat/schema/wire_encoder.hpp"
-
 #include "fuzz_mutator.hpp"
 
 #include <catch2/catch.hpp>
@@ -171,7 +170,7 @@ TEST_CASE("Wire decoder survives mutated messages of every type", "[unit][fuzz]"
     }
     INFO("accepted " << accepted << ", refused " << refused << ", resealed " << resealed);
     CHECK(accepted + refused == n);
-    CHECK(refused > n / 2); // most mutations must be caught
+    CHECK(refused > n / 2);    // most mutations must be caught
     CHECK(accepted > n / 200); // resealed value flips (energies, positions) decode fine
 }
 
@@ -196,6 +195,6 @@ TEST_CASE("Wire decoder survives hellos with mutated meta JSON and byes with mut
     }
     INFO("accepted " << accepted << ", refused " << refused << " of " << n);
     CHECK(accepted + refused == n);
-    CHECK(refused > n / 4);  // most mutated metas are not valid RunMetas
+    CHECK(refused > n / 4);   // most mutated metas are not valid RunMetas
     CHECK(accepted > n / 20); // byes with any reason text, metas with a harmless change
 }
