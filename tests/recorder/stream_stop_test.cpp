@@ -43,7 +43,52 @@ public:
     int ended = 0;
 };
 
+/// Takes two event batches, then fails like a full disk.
+class DiskFullSink final : public recorder::EventSink {
+public:
+    void begin_run(const schema::RunMeta&) override {}
+    void write_events(const schema::EventBatch&) override {
+        if (++m_batches > 2) {
+            throw IoError("file sink run.h5: No space left on device (test)");
+        }
+    }
+    void write_frame(const schema::Frame&) override {}
+    void write_ledger(const schema::LedgerRecord&) override {}
+    void flush() override {}
+    void end_run(const recorder::RunStatus&) override {}
+
+private:
+    int m_batches = 0;
+};
+
 } // namespace
+
+TEST_CASE("A recorder whose sink fails closes its receiver: the sender stops at once",
+          "[integration]") {
+    const auto dir = test::fresh_temp_dir("stream-stop-sink-error");
+    DiskFullSink sink;
+    const auto t0 = Clock::now();
+    std::string error;
+    recorder::RecordResult result;
+    try {
+        // send_timeout 20 s: before the recorder closed its receiver on a sink error, the sender
+        // waited it out and failed with "the receiver took nothing for 20000 ms".
+        result = test::record_through_stream(
+            [](recorder::EventSink& out) {
+                out.begin_run(test::stream_meta(kSeed, kParticles));
+                for (std::uint64_t b = 0; b < 100000; ++b) {
+                    out.write_events(test::synthetic_batch(kSeed, 100 * b, 100, false, kParticles));
+                }
+            },
+            sink, dir, {.batch_events = 100, .high_water_mark = 4, .send_timeout = 20s});
+    } catch (const IoError& e) {
+        error = e.what();
+    }
+    INFO(error);
+    CHECK_THAT(error, Catch::Contains("the receiver closed the connection during the run"));
+    CHECK(seconds_since(t0) < 10.0);
+    std::filesystem::remove_all(dir);
+}
 
 TEST_CASE("A lossless sender blocked on a receiver that closes its end fails at once",
           "[integration]") {
