@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <fmt/format.h>
 #include <limits>
@@ -27,7 +28,8 @@ struct RunFileReader::Impl {
     double end_time = 0.0;
     // /meta event_count, frame_count, ledger_count: the rows committed by the last flush or
     // close (max when a file lacks them). Rows past them may be extended, unwritten space.
-    std::uint64_t committed_events = std::numeric_limits<std::uint64_t>::max();
+    static constexpr std::uint64_t kUnknownCount = std::numeric_limits<std::uint64_t>::max();
+    std::uint64_t committed_events = kUnknownCount;
     std::uint64_t committed_frames = std::numeric_limits<std::uint64_t>::max();
     std::uint64_t committed_ledger = std::numeric_limits<std::uint64_t>::max();
 
@@ -43,6 +45,13 @@ struct RunFileReader::Impl {
     std::uint64_t frames = 0;
     std::uint64_t ledger_rows = 0;
 
+    // Row validation (docs/ANALYZER_CLI.md "Corrupt and incomplete runs"): every row a read
+    // delivers is checked; `checked_end` is the row after the last time checked and `checked_last`
+    // its time, so that consecutive reads also check the order across their boundary.
+    std::size_t pair_count = 0;
+    mutable std::uint64_t checked_end = 0;
+    mutable double checked_last = 0.0;
+
     // Reused read buffers.
     mutable std::vector<double> r_time;
     mutable std::vector<float> r_position, r_f0, r_f1, r_f2, r_speed;
@@ -50,6 +59,112 @@ struct RunFileReader::Impl {
 
     [[nodiscard]] std::string where(const char* group) const {
         return fmt::format("file {}, group {}", path, group);
+    }
+
+    [[nodiscard]] std::string dataset(const char* group, const char* name) const {
+        return fmt::format("file {}: {}/{}", path, group, name);
+    }
+
+    /// Times of rows [row0, row0 + n): finite and non-decreasing (also across the boundary
+    /// with the previous read when it ended at row0). SchemaMismatch naming the first bad row.
+    void check_times(const double* t, std::size_t n, std::uint64_t row0) const {
+        if (n == 0) {
+            return;
+        }
+        const bool follows = row0 > 0 && row0 == checked_end;
+        double previous = follows ? checked_last : -std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < n; ++k) {
+            // One compare per row: fails for NaN, for ±inf and for a time before the previous.
+            if (!(t[k] >= previous && t[k] < std::numeric_limits<double>::infinity())) {
+                time_error(t[k], previous, row0 + k, k > 0 || follows);
+            }
+            previous = t[k];
+        }
+        checked_end = row0 + n;
+        checked_last = t[n - 1];
+    }
+
+    [[noreturn]] void time_error(double t, double previous, std::uint64_t row,
+                                 bool has_previous) const {
+        const std::string where = dataset(L::kEvents, L::kTime);
+        if (!std::isfinite(t)) {
+            throw SchemaMismatch(fmt::format("{} row {}: time {} s; allowed: finite times (the "
+                                             "file is corrupt)",
+                                             where, row, t));
+        }
+        throw SchemaMismatch(fmt::format("{} row {}: time {} s is before row {} ({} s); allowed: "
+                                         "non-decreasing times (the file is corrupt)",
+                                         where, row, t, has_previous ? row - 1 : row, previous));
+    }
+
+    /// Pair indices of rows [row0, row0 + n) index /meta/pairs.
+    void check_pairs(const std::uint8_t* p, std::size_t n, std::uint64_t row0) const {
+        for (std::size_t k = 0; k < n; ++k) {
+            if (p[k] >= pair_count) {
+                throw SchemaMismatch(fmt::format(
+                    "{} row {}: pair index {}; allowed: 0..{} (/meta/pairs has {} entries; the "
+                    "file is corrupt)",
+                    dataset(L::kEvents, L::kPair), row0 + k, p[k],
+                    static_cast<long long>(pair_count) - 1, pair_count));
+            }
+        }
+    }
+
+    /// Energies (J) or speeds (m/s) of rows [row0, row0 + n): finite and >= 0.
+    void check_non_negative(const float* v, std::size_t n, std::uint64_t row0, const char* name,
+                            const char* unit) const {
+        for (std::size_t k = 0; k < n; ++k) {
+            // Fails for NaN, negative values and +inf.
+            if (!(v[k] >= 0.0f && v[k] <= std::numeric_limits<float>::max())) {
+                throw SchemaMismatch(fmt::format("{} row {}: {} {}; allowed: a finite number >= 0 "
+                                                 "(the file is corrupt)",
+                                                 dataset(L::kEvents, name), row0 + k, v[k], unit));
+            }
+        }
+    }
+
+    /// Kinds of rows [row0, row0 + n) are EventKind values.
+    void check_kinds(const std::uint8_t* v, std::size_t n, std::uint64_t row0) const {
+        for (std::size_t k = 0; k < n; ++k) {
+            if (v[k] > kMaxEventKind) {
+                throw SchemaMismatch(fmt::format("{} row {}: kind {}; allowed: 0..{} (the file "
+                                                 "is corrupt)",
+                                                 dataset(L::kEvents, L::kKind), row0 + k, v[k],
+                                                 kMaxEventKind));
+            }
+        }
+    }
+
+    /// The numbers of /meta and /particles a reader computes with are finite (a NaN drum
+    /// diameter would size grids and columns from NaN).
+    void check_meta() const {
+        const auto finite = [&](double v, const char* name, bool non_negative) {
+            if (!std::isfinite(v) || (non_negative && v < 0.0)) {
+                throw SchemaMismatch(fmt::format("file {}: /meta {} is {}; allowed: a finite "
+                                                 "number{} (the file is corrupt)",
+                                                 path, name, v, non_negative ? " >= 0" : ""));
+            }
+        };
+        finite(meta.drum_diameter, L::kDrumDiameter, true);
+        finite(meta.drum_length, L::kDrumLength, true);
+        finite(meta.drum_speed, L::kDrumSpeed, false);
+        finite(meta.frame_interval, L::kFrameInterval, true);
+        finite(meta.segment_interval, L::kSegmentInterval, true);
+        for (const auto& sp : meta.species) {
+            finite(sp.diameter, "species/diameter", true);
+            finite(sp.density, "species/density", true);
+        }
+        for (std::size_t p = 0; p < meta.particles.size(); ++p) {
+            if (!(meta.particles.radius[p] >= 0.0f &&
+                  meta.particles.radius[p] <= std::numeric_limits<float>::max()) ||
+                meta.particles.species[p] >= meta.species.size()) {
+                throw SchemaMismatch(fmt::format(
+                    "file {}: /particles row {}: radius {} m, species {}; allowed: a finite "
+                    "radius >= 0 and a species index below {} (the file is corrupt)",
+                    path, p, meta.particles.radius[p], meta.particles.species[p],
+                    meta.species.size()));
+            }
+        }
     }
 
     void open_events() {
@@ -65,16 +180,34 @@ struct RunFileReader::Impl {
         energy_rolling = H5Column::open(e, L::kEvents, L::kEnergyRolling, {}, path);
         impact_speed = H5Column::open(e, L::kEvents, L::kImpactSpeed, {}, path);
         kind = H5Column::open(e, L::kEvents, L::kKind, {}, path);
-        count = time.rows();
-        for (const H5Column* c : {&position, &pair, &energy, &energy_normal, &energy_tangential,
-                                  &energy_rolling, &impact_speed, &kind}) {
-            count = std::min<std::uint64_t>(count, c->rows());
-        }
         if (h5_has_link(e, L::kIds, w)) {
             ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path);
-            count = std::min<std::uint64_t>(count, ids.rows());
         }
-        count = std::min(count, committed_events);
+        // A file cut by a kill (complete = 0) may hold columns of unequal lengths: the readable
+        // rows are the shortest column's, capped at the last flush's count. In a complete file
+        // every column has exactly /meta event_count rows; anything else is corruption.
+        const std::array<std::pair<const H5Column*, const char*>, 10> columns{
+            {{&time, L::kTime},
+             {&position, L::kPosition},
+             {&pair, L::kPair},
+             {&energy, L::kEnergy},
+             {&energy_normal, L::kEnergyNormal},
+             {&energy_tangential, L::kEnergyTangential},
+             {&energy_rolling, L::kEnergyRolling},
+             {&impact_speed, L::kImpactSpeed},
+             {&kind, L::kKind},
+             {&ids, L::kIds}}};
+        count = committed_events;
+        for (const auto& [column, name] : columns) {
+            if (!column->valid()) {
+                continue;
+            }
+            if (complete) {
+                check_complete_rows(*column, L::kEvents, name, committed_events, L::kEventCount,
+                                    time.rows());
+            }
+            count = std::min<std::uint64_t>(count, column->rows());
+        }
         stride = h5_read_attribute<std::uint64_t>(e, L::kIndexStride, w);
         if (stride == 0) {
             throw SchemaMismatch(fmt::format("{}: index_stride is 0", w));
@@ -86,13 +219,41 @@ struct RunFileReader::Impl {
         index_row.resize(n);
         it.read(0, n, H5T_NATIVE_DOUBLE, index_time.data());
         ir.read(0, n, H5T_NATIVE_UINT64, index_row.data());
-        // Keep the consistent prefix (entry j is row j·K, inside the readable rows).
+        // Keep the consistent prefix (entry j is row j·K, inside the readable rows, times in
+        // order).
         std::size_t good = 0;
-        while (good < n && index_row[good] == good * stride && index_row[good] < count) {
+        while (good < n && index_row[good] == good * stride && index_row[good] < count &&
+               (good == 0 || index_time[good] >= index_time[good - 1])) {
             ++good;
+        }
+        // A complete file has an entry for every row j·K < n (docs/HDF5_LAYOUT.md).
+        const std::uint64_t expected = count == 0 ? 0 : (count - 1) / stride + 1;
+        if (complete && (good != expected || it.rows() != expected || ir.rows() != expected)) {
+            throw SchemaMismatch(fmt::format(
+                "{}: /events/index_row and index_time have {} and {} entries, {} of them "
+                "consistent, for {} rows with index_stride {}; allowed: {} entries, entry j = "
+                "row j*K and its time, times non-decreasing (the file is corrupt)",
+                w, it.rows(), ir.rows(), good, count, stride, expected));
         }
         index_time.resize(good);
         index_row.resize(good);
+    }
+
+    /// In a complete file a column has exactly the rows of /meta `count_attribute`, or, when
+    /// the file has no such count (`committed` unknown), as many as its group's first column.
+    void check_complete_rows(const H5Column& column, const char* group, const char* name,
+                             std::uint64_t committed, const char* count_attribute,
+                             std::uint64_t first_column_rows) const {
+        const bool from_meta = committed != kUnknownCount;
+        const std::uint64_t expected = from_meta ? committed : first_column_rows;
+        if (column.rows() != expected) {
+            throw SchemaMismatch(fmt::format(
+                "{} has {} rows but the file is marked complete with {} rows{}; allowed: "
+                "exactly that many (the file is corrupt)",
+                dataset(group, name), column.rows(), expected,
+                from_meta ? fmt::format(" (/meta {})", count_attribute)
+                          : std::string(" in its group's first column")));
+        }
     }
 
     void open_frames_and_ledger() {
@@ -105,6 +266,14 @@ struct RunFileReader::Impl {
             frame_velocity = H5Column::open(g.get(), L::kFrames, L::kVelocity, {n, 3}, path);
             frames = std::min<std::uint64_t>({frame_time.rows(), frame_position.rows(),
                                               frame_velocity.rows(), committed_frames});
+            if (complete) {
+                for (const auto& [column, name] :
+                     {std::pair{&frame_time, L::kTime}, std::pair{&frame_position, L::kPosition},
+                      std::pair{&frame_velocity, L::kVelocity}}) {
+                    check_complete_rows(*column, L::kFrames, name, committed_frames, L::kFrameCount,
+                                        frame_time.rows());
+                }
+            }
         }
         const std::string w = where(L::kLedger);
         const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kLedger, H5P_DEFAULT), w);
@@ -113,6 +282,11 @@ struct RunFileReader::Impl {
             ledger_columns[k] =
                 H5Column::open(g.get(), L::kLedger, std::string(kLedgerColumns[k]), {}, path);
             ledger_rows = std::min<std::uint64_t>(ledger_rows, ledger_columns[k].rows());
+            if (complete) {
+                check_complete_rows(ledger_columns[k], L::kLedger,
+                                    std::string(kLedgerColumns[k]).c_str(), committed_ledger,
+                                    L::kLedgerCount, ledger_columns[0].rows());
+            }
         }
         ledger_rows = std::min(ledger_rows, committed_ledger);
     }
@@ -144,6 +318,8 @@ RunFileReader RunFileReader::open(const std::filesystem::path& path) {
     impl->file = H5Handle(H5Fopen(impl->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
                           "H5Fopen (open run file)", fmt::format("file {}", impl->path));
     impl->meta = h5_read_meta(impl->file.get(), impl->path);
+    impl->check_meta();
+    impl->pair_count = impl->meta.pairs.size();
     {
         const std::string w = impl->where(L::kMeta);
         const H5Handle g = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT), w);
@@ -197,14 +373,22 @@ std::uint64_t RunFileReader::first_row_at_or_after(double t) const {
     const Impl& s = *m_impl;
     // Last index entry with time < t: the answer lies after its row.
     const auto it = std::lower_bound(s.index_time.begin(), s.index_time.end(), t);
-    std::uint64_t row = it == s.index_time.begin()
-                            ? 0
-                            : s.index_row[static_cast<std::size_t>(it - s.index_time.begin() - 1)];
+    const auto entry = static_cast<std::size_t>(it - s.index_time.begin());
+    std::uint64_t row = entry == 0 ? 0 : s.index_row[entry - 1];
     const std::size_t block = static_cast<std::size_t>(std::min<std::uint64_t>(s.stride, 65536));
+    bool first = true;
     while (row < s.count) {
         const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(block, s.count - row));
         s.r_time.resize(n);
         s.time.read(row, n, H5T_NATIVE_DOUBLE, s.r_time.data());
+        s.check_times(s.r_time.data(), n, row);
+        if (first && entry > 0 && s.r_time[0] != s.index_time[entry - 1]) {
+            throw SchemaMismatch(fmt::format(
+                "file {}: /events/index_time entry {} is {} s but /events/time row {} is {} s; "
+                "allowed: equal (the file is corrupt)",
+                s.path, entry - 1, s.index_time[entry - 1], row, s.r_time[0]));
+        }
+        first = false;
         const auto hit = std::lower_bound(s.r_time.begin(), s.r_time.end(), t);
         if (hit != s.r_time.end()) {
             return row + static_cast<std::uint64_t>(hit - s.r_time.begin());
@@ -225,6 +409,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     }
     s.r_time.resize(count);
     s.time.read(row0, count, H5T_NATIVE_DOUBLE, s.r_time.data());
+    s.check_times(s.r_time.data(), count, row0);
     for (std::size_t k = 0; k < count; ++k) {
         out.events[k].time = s.r_time[k];
     }
@@ -238,6 +423,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     if ((columns & C::pair) != 0) {
         s.r_pair.resize(count);
         s.pair.read(row0, count, H5T_NATIVE_UINT8, s.r_pair.data());
+        s.check_pairs(s.r_pair.data(), count, row0);
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].pair = s.r_pair[k];
         }
@@ -249,6 +435,9 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
         s.energy_normal.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
         s.energy_tangential.read(row0, count, H5T_NATIVE_FLOAT, s.r_f1.data());
         s.energy_rolling.read(row0, count, H5T_NATIVE_FLOAT, s.r_f2.data());
+        s.check_non_negative(s.r_f0.data(), count, row0, L::kEnergyNormal, "J");
+        s.check_non_negative(s.r_f1.data(), count, row0, L::kEnergyTangential, "J");
+        s.check_non_negative(s.r_f2.data(), count, row0, L::kEnergyRolling, "J");
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].energy_normal = s.r_f0[k];
             out.events[k].energy_tangential = s.r_f1[k];
@@ -257,6 +446,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     } else if ((columns & C::energy) != 0) {
         s.r_f0.resize(count);
         s.energy.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
+        s.check_non_negative(s.r_f0.data(), count, row0, L::kEnergy, "J");
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].energy_normal = s.r_f0[k];
         }
@@ -264,6 +454,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     if ((columns & C::impact_speed) != 0) {
         s.r_speed.resize(count);
         s.impact_speed.read(row0, count, H5T_NATIVE_FLOAT, s.r_speed.data());
+        s.check_non_negative(s.r_speed.data(), count, row0, L::kImpactSpeed, "m/s");
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].impact_speed = s.r_speed[k];
         }
@@ -271,6 +462,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     if ((columns & C::kind) != 0) {
         s.r_kind.resize(count);
         s.kind.read(row0, count, H5T_NATIVE_UINT8, s.r_kind.data());
+        s.check_kinds(s.r_kind.data(), count, row0);
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].kind = static_cast<EventKind>(s.r_kind[k]);
         }
@@ -285,15 +477,18 @@ namespace {
 
 /// The loop shared by both window readers: from `row` on, reads the time column into `times` in
 /// blocks of at most batch_rows and calls deliver(row, rows) for the rows with time < t1, until
-/// the first row at or after t1. Returns the number of rows delivered.
-template <class Deliver>
+/// the first row at or after t1. check(times, rows, row0) validates each block read before it is
+/// searched. Returns the number of rows delivered.
+template <class Check, class Deliver>
 std::uint64_t scan_until(const H5Column& time, std::uint64_t row, std::uint64_t count, double t1,
-                         std::size_t batch_rows, std::vector<double>& times, Deliver deliver) {
+                         std::size_t batch_rows, std::vector<double>& times, Check check,
+                         Deliver deliver) {
     std::uint64_t delivered = 0;
     while (row < count) {
         const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(batch_rows, count - row));
         times.resize(n);
         time.read(row, n, H5T_NATIVE_DOUBLE, times.data());
+        check(times.data(), n, row);
         const auto end = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), t1) -
                                                   times.begin());
         if (end > 0) {
@@ -327,11 +522,15 @@ std::uint64_t RunFileReader::for_each_batch(double t0, double t1, std::size_t ba
     const Impl& s = *m_impl;
     EventBatch batch;
     std::vector<double> times;
-    return scan_until(s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, times,
-                      [&](std::uint64_t row, std::size_t rows) {
-                          read_events(row, rows, columns, batch);
-                          callback(batch);
-                      });
+    // Every block of times is checked before it is searched, and read_events checks every row
+    // it delivers.
+    return scan_until(
+        s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, times,
+        [&](const double* t, std::size_t n, std::uint64_t row0) { s.check_times(t, n, row0); },
+        [&](std::uint64_t row, std::size_t rows) {
+            read_events(row, rows, columns, batch);
+            callback(batch);
+        });
 }
 
 std::uint64_t RunFileReader::for_each_column_batch(
@@ -344,20 +543,33 @@ std::uint64_t RunFileReader::for_each_column_batch(
     h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
     const Impl& s = *m_impl;
     EventColumnBatch batch;
-    return scan_until(s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, batch.time,
-                      [&](std::uint64_t row, std::size_t rows) {
-                          batch.resize(rows); // keeps the times already read
-                          s.position.read(row, rows, H5T_NATIVE_FLOAT, batch.position.data());
-                          s.pair.read(row, rows, H5T_NATIVE_UINT8, batch.pair.data());
-                          s.energy.read(row, rows, H5T_NATIVE_FLOAT, batch.energy.data());
-                          callback(batch);
-                      });
+    return scan_until(
+        s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, batch.time,
+        [&](const double* t, std::size_t n, std::uint64_t row0) { s.check_times(t, n, row0); },
+        [&](std::uint64_t row, std::size_t rows) {
+            batch.resize(rows); // keeps the times already read
+            s.position.read(row, rows, H5T_NATIVE_FLOAT, batch.position.data());
+            s.pair.read(row, rows, H5T_NATIVE_UINT8, batch.pair.data());
+            s.energy.read(row, rows, H5T_NATIVE_FLOAT, batch.energy.data());
+            s.check_pairs(batch.pair.data(), rows, row);
+            s.check_non_negative(batch.energy.data(), rows, row, L::kEnergy, "J");
+            callback(batch);
+        });
 }
 
 std::vector<double> RunFileReader::frame_times() const {
     h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
     std::vector<double> times(m_impl->frames);
     m_impl->frame_time.read(0, times.size(), H5T_NATIVE_DOUBLE, times.data());
+    for (std::size_t k = 0; k < times.size(); ++k) {
+        if (!std::isfinite(times[k]) || (k > 0 && !(times[k] >= times[k - 1]))) {
+            throw SchemaMismatch(
+                fmt::format("file {}: /frames/time row {}: time {} s{}; allowed: "
+                            "finite, non-decreasing times (the file is corrupt)",
+                            m_impl->path, k, times[k],
+                            k > 0 ? fmt::format(" after {} s", times[k - 1]) : std::string()));
+        }
+    }
     return times;
 }
 

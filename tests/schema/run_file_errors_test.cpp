@@ -7,7 +7,9 @@
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <fstream>
+#include <functional>
 #include <hdf5.h>
 
 using namespace drumbeat::schema;
@@ -217,4 +219,202 @@ TEST_CASE("Run file cut by a kill: the reader stops at the counts of the last fl
     REQUIRE(got.events.size() == 3);
     CHECK(got.events[2].time == 0.3);
     CHECK(reader.read_frame(1).position[5] == 0.06f);
+}
+
+// ---- corrupt contents: every row a read delivers is checked ----------------------------------
+
+namespace {
+
+/// A complete run of `n` events at t = 0.01·(k + 1) s, pair 0, energy 1e-6 J, written in chunks
+/// of 64 rows with an index entry every 16.
+std::filesystem::path write_events_run(const std::string& name, int n) {
+    const auto path = drumbeat::test::fresh_temp_dir(name) / "run.h5";
+    auto writer = RunFileWriter::create(path, tiny_meta(), {64, 16});
+    EventBatch batch;
+    for (int k = 0; k < n; ++k) {
+        batch.events.push_back(event_at(0.01 * (k + 1)));
+    }
+    writer.append_events(batch);
+    writer.close();
+    return path;
+}
+
+/// Overwrites row `row` of the 1-D dataset `name` with `value` (memory type `type`).
+template <typename T>
+void poke(const std::filesystem::path& path, const char* name, hsize_t row, T value, hid_t type) {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    REQUIRE(d >= 0);
+    const hid_t space = H5Dget_space(d);
+    const hsize_t one = 1;
+    REQUIRE(H5Sselect_hyperslab(space, H5S_SELECT_SET, &row, nullptr, &one, nullptr) >= 0);
+    const hid_t mem = H5Screate_simple(1, &one, nullptr);
+    REQUIRE(H5Dwrite(d, type, mem, space, H5P_DEFAULT, &value) >= 0);
+    H5Sclose(mem);
+    H5Sclose(space);
+    H5Dclose(d);
+    REQUIRE(H5Fclose(file) >= 0);
+}
+
+/// Cuts the dataset `name` to `rows` rows.
+void cut(const std::filesystem::path& path, const char* name, hsize_t rows) {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    REQUIRE(d >= 0);
+    const hid_t s = H5Dget_space(d);
+    hsize_t dims[3] = {0, 0, 0};
+    REQUIRE(H5Sget_simple_extent_dims(s, dims, nullptr) >= 1);
+    H5Sclose(s);
+    dims[0] = rows;
+    REQUIRE(H5Dset_extent(d, dims) >= 0);
+    H5Dclose(d);
+    REQUIRE(H5Fclose(file) >= 0);
+}
+
+/// Rewrites the scalar /meta attribute `name` (memory type `type`).
+template <typename T>
+void set_meta(const std::filesystem::path& path, const char* name, T value, hid_t type) {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    const hid_t meta = H5Gopen2(file, "/meta", H5P_DEFAULT);
+    const hid_t attr = H5Aopen(meta, name, H5P_DEFAULT);
+    REQUIRE(attr >= 0);
+    REQUIRE(H5Awrite(attr, type, &value) >= 0);
+    H5Aclose(attr);
+    H5Gclose(meta);
+    REQUIRE(H5Fclose(file) >= 0);
+}
+
+/// Reads the whole run by each path the analyzer uses (records, batches of records, column
+/// batches); each must throw. Returns the first error's text.
+std::string read_all_error(const std::filesystem::path& path) {
+    const auto reader = RunFileReader::open(path);
+    std::string first;
+    const auto attempt = [&](const std::function<void()>& read) {
+        try {
+            read();
+        } catch (const drumbeat::SchemaMismatch& e) {
+            if (first.empty()) {
+                first = e.what();
+            }
+            return;
+        }
+        FAIL("a read of the corrupt run did not throw");
+    };
+    attempt([&] {
+        EventBatch b;
+        reader.read_events(0, reader.event_count(), event_columns::analysis, b);
+    });
+    attempt([&] {
+        reader.for_each_batch(
+            0.0, 100.0, 7, [](const EventBatch&) {}, event_columns::analysis);
+    });
+    attempt([&] { reader.for_each_column_batch(0.0, 100.0, 7, [](const EventColumnBatch&) {}); });
+    return first;
+}
+
+} // namespace
+
+TEST_CASE("Run file with event times out of order is refused naming the row", "[unit]") {
+    const auto path = write_events_run("corrupt_time", 100);
+    poke(path, "/events/time", 40, 0.05, H5T_NATIVE_DOUBLE); // row 39 is at 0.40 s
+    CHECK_THAT(read_all_error(path),
+               Contains("/events/time row 40") && Contains("0.05") && Contains("before row 39"));
+    // A window that reads only rows before the bad one still works.
+    const auto reader = RunFileReader::open(path);
+    CHECK(reader.for_each_column_batch(0.0, 0.2, 7, [](const EventColumnBatch&) {}) == 19);
+}
+
+TEST_CASE("Run file with a NaN event time is refused naming the row", "[unit]") {
+    const auto path = write_events_run("corrupt_time_nan", 100);
+    poke(path, "/events/time", 70, std::nan(""), H5T_NATIVE_DOUBLE);
+    CHECK_THAT(read_all_error(path), Contains("/events/time row 70") && Contains("nan"));
+}
+
+TEST_CASE("Run file with a negative or NaN energy is refused naming the row", "[unit]") {
+    const auto path = write_events_run("corrupt_energy", 100);
+    SECTION("negative total") {
+        poke(path, "/events/energy", 33, -140.8f, H5T_NATIVE_FLOAT);
+        CHECK_THAT(read_all_error(path), Contains("/events/energy row 33") && Contains("-140.8"));
+    }
+    SECTION("NaN total") {
+        poke(path, "/events/energy", 3, std::nanf(""), H5T_NATIVE_FLOAT);
+        CHECK_THAT(read_all_error(path), Contains("/events/energy row 3") && Contains("nan"));
+    }
+    SECTION("negative part") {
+        poke(path, "/events/energy_rolling", 5, -1.0f, H5T_NATIVE_FLOAT);
+        EventBatch b;
+        CHECK_THROWS_WITH(RunFileReader::open(path).read_events(0, 100, event_columns::all, b),
+                          Contains("/events/energy_rolling row 5"));
+    }
+}
+
+TEST_CASE("Run file with a pair index outside /meta/pairs is refused naming the row", "[unit]") {
+    const auto path = write_events_run("corrupt_pair", 100);
+    poke(path, "/events/pair", 12, std::uint8_t{200}, H5T_NATIVE_UINT8);
+    CHECK_THAT(read_all_error(path),
+               Contains("/events/pair row 12") && Contains("200") && Contains("allowed: 0..1"));
+}
+
+TEST_CASE("Complete run file with a column shorter than /meta event_count is refused", "[unit]") {
+    const auto path = write_events_run("corrupt_short", 100);
+    cut(path, "/events/pair", 10);
+    CHECK_THROWS_AS(RunFileReader::open(path), drumbeat::SchemaMismatch);
+    CHECK_THROWS_WITH(RunFileReader::open(path),
+                      Contains("/events/pair has 10 rows") && Contains("complete with 100 rows"));
+}
+
+TEST_CASE("Incomplete run file with unequal columns reads the shortest prefix", "[unit]") {
+    // A killed writer (complete = 0) can leave columns of unequal lengths: its flushed prefix
+    // is what every column holds.
+    const auto path = write_events_run("short_incomplete", 100);
+    cut(path, "/events/pair", 10);
+    set_meta(path, "complete", std::uint8_t{0}, H5T_NATIVE_UINT8);
+    const auto reader = RunFileReader::open(path);
+    CHECK_FALSE(reader.complete());
+    CHECK(reader.event_count() == 10);
+    CHECK(reader.for_each_column_batch(0.0, 100.0, 7, [](const EventColumnBatch&) {}) == 10);
+}
+
+TEST_CASE("Complete run file with a short frame or ledger column is refused", "[unit]") {
+    const auto path = drumbeat::test::fresh_temp_dir("corrupt_frames") / "run.h5";
+    {
+        auto writer = RunFileWriter::create(path, tiny_meta());
+        for (int f = 0; f < 3; ++f) {
+            Frame frame;
+            frame.time = 0.1 * f;
+            frame.position.assign(6, 0.0f);
+            frame.velocity.assign(6, 0.0f);
+            writer.append_frame(frame);
+            LedgerRecord row{};
+            row.time = frame.time;
+            writer.append_ledger(row);
+        }
+        writer.close();
+    }
+    SECTION("frames") {
+        cut(path, "/frames/velocity", 2);
+        CHECK_THROWS_WITH(RunFileReader::open(path), Contains("/frames/velocity has 2 rows"));
+    }
+    SECTION("ledger") {
+        cut(path, (std::string("/ledger/") + std::string(kLedgerColumns[3])).c_str(), 1);
+        CHECK_THROWS_WITH(RunFileReader::open(path), Contains("has 1 rows"));
+    }
+}
+
+TEST_CASE("Run file with a NaN drum diameter is refused at open", "[unit]") {
+    const auto path = write_events_run("corrupt_drum", 10);
+    set_meta(path, "drum_diameter", std::nan(""), H5T_NATIVE_DOUBLE);
+    CHECK_THROWS_WITH(RunFileReader::open(path),
+                      Contains("/meta drum_diameter is nan") && Contains("allowed: a finite"));
+}
+
+TEST_CASE("Run file whose time index disagrees with the times is refused", "[unit]") {
+    const auto path = write_events_run("corrupt_index", 100);
+    poke(path, "/events/index_time", 3, 0.55, H5T_NATIVE_DOUBLE); // row 48 is at 0.49 s
+    const auto reader = RunFileReader::open(path);
+    CHECK_THROWS_WITH(reader.for_each_column_batch(0.6, 0.7, 7, [](const EventColumnBatch&) {}),
+                      Contains("/events/index_time entry 3"));
 }
