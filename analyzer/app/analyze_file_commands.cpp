@@ -1,6 +1,7 @@
 /// drumbeat-analyze info, rrte and compare (DESIGN §7, docs/ANALYZER_CLI.md).
 #include "analyze_options.hpp"
 #include "commands.hpp"
+#include "drumbeat/analyzer/output_file.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/particle_groups.hpp"
 #include "drumbeat/analyzer/region_accumulator.hpp"
@@ -11,6 +12,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_meta_json.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
@@ -35,18 +37,14 @@ nlohmann::json info_json(const FileSource& src) {
     const auto& meta = src.meta();
     const auto& reader = src.reader();
     std::vector<std::uint64_t> per_pair(meta.pairs.size(), 0);
-    std::uint64_t unknown = 0;
     schema::EventBatch batch;
     constexpr std::uint64_t kRows = 1u << 20;
     for (std::uint64_t row = 0; row < reader.event_count(); row += kRows) {
         const auto n = static_cast<std::size_t>(std::min(kRows, reader.event_count() - row));
+        // The reader refuses a pair index outside the table (a corrupt file).
         reader.read_events(row, n, schema::event_columns::pair, batch);
         for (const auto& e : batch.events) {
-            if (e.pair < per_pair.size()) {
-                ++per_pair[e.pair];
-            } else {
-                ++unknown;
-            }
+            ++per_pair[e.pair];
         }
     }
     nlohmann::json scene_name = nullptr;
@@ -91,7 +89,6 @@ nlohmann::json info_json(const FileSource& src) {
             {"particles", meta.particles.size()},
             {"pairs", pairs},
             {"events", reader.event_count()},
-            {"events_unknown_pair", unknown},
             {"time_span", {span.t0, span.t1}},
             {"end_time", reader.end_time()},
             {"frames",
@@ -135,7 +132,7 @@ std::string info_text(const nlohmann::json& j) {
 void run_info(const RunArgs& a) {
     const auto format =
         parse_format(a.options.format, {OutputFormat::json, OutputFormat::text, OutputFormat::h5});
-    const auto src = FileSource::open(a.runs.at(0));
+    const auto src = open_run(a.runs.at(0));
     const auto j = info_json(src);
     if (format == OutputFormat::text) {
         emit(info_text(j), a.options.out);
@@ -173,7 +170,7 @@ std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& re
 }
 
 void run_rrte(const RunArgs& a) {
-    const auto src = FileSource::open(a.runs.at(0));
+    const auto src = open_run(a.runs.at(0));
     const auto req = resolve(a.options, src.meta(), src.span(), src.path().string(), kMapFormats);
     if (req.format == OutputFormat::h5 && std::filesystem::path(req.out).extension() == ".xmf") {
         throw ConfigError("--out", fmt::format("{}: --format h5 writes FILE.h5 and its ParaView "
@@ -190,16 +187,23 @@ void run_rrte(const RunArgs& a) {
         // MAPS.h5 and its ParaView description MAPS.xmf (the 3-D fields, sliceable).
         const FieldGeometry geometry{src.meta().drum_diameter, src.meta().drum_length};
         const std::filesystem::path h5 = req.out;
-        RrteH5Output::write(h5, results, fields, geometry, src.meta().run_id, src.path().string());
         std::filesystem::path xmf = h5;
         xmf.replace_extension(".xmf");
-        RrteXdmfOutput::write(xmf, h5.filename().string(), results, geometry);
+        // Both files whole or neither (a full disk leaves nothing behind).
+        OutputFile h5_file(h5);
+        OutputFile xmf_file(xmf);
+        RrteH5Output::write(h5_file.temp_path(), results, fields, geometry, src.meta().run_id,
+                            src.path().string(), src.reader().complete());
+        RrteXdmfOutput::write(xmf_file.temp_path(), h5.filename().string(), results, geometry);
+        h5_file.commit();
+        xmf_file.commit();
     } else {
         nlohmann::json j = nlohmann::json::array();
         for (const auto& r : results) {
             j.push_back(to_json(r));
             j.back()["run"] = src.meta().run_id;
         }
+        mark_complete(j, src.reader().complete());
         emit(results.size() == 1 ? j[0] : j, req.out);
     }
 }
@@ -209,6 +213,7 @@ void run_rrte(const RunArgs& a) {
 struct Entry {
     std::string run;
     std::string run_id;
+    bool complete = true;
     std::size_t grid = 0;
     RrteResult result;
 };
@@ -240,12 +245,13 @@ nlohmann::json rows_json(const MapRows& rows) {
 void run_compare(const RunArgs& a) {
     std::vector<Entry> entries;
     for (const auto& run : a.runs) {
-        const auto src = FileSource::open(run);
-        const auto req = resolve(a.options, src.meta(), src.span(), src.path().string(),
-                                 kMapFormats);
+        const auto src = open_run(run);
+        const auto req =
+            resolve(a.options, src.meta(), src.span(), src.path().string(), kMapFormats);
         const auto results = rrte_of(src, req);
         for (std::size_t k = 0; k < results.size(); ++k) {
-            entries.push_back({run, src.meta().run_id, k / req.windows.size(), results[k]});
+            entries.push_back({run, src.meta().run_id, src.reader().complete(),
+                               k / req.windows.size(), results[k]});
         }
     }
     const std::size_t windows_or_runs =
@@ -277,6 +283,7 @@ void run_compare(const RunArgs& a) {
         j["index"] = k;
         j["run"] = e.run;
         j["run_id"] = e.run_id;
+        j["complete"] = e.complete;
         jentries.push_back(std::move(j));
         csv_rows(std::to_string(k), e.run, e.result, e.result.radial, "radial");
         csv_rows(std::to_string(k), e.run, e.result, e.result.axial_map, "axial");
@@ -313,8 +320,12 @@ void run_compare(const RunArgs& a) {
     if (format == OutputFormat::csv) {
         emit(csv.str(), a.options.out);
     } else {
-        emit_result(nlohmann::json{{"entries", jentries}, {"differences", jdiff}}, format,
-                    a.options.out);
+        const bool all_complete =
+            std::all_of(entries.begin(), entries.end(), [](const Entry& e) { return e.complete; });
+        emit_result(nlohmann::json{{"entries", jentries},
+                                   {"differences", jdiff},
+                                   {"complete", all_complete}},
+                    format, a.options.out);
     }
 }
 

@@ -63,7 +63,7 @@ AcnnOptions acnn_options(const FrameArgs& a) {
 
 void run_si(const FrameArgs& a) {
     const auto format = parse_format(a.options.format, kTableFormats);
-    const auto src = FileSource::open(a.run);
+    const auto src = open_run(a.run);
     const AcnnIndex acnn(src.meta(), acnn_options(a));
     nlohmann::json frames = nlohmann::json::array();
     std::ostringstream csv;
@@ -93,13 +93,14 @@ void run_si(const FrameArgs& a) {
                                {"repeats", a.repeats},
                                {"seed", a.seed},
                                {"orientation", "1 = segregated, 0 = mixed"},
-                               {"frames", frames}},
+                               {"frames", frames},
+                               {"complete", src.reader().complete()}},
                 format, a.options.out);
 }
 
 void run_lacey(const FrameArgs& a) {
     const auto format = parse_format(a.options.format, kTableFormats);
-    const auto src = FileSource::open(a.run);
+    const auto src = open_run(a.run);
     if (a.n_min < 1) {
         throw ConfigError("--min-particles",
                           fmt::format("bad value {}; allowed: an integer >= 1", a.n_min));
@@ -137,13 +138,14 @@ void run_lacey(const FrameArgs& a) {
                          {"axial", g.n_z()},
                          {"kind", g.kind() == GridKind::cartesian ? "cartesian" : "cylindrical"}}},
                        {"n_min", a.n_min},
-                       {"frames", frames}},
+                       {"frames", frames},
+                       {"complete", src.reader().complete()}},
         format, a.options.out);
 }
 
 void run_timeseries(const FrameArgs& a) {
     const auto format = parse_format(a.options.format, kTableFormats);
-    const auto src = FileSource::open(a.run);
+    const auto src = open_run(a.run);
     const auto& meta = src.meta();
     const auto span = src.span();
     if (!a.width || !a.step) {
@@ -201,7 +203,8 @@ void run_timeseries(const FrameArgs& a) {
                                {"time_norm", to_string(time_norm)},
                                {"particles", acc.particles().counted_total()},
                                {"si_method", a.method},
-                               {"points", points}},
+                               {"points", points},
+                               {"complete", src.reader().complete()}},
                 format, a.options.out);
 }
 

@@ -1,6 +1,7 @@
 #include "analyze_options.hpp"
 
 #include "drumbeat/analyzer/json_h5_output.hpp"
+#include "drumbeat/analyzer/output_file.hpp"
 #include "drumbeat/schema/error.hpp"
 
 #include <cstdio>
@@ -61,12 +62,19 @@ void emit(const std::string& text, const std::string& out) {
         }
         return;
     }
-    std::ofstream f(out, std::ios::binary | std::ios::trunc);
+    OutputFile file(out);
+    std::ofstream f(file.temp_path(), std::ios::binary | std::ios::trunc);
+    if (!f) {
+        throw IoError(
+            fmt::format("cannot create output file {} (in {})", out, file.temp_path().string()));
+    }
     f << text;
     f.close();
     if (!f) {
-        throw IoError(fmt::format("cannot write output file {}", out));
+        throw IoError(
+            fmt::format("cannot write output file {} ({} bytes; disk full?)", out, text.size()));
     }
+    file.commit();
 }
 
 void emit(const nlohmann::json& j, const std::string& out) {
@@ -81,7 +89,31 @@ void emit_result(const nlohmann::json& j, OutputFormat format, const std::string
     if (out.empty()) {
         throw ConfigError("--out", "--format h5 needs --out FILE (HDF5 is not written to stdout)");
     }
-    JsonH5Output::write(out, j);
+    OutputFile file(out);
+    JsonH5Output::write(file.temp_path(), j);
+    file.commit();
+}
+
+FileSource open_run(const std::string& path) {
+    auto src = FileSource::open(path);
+    if (!src.reader().complete()) {
+        std::cerr << fmt::format("drumbeat-analyze: warning: run {} is incomplete (/meta complete "
+                                 "= 0: its writer was killed or stopped before the end); the "
+                                 "results cover its {} events up to t = {} s and say "
+                                 "\"complete\": false\n",
+                                 path, src.reader().event_count(), src.reader().end_time());
+    }
+    return src;
+}
+
+void mark_complete(nlohmann::json& result, bool complete) {
+    if (result.is_array()) {
+        for (auto& r : result) {
+            mark_complete(r, complete);
+        }
+    } else if (result.is_object()) {
+        result["complete"] = complete;
+    }
 }
 
 void warn_grid_sizes(const std::vector<Grid>& grids, double media_diameter) {

@@ -31,15 +31,24 @@ inline constexpr unsigned all = 0x3Fu;
 void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
                         const std::string& formats);
 
-/// Writes `text` to `out` (a file, created or truncated) or stdout when `out` is empty.
-/// IoError if the file cannot be written.
+/// Writes `text` to `out` or stdout when `out` is empty. A file is written whole or not at all
+/// (OutputFile: a temporary name renamed at the end); IoError if it cannot be written.
 void emit(const std::string& text, const std::string& out);
 /// JSON compactly on one line, then a newline.
 void emit(const nlohmann::json& j, const std::string& out);
 
 /// A command's result: JSON through emit, or with --format h5 the same tree as HDF5
-/// (JsonH5Output) in `out`, which must then be given (ConfigError "--out" otherwise).
+/// (JsonH5Output) in `out`, which must then be given (ConfigError "--out" otherwise); files are
+/// written whole or not at all (OutputFile).
 void emit_result(const nlohmann::json& j, OutputFormat format, const std::string& out);
+
+/// Opens the run file `path` (FileSource::open); when it is incomplete (/meta complete = 0: a
+/// killed or stopped run) says so on stderr, "drumbeat-analyze: warning: run … is incomplete".
+[[nodiscard]] FileSource open_run(const std::string& path);
+
+/// Sets "complete" in a result object, or in every object of a result array (the run file's
+/// /meta complete, or the stream's completeness for `live`).
+void mark_complete(nlohmann::json& result, bool complete);
 
 /// "drumbeat-analyze: warning: …" on stderr for every grid whose cell size is outside 1.5–2 ×
 /// the media diameter.

@@ -22,7 +22,7 @@ struct ReposeArgs {
 void run_repose(const ReposeArgs& a) {
     const auto format =
         parse_format(a.options.format, {OutputFormat::json, OutputFormat::csv, OutputFormat::h5});
-    const auto src = FileSource::open(a.run);
+    const auto src = open_run(a.run);
     const auto& meta = src.meta();
     const ParticleGroups groups(meta);
     const ReposeAngleEstimator estimator(meta.drum_diameter, meta.drum_length, groups, a.repose);
@@ -44,6 +44,7 @@ void run_repose(const ReposeArgs& a) {
     j["run"] = meta.run_id;
     j["drum_speed"] = meta.drum_speed;
     j["sign"] = "positive: the surface rises towards +x (drum turning counter-clockwise about +z)";
+    j["complete"] = src.reader().complete();
     emit_result(j, format, a.options.out);
 }
 

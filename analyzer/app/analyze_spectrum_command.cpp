@@ -76,7 +76,7 @@ RegionFilter parse_cells(const std::string& spec, const Grid& grid) {
 }
 
 void run_spectrum(const SpectrumArgs& a) {
-    const auto src = FileSource::open(a.run);
+    const auto src = open_run(a.run);
     const auto& meta = src.meta();
     const auto req = resolve(a.options, meta, src.span(), src.path().string(),
                              {OutputFormat::json, OutputFormat::csv, OutputFormat::h5});
@@ -85,8 +85,9 @@ void run_spectrum(const SpectrumArgs& a) {
                           fmt::format("unknown estimator '{}'; allowed: exact, mc", a.estimator));
     }
     const bool mc = a.estimator == "mc";
-    if (mc && a.samples < 1) {
-        throw ConfigError("--samples", "bad value 0; allowed: an integer >= 1");
+    if (mc && (a.samples < 1 || a.samples > kMaxMonteCarloSamples)) {
+        throw ConfigError("--samples", fmt::format("{} samples per region; allowed: 1..{}",
+                                                   a.samples, kMaxMonteCarloSamples));
     }
     const LogBins bins(a.e_min, a.e_max, a.bins);
     const PairSelection pairs(meta.pairs, req.pair_list);
@@ -124,6 +125,7 @@ void run_spectrum(const SpectrumArgs& a) {
         j["emin"] = a.e_min;
         j["emax"] = a.e_max;
         j["estimator"] = a.estimator;
+        j["complete"] = src.reader().complete();
         if (region) {
             j["region"] = {{"grid", grid.spec().label()},
                            {"cells", a.cells},

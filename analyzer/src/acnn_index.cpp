@@ -14,9 +14,9 @@ namespace drumbeat::analyzer {
 AcnnIndex::AcnnIndex(const schema::RunMeta& meta, AcnnOptions options)
     : m_options(options), m_particles(meta),
       m_grid(options.grid, meta.drum_diameter, meta.drum_length) {
-    if (options.repeats < 1) {
-        throw ConfigError("--repeats", fmt::format("ACNN needs K >= 1 random relabellings (got {})",
-                                                   options.repeats));
+    if (options.repeats < 1 || options.repeats > kMaxAcnnRepeats) {
+        throw ConfigError("--repeats", fmt::format("{} random relabellings; allowed: 1..{}",
+                                                   options.repeats, kMaxAcnnRepeats));
     }
     if (options.method == AcnnMethod::r2 && options.grid.kind != GridKind::cartesian) {
         throw ConfigError("--method", "ACNN R2 needs a Cartesian grid (its (i, j) columns)");

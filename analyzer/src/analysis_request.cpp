@@ -141,13 +141,17 @@ TimeWindow parse_window(std::string_view text) {
     return {*t0, *t1};
 }
 
-void check_window_in_run(const TimeWindow& w, const TimeWindow& span, std::string_view run) {
+bool window_in_run(const TimeWindow& w, const TimeWindow& span) {
     // A run of duration D ends at n·Δt, up to Δt/2 away from D, so `--window 1:2` must be accepted
     // on a "2 s" run that ended at 1.999998 s: the window may pass the run's ends by 0.1 % of its
     // span (the energy of that sliver is zero; RRTE normalised by the window is low by <= 0.1 %).
     const double tol = std::max(1e-9 * std::max({1.0, std::fabs(span.t0), std::fabs(span.t1)}),
                                 1e-3 * (span.t1 - span.t0));
-    if (w.t0 < span.t0 - tol || w.t1 > span.t1 + tol) {
+    return !(w.t0 < span.t0 - tol || w.t1 > span.t1 + tol);
+}
+
+void check_window_in_run(const TimeWindow& w, const TimeWindow& span, std::string_view run) {
+    if (!window_in_run(w, span)) {
         throw ConfigError("--window",
                           fmt::format("window {}:{} lies outside the run {} which spans "
                                       "[{}, {}); allowed: {} <= T0 < T1 <= {}",

@@ -6,6 +6,10 @@
 #include "drumbeat/schema/error.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
 #include <hdf5.h>
 #include <string>
@@ -69,6 +73,38 @@ void dataset(hid_t group, const char* name, const std::vector<hsize_t>& dims, hi
     if (!data.empty()) {
         check(H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
               fmt::format("cannot write dataset {} in {}", name, file));
+    }
+}
+
+/// Creates an HDF5 file in memory (the core driver, no backing store) for `path`: HDF5 itself
+/// never writes to disk, so a full disk cannot fail one of its writes (a file whose close failed
+/// makes the library crash at exit); save_memory_file writes the bytes out.
+[[nodiscard]] inline hid_t create_memory_file(const std::filesystem::path& path) {
+    const Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "H5Pcreate");
+    check(H5Pset_fapl_core(fapl.get(), std::size_t{1} << 20, 0), "H5Pset_fapl_core");
+    return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+}
+
+/// Writes the image of the in-memory file `file` to `path`; IoError naming it on any failure
+/// (the caller removes what was written: OutputFile).
+inline void save_memory_file(hid_t file, const std::filesystem::path& path) {
+    check(H5Fflush(file, H5F_SCOPE_GLOBAL), "H5Fflush " + path.string());
+    const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+    check(size < 0 ? -1 : 0, "H5Fget_file_image " + path.string());
+    std::vector<char> image(static_cast<std::size_t>(size));
+    check(H5Fget_file_image(file, image.data(), image.size()) < 0 ? -1 : 0,
+          "H5Fget_file_image " + path.string());
+    std::FILE* out = std::fopen(path.c_str(), "wb");
+    if (out == nullptr) {
+        throw IoError(fmt::format("cannot create HDF5 output file {}: {}", path.string(),
+                                  std::strerror(errno)));
+    }
+    const bool wrote = std::fwrite(image.data(), 1, image.size(), out) == image.size();
+    const int err = errno;
+    const bool closed = std::fclose(out) == 0;
+    if (!wrote || !closed) {
+        throw IoError(fmt::format("cannot write HDF5 output file {} ({} bytes): {}", path.string(),
+                                  image.size(), std::strerror(wrote ? errno : err)));
     }
 }
 

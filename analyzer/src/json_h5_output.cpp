@@ -131,7 +131,7 @@ void write_value(hid_t group, const std::string& name, const json& v, const std:
 
 void JsonH5Output::write(const std::filesystem::path& path, const nlohmann::json& result) {
     const std::string file = path.string();
-    const Handle f(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+    const Handle f(h5w::create_memory_file(path), H5Fclose,
                    fmt::format("cannot create HDF5 output file {}", file));
     h5w::attr_string(f.get(), "format", "drumbeat-analyze json-h5 v1", file);
     if (result.is_object()) {
@@ -142,6 +142,7 @@ void JsonH5Output::write(const std::filesystem::path& path, const nlohmann::json
     } else {
         write_value(f.get(), "result", result, file);
     }
+    h5w::save_memory_file(f.get(), path);
 }
 
 } // namespace drumbeat::analyzer

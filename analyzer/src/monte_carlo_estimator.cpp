@@ -31,8 +31,9 @@ void MonteCarloEstimator::add(const schema::EventBatch& batch) {
 }
 
 MonteCarloResult MonteCarloEstimator::estimate(std::uint64_t samples, std::uint64_t seed) const {
-    if (samples < 1) {
-        throw ConfigError("--samples", "the Monte Carlo estimator needs K >= 1 samples per region");
+    if (samples < 1 || samples > kMaxMonteCarloSamples) {
+        throw ConfigError("--samples", fmt::format("{} samples per region; allowed: 1..{}", samples,
+                                                   kMaxMonteCarloSamples));
     }
     MonteCarloResult r;
     r.samples_per_region = samples;

@@ -41,13 +41,26 @@ ReposeAngleEstimator::ReposeAngleEstimator(double diameter, double length,
                                            const ParticleGroups& particles, ReposeOptions options)
     : m_radius(0.5 * diameter), m_length(length), m_max_diameter(0.0), m_options(options) {
     const auto& o = m_options;
+    if (!(diameter > 0.0) || !(length > 0.0) || !std::isfinite(diameter) ||
+        !std::isfinite(length)) {
+        throw ConfigError("/drum", fmt::format("the run's drum has D = {} m, L = {} m; allowed: "
+                                               "finite D > 0 and L > 0",
+                                               diameter, length));
+    }
     if (!(o.z_lo_fraction >= 0.0 && o.z_lo_fraction < o.z_hi_fraction && o.z_hi_fraction <= 1.0)) {
         throw ConfigError("--z-range", fmt::format("axial range {}:{} of L; allowed: 0 <= lo < "
                                                    "hi <= 1",
                                                    o.z_lo_fraction, o.z_hi_fraction));
     }
-    if (!(o.column_width >= 0.0) || !(o.wall_margin >= 0.0)) {
-        throw ConfigError("--column-width", "column width and wall margin must be >= 0 m");
+    if (!(o.column_width >= 0.0) || !std::isfinite(o.column_width)) {
+        throw ConfigError("--column-width", fmt::format("{} m; allowed: a finite width >= 0 m "
+                                                        "(0: 2 x the largest diameter)",
+                                                        o.column_width));
+    }
+    if (!(o.wall_margin >= 0.0) || !std::isfinite(o.wall_margin)) {
+        throw ConfigError("--wall-margin", fmt::format("{} m; allowed: a finite margin >= 0 m "
+                                                       "(0: 2 x the largest diameter)",
+                                                       o.wall_margin));
     }
     if (o.top < 1 || o.min_column < o.top) {
         throw ConfigError("--top", fmt::format("top {} and min_column {}; allowed: 1 <= top <= "
@@ -66,6 +79,16 @@ ReposeAngleEstimator::ReposeAngleEstimator(double diameter, double length,
     if (m_options.wall_margin == 0.0) {
         m_options.wall_margin = 2.0 * m_max_diameter;
     }
+    // Checked before measure() sizes its columns (a width of 1e-12 m would ask for 2e11).
+    const double columns = std::ceil(diameter / m_options.column_width);
+    if (!(columns >= 1.0 && columns <= static_cast<double>(kMaxReposeColumns))) {
+        throw ConfigError("--column-width",
+                          fmt::format("{} m gives {:.3g} columns across the drum (D = {} m); "
+                                      "allowed: 1 to {} columns, a width >= {:.3g} m",
+                                      m_options.column_width, columns, diameter, kMaxReposeColumns,
+                                      diameter / static_cast<double>(kMaxReposeColumns)));
+    }
+    m_columns = static_cast<std::size_t>(columns);
 }
 
 ReposeAngle ReposeAngleEstimator::measure(const schema::Frame& frame) const {
@@ -75,7 +98,7 @@ ReposeAngle ReposeAngleEstimator::measure(const schema::Frame& frame) const {
     const double z_lo = m_options.z_lo_fraction * m_length;
     const double z_hi = m_options.z_hi_fraction * m_length;
     const double w = m_options.column_width;
-    const auto columns = static_cast<std::size_t>(std::ceil(2.0 * m_radius / w));
+    const std::size_t columns = m_columns;
     std::vector<std::vector<double>> heights(columns);
     double vx = 0;
     double vy = 0;

@@ -84,16 +84,18 @@ void map_dataset(hid_t group, const char* name, const MapRows& rows, std::size_t
 
 void RrteH5Output::write(const std::filesystem::path& path, const std::vector<RrteResult>& results,
                          const std::vector<RrteField>& fields, const FieldGeometry& geometry,
-                         const std::string& run_id, const std::string& source) {
+                         const std::string& run_id, const std::string& source, bool complete) {
     if (!fields.empty() && fields.size() != results.size()) {
         throw InternalError(
             fmt::format("RrteH5Output: {} fields for {} results", fields.size(), results.size()));
     }
     const std::string file = path.string();
-    const Handle f(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+    const Handle f(create_memory_file(path), H5Fclose,
                    fmt::format("cannot create HDF5 output file {}", file));
     attr_string(f.get(), "run_id", run_id, file);
     attr_string(f.get(), "source", source, file);
+    attr_scalar<std::uint8_t>(f.get(), "complete", H5T_STD_U8LE, H5T_NATIVE_UINT8, complete ? 1 : 0,
+                              file);
     attr_scalar<std::uint64_t>(f.get(), "results", H5T_STD_U64LE, H5T_NATIVE_UINT64, results.size(),
                                file);
     const Handle top(H5Gcreate2(f.get(), "rrte", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
@@ -129,6 +131,7 @@ void RrteH5Output::write(const std::filesystem::path& path, const std::vector<Rr
             field_datasets(g.get(), r, fields[k], geometry.diameter, geometry.length, file);
         }
     }
+    save_memory_file(f.get(), path);
 }
 
 } // namespace drumbeat::analyzer

@@ -30,10 +30,14 @@ namespace drumbeat::analyzer {
 
 enum class AcnnMethod : std::uint8_t { r1, r2 };
 
+/// The most random relabellings K one evaluation may ask for (`si --repeats`, the service's
+/// "repeats"): one cap for the CLI and the service.
+inline constexpr int kMaxAcnnRepeats = 200;
+
 struct AcnnOptions {
     AcnnMethod method = AcnnMethod::r1;
     GridSpec grid;                 ///< slabs = its z layers; R2 columns = its (i, j) cells
-    int repeats = 20;              ///< K random relabellings, >= 1
+    int repeats = 20;              ///< K random relabellings, 1..kMaxAcnnRepeats
     std::uint64_t seed = 20210716; ///< seed of the relabellings
     bool mix_zero = false;         ///< L_mix = 0 instead of the random mean
 };
@@ -53,7 +57,8 @@ struct AcnnResult {
 
 class AcnnIndex {
 public:
-    /// Throws ConfigError for repeats < 1, a non-Cartesian grid with R2, or a bad grid.
+    /// Throws ConfigError for repeats outside 1..kMaxAcnnRepeats, a non-Cartesian grid with R2,
+    /// or a bad grid.
     AcnnIndex(const schema::RunMeta& meta, AcnnOptions options);
 
     /// Throws SchemaMismatch unless the frame matches the particle table.

@@ -59,6 +59,8 @@ inline constexpr int kMaxGridCells = 1 << 24; ///< cells per grid accepted from 
 /// Throws ConfigError("--window") unless span.t0 <= w.t0 and w.t1 <= span.t1 (relative
 /// tolerance 1e-9); `run` names the run in the message.
 void check_window_in_run(const TimeWindow& w, const TimeWindow& span, std::string_view run);
+/// The test of check_window_in_run: `w` lies inside `span` (within its tolerance).
+[[nodiscard]] bool window_in_run(const TimeWindow& w, const TimeWindow& span);
 /// Comma list of the pairs joining a media species with an abrasive species (table order).
 /// ConfigError("--pairs") listing the run's pairs if there is none.
 [[nodiscard]] std::string default_pairs(const schema::RunMeta& meta);

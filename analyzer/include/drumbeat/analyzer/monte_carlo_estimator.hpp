@@ -36,6 +36,9 @@ struct MonteCarloResult {
     std::uint64_t seed = 0;
 };
 
+/// The most samples per region K (`spectrum --estimator mc --samples`).
+inline constexpr std::uint64_t kMaxMonteCarloSamples = 1'000'000;
+
 class MonteCarloEstimator {
 public:
     MonteCarloEstimator(Grid grid, TimeWindow window, const PairSelection& pairs);
@@ -43,7 +46,7 @@ public:
     /// Keeps the energies of selected events of the window, per cell (memory: 4 bytes each).
     void add(const schema::EventBatch& batch);
 
-    /// Throws ConfigError("--samples") for samples < 1.
+    /// Throws ConfigError("--samples") for samples outside 1..kMaxMonteCarloSamples.
     [[nodiscard]] MonteCarloResult estimate(std::uint64_t samples, std::uint64_t seed) const;
 
 private:

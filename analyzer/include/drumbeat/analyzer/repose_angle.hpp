@@ -30,6 +30,9 @@
 
 namespace drumbeat::analyzer {
 
+/// The most surface-fit columns across the drum (D / column width).
+inline constexpr std::size_t kMaxReposeColumns = 100'000;
+
 struct ReposeOptions {
     double z_lo_fraction = 0.1; ///< of L
     double z_hi_fraction = 0.9; ///< of L
@@ -49,8 +52,9 @@ struct ReposeAngle {
 
 class ReposeAngleEstimator {
 public:
-    /// Throws ConfigError for z fractions outside 0 <= lo < hi <= 1, a negative width or margin,
-    /// top < 1 or min_column < top.
+    /// Throws ConfigError for a drum without finite D > 0 and L > 0, z fractions outside
+    /// 0 <= lo < hi <= 1, a negative or infinite width or margin, a width giving more than
+    /// kMaxReposeColumns columns across the drum, top < 1 or min_column < top.
     ReposeAngleEstimator(double diameter, double length, const ParticleGroups& particles,
                          ReposeOptions options = {});
 
@@ -62,6 +66,7 @@ private:
     std::vector<double> m_volume;
     double m_max_diameter;
     ReposeOptions m_options;
+    std::size_t m_columns = 1;
 };
 
 [[nodiscard]] nlohmann::json to_json(const std::vector<ReposeAngle>& angles);

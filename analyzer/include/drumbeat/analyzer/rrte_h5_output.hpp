@@ -1,7 +1,8 @@
 #pragma once
 /// @file rrte_h5_output.hpp
 /// RRTE maps as HDF5 (`drumbeat-analyze rrte --format h5 --out maps.h5`). Layout:
-///   /            attributes run_id (string), source (string, the run file), results (u8)
+///   /            attributes run_id (string), source (string, the run file), results (u8),
+///                complete (u1: the run file was complete)
 ///   /rrte/NNN    one group per (grid, window) result, NNN = 000, 001, … in output order,
 ///                attributes grid (label "20x20x10"), kind ("cartesian"|"cylindrical"), n,
 ///                n_j, axial (i4), t0, t1 (f8, s), pairs (string, comma list), events (u8),
@@ -32,10 +33,10 @@ struct FieldGeometry {
 class RrteH5Output {
 public:
     /// Creates (truncates) `path`; IoError if it cannot be written. `fields` is empty or one per
-    /// result.
+    /// result. `complete` (root attribute, u1) is the source run's /meta complete.
     static void write(const std::filesystem::path& path, const std::vector<RrteResult>& results,
                       const std::vector<RrteField>& fields, const FieldGeometry& geometry,
-                      const std::string& run_id, const std::string& source);
+                      const std::string& run_id, const std::string& source, bool complete = true);
 };
 
 } // namespace drumbeat::analyzer
