@@ -9,6 +9,7 @@
 #include <atomic>
 #include <csignal>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <iostream>
 #include <memory>
 
@@ -122,6 +123,26 @@ void run_live(const LiveArgs& a) {
     }
     std::cerr << "drumbeat-analyze live: stream " << stream.dump() << "\n";
     emit(live.result_json(), a.options.out);
+    if (!live.complete()) {
+        // The result is written (it says "complete": false); the exit status says it too, as
+        // drumbeat-record's does for a run it could not record whole.
+        std::vector<std::string> why;
+        if (!live.finished()) {
+            why.emplace_back("no bye");
+        } else if (live.stats().lost == 0 && live.stats().refused == 0) {
+            why.emplace_back("the sender's bye says incomplete, or the stream was joined after "
+                             "its start");
+        }
+        if (live.stats().lost > 0) {
+            why.push_back(fmt::format("{} messages lost", live.stats().lost));
+        }
+        if (live.stats().refused > 0) {
+            why.push_back(fmt::format("{} messages refused (bad contents)", live.stats().refused));
+        }
+        throw Error(fmt::format("live: the stream from {} is incomplete ({}); the result "
+                                "covers what arrived and says \"complete\": false",
+                                ro.endpoint, fmt::join(why, ", ")));
+    }
 }
 
 } // namespace

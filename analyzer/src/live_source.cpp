@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <type_traits>
 
 namespace drumbeat::analyzer {
@@ -110,12 +111,49 @@ void LiveSource::feed(const schema::DecodedMessage& message) {
     maybe_report();
 }
 
+void LiveSource::check_events(const schema::EventBatch& batch) const {
+    const auto refuse = [&](std::size_t k, const std::string& what) {
+        throw SchemaMismatch(fmt::format("events message of {} events, record {}: {}; the "
+                                         "message is dropped and the result marked incomplete",
+                                         batch.size(), k, what));
+    };
+    const std::size_t pairs = m_meta->pairs.size();
+    double previous = m_have_event ? m_last_event : -HUGE_VAL;
+    for (std::size_t k = 0; k < batch.events.size(); ++k) {
+        const auto& e = batch.events[k];
+        if (e.pair >= pairs) {
+            refuse(k, fmt::format("pair index {}; allowed: 0..{} (the run's pair table has {} "
+                                  "entries)",
+                                  e.pair, static_cast<long long>(pairs) - 1, pairs));
+        }
+        if (!(e.time >= previous)) {
+            refuse(k, fmt::format("time {} s before the previous event's {} s; allowed: "
+                                  "non-decreasing times",
+                                  e.time, previous));
+        }
+        previous = e.time;
+        for (const float v : {e.energy_normal, e.energy_tangential, e.energy_rolling}) {
+            if (!(v >= 0.0f && v <= std::numeric_limits<float>::max())) {
+                refuse(k, fmt::format("energy {} J; allowed: finite, >= 0", v));
+            }
+        }
+    }
+}
+
 void LiveSource::add_events(const schema::EventBatch& batch) {
     const auto& ev = batch.events;
-    m_stats.events += ev.size();
     if (ev.empty()) {
         return;
     }
+    try {
+        check_events(batch);
+    } catch (const SchemaMismatch&) {
+        ++m_stats.refused;
+        throw;
+    }
+    m_stats.events += ev.size();
+    m_have_event = true;
+    m_last_event = ev.back().time;
     const double last = ev.back().time;
     if (!m_held_events.empty() && m_held_events.events.back().time < last) {
         m_accumulator->add(m_held_events);
@@ -135,7 +173,12 @@ void LiveSource::add_events(const schema::EventBatch& batch) {
 }
 
 void LiveSource::add_frame(const schema::Frame& frame) {
-    frame.validate(m_meta->particles.size());
+    try {
+        frame.validate(m_meta->particles.size());
+    } catch (const SchemaMismatch&) {
+        ++m_stats.refused;
+        throw;
+    }
     ++m_stats.frames;
     if (!m_held_frames.empty() && m_held_frames.back().time < frame.time) {
         for (const auto& f : m_held_frames) {
@@ -251,22 +294,38 @@ std::vector<RrteResult> LiveSource::results() const {
     return out;
 }
 
+bool LiveSource::complete() const noexcept {
+    return m_meta && m_bye && m_bye->complete && m_tracker.lost() == 0 &&
+           m_tracker.first_sequence() == 0 && m_stats.refused == 0;
+}
+
 nlohmann::json LiveSource::result_json() const {
-    return rrte_results_json(results(), m_meta->run_id);
+    nlohmann::json j = rrte_results_json(results(), m_meta->run_id);
+    if (j.is_array()) {
+        for (auto& r : j) {
+            r["complete"] = complete();
+        }
+    } else {
+        j["complete"] = complete();
+    }
+    return j;
 }
 
 nlohmann::json LiveSource::stream_json() const {
     if (!m_meta) {
         return {{"messages", m_stats.messages}, {"ignored", m_stats.ignored}, {"hello", false}};
     }
-    const bool complete =
-        m_bye && m_bye->complete && m_tracker.lost() == 0 && m_tracker.first_sequence() == 0;
-    nlohmann::json stream = {
-        {"run_id", m_meta->run_id},          {"messages", m_stats.messages},
-        {"events_received", m_stats.events}, {"frames_received", m_stats.frames},
-        {"lost", m_tracker.lost()},          {"out_of_order", m_tracker.out_of_order()},
-        {"ignored", m_stats.ignored},        {"foreign", m_stats.foreign},
-        {"bye", m_bye.has_value()},          {"complete", complete}};
+    nlohmann::json stream = {{"run_id", m_meta->run_id},
+                             {"messages", m_stats.messages},
+                             {"events_received", m_stats.events},
+                             {"frames_received", m_stats.frames},
+                             {"lost", m_tracker.lost()},
+                             {"out_of_order", m_tracker.out_of_order()},
+                             {"ignored", m_stats.ignored},
+                             {"foreign", m_stats.foreign},
+                             {"refused", m_stats.refused},
+                             {"bye", m_bye.has_value()},
+                             {"complete", complete()}};
     if (m_bye) {
         stream["end_time"] = m_bye->end_time;
         stream["sender_events"] = m_bye->events;

@@ -20,6 +20,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <functional>
 
 using namespace drumbeat;
 using namespace drumbeat::analyzer;
@@ -164,7 +165,11 @@ nlohmann::json replay_json(const std::filesystem::path& path, std::vector<TimeWi
                                            acc.particles().counted_total(), RrteOptions{}));
         }
     }
-    return rrte_results_json(results, src.meta().run_id);
+    nlohmann::json j = rrte_results_json(results, src.meta().run_id);
+    for (auto& r : j) {
+        r["complete"] = src.reader().complete(); // as `drumbeat-analyze rrte` prints it
+    }
+    return j;
 }
 
 LiveSourceOptions live_options(std::vector<TimeWindow> windows = {}) {
@@ -268,4 +273,95 @@ TEST_CASE("Live source without bye closes the window at the latest time", "[unit
     const auto j = live.result_json();
     CHECK(j[0]["window"][1].get<double>() == 2.0);
     CHECK(live.stream_json()["bye"] == false);
+}
+
+TEST_CASE("Live source refuses what the recorder refuses and is then incomplete", "[unit]") {
+    const Synthetic s = make_run();
+    auto msgs = stream_of(s, 1000);
+    // msgs: hello, then frames and events; replace one events message by a bad one.
+    const auto bad_events = [&](const std::function<void(schema::CollisionEvent&)>& spoil) {
+        schema::WireEncoder enc(schema::RunId::from_hex(kRunId), 1); // after the hello
+        schema::EventBatch b;
+        b.events.assign(s.events.begin(), s.events.begin() + 10);
+        spoil(b.events[4]);
+        return schema::WireDecoder().decode(enc.events(b));
+    };
+    struct Case {
+        const char* name;
+        std::function<void(schema::CollisionEvent&)> spoil;
+        const char* word;
+    };
+    const std::vector<Case> cases{
+        {"pair 200", [](schema::CollisionEvent& e) { e.pair = 200; }, "pair index 200"},
+        {"negative energy", [](schema::CollisionEvent& e) { e.energy_normal = -140.8f; },
+         "energy -140.8"},
+        {"NaN energy", [](schema::CollisionEvent& e) { e.energy_rolling = std::nanf(""); },
+         "energy nan"},
+    };
+    for (const auto& c : cases) {
+        INFO(c.name);
+        LiveSource live(live_options());
+        live.feed(msgs[0]); // hello
+        CHECK_THROWS_WITH(live.feed(bad_events(c.spoil)),
+                          Catch::Contains(c.word) && Catch::Contains("record 4"));
+        for (std::size_t k = 1; k < msgs.size(); ++k) {
+            if (k == 1) {
+                continue; // the bad message took sequence 1
+            }
+            live.feed(msgs[k]);
+        }
+        REQUIRE(live.finished());
+        CHECK(live.stats().refused == 1);
+        CHECK_FALSE(live.complete());
+        CHECK(live.stream_json()["complete"] == false);
+        CHECK(live.stream_json()["refused"] == 1);
+        for (const auto& r : live.result_json()) {
+            CHECK(r["complete"] == false);
+        }
+    }
+    // The same stream without the bad message is complete.
+    LiveSource live(live_options());
+    for (const auto& m : msgs) {
+        live.feed(m);
+    }
+    CHECK(live.complete());
+    for (const auto& r : live.result_json()) {
+        CHECK(r["complete"] == true);
+    }
+}
+
+TEST_CASE("Live source events before the previous message's are refused", "[unit]") {
+    const Synthetic s = make_run();
+    const auto msgs = stream_of(s, 1000);
+    LiveSource live(live_options());
+    std::size_t k = 0;
+    for (; k < msgs.size(); ++k) {
+        live.feed(msgs[k]);
+        if (live.stats().events >= 2000) {
+            break;
+        }
+    }
+    // An events message that starts at t = 0 again (a replayed or reordered batch), with the
+    // next sequence number so the tracker takes it as in order.
+    schema::WireEncoder enc(schema::RunId::from_hex(kRunId), k + 1);
+    schema::EventBatch b;
+    b.events.assign(s.events.begin(), s.events.begin() + 5);
+    CHECK_THROWS_WITH(live.feed(schema::WireDecoder().decode(enc.events(b))),
+                      Catch::Contains("before the previous event"));
+    CHECK(live.stats().refused == 1);
+}
+
+TEST_CASE("Live source without bye is incomplete in every result", "[unit]") {
+    const Synthetic s = make_run();
+    auto msgs = stream_of(s, 1000);
+    msgs.pop_back(); // no bye
+    LiveSource live(live_options());
+    for (const auto& m : msgs) {
+        live.feed(m);
+    }
+    live.finish_incomplete();
+    CHECK_FALSE(live.complete());
+    for (const auto& r : live.result_json()) {
+        CHECK(r["complete"] == false);
+    }
 }

@@ -69,8 +69,9 @@ struct LiveStats {
     std::uint64_t foreign = 0;      ///< of another run id
     std::uint64_t lost = 0;         ///< sequence gaps (messages)
     std::uint64_t out_of_order = 0; ///< duplicate or late messages (dropped)
-    std::uint64_t events = 0;       ///< events received
+    std::uint64_t events = 0;       ///< events received and added
     std::uint64_t frames = 0;       ///< frames received
+    std::uint64_t refused = 0;      ///< messages dropped for bad contents (feed threw)
 };
 
 class LiveSource {
@@ -84,8 +85,11 @@ public:
     void on_progress(std::function<void(const LiveProgress&)> callback);
 
     /// Feeds one message. Throws ConfigError when the hello's run cannot be analysed with the
-    /// options (unknown pair name), SchemaMismatch for a frame that does not match the particle
-    /// table (the message is then dropped whole: nothing of it was added).
+    /// options (unknown pair name), SchemaMismatch for contents the recorder would refuse too —
+    /// a frame that does not match the particle table, an events message with a pair index
+    /// outside the run's pair table, a time before the previous event's, an energy that is
+    /// negative or not finite (the message is then dropped whole: nothing of it was added;
+    /// stats().refused counts it and the result is incomplete).
     void feed(const schema::DecodedMessage& message);
 
     [[nodiscard]] bool started() const noexcept { return m_meta != nullptr; }
@@ -105,14 +109,20 @@ public:
     /// One RRTE result per (grid, window), grid-major. Before the run is finished the default
     /// window ends at latest_time(). Throws IoError before hello.
     [[nodiscard]] std::vector<RrteResult> results() const;
-    /// The `rrte` JSON of results() (rrte_results_json: the format of `drumbeat-analyze rrte`).
+    /// The stream carried the whole run: a bye saying complete, no gap, joined at sequence 0,
+    /// no message refused.
+    [[nodiscard]] bool complete() const noexcept;
+    /// The `rrte` JSON of results() (rrte_results_json: the format of `drumbeat-analyze rrte`),
+    /// each result with "complete": complete().
     [[nodiscard]] nlohmann::json result_json() const;
     /// What arrived: run id, messages, events, frames, lost, out_of_order, ignored, foreign,
-    /// bye, complete (bye with complete = 1, no gap, joined at sequence 0), end_time, reason.
+    /// refused, bye, complete (complete()), end_time, reason.
     [[nodiscard]] nlohmann::json stream_json() const;
 
 private:
     void start(const schema::RunMeta& meta);
+    /// SchemaMismatch naming the first record the recorder would refuse.
+    void check_events(const schema::EventBatch& batch) const;
     void add_events(const schema::EventBatch& batch);
     void add_frame(const schema::Frame& frame);
     void flush_held(std::optional<double> before);
@@ -133,6 +143,8 @@ private:
     std::optional<schema::StreamTotals> m_bye;
     bool m_incomplete_end = false;
     bool m_have_time = false;
+    bool m_have_event = false;
+    double m_last_event = 0.0; ///< time of the last event added
     double m_start = 0.0;
     double m_latest = 0.0;
     double m_next_report = 0.0;
