@@ -68,12 +68,20 @@ void add_serve_command(CLI::App& app) {
     sub->add_flag("--allow-shutdown", a->allow_shutdown, "accept {\"op\": \"shutdown\"}");
     sub->add_option("--cache-mib", a->cache_mib, "memory for loaded runs, MiB (default 2048)")
         ->check(CLI::PositiveNumber);
+    // Each limit is a positive count (a negative or zero one would refuse every request or,
+    // read as unsigned, none).
     sub->add_option("--max-request-bytes", a->limits.max_request_bytes,
-                    "largest request (default 65536)");
-    sub->add_option("--max-grid-n", a->limits.max_grid_n, "largest n/axial (default 200)");
+                    "largest request, 64 to 1073741824 bytes (default 65536)")
+        ->check(CLI::Range(std::size_t{64}, std::size_t{1} << 30));
+    sub->add_option("--max-grid-n", a->limits.max_grid_n,
+                    "largest n/axial, 1 to 100000 (default 200)")
+        ->check(CLI::Range(1, 100'000));
     sub->add_option("--max-grid-cells", a->limits.max_grid_cells,
-                    "most cells of one grid (default 8000000)");
-    sub->add_option("--max-windows", a->limits.max_windows, "most windows (default 64)");
+                    "most cells of one grid, 1 to 2147483645 (default 8000000)")
+        ->check(CLI::Range(std::int64_t{1}, std::int64_t{2'147'483'645}));
+    sub->add_option("--max-windows", a->limits.max_windows,
+                    "most windows, 1 to 100000 (default 64)")
+        ->check(CLI::Range(std::size_t{1}, std::size_t{100'000}));
     sub->callback([a] { run_serve(*a); });
 }
 

@@ -4,6 +4,8 @@
 #include "drumbeat/schema/run_meta_json.hpp"
 #include "drumbeat/schema/version.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <fmt/format.h>
 #include <new>
 
@@ -13,6 +15,49 @@ using nlohmann::json;
 
 QueryService::QueryService(QueryServiceOptions options)
     : m_options(std::move(options)), m_data(m_options.data_dir), m_cache(m_options.cache_bytes) {}
+
+namespace {
+
+/// "a-b" → "a_b": the request field of a command-line option's name.
+std::string field_of(std::string_view option) {
+    std::string f(option);
+    std::replace(f.begin(), f.end(), '-', '_');
+    return f;
+}
+
+} // namespace
+
+std::string QueryService::request_wording(const ConfigError& e) {
+    // Analysis code shared with the CLI names its options ("--window: ..."); a service client
+    // sent request fields, so "--window" becomes "/window" and "give --pairs" "give \"pairs\"".
+    std::string message = e.what();
+    const std::string& pointer = e.pointer();
+    if (!pointer.empty() && message.rfind(pointer + ": ", 0) == 0) {
+        message.erase(0, pointer.size() + 2);
+    }
+    std::string out;
+    for (std::size_t k = 0; k < message.size();) {
+        if (message.compare(k, 2, "--") == 0 && k + 2 < message.size() &&
+            std::islower(static_cast<unsigned char>(message[k + 2])) != 0) {
+            std::size_t end = k + 2;
+            while (end < message.size() &&
+                   (std::islower(static_cast<unsigned char>(message[end])) != 0 ||
+                    message[end] == '-')) {
+                ++end;
+            }
+            out += fmt::format("\"{}\"",
+                               field_of(std::string_view(message).substr(k + 2, end - k - 2)));
+            k = end;
+        } else {
+            out.push_back(message[k]);
+            ++k;
+        }
+    }
+    if (pointer.rfind("--", 0) == 0) {
+        return fmt::format("/{}: {}", field_of(std::string_view(pointer).substr(2)), out);
+    }
+    return pointer.empty() ? out : fmt::format("{}: {}", pointer, out);
+}
 
 std::string QueryService::error_reply(const char* code, const std::string& message) {
     return json{{"ok", false}, {"error", {{"code", code}, {"message", message}}}}.dump(
@@ -54,7 +99,7 @@ json QueryService::handle_json(std::string_view request) {
     } catch (const ServiceError& e) {
         return fail(to_string(e.code()), e.what());
     } catch (const ConfigError& e) {
-        return fail("bad_request", e.what());
+        return fail("bad_request", request_wording(e));
     } catch (const SchemaMismatch& e) {
         return fail("bad_run", e.what());
     } catch (const IoError& e) {

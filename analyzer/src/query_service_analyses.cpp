@@ -30,10 +30,32 @@ std::vector<TimeWindow> windows_in_run(std::vector<TimeWindow> windows, const Ca
         }
         return {span};
     }
-    for (const auto& w : windows) {
-        check_window_in_run(w, run.span(), name); // ConfigError → bad_request
+    const TimeWindow span = run.span();
+    for (std::size_t k = 0; k < windows.size(); ++k) {
+        const TimeWindow& w = windows[k];
+        if (!window_in_run(w, span)) {
+            throw ServiceError(
+                ServiceErrorCode::bad_request,
+                fmt::format("{}: [{}, {}] lies outside run '{}', which spans [{}, {}) s; allowed: "
+                            "{} <= t0 < t1 <= {}",
+                            windows.size() == 1 ? std::string("/window")
+                                                : fmt::format("/window/{}", k),
+                            w.t0, w.t1, name, span.t0, span.t1, span.t0, span.t1));
+        }
     }
     return windows;
+}
+
+/// The warning list of a reply: one line when the run file is incomplete.
+json incomplete_warning(const CachedRun& run, const std::string& name) {
+    json warnings = json::array();
+    if (!run.complete()) {
+        warnings.push_back(fmt::format("run '{}' is incomplete (/meta complete = 0: its writer "
+                                       "was killed or stopped before the end); the result covers "
+                                       "its {} events up to t = {} s",
+                                       name, run.event_count(), run.end_time()));
+    }
+    return warnings;
 }
 
 } // namespace
@@ -51,9 +73,9 @@ json QueryService::op_rrte(const json& request) {
         grids.emplace_back(spec, meta.drum_diameter, meta.drum_length);
     }
     check_grid_cells(grids, windows.size(), m_options.limits);
-    const PairSelection selection(meta.pairs, q.pairs ? *q.pairs : default_pairs(meta));
+    const PairSelection selection(meta.pairs, q.pairs ? *q.pairs : default_pairs(meta), "/pairs");
     ParticleGroups particles(meta);
-    json warnings = json::array();
+    json warnings = incomplete_warning(*run, q.run);
     for (const auto& g : grids) {
         if (auto w = g.size_warning(particles.media_diameter())) {
             warnings.push_back(*w);
@@ -76,6 +98,7 @@ json QueryService::op_rrte(const json& request) {
             {"results", std::move(maps)},
             {"warnings", std::move(warnings)},
             {"events_scanned", delivered},
+            {"complete", run->complete()},
             {"cache", hit ? "hit" : "miss"},
             {"load_s", t_loaded},
             {"elapsed_s", seconds_since(t_start)}};
@@ -117,6 +140,8 @@ json QueryService::op_si(const json& request) {
             {"method", q.acnn.method == AcnnMethod::r1 ? "r1" : "r2"},
             {"windows", std::move(wins)},
             {"frames", std::move(series)},
+            {"complete", run->complete()},
+            {"warnings", incomplete_warning(*run, q.run)},
             {"cache", hit ? "hit" : "miss"},
             {"elapsed_s", seconds_since(t_start)}};
 }

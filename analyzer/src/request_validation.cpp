@@ -2,10 +2,12 @@
 
 #include "drumbeat/analyzer/analysis_request.hpp"
 #include "drumbeat/analyzer/service_error.hpp"
+#include "drumbeat/schema/json_text.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 
 namespace drumbeat::analyzer {
 
@@ -34,6 +36,11 @@ std::string shown(const json& v) {
 int int_in(const json& v, const std::string& where, int lo, int hi) {
     if (!v.is_number_integer()) {
         bad(fmt::format("{}: {} is not an integer; allowed: {}..{}", where, shown(v), lo, hi));
+    }
+    if (v.is_number_unsigned() &&
+        v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+        // Read as unsigned: 2^63 as a signed integer would show as a negative number.
+        too_large(fmt::format("{}: {}; allowed: {}..{}", where, v.get<std::uint64_t>(), lo, hi));
     }
     const auto x = v.get<std::int64_t>();
     if (x < lo || x > hi) {
@@ -66,8 +73,10 @@ GridSpec grid_of(const json& g, const std::string& where, const ServiceLimits& l
         const bool cyl = text.rfind("cyl:", 0) == 0;
         try {
             spec = parse_grid(cyl ? std::string_view(text).substr(4) : std::string_view(text), cyl);
-        } catch (const ConfigError& e) {
-            bad(fmt::format("{}: {}", where, e.what()));
+        } catch (const ConfigError&) {
+            bad(fmt::format("{}: {}; allowed: \"N\", \"NxNxN'\" or \"cyl:NxMxN'\" with positive "
+                            "integers (e.g. \"20x20x10\", \"cyl:10x36x20\")",
+                            where, shown(g)));
         }
     } else if (g.is_object()) {
         for (const auto& [key, value] : g.items()) {
@@ -146,9 +155,15 @@ json parse_request(std::string_view bytes, const ServiceLimits& limits) {
         too_large(fmt::format("request of {} bytes; allowed: at most {}", bytes.size(),
                               limits.max_request_bytes));
     }
-    json request = json::parse(bytes.begin(), bytes.end(), nullptr, false);
-    if (request.is_discarded()) {
-        bad("request is not valid JSON; allowed: one JSON object such as {\"op\": \"ping\"}");
+    // parse_json_text checks the nesting depth with a bracket scan before parsing (a request
+    // of 100,000 '[' must not recurse that deep) and refuses duplicate keys (ambiguous).
+    schema::JsonTextOptions options;
+    options.allowed = "one JSON object such as {\"op\": \"ping\"}";
+    json request;
+    try {
+        request = schema::parse_json_text(bytes, "request", options);
+    } catch (const schema::JsonTextError& e) {
+        bad(e.what());
     }
     if (!request.is_object()) {
         bad(fmt::format("request {} is not a JSON object", shown(request)));

@@ -17,6 +17,7 @@
 #include "drumbeat/analyzer/data_directory.hpp"
 #include "drumbeat/analyzer/request_validation.hpp"
 #include "drumbeat/analyzer/run_cache.hpp"
+#include "drumbeat/schema/error.hpp"
 
 #include <atomic>
 #include <cstdint>
@@ -52,6 +53,9 @@ public:
 
     /// An error reply for a request that never reached handle() (e.g. a multipart message).
     [[nodiscard]] static std::string error_reply(const char* code, const std::string& message);
+    /// The message of a ConfigError from the analysis code shared with the CLI, in the words
+    /// of a request: "--window: …" → "/window: …", "--min-particles" → "/min_particles".
+    [[nodiscard]] static std::string request_wording(const drumbeat::ConfigError& e);
 
 private:
     [[nodiscard]] nlohmann::json dispatch(const nlohmann::json& request);

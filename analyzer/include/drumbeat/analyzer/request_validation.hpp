@@ -28,7 +28,7 @@ struct ServiceLimits {
     std::size_t max_windows = 64;              ///< windows per request
     std::size_t max_si_frames = 10'000;        ///< frames per si request
     double max_si_work = 2.0e9;                ///< frames × particles × (repeats + 2)
-    int max_repeats = 200;                     ///< si repeats
+    int max_repeats = kMaxAcnnRepeats;         ///< si repeats (at most kMaxAcnnRepeats)
     std::size_t max_list_entries = 1000;       ///< runs per list reply
 };
 
@@ -47,8 +47,9 @@ struct SiQuery {
     bool profile = false; ///< the whole AcnnResult per frame, not only {time, si}
 };
 
-/// Parses the request bytes: at most max_request_bytes (too_large), JSON (bad_request), an
-/// object with a string "op" (bad_request).
+/// Parses the request bytes: at most max_request_bytes (too_large), JSON nested at most
+/// schema::kMaxJsonDepth levels without duplicate keys (bad_request), an object with a string
+/// "op" (bad_request).
 [[nodiscard]] nlohmann::json parse_request(std::string_view bytes, const ServiceLimits& limits);
 
 /// bad_request unless every key of `request` is in `allowed` ("op" and "id" always are).
