@@ -13,11 +13,44 @@
 #include <cstring>
 #include <fmt/format.h>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace drumbeat::schema {
 
 namespace L = h5_layout;
 namespace C = event_columns;
+
+namespace {
+
+/// Whether t[0..n) is non-decreasing, starting from `previous`, and below +inf (NaN fails: every
+/// test is !(a >= b) or !(a < inf)). GCC 12 does not vectorise the compare of doubles, so SSE2
+/// (the x86-64 baseline) does it by hand: two compares per two rows, no branch.
+bool times_in_order(const double* t, std::size_t n, double previous) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    if (n == 0) {
+        return true;
+    }
+    bool bad = !(t[0] >= previous) || !(t[0] < kInf);
+    std::size_t k = 1;
+#if defined(__SSE2__)
+    const __m128d inf = _mm_set1_pd(kInf);
+    __m128d flags = _mm_setzero_pd();
+    for (; k + 2 <= n; k += 2) {
+        const __m128d now = _mm_loadu_pd(t + k);
+        const __m128d before = _mm_loadu_pd(t + k - 1);
+        flags = _mm_or_pd(flags, _mm_or_pd(_mm_cmpnge_pd(now, before), _mm_cmpnlt_pd(now, inf)));
+    }
+    bad = bad || _mm_movemask_pd(flags) != 0;
+#endif
+    for (; k < n; ++k) {
+        bad = bad || !(t[k] >= t[k - 1]) || !(t[k] < kInf);
+    }
+    return !bad;
+}
+
+} // namespace
 
 struct RunFileReader::Impl {
     std::filesystem::path file_path;
@@ -71,14 +104,18 @@ struct RunFileReader::Impl {
         if (n == 0) {
             return;
         }
+        constexpr double kInf = std::numeric_limits<double>::infinity();
         const bool follows = row0 > 0 && row0 == checked_end;
-        double previous = follows ? checked_last : -std::numeric_limits<double>::infinity();
-        for (std::size_t k = 0; k < n; ++k) {
-            // One compare per row: fails for NaN, for ±inf and for a time before the previous.
-            if (!(t[k] >= previous && t[k] < std::numeric_limits<double>::infinity())) {
-                time_error(t[k], previous, row0 + k, k > 0 || follows);
+        const double first_previous = follows ? checked_last : -kInf;
+        // A branch-free pass first; the slow scan below runs only on failure.
+        if (!times_in_order(t, n, first_previous)) {
+            double previous = first_previous;
+            for (std::size_t k = 0; k < n; ++k) {
+                if (!(t[k] >= previous && t[k] < kInf)) {
+                    time_error(t[k], previous, row0 + k, k > 0 || follows);
+                }
+                previous = t[k];
             }
-            previous = t[k];
         }
         checked_end = row0 + n;
         checked_last = t[n - 1];
@@ -99,6 +136,13 @@ struct RunFileReader::Impl {
 
     /// Pair indices of rows [row0, row0 + n) index /meta/pairs.
     void check_pairs(const std::uint8_t* p, std::size_t n, std::uint64_t row0) const {
+        std::uint8_t largest = 0; // a vectorised max; the scan below runs only on failure
+        for (std::size_t k = 0; k < n; ++k) {
+            largest = std::max(largest, p[k]);
+        }
+        if (n == 0 || largest < pair_count) {
+            return;
+        }
         for (std::size_t k = 0; k < n; ++k) {
             if (p[k] >= pair_count) {
                 throw SchemaMismatch(fmt::format(
@@ -113,9 +157,17 @@ struct RunFileReader::Impl {
     /// Energies (J) or speeds (m/s) of rows [row0, row0 + n): finite and >= 0.
     void check_non_negative(const float* v, std::size_t n, std::uint64_t row0, const char* name,
                             const char* unit) const {
+        constexpr float kMax = std::numeric_limits<float>::max();
+        int bad = 0; // a vectorised pass; the scan below runs only on failure
         for (std::size_t k = 0; k < n; ++k) {
             // Fails for NaN, negative values and +inf.
-            if (!(v[k] >= 0.0f && v[k] <= std::numeric_limits<float>::max())) {
+            bad |= static_cast<int>(!(v[k] >= 0.0f)) | static_cast<int>(!(v[k] <= kMax));
+        }
+        if (bad == 0) {
+            return;
+        }
+        for (std::size_t k = 0; k < n; ++k) {
+            if (!(v[k] >= 0.0f && v[k] <= kMax)) {
                 throw SchemaMismatch(fmt::format("{} row {}: {} {}; allowed: a finite number >= 0 "
                                                  "(the file is corrupt)",
                                                  dataset(L::kEvents, name), row0 + k, v[k], unit));
@@ -125,6 +177,13 @@ struct RunFileReader::Impl {
 
     /// Kinds of rows [row0, row0 + n) are EventKind values.
     void check_kinds(const std::uint8_t* v, std::size_t n, std::uint64_t row0) const {
+        std::uint8_t largest = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            largest = std::max(largest, v[k]);
+        }
+        if (largest <= kMaxEventKind) {
+            return;
+        }
         for (std::size_t k = 0; k < n; ++k) {
             if (v[k] > kMaxEventKind) {
                 throw SchemaMismatch(fmt::format("{} row {}: kind {}; allowed: 0..{} (the file "

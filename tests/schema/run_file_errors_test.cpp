@@ -8,9 +8,11 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <fmt/format.h>
 #include <fstream>
 #include <functional>
 #include <hdf5.h>
+#include <limits>
 
 using namespace drumbeat::schema;
 using Catch::Matchers::Contains;
@@ -417,4 +419,23 @@ TEST_CASE("Run file whose time index disagrees with the times is refused", "[uni
     const auto reader = RunFileReader::open(path);
     CHECK_THROWS_WITH(reader.for_each_column_batch(0.6, 0.7, 7, [](const EventColumnBatch&) {}),
                       Contains("/events/index_time entry 3"));
+}
+
+TEST_CASE("Run file reader finds a time out of order at every position of a block", "[unit]") {
+    // The order check runs two rows at a time (SSE2) with a scalar tail: every position of an
+    // odd-length block, first and last rows included, must be caught and named.
+    const auto path = write_events_run("corrupt_time_positions", 21);
+    const auto reader_of = [&] { return RunFileReader::open(path); };
+    for (hsize_t row = 1; row < 21; ++row) {
+        poke(path, "/events/time", row, 0.001, H5T_NATIVE_DOUBLE); // before every other row
+        EventBatch b;
+        INFO("row " << row);
+        CHECK_THROWS_WITH(reader_of().read_events(0, 21, event_columns::time, b),
+                          Contains(fmt::format("/events/time row {}:", row)));
+        poke(path, "/events/time", row, 0.01 * static_cast<double>(row + 1), H5T_NATIVE_DOUBLE);
+    }
+    poke(path, "/events/time", 20, std::numeric_limits<double>::infinity(), H5T_NATIVE_DOUBLE);
+    EventBatch b;
+    CHECK_THROWS_WITH(reader_of().read_events(0, 21, event_columns::time, b),
+                      Contains("/events/time row 20: time inf s"));
 }
