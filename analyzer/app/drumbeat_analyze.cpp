@@ -2,8 +2,9 @@
 /// drumbeat-analyze live --connect ENDPOINT [options]; serve --bind ENDPOINT --data-dir DIR
 /// (DESIGN §7, docs/ANALYZER_CLI.md).
 /// Exit codes: 0 success; 2 bad input — options, missing or non-HDF5 files, files of another
-/// schema version, windows outside the run, unknown pair names — with one line
-/// "drumbeat-analyze: error: …" on stderr; 1 anything else.
+/// schema version, corrupt files, windows outside the run, unknown pair names, outputs that
+/// cannot be written — with one line "drumbeat-analyze: error: …" on stderr; 1 anything else
+/// (and `live` on a stream that was not whole, after writing its result).
 #include "commands.hpp"
 #include "drumbeat/schema/error.hpp"
 
