@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "event_row_checks.hpp"
 #include "h5_column.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
@@ -13,44 +14,11 @@
 #include <cstring>
 #include <fmt/format.h>
 #include <limits>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 namespace drumbeat::schema {
 
 namespace L = h5_layout;
 namespace C = event_columns;
-
-namespace {
-
-/// Whether t[0..n) is non-decreasing, starting from `previous`, and below +inf (NaN fails: every
-/// test is !(a >= b) or !(a < inf)). GCC 12 does not vectorise the compare of doubles, so SSE2
-/// (the x86-64 baseline) does it by hand: two compares per two rows, no branch.
-bool times_in_order(const double* t, std::size_t n, double previous) {
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    if (n == 0) {
-        return true;
-    }
-    bool bad = !(t[0] >= previous) || !(t[0] < kInf);
-    std::size_t k = 1;
-#if defined(__SSE2__)
-    const __m128d inf = _mm_set1_pd(kInf);
-    __m128d flags = _mm_setzero_pd();
-    for (; k + 2 <= n; k += 2) {
-        const __m128d now = _mm_loadu_pd(t + k);
-        const __m128d before = _mm_loadu_pd(t + k - 1);
-        flags = _mm_or_pd(flags, _mm_or_pd(_mm_cmpnge_pd(now, before), _mm_cmpnlt_pd(now, inf)));
-    }
-    bad = bad || _mm_movemask_pd(flags) != 0;
-#endif
-    for (; k < n; ++k) {
-        bad = bad || !(t[k] >= t[k - 1]) || !(t[k] < kInf);
-    }
-    return !bad;
-}
-
-} // namespace
 
 struct RunFileReader::Impl {
     std::filesystem::path file_path;
@@ -78,12 +46,9 @@ struct RunFileReader::Impl {
     std::uint64_t frames = 0;
     std::uint64_t ledger_rows = 0;
 
-    // Row validation (docs/ANALYZER_CLI.md "Corrupt and incomplete runs"): every row a read
-    // delivers is checked; `checked_end` is the row after the last time checked and `checked_last`
-    // its time, so that consecutive reads also check the order across their boundary.
-    std::size_t pair_count = 0;
-    mutable std::uint64_t checked_end = 0;
-    mutable double checked_last = 0.0;
+    // Every row a read delivers is checked (event_row_checks.hpp); the checks keep the end of
+    // the last time block checked, so mutable.
+    mutable EventRowChecks checks;
 
     // Reused read buffers.
     mutable std::vector<double> r_time;
@@ -98,133 +63,8 @@ struct RunFileReader::Impl {
         return fmt::format("file {}: {}/{}", path, group, name);
     }
 
-    /// Times of rows [row0, row0 + n): finite and non-decreasing (also across the boundary
-    /// with the previous read when it ended at row0). SchemaMismatch naming the first bad row.
-    void check_times(const double* t, std::size_t n, std::uint64_t row0) const {
-        if (n == 0) {
-            return;
-        }
-        constexpr double kInf = std::numeric_limits<double>::infinity();
-        const bool follows = row0 > 0 && row0 == checked_end;
-        const double first_previous = follows ? checked_last : -kInf;
-        // A branch-free pass first; the slow scan below runs only on failure.
-        if (!times_in_order(t, n, first_previous)) {
-            double previous = first_previous;
-            for (std::size_t k = 0; k < n; ++k) {
-                if (!(t[k] >= previous && t[k] < kInf)) {
-                    time_error(t[k], previous, row0 + k, k > 0 || follows);
-                }
-                previous = t[k];
-            }
-        }
-        checked_end = row0 + n;
-        checked_last = t[n - 1];
-    }
-
-    [[noreturn]] void time_error(double t, double previous, std::uint64_t row,
-                                 bool has_previous) const {
-        const std::string where = dataset(L::kEvents, L::kTime);
-        if (!std::isfinite(t)) {
-            throw SchemaMismatch(fmt::format("{} row {}: time {} s; allowed: finite times (the "
-                                             "file is corrupt)",
-                                             where, row, t));
-        }
-        throw SchemaMismatch(fmt::format("{} row {}: time {} s is before row {} ({} s); allowed: "
-                                         "non-decreasing times (the file is corrupt)",
-                                         where, row, t, has_previous ? row - 1 : row, previous));
-    }
-
-    /// Pair indices of rows [row0, row0 + n) index /meta/pairs.
-    void check_pairs(const std::uint8_t* p, std::size_t n, std::uint64_t row0) const {
-        std::uint8_t largest = 0; // a vectorised max; the scan below runs only on failure
-        for (std::size_t k = 0; k < n; ++k) {
-            largest = std::max(largest, p[k]);
-        }
-        if (n == 0 || largest < pair_count) {
-            return;
-        }
-        for (std::size_t k = 0; k < n; ++k) {
-            if (p[k] >= pair_count) {
-                throw SchemaMismatch(fmt::format(
-                    "{} row {}: pair index {}; allowed: 0..{} (/meta/pairs has {} entries; the "
-                    "file is corrupt)",
-                    dataset(L::kEvents, L::kPair), row0 + k, p[k],
-                    static_cast<long long>(pair_count) - 1, pair_count));
-            }
-        }
-    }
-
-    /// Energies (J) or speeds (m/s) of rows [row0, row0 + n): finite and >= 0.
-    void check_non_negative(const float* v, std::size_t n, std::uint64_t row0, const char* name,
-                            const char* unit) const {
-        constexpr float kMax = std::numeric_limits<float>::max();
-        int bad = 0; // a vectorised pass; the scan below runs only on failure
-        for (std::size_t k = 0; k < n; ++k) {
-            // Fails for NaN, negative values and +inf.
-            bad |= static_cast<int>(!(v[k] >= 0.0f)) | static_cast<int>(!(v[k] <= kMax));
-        }
-        if (bad == 0) {
-            return;
-        }
-        for (std::size_t k = 0; k < n; ++k) {
-            if (!(v[k] >= 0.0f && v[k] <= kMax)) {
-                throw SchemaMismatch(fmt::format("{} row {}: {} {}; allowed: a finite number >= 0 "
-                                                 "(the file is corrupt)",
-                                                 dataset(L::kEvents, name), row0 + k, v[k], unit));
-            }
-        }
-    }
-
-    /// Kinds of rows [row0, row0 + n) are EventKind values.
-    void check_kinds(const std::uint8_t* v, std::size_t n, std::uint64_t row0) const {
-        std::uint8_t largest = 0;
-        for (std::size_t k = 0; k < n; ++k) {
-            largest = std::max(largest, v[k]);
-        }
-        if (largest <= kMaxEventKind) {
-            return;
-        }
-        for (std::size_t k = 0; k < n; ++k) {
-            if (v[k] > kMaxEventKind) {
-                throw SchemaMismatch(fmt::format("{} row {}: kind {}; allowed: 0..{} (the file "
-                                                 "is corrupt)",
-                                                 dataset(L::kEvents, L::kKind), row0 + k, v[k],
-                                                 kMaxEventKind));
-            }
-        }
-    }
-
-    /// The numbers of /meta and /particles a reader computes with are finite (a NaN drum
-    /// diameter would size grids and columns from NaN).
-    void check_meta() const {
-        const auto finite = [&](double v, const char* name, bool non_negative) {
-            if (!std::isfinite(v) || (non_negative && v < 0.0)) {
-                throw SchemaMismatch(fmt::format("file {}: /meta {} is {}; allowed: a finite "
-                                                 "number{} (the file is corrupt)",
-                                                 path, name, v, non_negative ? " >= 0" : ""));
-            }
-        };
-        finite(meta.drum_diameter, L::kDrumDiameter, true);
-        finite(meta.drum_length, L::kDrumLength, true);
-        finite(meta.drum_speed, L::kDrumSpeed, false);
-        finite(meta.frame_interval, L::kFrameInterval, true);
-        finite(meta.segment_interval, L::kSegmentInterval, true);
-        for (const auto& sp : meta.species) {
-            finite(sp.diameter, "species/diameter", true);
-            finite(sp.density, "species/density", true);
-        }
-        for (std::size_t p = 0; p < meta.particles.size(); ++p) {
-            if (!(meta.particles.radius[p] >= 0.0f &&
-                  meta.particles.radius[p] <= std::numeric_limits<float>::max()) ||
-                meta.particles.species[p] >= meta.species.size()) {
-                throw SchemaMismatch(fmt::format(
-                    "file {}: /particles row {}: radius {} m, species {}; allowed: a finite "
-                    "radius >= 0 and a species index below {} (the file is corrupt)",
-                    path, p, meta.particles.radius[p], meta.particles.species[p],
-                    meta.species.size()));
-            }
-        }
-    }
+    /// The numbers of /meta and /particles a reader computes with are finite.
+    void check_meta() const { EventRowChecks::check_meta(meta, path); }
 
     void open_events() {
         const std::string w = where(L::kEvents);
@@ -378,7 +218,7 @@ RunFileReader RunFileReader::open(const std::filesystem::path& path) {
                           "H5Fopen (open run file)", fmt::format("file {}", impl->path));
     impl->meta = h5_read_meta(impl->file.get(), impl->path);
     impl->check_meta();
-    impl->pair_count = impl->meta.pairs.size();
+    impl->checks = EventRowChecks(impl->path, impl->meta.pairs.size());
     {
         const std::string w = impl->where(L::kMeta);
         const H5Handle g = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT), w);
@@ -440,7 +280,7 @@ std::uint64_t RunFileReader::first_row_at_or_after(double t) const {
         const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(block, s.count - row));
         s.r_time.resize(n);
         s.time.read(row, n, H5T_NATIVE_DOUBLE, s.r_time.data());
-        s.check_times(s.r_time.data(), n, row);
+        s.checks.check_times(s.r_time.data(), n, row);
         if (first && entry > 0 && s.r_time[0] != s.index_time[entry - 1]) {
             throw SchemaMismatch(fmt::format(
                 "file {}: /events/index_time entry {} is {} s but /events/time row {} is {} s; "
@@ -468,7 +308,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     }
     s.r_time.resize(count);
     s.time.read(row0, count, H5T_NATIVE_DOUBLE, s.r_time.data());
-    s.check_times(s.r_time.data(), count, row0);
+    s.checks.check_times(s.r_time.data(), count, row0);
     for (std::size_t k = 0; k < count; ++k) {
         out.events[k].time = s.r_time[k];
     }
@@ -482,7 +322,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     if ((columns & C::pair) != 0) {
         s.r_pair.resize(count);
         s.pair.read(row0, count, H5T_NATIVE_UINT8, s.r_pair.data());
-        s.check_pairs(s.r_pair.data(), count, row0);
+        s.checks.check_pairs(s.r_pair.data(), count, row0);
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].pair = s.r_pair[k];
         }
@@ -494,9 +334,9 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
         s.energy_normal.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
         s.energy_tangential.read(row0, count, H5T_NATIVE_FLOAT, s.r_f1.data());
         s.energy_rolling.read(row0, count, H5T_NATIVE_FLOAT, s.r_f2.data());
-        s.check_non_negative(s.r_f0.data(), count, row0, L::kEnergyNormal, "J");
-        s.check_non_negative(s.r_f1.data(), count, row0, L::kEnergyTangential, "J");
-        s.check_non_negative(s.r_f2.data(), count, row0, L::kEnergyRolling, "J");
+        s.checks.check_non_negative(s.r_f0.data(), count, row0, L::kEnergyNormal, "J");
+        s.checks.check_non_negative(s.r_f1.data(), count, row0, L::kEnergyTangential, "J");
+        s.checks.check_non_negative(s.r_f2.data(), count, row0, L::kEnergyRolling, "J");
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].energy_normal = s.r_f0[k];
             out.events[k].energy_tangential = s.r_f1[k];
@@ -505,7 +345,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     } else if ((columns & C::energy) != 0) {
         s.r_f0.resize(count);
         s.energy.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
-        s.check_non_negative(s.r_f0.data(), count, row0, L::kEnergy, "J");
+        s.checks.check_non_negative(s.r_f0.data(), count, row0, L::kEnergy, "J");
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].energy_normal = s.r_f0[k];
         }
@@ -513,7 +353,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     if ((columns & C::impact_speed) != 0) {
         s.r_speed.resize(count);
         s.impact_speed.read(row0, count, H5T_NATIVE_FLOAT, s.r_speed.data());
-        s.check_non_negative(s.r_speed.data(), count, row0, L::kImpactSpeed, "m/s");
+        s.checks.check_non_negative(s.r_speed.data(), count, row0, L::kImpactSpeed, "m/s");
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].impact_speed = s.r_speed[k];
         }
@@ -521,7 +361,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     if ((columns & C::kind) != 0) {
         s.r_kind.resize(count);
         s.kind.read(row0, count, H5T_NATIVE_UINT8, s.r_kind.data());
-        s.check_kinds(s.r_kind.data(), count, row0);
+        s.checks.check_kinds(s.r_kind.data(), count, row0);
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].kind = static_cast<EventKind>(s.r_kind[k]);
         }
@@ -585,7 +425,9 @@ std::uint64_t RunFileReader::for_each_batch(double t0, double t1, std::size_t ba
     // it delivers.
     return scan_until(
         s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, times,
-        [&](const double* t, std::size_t n, std::uint64_t row0) { s.check_times(t, n, row0); },
+        [&](const double* t, std::size_t n, std::uint64_t row0) {
+            s.checks.check_times(t, n, row0);
+        },
         [&](std::uint64_t row, std::size_t rows) {
             read_events(row, rows, columns, batch);
             callback(batch);
@@ -604,14 +446,16 @@ std::uint64_t RunFileReader::for_each_column_batch(
     EventColumnBatch batch;
     return scan_until(
         s.time, first_row_at_or_after(t0), s.count, t1, batch_rows, batch.time,
-        [&](const double* t, std::size_t n, std::uint64_t row0) { s.check_times(t, n, row0); },
+        [&](const double* t, std::size_t n, std::uint64_t row0) {
+            s.checks.check_times(t, n, row0);
+        },
         [&](std::uint64_t row, std::size_t rows) {
             batch.resize(rows); // keeps the times already read
             s.position.read(row, rows, H5T_NATIVE_FLOAT, batch.position.data());
             s.pair.read(row, rows, H5T_NATIVE_UINT8, batch.pair.data());
             s.energy.read(row, rows, H5T_NATIVE_FLOAT, batch.energy.data());
-            s.check_pairs(batch.pair.data(), rows, row);
-            s.check_non_negative(batch.energy.data(), rows, row, L::kEnergy, "J");
+            s.checks.check_pairs(batch.pair.data(), rows, row);
+            s.checks.check_non_negative(batch.energy.data(), rows, row, L::kEnergy, "J");
             callback(batch);
         });
 }
