@@ -204,8 +204,10 @@ TEST_CASE("CLI serve refuses limits that are not positive", "[integration]") {
     fs::create_directories(data);
     for (const std::string opt : {"--max-grid-n -5", "--max-grid-n 0", "--max-windows 0",
                                   "--max-grid-cells -1", "--max-request-bytes 0"}) {
+        // A free port: were the limit accepted, the service would serve (until the timeout).
         const auto r =
-            analyze("serve --data-dir " + data.string() + " --bind tcp://127.0.0.1:0 " + opt);
+            analyze("serve --data-dir " + data.string() + " --bind 'tcp://127.0.0.1:*' " + opt,
+                    "timeout 10 ");
         INFO(opt << "\nstderr: " << r.err);
         CHECK(r.rc == 2);
         CHECK(r.err.find(opt.substr(0, opt.find(' '))) != std::string::npos);
