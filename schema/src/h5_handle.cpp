@@ -23,13 +23,36 @@ herr_t innermost(unsigned n, const H5E_error2_t* err, void* data) {
     return 0;
 }
 
+/// `text` on one line: control characters (HDF5's I/O errors embed ctime(), which ends in a
+/// newline: "time = Fri Dec 18 13:41:01 2026\n, filename = ...") become spaces, runs of spaces
+/// one space, none before a comma or at either end.
+std::string one_line(const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+        const char d = static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
+        if (d == ' ' && (out.empty() || out.back() == ' ')) {
+            continue;
+        }
+        if (d == ',' && !out.empty() && out.back() == ' ') {
+            out.back() = ',';
+            continue;
+        }
+        out.push_back(d);
+    }
+    while (!out.empty() && out.back() == ' ') {
+        out.pop_back();
+    }
+    return out;
+}
+
 } // namespace
 
 std::string h5_error_detail() {
     std::string detail;
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, &detail);
     H5Eclear2(H5E_DEFAULT);
-    return detail;
+    return one_line(detail);
 }
 
 void h5_fail(const std::string& operation, const std::string& where) {

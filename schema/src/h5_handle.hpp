@@ -21,7 +21,8 @@ namespace drumbeat::schema {
 /// thread-safe on Debian, so the setting is per thread). Cheap after the first call.
 void h5_quiet_errors();
 
-/// The innermost description on the calling thread's HDF5 error stack ("" if none); clears it.
+/// The innermost description on the calling thread's HDF5 error stack ("" if none), on one line
+/// (control characters and the newline of an embedded ctime() removed); clears the stack.
 std::string h5_error_detail();
 
 /// Throws IoError("HDF5 <operation> failed (<where>): <detail>").

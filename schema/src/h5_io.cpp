@@ -101,6 +101,24 @@ void h5_write_attribute_raw(hid_t object, const char* name, hid_t file_type, hid
                             const std::string& where) {
     const std::string place = at(where, name);
     if (h5_has_attribute(object, name, where)) {
+        // Same type and size: overwrite in place, so the object header keeps its layout (an
+        // attribute rewritten at every flush, such as /meta event_count, then changes only its
+        // value bytes on disk).
+        {
+            const H5Handle attr = H5Handle::attribute(H5Aopen(object, name, H5P_DEFAULT), place);
+            const H5Handle type = H5Handle::type(H5Aget_type(attr.get()), place);
+            const H5Handle space = H5Handle::space(H5Aget_space(attr.get()), place);
+            const H5S_class_t kind = H5Sget_simple_extent_type(space.get());
+            const bool same_shape =
+                scalar ? kind == H5S_SCALAR
+                       : kind == H5S_SIMPLE && space_size(space.get(), place) == count;
+            if (same_shape && h5_check(H5Tequal(type.get(), file_type), "H5Tequal", place) > 0) {
+                if (scalar || count > 0) {
+                    h5_check(H5Awrite(attr.get(), mem_type, values), "H5Awrite", place);
+                }
+                return;
+            }
+        } // closed before the delete
         h5_check(H5Adelete(object, name), "H5Adelete", place);
     }
     const hsize_t dims[1] = {count};

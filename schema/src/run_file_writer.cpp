@@ -30,6 +30,31 @@ H5Handle make_group(hid_t file, const char* name, const std::string& path) {
                            fmt::format("file {}, group {}", path, name));
 }
 
+/// File access with the metadata cache's evictions switched off (and with them its automatic
+/// resizing, which HDF5 requires off too): between two flushes no metadata reaches the file, so
+/// what is on disk is always the metadata of the last H5Fflush plus raw chunks written into
+/// space that metadata does not use (docs/HDF5_LAYOUT.md "Crash safety").
+H5Handle no_eviction_access(const std::string& where) {
+    H5Handle fapl = H5Handle::plist(H5Pcreate(H5P_FILE_ACCESS), where);
+    H5AC_cache_config_t config{};
+    config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    h5_check(H5Pget_mdc_config(fapl.get(), &config), "H5Pget_mdc_config", where);
+    config.evictions_enabled = false;
+    config.incr_mode = H5C_incr__off;
+    config.flash_incr_mode = H5C_flash_incr__off;
+    config.decr_mode = H5C_decr__off;
+    h5_check(H5Pset_mdc_config(fapl.get(), &config), "H5Pset_mdc_config", where);
+    return fapl;
+}
+
+/// The name a run file is built under: `RUN.h5` is created as `RUN.h5.part` (layout and meta),
+/// closed, renamed and reopened, so that `RUN.h5` never exists without a file that opens.
+std::filesystem::path part_path(const std::filesystem::path& path) {
+    std::filesystem::path p = path;
+    p += ".part";
+    return p;
+}
+
 } // namespace
 
 struct RunFileWriter::Impl {
@@ -110,6 +135,41 @@ struct RunFileWriter::Impl {
         }
     }
 
+    /// Opens the file built by create() again, at its final name, with every group and column.
+    void reopen(hid_t fapl) {
+        file = H5Handle(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl), H5Fclose,
+                        "H5Fopen (reopen run file)", where());
+        const auto group = [&](const char* name) {
+            return H5Handle::group(H5Gopen2(file.get(), name, H5P_DEFAULT),
+                                   fmt::format("{}, group {}", where(), name));
+        };
+        meta = group(L::kMeta);
+        events = group(L::kEvents);
+        frames = group(L::kFrames);
+        ledger = group(L::kLedger);
+        const hid_t e = events.get();
+        time = H5Column::open(e, L::kEvents, L::kTime, {}, path);
+        position = H5Column::open(e, L::kEvents, L::kPosition, {3}, path);
+        pair = H5Column::open(e, L::kEvents, L::kPair, {}, path);
+        energy = H5Column::open(e, L::kEvents, L::kEnergy, {}, path);
+        energy_normal = H5Column::open(e, L::kEvents, L::kEnergyNormal, {}, path);
+        energy_tangential = H5Column::open(e, L::kEvents, L::kEnergyTangential, {}, path);
+        energy_rolling = H5Column::open(e, L::kEvents, L::kEnergyRolling, {}, path);
+        impact_speed = H5Column::open(e, L::kEvents, L::kImpactSpeed, {}, path);
+        kind = H5Column::open(e, L::kEvents, L::kKind, {}, path);
+        index_time = H5Column::open(e, L::kEvents, L::kIndexTime, {}, path);
+        index_row = H5Column::open(e, L::kEvents, L::kIndexRow, {}, path);
+        const hid_t f = frames.get();
+        const hsize_t n = particles;
+        frame_time = H5Column::open(f, L::kFrames, L::kTime, {}, path);
+        frame_position = H5Column::open(f, L::kFrames, L::kPosition, {n, 3}, path);
+        frame_velocity = H5Column::open(f, L::kFrames, L::kVelocity, {n, 3}, path);
+        for (std::size_t k = 0; k < kLedgerColumns.size(); ++k) {
+            ledger_columns[k] =
+                H5Column::open(ledger.get(), L::kLedger, std::string(kLedgerColumns[k]), {}, path);
+        }
+    }
+
     void allocate_buffers() {
         const std::size_t c = options.chunk_rows;
         b_time.resize(c);
@@ -162,10 +222,16 @@ struct RunFileWriter::Impl {
         h5_write_attribute<std::uint8_t>(m, L::kComplete, complete ? 1 : 0, w);
     }
 
+    void h5_flush() { h5_check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where()); }
+
+    /// Two phases: the rows and the structure that reaches them (extents, chunk index) first,
+    /// then the counts of /meta that make them readable. A kill during the first H5Fflush leaves
+    /// the previous counts, which point only at rows already on disk.
     void flush() {
         write_buffer();
+        h5_flush();
         write_counts(last_time, false);
-        h5_check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where());
+        h5_flush();
     }
 
     /// Closes every object, the file last, reporting failures.
@@ -221,17 +287,48 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
     impl->path = path.string();
     impl->options = options;
     impl->particles = meta.particles.size();
-    impl->file = H5Handle(H5Fcreate(impl->path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+    // A regular file (or none) at RUN: built as RUN.part, closed, renamed to RUN and reopened,
+    // so that from the moment RUN exists it is a file that opens (layout, meta, counts 0,
+    // complete 0). Anything else at RUN (a link, a device) is written through, as given.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status status = fs::symlink_status(path, ec);
+    const bool via_part = !fs::exists(status) || fs::is_regular_file(status);
+    const fs::path build = via_part ? part_path(path) : path;
+    if (via_part && fs::exists(status) && !fs::remove(path, ec)) {
+        throw IoError(fmt::format("cannot replace the run file {}: {}", impl->path, ec.message()));
+    }
+    const H5Handle fapl = no_eviction_access(impl->where());
+    impl->file = H5Handle(H5Fcreate(build.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
                           H5Fclose, "H5Fcreate (create run file)", impl->where());
-    h5_write_meta(impl->file.get(), meta, impl->path);
-    impl->meta = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT),
-                                 impl->where() + ", group /meta");
-    impl->events = make_group(impl->file.get(), L::kEvents, impl->path);
-    impl->frames = make_group(impl->file.get(), L::kFrames, impl->path);
-    impl->ledger = make_group(impl->file.get(), L::kLedger, impl->path);
-    impl->create_columns();
+    try {
+        h5_write_meta(impl->file.get(), meta, impl->path);
+        impl->meta = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT),
+                                     impl->where() + ", group /meta");
+        impl->events = make_group(impl->file.get(), L::kEvents, impl->path);
+        impl->frames = make_group(impl->file.get(), L::kFrames, impl->path);
+        impl->ledger = make_group(impl->file.get(), L::kLedger, impl->path);
+        impl->create_columns();
+        impl->write_counts(0.0, false);
+        if (via_part) {
+            impl->close_all();
+            fs::rename(build, path, ec);
+            if (ec) {
+                throw IoError(fmt::format("cannot rename {} to the run file {}: {}", build.string(),
+                                          impl->path, ec.message()));
+            }
+            impl->reopen(fapl.get());
+        } else {
+            impl->h5_flush();
+        }
+    } catch (...) {
+        impl.reset(); // closes what is open
+        if (via_part) {
+            fs::remove(build, ec);
+        }
+        throw;
+    }
     impl->allocate_buffers();
-    impl->write_counts(0.0, false);
     impl->open = true;
     return RunFileWriter(std::move(impl));
 }
@@ -347,8 +444,9 @@ void RunFileWriter::close(double end_time) {
     Impl& s = *m_impl;
     s.require_open("close");
     s.write_buffer();
+    s.h5_flush();
     s.write_counts(end_time, true);
-    h5_check(H5Fflush(s.file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", s.where());
+    s.h5_flush();
     s.close_all();
 }
 

@@ -8,6 +8,8 @@
 //   --complete 0|1     the /meta complete flag expected
 //   --may-not-open     a file that does not open passes (full-disk test)
 //   --flag-only        check only that it opens (or not, with --may-not-open) and the flag
+//   --no-generator     a file of another writer (drumbeat-sim, drumbeat-record): no comparison
+//                      with the generator; every row must still read, in time order
 //
 // Checks: every /events, /frames and /ledger column at least as long as what the reader reads
 // (the counts committed by the last flush, /meta); every event, id,
@@ -100,6 +102,7 @@ int main(int argc, char** argv) {
     int complete = -1;
     bool may_not_open = false;
     bool flag_only = false;
+    bool generator = true;
     for (int k = 2; k < argc; ++k) {
         const std::string a = argv[k];
         const auto value = [&] { return k + 1 < argc ? argv[++k] : (std::exit(2), nullptr); };
@@ -121,6 +124,8 @@ int main(int argc, char** argv) {
             may_not_open = true;
         } else if (a == "--flag-only") {
             flag_only = true;
+        } else if (a == "--no-generator") {
+            generator = false;
         } else {
             std::fprintf(stderr, "check_run_file: unknown argument '%s'\n", a.c_str());
             return 2;
@@ -140,7 +145,8 @@ int main(int argc, char** argv) {
             return g_failures == 0 ? 0 : 1;
         }
         const std::uint64_t n = reader.event_count();
-        check_lengths(path, ids, n, reader.frame_count(), reader.ledger().size());
+        check_lengths(path, generator ? ids : reader.has_ids(), n, reader.frame_count(),
+                      reader.ledger().size());
         if (min_events >= 0 && n < static_cast<std::uint64_t>(min_events)) {
             fail(std::to_string(n) + " events, fewer than the " + std::to_string(min_events) +
                  " reported flushed");
@@ -148,7 +154,7 @@ int main(int argc, char** argv) {
         if (exact_events >= 0 && n != static_cast<std::uint64_t>(exact_events)) {
             fail(std::to_string(n) + " events, expected exactly " + std::to_string(exact_events));
         }
-        if (reader.has_ids() != ids && n > 0) {
+        if (generator && reader.has_ids() != ids && n > 0) {
             fail("has_ids() disagrees with --ids");
         }
         // Every event, bit for bit, and time order.
@@ -160,8 +166,10 @@ int main(int argc, char** argv) {
             reader.read_events(row, count, schema::event_columns::all, b);
             for (std::size_t k = 0; k < count; ++k) {
                 const std::uint64_t i = row + k;
-                bad += test::same_bits(b.events[k], test::synthetic_event(seed, i)) ? 0 : 1;
-                if (ids) {
+                if (generator) {
+                    bad += test::same_bits(b.events[k], test::synthetic_event(seed, i)) ? 0 : 1;
+                }
+                if (generator && ids) {
                     const auto want = test::synthetic_ids(i, static_cast<std::uint32_t>(particles));
                     bad += test::same_bits(b.ids[k], want) ? 0 : 1;
                 }
@@ -177,7 +185,10 @@ int main(int argc, char** argv) {
         // Frames and ledger.
         const std::uint64_t frames = reader.frame_count();
         const auto ledger = reader.ledger();
-        for (std::uint64_t k = 0; k < frames; ++k) {
+        for (std::uint64_t k = 0; k < frames && !generator; ++k) {
+            (void)reader.read_frame(k); // every frame reads
+        }
+        for (std::uint64_t k = 0; k < frames && generator; ++k) {
             const double t = test::synthetic_event(seed, (k + 1) * per_frame - 1).time;
             const schema::Frame got = reader.read_frame(k);
             const schema::Frame want = test::synthetic_frame(seed, k, t, particles);
@@ -190,7 +201,8 @@ int main(int argc, char** argv) {
                 fail("ledger row " + std::to_string(k) + " differs from the generator");
             }
         }
-        if (ledger.size() != frames && ledger.size() + 1 != frames) {
+        if (ledger.size() != frames && ledger.size() + 1 != frames &&
+            (generator || ledger.size() != frames + 1)) {
             fail(std::to_string(ledger.size()) + " ledger rows for " + std::to_string(frames) +
                  " frames");
         }

@@ -1,0 +1,166 @@
+// What a SIGKILL leaves of a run file, deterministically (docs/HDF5_LAYOUT.md "Crash safety"): a
+// killed process loses nothing it handed to write(), and HDF5's sec2 driver keeps no buffer of its
+// own, so a byte copy of the file taken while the writer holds it open is exactly what a kill at
+// that moment leaves. The copy must open, say complete = 0 and hold exactly the rows of the last
+// flush (or none, before the first), bit for bit.
+#include "../recorder/synthetic_run.hpp"
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_reader.hpp"
+#include "drumbeat/schema/run_file_writer.hpp"
+#include "test_paths.hpp"
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <hdf5.h>
+#include <string>
+
+using namespace drumbeat;
+using namespace drumbeat::schema;
+
+namespace {
+
+constexpr std::uint64_t kSeed = 5;
+constexpr std::size_t kParticles = 16;
+
+struct Counts {
+    std::uint64_t events = 0;
+    std::uint64_t frames = 0;
+};
+
+/// Rows (first dimension) of dataset `name` in `file`, as the file's metadata says.
+hsize_t rows_of(hid_t file, const char* name) {
+    const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    REQUIRE(d >= 0);
+    const hid_t s = H5Dget_space(d);
+    hsize_t dims[3] = {0, 0, 0};
+    H5Sget_simple_extent_dims(s, dims, nullptr);
+    H5Sclose(s);
+    H5Dclose(d);
+    return dims[0];
+}
+
+/// The metadata on disk is that of the last flush: no column is extended past the counts (an
+/// extent past them is harmless to the reader, which stops at the counts, but shows that HDF5
+/// wrote metadata between flushes, which can also be a B-tree node the old metadata does not
+/// match).
+void check_extents(const std::filesystem::path& copy, Counts want) {
+    const hid_t file = H5Fopen(copy.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    for (const char* c : {"/events/time", "/events/position", "/events/kind", "/events/ids"}) {
+        if (H5Lexists(file, c, H5P_DEFAULT) > 0) {
+            INFO(c);
+            CHECK(rows_of(file, c) == want.events);
+        }
+    }
+    for (const char* c : {"/frames/time", "/frames/position", "/ledger/time"}) {
+        INFO(c);
+        CHECK(rows_of(file, c) == want.frames);
+    }
+    H5Fclose(file);
+}
+
+/// Copies `path` as it is on disk now and checks the copy against the generator.
+void check_snapshot(const std::filesystem::path& path, const std::string& name, Counts want) {
+    const auto copy = path.parent_path() / (name + ".h5");
+    std::filesystem::copy_file(path, copy, std::filesystem::copy_options::overwrite_existing);
+    INFO("snapshot " << name << ": expecting " << want.events << " events, " << want.frames
+                     << " frames");
+    const auto reader = RunFileReader::open(copy); // throws if the copy does not open
+    check_extents(copy, want);
+    CHECK_FALSE(reader.complete());
+    REQUIRE(reader.event_count() == want.events);
+    REQUIRE(reader.frame_count() == want.frames);
+    REQUIRE(reader.ledger().size() == want.frames);
+    EventBatch got;
+    std::uint64_t bad = 0;
+    for (std::uint64_t row = 0; row < want.events; row += 50000) {
+        const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(50000, want.events - row));
+        reader.read_events(row, n, event_columns::all, got);
+        for (std::size_t k = 0; k < n; ++k) {
+            bad += test::same_bits(got.events[k], test::synthetic_event(kSeed, row + k)) ? 0 : 1;
+            bad += test::same_bits(got.ids[k], test::synthetic_ids(row + k, kParticles)) ? 0 : 1;
+        }
+    }
+    CHECK(bad == 0);
+    for (std::uint64_t k = 0; k < want.frames; ++k) {
+        const Frame f = reader.read_frame(k);
+        const Frame g = test::synthetic_frame(kSeed, k, f.time, kParticles);
+        CHECK(f.position == g.position);
+        CHECK(f.velocity == g.velocity);
+    }
+}
+
+/// Appends events [first, first + n) in batches of 4,096 and one frame + ledger row per 20,000.
+void append(RunFileWriter& w, std::uint64_t first, std::uint64_t n, std::uint64_t& frames) {
+    for (std::uint64_t i = first; i < first + n;) {
+        const std::uint64_t boundary = (i / 20000 + 1) * 20000;
+        const std::uint64_t take = std::min({std::uint64_t{4096}, first + n - i, boundary - i});
+        const EventBatch b = test::synthetic_batch(kSeed, i, take, true, kParticles);
+        w.append_events(b);
+        i += take;
+        if (i == boundary) {
+            const double t = b.events.back().time;
+            w.append_frame(test::synthetic_frame(kSeed, frames, t, kParticles));
+            w.append_ledger(test::synthetic_ledger(kSeed, frames, t));
+            ++frames;
+        }
+    }
+}
+
+} // namespace
+
+TEST_CASE("Run file killed right after create: opens, incomplete, empty", "[unit]") {
+    const auto dir = test::fresh_temp_dir("crash_create");
+    const auto path = dir / "run.h5";
+    auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles));
+    check_snapshot(path, "created", {});
+    CHECK_FALSE(std::filesystem::exists(dir / "run.h5.part"));
+}
+
+TEST_CASE("Run file killed before its first flush: opens, incomplete, empty", "[unit]") {
+    const auto dir = test::fresh_temp_dir("crash_unflushed");
+    const auto path = dir / "run.h5";
+    auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles));
+    std::uint64_t frames = 0;
+    append(writer, 0, 150000, frames); // two whole chunks of 65,536 written, frames, ledger rows
+    check_snapshot(path, "unflushed", {});
+}
+
+TEST_CASE("Run file killed between flushes: exactly the last flush, even with small chunks",
+          "[unit]") {
+    // Chunks of 32 rows make the chunk indexes grow by about 11 B-tree entries per 32 events:
+    // 300,000 events between two flushes give more new metadata than HDF5's default 2 MiB
+    // metadata cache holds, which then writes (evicts) entries between flushes unless told not to.
+    const auto dir = test::fresh_temp_dir("crash_between");
+    const auto path = dir / "run.h5";
+    RunFileWriterOptions options;
+    options.chunk_rows = 32;
+    options.index_stride = 256;
+    auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles), options);
+    std::uint64_t frames = 0;
+    append(writer, 0, 50000, frames);
+    writer.flush();
+    const Counts first{50000, frames};
+    check_snapshot(path, "flushed", first);
+    append(writer, 50000, 300000, frames);
+    check_snapshot(path, "between", first);
+    writer.flush();
+    const Counts second{350000, frames};
+    append(writer, 350000, 21, frames); // a partial chunk past the flush
+    check_snapshot(path, "partial", second);
+    writer.flush();
+    check_snapshot(path, "flushed_again", {350021, frames});
+}
+
+TEST_CASE("Run file create over an existing file replaces it whole", "[unit]") {
+    const auto dir = test::fresh_temp_dir("crash_replace");
+    const auto path = dir / "run.h5";
+    {
+        auto old = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles));
+        std::uint64_t frames = 0;
+        append(old, 0, 30000, frames);
+        old.close();
+    }
+    auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles));
+    check_snapshot(path, "replaced", {});
+}
