@@ -1,19 +1,19 @@
 # SIGKILL sweep of drumbeat-sim --out and drumbeat-record (kill_sweep.sh; docs/HDF5_LAYOUT.md
-# "Crash safety"): 34 kills of each, from the moment the run file appears to 5 s after it, dense
-# in the first second, plus kills counted from the process start (before the file exists).
+# "Crash safety"): 36 kills of each, 34 from the moment the run file appears (the run begins) to
+# 5 s after it, dense in the first second, and 2 counted from the process start (before the file
+# exists: no file, or one that opens).
 # Spread over eight ctest entries (ctest -j runs them side by side); each entry runs two kills
 # at a time, so it lasts about half the sum of its times plus start-up.
 set(_sweep_times
-    "0;0.15;0.4;0.7;1.0;1.6;2.5;3.5;4.7"
-    "0.02;0.2;0.45;0.8;1.2;1.8;2.75;3.75;5.0"
-    "0.05;0.25;0.5;0.9;1.4;2.0;3.0;4.0;start+0.05"
-    "0.1;0.3;0.6;0.95;1.5;2.25;3.25;4.4;start+0.5")
+    "0 0.15 0.4 0.7 1.0 1.6 2.5 3.5 4.7"
+    "0.02 0.2 0.45 0.8 1.2 1.8 2.75 3.75 5.0"
+    "0.05 0.25 0.5 0.9 1.4 2.0 3.0 4.0 start+0.05"
+    "0.1 0.3 0.6 0.95 1.5 2.25 3.25 4.4 start+0.5")
 set(_sweep_tests)
 foreach(_mode sim record)
   set(_k 0)
   foreach(_times IN LISTS _sweep_times)
-    string(REPLACE ";" " " _times "${_times}")
-    separate_arguments(_times)
+    separate_arguments(_times UNIX_COMMAND "${_times}")
     set(_name scripts:integration:kill_sweep_${_mode}_${_k})
     add_test(NAME ${_name}
              COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/kill_sweep.sh ${_mode}
