@@ -24,6 +24,11 @@ constexpr hsize_t kIndexChunk = 4096;
 constexpr hsize_t kLedgerChunk = 1024;
 constexpr hsize_t kFrameChunkBytes = 1 << 20;
 constexpr hsize_t kMaxFramesPerChunk = 64;
+/// Metadata held in HDF5's cache (its on-disk size) above which a flush also closes and reopens
+/// the file: with evictions off the cache keeps every entry touched since the open, and a chunk
+/// index node of 2 KiB on disk takes about 15 KiB of memory (its keys unpacked), so 1 MiB of
+/// metadata is about 8 MiB of memory (measured: docs/HDF5_LAYOUT.md "Crash safety").
+constexpr std::size_t kCacheReopenBytes = std::size_t{1} << 20;
 
 H5Handle make_group(hid_t file, const char* name, const std::string& path) {
     return H5Handle::group(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -63,6 +68,7 @@ struct RunFileWriter::Impl {
     RunFileWriterOptions options;
     std::size_t particles = 0;
 
+    H5Handle fapl; // no_eviction_access, for create and every reopen
     H5Handle file, meta, events, frames, ledger;
     H5Column time, position, pair, energy, energy_normal, energy_tangential, energy_rolling,
         impact_speed, kind, ids, index_time, index_row;
@@ -136,8 +142,8 @@ struct RunFileWriter::Impl {
     }
 
     /// Opens the file built by create() again, at its final name, with every group and column.
-    void reopen(hid_t fapl) {
-        file = H5Handle(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl), H5Fclose,
+    void reopen() {
+        file = H5Handle(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()), H5Fclose,
                         "H5Fopen (reopen run file)", where());
         const auto group = [&](const char* name) {
             return H5Handle::group(H5Gopen2(file.get(), name, H5P_DEFAULT),
@@ -159,6 +165,9 @@ struct RunFileWriter::Impl {
         kind = H5Column::open(e, L::kEvents, L::kKind, {}, path);
         index_time = H5Column::open(e, L::kEvents, L::kIndexTime, {}, path);
         index_row = H5Column::open(e, L::kEvents, L::kIndexRow, {}, path);
+        if (has_ids && *has_ids) {
+            ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path);
+        }
         const hid_t f = frames.get();
         const hsize_t n = particles;
         frame_time = H5Column::open(f, L::kFrames, L::kTime, {}, path);
@@ -232,6 +241,24 @@ struct RunFileWriter::Impl {
         h5_flush();
         write_counts(last_time, false);
         h5_flush();
+        bound_cache();
+    }
+
+    /// Right after a flush everything in the metadata cache is on disk: if the cache has grown
+    /// past kCacheReopenBytes, closing and reopening the file empties it without writing anything
+    /// new (H5Fclose writes nothing dirty; it may only lower the end-of-allocation mark).
+    void bound_cache() {
+        std::size_t max_size = 0;
+        std::size_t min_clean = 0;
+        std::size_t cur_size = 0;
+        int entries = 0;
+        h5_check(H5Fget_mdc_size(file.get(), &max_size, &min_clean, &cur_size, &entries),
+                 "H5Fget_mdc_size", where());
+        if (cur_size > kCacheReopenBytes) {
+            close_all();
+            reopen();
+            open = true;
+        }
     }
 
     /// Closes every object, the file last, reporting failures.
@@ -298,8 +325,8 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
     if (via_part && fs::exists(status) && !fs::remove(path, ec)) {
         throw IoError(fmt::format("cannot replace the run file {}: {}", impl->path, ec.message()));
     }
-    const H5Handle fapl = no_eviction_access(impl->where());
-    impl->file = H5Handle(H5Fcreate(build.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+    impl->fapl = no_eviction_access(impl->where());
+    impl->file = H5Handle(H5Fcreate(build.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, impl->fapl.get()),
                           H5Fclose, "H5Fcreate (create run file)", impl->where());
     try {
         h5_write_meta(impl->file.get(), meta, impl->path);
@@ -317,7 +344,7 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
                 throw IoError(fmt::format("cannot rename {} to the run file {}: {}", build.string(),
                                           impl->path, ec.message()));
             }
-            impl->reopen(fapl.get());
+            impl->reopen();
         } else {
             impl->h5_flush();
         }
