@@ -5,6 +5,7 @@
 //   --seed S --particles P --events-per-frame E [--ids]   how fake_run was started
 //   --min-events N     at least N events (the count at the last reported flush)
 //   --exact-events N   exactly N events, and frames/ledger rows exactly N / E
+//   --events-one-of A,B  like --exact-events, for N = A or N = B (a kill during a flush)
 //   --complete 0|1     the /meta complete flag expected
 //   --may-not-open     a file that does not open passes (full-disk test)
 //   --flag-only        check only that it opens (or not, with --may-not-open) and the flag
@@ -99,6 +100,7 @@ int main(int argc, char** argv) {
     bool ids = false;
     long long min_events = -1;
     long long exact_events = -1;
+    std::vector<long long> one_of;
     int complete = -1;
     bool may_not_open = false;
     bool flag_only = false;
@@ -118,6 +120,15 @@ int main(int argc, char** argv) {
             min_events = std::strtoll(value(), nullptr, 10);
         } else if (a == "--exact-events") {
             exact_events = std::strtoll(value(), nullptr, 10);
+        } else if (a == "--events-one-of") {
+            for (char* p = value(); *p != '\0';) {
+                char* end = nullptr;
+                one_of.push_back(std::strtoll(p, &end, 10));
+                p = *end == ',' ? end + 1 : end;
+                if (end == p && *p != '\0') {
+                    return 2;
+                }
+            }
         } else if (a == "--complete") {
             complete = std::atoi(value());
         } else if (a == "--may-not-open") {
@@ -145,6 +156,18 @@ int main(int argc, char** argv) {
             return g_failures == 0 ? 0 : 1;
         }
         const std::uint64_t n = reader.event_count();
+        if (!one_of.empty()) {
+            std::string list;
+            for (const long long e : one_of) {
+                list += (list.empty() ? "" : " or ") + std::to_string(e);
+                if (static_cast<std::uint64_t>(e) == n) {
+                    exact_events = e;
+                }
+            }
+            if (exact_events < 0) {
+                fail(std::to_string(n) + " events, expected " + list + " (flushes)");
+            }
+        }
         check_lengths(path, generator ? ids : reader.has_ids(), n, reader.frame_count(),
                       reader.ledger().size());
         if (min_events >= 0 && n < static_cast<std::uint64_t>(min_events)) {

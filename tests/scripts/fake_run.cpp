@@ -8,6 +8,9 @@
 //   --events-per-frame E  a frame + ledger row after every E events (default 20000)
 //   --particles P         particles per frame (default 64)
 //   --flush-ms M          the sink's flush interval (default 1000)
+//   --flush-every N       flush explicitly (FileSink::flush) after every N events, at the end of a
+//                         batch, printing "flushing events=E" before and "flushed events=E" after;
+//                         the sink's own interval is then an hour (it never flushes by itself)
 //   --seed S              seed of the synthetic run (default 1)
 //   --ids                 write particle ids
 //   --fsize-limit BYTES   limit the file size (RLIMIT_FSIZE, SIGXFSZ ignored) after begin_run
@@ -48,6 +51,7 @@ struct Options {
     std::uint64_t events_per_frame = 20000;
     std::size_t particles = 64;
     long flush_ms = 1000;
+    std::uint64_t flush_every = 0;
     std::uint64_t seed = 1;
     bool ids = false;
     unsigned long long fsize_limit = 0;
@@ -76,6 +80,8 @@ Options parse(int argc, char** argv) {
             o.particles = std::strtoull(value(), nullptr, 10);
         } else if (a == "--flush-ms") {
             o.flush_ms = std::strtol(value(), nullptr, 10);
+        } else if (a == "--flush-every") {
+            o.flush_every = std::strtoull(value(), nullptr, 10);
         } else if (a == "--seed") {
             o.seed = std::strtoull(value(), nullptr, 10);
         } else if (a == "--ids") {
@@ -107,7 +113,7 @@ int main(int argc, char** argv) {
     sigaction(SIGTERM, &sa, nullptr);
 
     recorder::FileSinkOptions options;
-    options.flush_interval = std::chrono::milliseconds(o.flush_ms);
+    options.flush_interval = std::chrono::milliseconds(o.flush_every > 0 ? 3600000 : o.flush_ms);
     options.on_flush = [](const recorder::FileSinkFlushInfo& f) {
         std::printf("flush %llu events=%llu frames=%llu ledger=%llu t=%.9g\n",
                     static_cast<unsigned long long>(f.flush_number),
@@ -133,6 +139,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
 
     std::uint64_t next = 0;
+    std::uint64_t next_flush = o.flush_every;
     std::uint64_t frames = 0;
     double t = 0;
     const auto start = std::chrono::steady_clock::now();
@@ -154,6 +161,14 @@ int main(int argc, char** argv) {
                 sink->write_frame(test::synthetic_frame(o.seed, frames, t, o.particles));
                 sink->write_ledger(test::synthetic_ledger(o.seed, frames, t));
                 ++frames;
+            }
+            if (o.flush_every > 0 && next >= next_flush) {
+                std::printf("flushing events=%llu\n", static_cast<unsigned long long>(next));
+                std::fflush(stdout);
+                sink->flush();
+                std::printf("flushed events=%llu\n", static_cast<unsigned long long>(next));
+                std::fflush(stdout);
+                next_flush = next + o.flush_every;
             }
             if (o.rate > 0) {
                 std::this_thread::sleep_until(

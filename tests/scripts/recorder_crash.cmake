@@ -7,6 +7,9 @@
 # is the driver of each case:
 #   MODE=kill      start, wait for FLUSHES flush lines (+ EXTRA s), SIGKILL; the file must open
 #                  with >= the events of the last reported flush, all of them exact, complete = 0
+#   MODE=prefix    like kill, but fake_run flushes explicitly every FLUSH_EVERY events and prints
+#                  "flushing events=E" / "flushed events=E" around each flush: the file must hold
+#                  exactly the last flushed E (or the E of a flush begun and not reported done)
 #   MODE=signal    start, wait for one flush, send SIG (TERM|INT); clean close: exit 128+signal,
 #                  "stopped by SIG... after N events", exactly N events in the file, complete = 0
 #   MODE=finish    --events N to the end: exit 0, complete = 1, every event; then the XDMF check
@@ -21,8 +24,12 @@ if(CMAKE_SCRIPT_MODE_FILE)
   set(_log ${WORK}/fake_run.log)
   set(_common --seed 11 --particles 64 --events-per-frame 20000 --ids)
 
-  if(MODE STREQUAL "kill" OR MODE STREQUAL "signal")
-    if(MODE STREQUAL "kill")
+  if(MODE STREQUAL "kill" OR MODE STREQUAL "prefix" OR MODE STREQUAL "signal")
+    set(_more "")
+    if(MODE STREQUAL "prefix")
+      set(_more "--flush-every ${FLUSH_EVERY}")
+    endif()
+    if(MODE STREQUAL "kill" OR MODE STREQUAL "prefix")
       set(_sig KILL)
     else()
       set(_sig ${SIG})
@@ -30,17 +37,18 @@ if(CMAKE_SCRIPT_MODE_FILE)
       set(EXTRA 0.1)
     endif()
     # Positional: $1 fake_run, $2 file, $3 log, $4 flush lines to wait for, $5 extra sleep,
-    # $6 signal, $7 flush interval (ms). Prints the exit status of fake_run last. The log is
-    # created before fake_run starts: a grep on a log not yet opened by the background shell
-    # printed nothing, the comparison failed and the wait ended at once (CI, stop 13).
+    # $6 signal, $7 flush interval (ms), $8 more fake_run options. Prints the exit status of
+    # fake_run last. The log is created before fake_run starts: a grep on a log not yet opened by
+    # the background shell printed nothing, the comparison failed and the wait ended at once (CI,
+    # stop 13).
     set(_sh [=[
 : > "$3"
 "$1" "$2" --rate 2000000 --flush-ms "$7" --seed 11 --particles 64 --events-per-frame 20000 \
-    --ids >> "$3" 2>&1 &
+    --ids $8 >> "$3" 2>&1 &
 pid=$!
 n=0
 while [ $n -lt 400 ]; do
-  c=$(grep -c '^flush' "$3" 2>/dev/null); [ "${c:-0}" -ge "$4" ] && break
+  c=$(grep -c '^flush ' "$3" 2>/dev/null); [ "${c:-0}" -ge "$4" ] && break
   sleep 0.025; n=$((n+1))
 done
 sleep "$5"
@@ -49,7 +57,7 @@ wait $pid
 echo "rc=$?"
 ]=])
     execute_process(COMMAND /bin/sh -c "${_sh}" driver ${FAKE} ${_file} ${_log} ${FLUSHES}
-                            ${EXTRA} ${_sig} ${FLUSH_MS}
+                            ${EXTRA} ${_sig} ${FLUSH_MS} "${_more}"
                     OUTPUT_VARIABLE _out TIMEOUT 60)
     file(READ ${_log} _log_text)
     message(STATUS "fake_run output:\n${_log_text}${_out}")
@@ -58,13 +66,28 @@ echo "rc=$?"
     if(_n LESS FLUSHES)
       message(FATAL_ERROR "fake_run reported ${_n} flushes, expected >= ${FLUSHES}")
     endif()
-    if(MODE STREQUAL "kill")
+    if(MODE STREQUAL "kill" OR MODE STREQUAL "prefix")
       if(NOT _out MATCHES "rc=137")
         message(FATAL_ERROR "fake_run was not killed by SIGKILL: ${_out}")
       endif()
       list(GET _flushes -1 _last)
       string(REGEX MATCH "events=([0-9]+)" _ "${_last}")
       set(_check --min-events ${CMAKE_MATCH_1})
+      if(MODE STREQUAL "prefix")
+        file(STRINGS ${_log} _begun REGEX "^flushing events=")
+        file(STRINGS ${_log} _done REGEX "^flushed events=")
+        list(GET _done -1 _d)
+        string(REGEX MATCH "[0-9]+" _allowed "${_d}")
+        list(LENGTH _begun _nb)
+        list(LENGTH _done _nd)
+        if(_nb GREATER _nd)
+          list(GET _begun -1 _b)
+          string(REGEX MATCH "[0-9]+" _b "${_b}")
+          set(_allowed "${_allowed},${_b}")
+        endif()
+        message(STATUS "the file must hold exactly ${_allowed} events")
+        set(_check --events-one-of ${_allowed})
+      endif()
     else()
       if(SIG STREQUAL "TERM")
         set(_rc 143)
@@ -167,6 +190,18 @@ foreach(_case "1;2;0;300" "2;2;0.07;300" "3;3;0.13;300" "4;3;0.19;300" "5;4;0.26
                    -DEXTRA=${_extra} -DFLUSH_MS=${_ms} -DWORK=${_crash_dir}/kill_${_id}
                    -P ${_crash})
   list(APPEND _crash_tests recorder:integration:file_sink_sigkill_${_id})
+endforeach()
+# Exactly the flushed prefix: explicit flushes every 50,000 events (40 per second at 2 M events/s),
+# SIGKILL after 3..30 flushes at offsets within the 25 ms between two of them.
+foreach(_case "1;3;0" "2;5;0.005" "3;8;0.011" "4;12;0.017" "5;20;0.021" "6;30;0.003")
+  list(GET _case 0 _id)
+  list(GET _case 1 _flushes)
+  list(GET _case 2 _extra)
+  add_test(NAME recorder:integration:file_sink_sigkill_prefix_${_id}
+           COMMAND ${CMAKE_COMMAND} -DMODE=prefix ${_crash_args} -DFLUSHES=${_flushes}
+                   -DEXTRA=${_extra} -DFLUSH_MS=1000 -DFLUSH_EVERY=50000
+                   -DWORK=${_crash_dir}/prefix_${_id} -P ${_crash})
+  list(APPEND _crash_tests recorder:integration:file_sink_sigkill_prefix_${_id})
 endforeach()
 foreach(_sig TERM INT)
   add_test(NAME recorder:integration:file_sink_sig${_sig}
