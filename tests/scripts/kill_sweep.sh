@@ -3,7 +3,8 @@
 # of the given times and checks what it leaves.
 #
 # Usage: kill_sweep.sh MODE SIM RECORD ANALYZE CHECK SCENE WORK T1 [T2 ...]
-#   MODE sim     drumbeat-sim SCENE --threads 1 --duration 10 --out F is killed
+#   MODE sim     drumbeat-sim SCENE --threads 1 --duration 60 --out F is killed (60 s of simulated
+#                time: far longer than the 5 s of wall time the last kill waits, on any machine)
 #   MODE record  drumbeat-record --listen ipc://... --out F, receiving from drumbeat-sim --stream,
 #                is killed (then the sender is killed too)
 # Each time T (seconds) is counted from the moment F appears, i.e. from the start of the run
@@ -49,7 +50,7 @@ one_kill() {
     : >"$dir/sender.log"
     sender=""
     if [ "$mode" = sim ]; then
-        "$sim" "$scene" --threads 1 --duration 10 --out "$out" >"$dir/writer.log" 2>&1 &
+        "$sim" "$scene" --threads 1 --duration 60 --out "$out" >"$dir/writer.log" 2>&1 &
         victim=$!
     else
         ep="ipc://$dir/s.ipc"
@@ -65,7 +66,7 @@ one_kill() {
             fi
             sleep 0.01
         done
-        "$sim" "$scene" --threads 1 --duration 10 --stream "$ep" >"$dir/sender.log" 2>&1 &
+        "$sim" "$scene" --threads 1 --duration 60 --stream "$ep" >"$dir/sender.log" 2>&1 &
         sender=$!
     fi
     appeared=1
