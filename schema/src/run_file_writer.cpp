@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <optional>
+#include <sys/stat.h>
 
 namespace drumbeat::schema {
 
@@ -254,11 +255,26 @@ struct RunFileWriter::Impl {
         int entries = 0;
         h5_check(H5Fget_mdc_size(file.get(), &max_size, &min_clean, &cur_size, &entries),
                  "H5Fget_mdc_size", where());
-        if (cur_size > kCacheReopenBytes) {
+        if (cur_size > kCacheReopenBytes && path_is_this_file()) {
             close_all();
             reopen();
             open = true;
         }
+    }
+
+    /// Whether `path` still names the open file (not moved or deleted during the run: then the
+    /// file is never reopened, and the cache just grows).
+    [[nodiscard]] bool path_is_this_file() const {
+        void* handle = nullptr;
+        if (H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
+            h5_error_detail(); // clears the stack
+            return false;
+        }
+        struct stat open_file {};
+        struct stat named {};
+        return ::fstat(*static_cast<const int*>(handle), &open_file) == 0 &&
+               ::stat(path.c_str(), &named) == 0 && open_file.st_dev == named.st_dev &&
+               open_file.st_ino == named.st_ino;
     }
 
     /// Closes every object, the file last, reporting failures.

@@ -164,3 +164,27 @@ TEST_CASE("Run file create over an existing file replaces it whole", "[unit]") {
     auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles));
     check_snapshot(path, "replaced", {});
 }
+
+TEST_CASE("Run file moved during the run is still written whole", "[unit]") {
+    // The writer empties HDF5's metadata cache by reopening the file by name (after a flush, past
+    // 1 MiB of metadata); a file moved away meanwhile is not reopened, just written on.
+    const auto dir = test::fresh_temp_dir("crash_moved");
+    const auto path = dir / "run.h5";
+    RunFileWriterOptions options;
+    options.chunk_rows = 32;
+    auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles), options);
+    std::uint64_t frames = 0;
+    append(writer, 0, 1000, frames);
+    writer.flush();
+    const auto moved = dir / "moved.h5";
+    std::filesystem::rename(path, moved);
+    append(writer, 1000, 200000, frames);
+    writer.flush(); // several MiB of chunk index: would reopen `path`
+    append(writer, 201000, 1000, frames);
+    writer.close();
+    CHECK_FALSE(std::filesystem::exists(path));
+    const auto reader = RunFileReader::open(moved);
+    CHECK(reader.complete());
+    CHECK(reader.event_count() == 202000);
+    CHECK(reader.frame_count() == frames);
+}
