@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "h5_column.hpp"
+#include "h5_crash_safety.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
 #include "h5_meta.hpp"
@@ -13,7 +14,6 @@
 #include <fmt/format.h>
 #include <limits>
 #include <optional>
-#include <sys/stat.h>
 
 namespace drumbeat::schema {
 
@@ -36,31 +36,6 @@ H5Handle make_group(hid_t file, const char* name, const std::string& path) {
                            fmt::format("file {}, group {}", path, name));
 }
 
-/// File access with the metadata cache's evictions switched off (and with them its automatic
-/// resizing, which HDF5 requires off too): between two flushes no metadata reaches the file, so
-/// what is on disk is always the metadata of the last H5Fflush plus raw chunks written into
-/// space that metadata does not use (docs/HDF5_LAYOUT.md "Crash safety").
-H5Handle no_eviction_access(const std::string& where) {
-    H5Handle fapl = H5Handle::plist(H5Pcreate(H5P_FILE_ACCESS), where);
-    H5AC_cache_config_t config{};
-    config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
-    h5_check(H5Pget_mdc_config(fapl.get(), &config), "H5Pget_mdc_config", where);
-    config.evictions_enabled = false;
-    config.incr_mode = H5C_incr__off;
-    config.flash_incr_mode = H5C_flash_incr__off;
-    config.decr_mode = H5C_decr__off;
-    h5_check(H5Pset_mdc_config(fapl.get(), &config), "H5Pset_mdc_config", where);
-    return fapl;
-}
-
-/// The name a run file is built under: `RUN.h5` is created as `RUN.h5.part` (layout and meta),
-/// closed, renamed and reopened, so that `RUN.h5` never exists without a file that opens.
-std::filesystem::path part_path(const std::filesystem::path& path) {
-    std::filesystem::path p = path;
-    p += ".part";
-    return p;
-}
-
 } // namespace
 
 struct RunFileWriter::Impl {
@@ -69,7 +44,7 @@ struct RunFileWriter::Impl {
     RunFileWriterOptions options;
     std::size_t particles = 0;
 
-    H5Handle fapl; // no_eviction_access, for create and every reopen
+    H5Handle fapl; // h5_no_eviction_access, for create and every reopen
     H5Handle file, meta, events, frames, ledger;
     H5Column time, position, pair, energy, energy_normal, energy_tangential, energy_rolling,
         impact_speed, kind, ids, index_time, index_row;
@@ -247,34 +222,15 @@ struct RunFileWriter::Impl {
 
     /// Right after a flush everything in the metadata cache is on disk: if the cache has grown
     /// past kCacheReopenBytes, closing and reopening the file empties it without writing anything
-    /// new (H5Fclose writes nothing dirty; it may only lower the end-of-allocation mark).
+    /// new (H5Fclose writes nothing dirty; it may only lower the end-of-allocation mark). A file
+    /// moved or deleted during the run is not reopened; its cache just grows.
     void bound_cache() {
-        std::size_t max_size = 0;
-        std::size_t min_clean = 0;
-        std::size_t cur_size = 0;
-        int entries = 0;
-        h5_check(H5Fget_mdc_size(file.get(), &max_size, &min_clean, &cur_size, &entries),
-                 "H5Fget_mdc_size", where());
-        if (cur_size > kCacheReopenBytes && path_is_this_file()) {
+        if (h5_metadata_cache_bytes(file.get(), where()) > kCacheReopenBytes &&
+            h5_path_names_file(file.get(), file_path)) {
             close_all();
             reopen();
             open = true;
         }
-    }
-
-    /// Whether `path` still names the open file (not moved or deleted during the run: then the
-    /// file is never reopened, and the cache just grows).
-    [[nodiscard]] bool path_is_this_file() const {
-        void* handle = nullptr;
-        if (H5Fget_vfd_handle(file.get(), H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
-            h5_error_detail(); // clears the stack
-            return false;
-        }
-        struct stat open_file {};
-        struct stat named {};
-        return ::fstat(*static_cast<const int*>(handle), &open_file) == 0 &&
-               ::stat(path.c_str(), &named) == 0 && open_file.st_dev == named.st_dev &&
-               open_file.st_ino == named.st_ino;
     }
 
     /// Closes every object, the file last, reporting failures.
@@ -337,11 +293,11 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
     std::error_code ec;
     const fs::file_status status = fs::symlink_status(path, ec);
     const bool via_part = !fs::exists(status) || fs::is_regular_file(status);
-    const fs::path build = via_part ? part_path(path) : path;
+    const fs::path build = via_part ? h5_part_path(path) : path;
     if (via_part && fs::exists(status) && !fs::remove(path, ec)) {
         throw IoError(fmt::format("cannot replace the run file {}: {}", impl->path, ec.message()));
     }
-    impl->fapl = no_eviction_access(impl->where());
+    impl->fapl = h5_no_eviction_access(impl->where());
     impl->file = H5Handle(H5Fcreate(build.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, impl->fapl.get()),
                           H5Fclose, "H5Fcreate (create run file)", impl->where());
     try {

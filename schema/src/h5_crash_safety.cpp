@@ -1,0 +1,49 @@
+#include "h5_crash_safety.hpp"
+
+#include <sys/stat.h>
+
+namespace drumbeat::schema {
+
+H5Handle h5_no_eviction_access(const std::string& where) {
+    H5Handle fapl = H5Handle::plist(H5Pcreate(H5P_FILE_ACCESS), where);
+    H5AC_cache_config_t config{};
+    config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    h5_check(H5Pget_mdc_config(fapl.get(), &config), "H5Pget_mdc_config", where);
+    config.evictions_enabled = false;
+    config.incr_mode = H5C_incr__off;
+    config.flash_incr_mode = H5C_flash_incr__off;
+    config.decr_mode = H5C_decr__off;
+    h5_check(H5Pset_mdc_config(fapl.get(), &config), "H5Pset_mdc_config", where);
+    return fapl;
+}
+
+std::filesystem::path h5_part_path(const std::filesystem::path& path) {
+    std::filesystem::path p = path;
+    p += ".part";
+    return p;
+}
+
+std::size_t h5_metadata_cache_bytes(hid_t file, const std::string& where) {
+    std::size_t max_size = 0;
+    std::size_t min_clean = 0;
+    std::size_t cur_size = 0;
+    int entries = 0;
+    h5_check(H5Fget_mdc_size(file, &max_size, &min_clean, &cur_size, &entries), "H5Fget_mdc_size",
+             where);
+    return cur_size;
+}
+
+bool h5_path_names_file(hid_t file, const std::filesystem::path& path) {
+    void* handle = nullptr;
+    if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
+        h5_error_detail(); // clears the stack
+        return false;
+    }
+    struct stat open_file {};
+    struct stat named {};
+    return ::fstat(*static_cast<const int*>(handle), &open_file) == 0 &&
+           ::stat(path.c_str(), &named) == 0 && open_file.st_dev == named.st_dev &&
+           open_file.st_ino == named.st_ino;
+}
+
+} // namespace drumbeat::schema
