@@ -75,7 +75,7 @@ one_kill() {
     fi
     sleep "$delay"
     kill -9 "$victim" 2>/dev/null
-    wait "$victim"
+    wait "$victim" 2>/dev/null # (the shell's "Killed" notice)
     rc=$?
     if [ -n "$sender" ]; then
         kill -9 "$sender" 2>/dev/null
