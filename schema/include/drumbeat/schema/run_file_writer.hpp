@@ -16,6 +16,11 @@
 ///
 /// A writer destroyed without close() writes what it holds and closes the file with
 /// complete = 0 (a run that did not finish), swallowing errors.
+///
+/// Crash safety (docs/HDF5_LAYOUT.md "Crash safety"): a process killed at any moment leaves no
+/// file at `path` (killed inside create()) or one that opens, says complete = 0 and holds exactly
+/// the rows of the last flush(). HDF5 writes no metadata between flushes (metadata cache
+/// evictions are off; after a flush a cache past 1 MiB is emptied by reopening the file).
 #include "drumbeat/schema/event_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
 #include "drumbeat/schema/ledger_record.hpp"
@@ -37,8 +42,10 @@ struct RunFileWriterOptions {
 
 class RunFileWriter {
 public:
-    /// Creates (truncates) `path` and writes /meta and /particles. Throws IoError if the file
-    /// cannot be created, SchemaMismatch if `meta` is inconsistent (particle table columns of
+    /// Creates `path` (replacing a regular file there) with /meta, /particles, the empty columns
+    /// and counts 0, built as `path` + ".part", flushed, renamed to `path` and reopened; a path
+    /// that names something other than a regular file is written through. Throws IoError if the
+    /// file cannot be created, SchemaMismatch if `meta` is inconsistent (particle table columns of
     /// different lengths, a species table over 255 entries), ConfigError for zero options.
     static RunFileWriter create(const std::filesystem::path& path, const RunMeta& meta,
                                 const RunFileWriterOptions& options = {});
@@ -57,7 +64,8 @@ public:
     /// count of the meta, or if its time precedes the previous frame.
     void append_frame(const Frame& frame);
     void append_ledger(const LedgerRecord& record);
-    /// Writes all buffered rows, the time index and the counts, then H5Fflush.
+    /// Writes all buffered rows and the time index, H5Fflush, then the counts, H5Fflush again
+    /// (so that the counts on disk never point past rows on disk).
     void flush();
     /// flush(), marks /meta complete = 1 with end_time and the counts, closes the file. end_time
     /// defaults to the latest time seen in events, frames and ledger.
