@@ -9,14 +9,14 @@
 #                is killed (then the sender is killed too)
 # Each time T (seconds) is counted from the moment F appears, i.e. from the start of the run
 # (the writer creates F when the run begins, after settling); "start+T" counts from the start of
-# the process instead and may kill before F exists, which passes only if F does not exist then.
-# Kills run two at a time (they are timed against the clock, not the writers' progress).
+# the process instead and may kill before F exists. Kills run two at a time (they are timed
+# against the clock, not the writers' progress).
 #
-# After each kill: F must exist (unless killed before it appeared), `drumbeat-analyze info F`
-# must exit 0 and say "complete": false, and check_run_file (RunFileReader + HDF5 C API) must
-# read every event, frame and ledger row it reports, find every column at least as long as the
-# /meta counts and the times in order. Prints one line per kill and a summary; exit 1 if any
-# kill left a bad file.
+# After each kill: F must exist (only a start+T kill may find none; a timed kill whose F never
+# appears within 60 s fails), `drumbeat-analyze info F` must exit 0 and say "complete": false,
+# and check_run_file (RunFileReader + HDF5 C API) must read every event, frame and ledger row it
+# reports, find every column at least as long as the /meta counts and the times in order. Prints
+# one line per kill and a summary; exit 1 if any kill left a bad file.
 set -u
 mode=$1 sim=$2 record=$3 analyze=$4 check=$5 scene=$6 work=$7
 shift 7
@@ -86,8 +86,13 @@ one_kill() {
             >"$dir/result"
         return
     fi
+    if [ "$appeared" = 0 ]; then
+        echo "FAIL $t: the run file never appeared: $(tail -n 2 "$dir/writer.log" "$dir/sender.log")" \
+            >"$dir/result"
+        return
+    fi
     if [ ! -e "$out" ]; then
-        if [ "$from_start" = 1 ] || [ "$appeared" = 0 ]; then
+        if [ "$from_start" = 1 ]; then
             echo "ok $t: killed before the run file was created (no file)" >"$dir/result"
         else
             echo "FAIL $t: the run file vanished" >"$dir/result"
