@@ -1,6 +1,8 @@
 #include "h5_crash_safety.hpp"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace drumbeat::schema {
 
@@ -31,6 +33,21 @@ std::size_t h5_metadata_cache_bytes(hid_t file, const std::string& where) {
     h5_check(H5Fget_mdc_size(file, &max_size, &min_clean, &cur_size, &entries), "H5Fget_mdc_size",
              where);
     return cur_size;
+}
+
+bool h5_seal_file(hid_t file) noexcept {
+    void* handle = nullptr;
+    if (H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 || handle == nullptr) {
+        H5Eclear2(H5E_DEFAULT);
+        return false;
+    }
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (null < 0) {
+        return false;
+    }
+    const bool done = ::dup2(null, *static_cast<const int*>(handle)) >= 0;
+    ::close(null);
+    return done;
 }
 
 bool h5_path_names_file(hid_t file, const std::filesystem::path& path) {

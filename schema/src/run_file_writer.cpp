@@ -69,6 +69,7 @@ struct RunFileWriter::Impl {
     std::uint64_t frame_rows = 0;
     std::uint64_t ledger_rows = 0;
     bool open = false;
+    std::string seal_reason; // why the file was sealed after a failed write; empty if it was not
 
     [[nodiscard]] std::uint64_t events_total() const { return chunk_start + buffered; }
     [[nodiscard]] std::string where() const { return fmt::format("file {}", path); }
@@ -256,6 +257,30 @@ struct RunFileWriter::Impl {
             throw InternalError(
                 fmt::format("RunFileWriter::{} on {} after close()", operation, path));
         }
+        if (!seal_reason.empty()) {
+            throw IoError(fmt::format("run file {}: not written since a write failed ({}); it "
+                                      "holds what its last flush wrote",
+                                      path, seal_reason));
+        }
+    }
+
+    /// Runs `write`; if HDF5 fails (IoError: a full disk, an I/O error), seals the file first
+    /// (h5_seal_file: it keeps what the last flush wrote, and closes cleanly) and rethrows.
+    template <class Write>
+    void guarded(Write&& write) {
+        try {
+            write();
+        } catch (const IoError& e) {
+            seal(e.what());
+            throw;
+        }
+    }
+
+    void seal(const std::string& reason) noexcept {
+        if (seal_reason.empty()) {
+            seal_reason = reason.empty() ? "HDF5 error" : reason;
+            h5_seal_file(file.get());
+        }
     }
 };
 
@@ -266,7 +291,12 @@ RunFileWriter& RunFileWriter::operator=(RunFileWriter&&) noexcept = default;
 RunFileWriter::~RunFileWriter() {
     if (m_impl && m_impl->open) {
         try {
-            m_impl->flush();
+            if (m_impl->seal_reason.empty()) {
+                m_impl->guarded([&] { m_impl->flush(); });
+            }
+        } catch (...) { // NOLINT(bugprone-empty-catch): a destructor cannot report
+        }
+        try {
             m_impl->close_all();
         } catch (...) { // NOLINT(bugprone-empty-catch): a destructor cannot report
         }
@@ -335,103 +365,109 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
 void RunFileWriter::append_events(const EventBatch& batch) {
     Impl& s = *m_impl;
     s.require_open("append_events");
-    batch.validate();
-    if (batch.empty()) {
-        return;
-    }
-    if (!s.has_ids) {
-        s.has_ids = batch.has_ids();
-        if (batch.has_ids()) {
-            s.ids = H5Column::create(s.events.get(), L::kEvents, L::kIds, H5T_STD_U32LE, {2},
-                                     s.options.chunk_rows, s.path);
-            s.b_ids.resize(2 * s.options.chunk_rows);
+    s.guarded([&] {
+        batch.validate();
+        if (batch.empty()) {
+            return;
         }
-    } else if (*s.has_ids != batch.has_ids()) {
-        throw SchemaMismatch(fmt::format(
-            "run file {}: a batch {} particle ids after {} events {} them; every batch of a run "
-            "must agree",
-            s.path, batch.has_ids() ? "with" : "without", s.events_total(),
-            *s.has_ids ? "with" : "without"));
-    }
-    const double first = batch.events.front().time;
-    if (!(first >= s.last_event_time)) {
-        throw SchemaMismatch(fmt::format(
-            "run file {}: batch starts at t = {} s, before the last event written (t = {} s); "
-            "events must arrive in non-decreasing time",
-            s.path, first, s.last_event_time));
-    }
-    const std::size_t chunk = s.options.chunk_rows;
-    const std::uint64_t stride = s.options.index_stride;
-    std::size_t k = 0;
-    while (k < batch.size()) {
-        const std::size_t take = std::min(batch.size() - k, chunk - s.buffered);
-        const std::uint64_t row0 = s.events_total();
-        // Index entries for the rows j·K in [row0, row0 + take).
-        for (std::uint64_t r = (row0 + stride - 1) / stride * stride; r < row0 + take;
-             r += stride) {
-            s.pending_index_row.push_back(r);
-            s.pending_index_time.push_back(batch.events[k + (r - row0)].time);
+        if (!s.has_ids) {
+            s.has_ids = batch.has_ids();
+            if (batch.has_ids()) {
+                s.ids = H5Column::create(s.events.get(), L::kEvents, L::kIds, H5T_STD_U32LE, {2},
+                                         s.options.chunk_rows, s.path);
+                s.b_ids.resize(2 * s.options.chunk_rows);
+            }
+        } else if (*s.has_ids != batch.has_ids()) {
+            throw SchemaMismatch(fmt::format("run file {}: a batch {} particle ids after {} events "
+                                             "{} them; every batch of a run "
+                                             "must agree",
+                                             s.path, batch.has_ids() ? "with" : "without",
+                                             s.events_total(), *s.has_ids ? "with" : "without"));
         }
-        const std::size_t b = s.buffered;
-        for (std::size_t m = 0; m < take; ++m) {
-            const CollisionEvent& e = batch.events[k + m];
-            s.b_time[b + m] = e.time;
-            std::memcpy(&s.b_position[3 * (b + m)], e.position, sizeof(e.position));
-            s.b_pair[b + m] = e.pair;
-            s.b_energy[b + m] = e.energy();
-            s.b_normal[b + m] = e.energy_normal;
-            s.b_tangential[b + m] = e.energy_tangential;
-            s.b_rolling[b + m] = e.energy_rolling;
-            s.b_speed[b + m] = e.impact_speed;
-            s.b_kind[b + m] = static_cast<std::uint8_t>(e.kind);
+        const double first = batch.events.front().time;
+        if (!(first >= s.last_event_time)) {
+            throw SchemaMismatch(fmt::format(
+                "run file {}: batch starts at t = {} s, before the last event written (t = {} s); "
+                "events must arrive in non-decreasing time",
+                s.path, first, s.last_event_time));
         }
-        if (s.ids.valid()) {
-            std::memcpy(&s.b_ids[2 * b], &batch.ids[k], take * sizeof(EventIds));
+        const std::size_t chunk = s.options.chunk_rows;
+        const std::uint64_t stride = s.options.index_stride;
+        std::size_t k = 0;
+        while (k < batch.size()) {
+            const std::size_t take = std::min(batch.size() - k, chunk - s.buffered);
+            const std::uint64_t row0 = s.events_total();
+            // Index entries for the rows j·K in [row0, row0 + take).
+            for (std::uint64_t r = (row0 + stride - 1) / stride * stride; r < row0 + take;
+                 r += stride) {
+                s.pending_index_row.push_back(r);
+                s.pending_index_time.push_back(batch.events[k + (r - row0)].time);
+            }
+            const std::size_t b = s.buffered;
+            for (std::size_t m = 0; m < take; ++m) {
+                const CollisionEvent& e = batch.events[k + m];
+                s.b_time[b + m] = e.time;
+                std::memcpy(&s.b_position[3 * (b + m)], e.position, sizeof(e.position));
+                s.b_pair[b + m] = e.pair;
+                s.b_energy[b + m] = e.energy();
+                s.b_normal[b + m] = e.energy_normal;
+                s.b_tangential[b + m] = e.energy_tangential;
+                s.b_rolling[b + m] = e.energy_rolling;
+                s.b_speed[b + m] = e.impact_speed;
+                s.b_kind[b + m] = static_cast<std::uint8_t>(e.kind);
+            }
+            if (s.ids.valid()) {
+                std::memcpy(&s.b_ids[2 * b], &batch.ids[k], take * sizeof(EventIds));
+            }
+            s.buffered += take;
+            k += take;
+            if (s.buffered == chunk) {
+                s.write_buffer();
+                s.chunk_start += chunk;
+                s.buffered = 0;
+            }
         }
-        s.buffered += take;
-        k += take;
-        if (s.buffered == chunk) {
-            s.write_buffer();
-            s.chunk_start += chunk;
-            s.buffered = 0;
-        }
-    }
-    s.last_event_time = batch.events.back().time;
-    s.last_time = std::max(s.last_time, s.last_event_time);
+        s.last_event_time = batch.events.back().time;
+        s.last_time = std::max(s.last_time, s.last_event_time);
+    });
 }
 
 void RunFileWriter::append_frame(const Frame& frame) {
     Impl& s = *m_impl;
     s.require_open("append_frame");
-    frame.validate(s.particles);
-    if (!(frame.time >= s.last_frame_time)) {
-        throw SchemaMismatch(fmt::format("run file {}: frame at t = {} s follows a frame at "
-                                         "t = {} s; frames must be in non-decreasing time",
-                                         s.path, frame.time, s.last_frame_time));
-    }
-    s.frame_time.write(s.frame_rows, 1, H5T_NATIVE_DOUBLE, &frame.time);
-    s.frame_position.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.position.data());
-    s.frame_velocity.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.velocity.data());
-    ++s.frame_rows;
-    s.last_frame_time = frame.time;
-    s.last_time = std::max(s.last_time, frame.time);
+    s.guarded([&] {
+        frame.validate(s.particles);
+        if (!(frame.time >= s.last_frame_time)) {
+            throw SchemaMismatch(fmt::format("run file {}: frame at t = {} s follows a frame at "
+                                             "t = {} s; frames must be in non-decreasing time",
+                                             s.path, frame.time, s.last_frame_time));
+        }
+        s.frame_time.write(s.frame_rows, 1, H5T_NATIVE_DOUBLE, &frame.time);
+        s.frame_position.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.position.data());
+        s.frame_velocity.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.velocity.data());
+        ++s.frame_rows;
+        s.last_frame_time = frame.time;
+        s.last_time = std::max(s.last_time, frame.time);
+    });
 }
 
 void RunFileWriter::append_ledger(const LedgerRecord& record) {
     Impl& s = *m_impl;
     s.require_open("append_ledger");
-    std::array<double, kLedgerColumns.size()> values{};
-    std::memcpy(values.data(), &record, sizeof(record));
-    for (std::size_t k = 0; k < values.size(); ++k) {
-        s.ledger_columns[k].write(s.ledger_rows, 1, H5T_NATIVE_DOUBLE, &values[k]);
-    }
-    ++s.ledger_rows;
-    s.last_time = std::max(s.last_time, record.time);
+    s.guarded([&] {
+        std::array<double, kLedgerColumns.size()> values{};
+        std::memcpy(values.data(), &record, sizeof(record));
+        for (std::size_t k = 0; k < values.size(); ++k) {
+            s.ledger_columns[k].write(s.ledger_rows, 1, H5T_NATIVE_DOUBLE, &values[k]);
+        }
+        ++s.ledger_rows;
+        s.last_time = std::max(s.last_time, record.time);
+    });
 }
 
 void RunFileWriter::flush() {
     m_impl->require_open("flush");
-    m_impl->flush();
+    m_impl->guarded([&] { m_impl->flush(); });
 }
 
 void RunFileWriter::close() {
@@ -442,11 +478,13 @@ void RunFileWriter::close() {
 void RunFileWriter::close(double end_time) {
     Impl& s = *m_impl;
     s.require_open("close");
-    s.write_buffer();
-    s.h5_flush();
-    s.write_counts(end_time, true);
-    s.h5_flush();
-    s.close_all();
+    s.guarded([&] {
+        s.write_buffer();
+        s.h5_flush();
+        s.write_counts(end_time, true);
+        s.h5_flush();
+        s.close_all();
+    });
 }
 
 std::uint64_t RunFileWriter::event_count() const noexcept {
