@@ -71,6 +71,9 @@ void check_lengths(const std::string& path, bool ids, std::uint64_t events, std:
     }
     const auto at_least = [&](const std::string& name, std::uint64_t rows) {
         const long long r = rows_of(file, name);
+        if (r < 0 && rows == 0) {
+            return; // /events/ids is created with the first batch: absent before a flush of one
+        }
         if (r < 0 || static_cast<std::uint64_t>(r) < rows) {
             fail(name + " has " + std::to_string(r) + " rows, fewer than the " +
                  std::to_string(rows) + " readable");
