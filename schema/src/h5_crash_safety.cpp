@@ -1,6 +1,7 @@
 #include "h5_crash_safety.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,12 +42,17 @@ bool h5_seal_file(hid_t file) noexcept {
         H5Eclear2(H5E_DEFAULT);
         return false;
     }
-    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
-    if (null < 0) {
+    // An anonymous memory file, where writes and the ftruncate of H5Fclose succeed (they fail on
+    // /dev/null, and the close with them); /dev/null if there is none.
+    int sink = ::memfd_create("drumbeat-sealed-run-file", MFD_CLOEXEC);
+    if (sink < 0) {
+        sink = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    }
+    if (sink < 0) {
         return false;
     }
-    const bool done = ::dup2(null, *static_cast<const int*>(handle)) >= 0;
-    ::close(null);
+    const bool done = ::dup2(sink, *static_cast<const int*>(handle)) >= 0;
+    ::close(sink);
     return done;
 }
 

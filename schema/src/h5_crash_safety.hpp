@@ -25,10 +25,12 @@ std::filesystem::path h5_part_path(const std::filesystem::path& path);
 /// Bytes of metadata (their size on disk) in the open file's metadata cache.
 std::size_t h5_metadata_cache_bytes(hid_t file, const std::string& where);
 
-/// After a failed write (a full disk): points HDF5's file descriptor of `file` at /dev/null, so
-/// that nothing more reaches the file, which keeps what its last flush wrote (with evictions off
-/// nothing else was written since), and so that closing it succeeds (a failed H5Fclose leaves
-/// HDF5 1.10.8 a file that its atexit handler crashes on). False if it could not be done.
+/// After a failed write (a full disk): points HDF5's file descriptor of `file` at an anonymous
+/// memory file, so that nothing more reaches the file, which keeps what its last flush wrote
+/// (with evictions off nothing else was written since), and so that closing it can succeed (a
+/// failed H5Fclose leaves HDF5 1.10.8 a file that its atexit handler crashes on; under
+/// RLIMIT_FSIZE the memory file is limited too and the close still fails). False if it could not
+/// be done.
 bool h5_seal_file(hid_t file) noexcept;
 
 /// Whether `path` still names the open file `file` (same device and inode): false once the file
