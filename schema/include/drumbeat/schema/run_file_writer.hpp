@@ -20,7 +20,9 @@
 /// Crash safety (docs/HDF5_LAYOUT.md "Crash safety"): a process killed at any moment leaves no
 /// file at `path` (killed inside create()) or one that opens, says complete = 0 and holds exactly
 /// the rows of the last flush(). HDF5 writes no metadata between flushes (metadata cache
-/// evictions are off; after a flush a cache past 1 MiB is emptied by reopening the file).
+/// evictions are off; after a flush a cache past 1 MiB is emptied by reopening the file). After a
+/// failed write (IoError: a full disk) the file is sealed: it keeps what the last flush wrote,
+/// nothing more reaches it, and every later call throws IoError.
 #include "drumbeat/schema/event_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
 #include "drumbeat/schema/ledger_record.hpp"
