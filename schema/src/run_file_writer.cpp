@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "h5_column.hpp"
+#include "h5_crash_safety.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
 #include "h5_meta.hpp"
@@ -24,6 +25,11 @@ constexpr hsize_t kIndexChunk = 4096;
 constexpr hsize_t kLedgerChunk = 1024;
 constexpr hsize_t kFrameChunkBytes = 1 << 20;
 constexpr hsize_t kMaxFramesPerChunk = 64;
+/// Metadata held in HDF5's cache (its on-disk size) above which a flush also closes and reopens
+/// the file: with evictions off the cache keeps every entry touched since the open, and a chunk
+/// index node of 2 KiB on disk takes about 15 KiB of memory (its keys unpacked), so 1 MiB of
+/// metadata is about 8 MiB of memory (measured: docs/HDF5_LAYOUT.md "Crash safety").
+constexpr std::size_t kCacheReopenBytes = std::size_t{1} << 20;
 
 H5Handle make_group(hid_t file, const char* name, const std::string& path) {
     return H5Handle::group(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -38,6 +44,7 @@ struct RunFileWriter::Impl {
     RunFileWriterOptions options;
     std::size_t particles = 0;
 
+    H5Handle fapl; // h5_no_eviction_access, for create and every reopen
     H5Handle file, meta, events, frames, ledger;
     H5Column time, position, pair, energy, energy_normal, energy_tangential, energy_rolling,
         impact_speed, kind, ids, index_time, index_row;
@@ -62,6 +69,7 @@ struct RunFileWriter::Impl {
     std::uint64_t frame_rows = 0;
     std::uint64_t ledger_rows = 0;
     bool open = false;
+    std::string seal_reason; // why the file was sealed after a failed write; empty if it was not
 
     [[nodiscard]] std::uint64_t events_total() const { return chunk_start + buffered; }
     [[nodiscard]] std::string where() const { return fmt::format("file {}", path); }
@@ -107,6 +115,44 @@ struct RunFileWriter::Impl {
             const std::string name(kLedgerColumns[k]);
             ledger_columns[k] = H5Column::create(ledger.get(), L::kLedger, name, H5T_IEEE_F64LE, {},
                                                  kLedgerChunk, path);
+        }
+    }
+
+    /// Opens the file built by create() again, at its final name, with every group and column.
+    void reopen() {
+        file = H5Handle(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()), H5Fclose,
+                        "H5Fopen (reopen run file)", where());
+        const auto group = [&](const char* name) {
+            return H5Handle::group(H5Gopen2(file.get(), name, H5P_DEFAULT),
+                                   fmt::format("{}, group {}", where(), name));
+        };
+        meta = group(L::kMeta);
+        events = group(L::kEvents);
+        frames = group(L::kFrames);
+        ledger = group(L::kLedger);
+        const hid_t e = events.get();
+        time = H5Column::open(e, L::kEvents, L::kTime, {}, path);
+        position = H5Column::open(e, L::kEvents, L::kPosition, {3}, path);
+        pair = H5Column::open(e, L::kEvents, L::kPair, {}, path);
+        energy = H5Column::open(e, L::kEvents, L::kEnergy, {}, path);
+        energy_normal = H5Column::open(e, L::kEvents, L::kEnergyNormal, {}, path);
+        energy_tangential = H5Column::open(e, L::kEvents, L::kEnergyTangential, {}, path);
+        energy_rolling = H5Column::open(e, L::kEvents, L::kEnergyRolling, {}, path);
+        impact_speed = H5Column::open(e, L::kEvents, L::kImpactSpeed, {}, path);
+        kind = H5Column::open(e, L::kEvents, L::kKind, {}, path);
+        index_time = H5Column::open(e, L::kEvents, L::kIndexTime, {}, path);
+        index_row = H5Column::open(e, L::kEvents, L::kIndexRow, {}, path);
+        if (has_ids && *has_ids) {
+            ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path);
+        }
+        const hid_t f = frames.get();
+        const hsize_t n = particles;
+        frame_time = H5Column::open(f, L::kFrames, L::kTime, {}, path);
+        frame_position = H5Column::open(f, L::kFrames, L::kPosition, {n, 3}, path);
+        frame_velocity = H5Column::open(f, L::kFrames, L::kVelocity, {n, 3}, path);
+        for (std::size_t k = 0; k < kLedgerColumns.size(); ++k) {
+            ledger_columns[k] =
+                H5Column::open(ledger.get(), L::kLedger, std::string(kLedgerColumns[k]), {}, path);
         }
     }
 
@@ -162,10 +208,30 @@ struct RunFileWriter::Impl {
         h5_write_attribute<std::uint8_t>(m, L::kComplete, complete ? 1 : 0, w);
     }
 
+    void h5_flush() { h5_check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where()); }
+
+    /// Two phases: the rows and the structure that reaches them (extents, chunk index) first,
+    /// then the counts of /meta that make them readable. A kill during the first H5Fflush leaves
+    /// the previous counts, which point only at rows already on disk.
     void flush() {
         write_buffer();
+        h5_flush();
         write_counts(last_time, false);
-        h5_check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where());
+        h5_flush();
+        bound_cache();
+    }
+
+    /// Right after a flush everything in the metadata cache is on disk: if the cache has grown
+    /// past kCacheReopenBytes, closing and reopening the file empties it without writing anything
+    /// new (H5Fclose writes nothing dirty; it may only lower the end-of-allocation mark). A file
+    /// moved or deleted during the run is not reopened; its cache just grows.
+    void bound_cache() {
+        if (h5_metadata_cache_bytes(file.get(), where()) > kCacheReopenBytes &&
+            h5_path_names_file(file.get(), file_path)) {
+            close_all();
+            reopen();
+            open = true;
+        }
     }
 
     /// Closes every object, the file last, reporting failures.
@@ -191,6 +257,30 @@ struct RunFileWriter::Impl {
             throw InternalError(
                 fmt::format("RunFileWriter::{} on {} after close()", operation, path));
         }
+        if (!seal_reason.empty()) {
+            throw IoError(fmt::format("run file {}: not written since a write failed ({}); it "
+                                      "holds what its last flush wrote",
+                                      path, seal_reason));
+        }
+    }
+
+    /// Runs `write`; if HDF5 fails (IoError: a full disk, an I/O error), seals the file first
+    /// (h5_seal_file: it keeps what the last flush wrote, and closes cleanly) and rethrows.
+    template <class Write>
+    void guarded(Write&& write) {
+        try {
+            write();
+        } catch (const IoError& e) {
+            seal(e.what());
+            throw;
+        }
+    }
+
+    void seal(const std::string& reason) noexcept {
+        if (seal_reason.empty()) {
+            seal_reason = reason.empty() ? "HDF5 error" : reason;
+            h5_seal_file(file.get());
+        }
     }
 };
 
@@ -201,7 +291,12 @@ RunFileWriter& RunFileWriter::operator=(RunFileWriter&&) noexcept = default;
 RunFileWriter::~RunFileWriter() {
     if (m_impl && m_impl->open) {
         try {
-            m_impl->flush();
+            if (m_impl->seal_reason.empty()) {
+                m_impl->guarded([&] { m_impl->flush(); });
+            }
+        } catch (...) { // NOLINT(bugprone-empty-catch): a destructor cannot report
+        }
+        try {
             m_impl->close_all();
         } catch (...) { // NOLINT(bugprone-empty-catch): a destructor cannot report
         }
@@ -221,17 +316,48 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
     impl->path = path.string();
     impl->options = options;
     impl->particles = meta.particles.size();
-    impl->file = H5Handle(H5Fcreate(impl->path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+    // A regular file (or none) at RUN: built as RUN.part, closed, renamed to RUN and reopened,
+    // so that from the moment RUN exists it is a file that opens (layout, meta, counts 0,
+    // complete 0). Anything else at RUN (a link, a device) is written through, as given.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status status = fs::symlink_status(path, ec);
+    const bool via_part = !fs::exists(status) || fs::is_regular_file(status);
+    const fs::path build = via_part ? h5_part_path(path) : path;
+    if (via_part && fs::exists(status) && !fs::remove(path, ec)) {
+        throw IoError(fmt::format("cannot replace the run file {}: {}", impl->path, ec.message()));
+    }
+    impl->fapl = h5_no_eviction_access(impl->where());
+    impl->file = H5Handle(H5Fcreate(build.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, impl->fapl.get()),
                           H5Fclose, "H5Fcreate (create run file)", impl->where());
-    h5_write_meta(impl->file.get(), meta, impl->path);
-    impl->meta = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT),
-                                 impl->where() + ", group /meta");
-    impl->events = make_group(impl->file.get(), L::kEvents, impl->path);
-    impl->frames = make_group(impl->file.get(), L::kFrames, impl->path);
-    impl->ledger = make_group(impl->file.get(), L::kLedger, impl->path);
-    impl->create_columns();
+    try {
+        h5_write_meta(impl->file.get(), meta, impl->path);
+        impl->meta = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT),
+                                     impl->where() + ", group /meta");
+        impl->events = make_group(impl->file.get(), L::kEvents, impl->path);
+        impl->frames = make_group(impl->file.get(), L::kFrames, impl->path);
+        impl->ledger = make_group(impl->file.get(), L::kLedger, impl->path);
+        impl->create_columns();
+        impl->write_counts(0.0, false);
+        if (via_part) {
+            impl->close_all();
+            fs::rename(build, path, ec);
+            if (ec) {
+                throw IoError(fmt::format("cannot rename {} to the run file {}: {}", build.string(),
+                                          impl->path, ec.message()));
+            }
+            impl->reopen();
+        } else {
+            impl->h5_flush();
+        }
+    } catch (...) {
+        impl.reset(); // closes what is open
+        if (via_part) {
+            fs::remove(build, ec);
+        }
+        throw;
+    }
     impl->allocate_buffers();
-    impl->write_counts(0.0, false);
     impl->open = true;
     return RunFileWriter(std::move(impl));
 }
@@ -239,103 +365,109 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
 void RunFileWriter::append_events(const EventBatch& batch) {
     Impl& s = *m_impl;
     s.require_open("append_events");
-    batch.validate();
-    if (batch.empty()) {
-        return;
-    }
-    if (!s.has_ids) {
-        s.has_ids = batch.has_ids();
-        if (batch.has_ids()) {
-            s.ids = H5Column::create(s.events.get(), L::kEvents, L::kIds, H5T_STD_U32LE, {2},
-                                     s.options.chunk_rows, s.path);
-            s.b_ids.resize(2 * s.options.chunk_rows);
+    s.guarded([&] {
+        batch.validate();
+        if (batch.empty()) {
+            return;
         }
-    } else if (*s.has_ids != batch.has_ids()) {
-        throw SchemaMismatch(fmt::format(
-            "run file {}: a batch {} particle ids after {} events {} them; every batch of a run "
-            "must agree",
-            s.path, batch.has_ids() ? "with" : "without", s.events_total(),
-            *s.has_ids ? "with" : "without"));
-    }
-    const double first = batch.events.front().time;
-    if (!(first >= s.last_event_time)) {
-        throw SchemaMismatch(fmt::format(
-            "run file {}: batch starts at t = {} s, before the last event written (t = {} s); "
-            "events must arrive in non-decreasing time",
-            s.path, first, s.last_event_time));
-    }
-    const std::size_t chunk = s.options.chunk_rows;
-    const std::uint64_t stride = s.options.index_stride;
-    std::size_t k = 0;
-    while (k < batch.size()) {
-        const std::size_t take = std::min(batch.size() - k, chunk - s.buffered);
-        const std::uint64_t row0 = s.events_total();
-        // Index entries for the rows j·K in [row0, row0 + take).
-        for (std::uint64_t r = (row0 + stride - 1) / stride * stride; r < row0 + take;
-             r += stride) {
-            s.pending_index_row.push_back(r);
-            s.pending_index_time.push_back(batch.events[k + (r - row0)].time);
+        if (!s.has_ids) {
+            s.has_ids = batch.has_ids();
+            if (batch.has_ids()) {
+                s.ids = H5Column::create(s.events.get(), L::kEvents, L::kIds, H5T_STD_U32LE, {2},
+                                         s.options.chunk_rows, s.path);
+                s.b_ids.resize(2 * s.options.chunk_rows);
+            }
+        } else if (*s.has_ids != batch.has_ids()) {
+            throw SchemaMismatch(fmt::format("run file {}: a batch {} particle ids after {} events "
+                                             "{} them; every batch of a run "
+                                             "must agree",
+                                             s.path, batch.has_ids() ? "with" : "without",
+                                             s.events_total(), *s.has_ids ? "with" : "without"));
         }
-        const std::size_t b = s.buffered;
-        for (std::size_t m = 0; m < take; ++m) {
-            const CollisionEvent& e = batch.events[k + m];
-            s.b_time[b + m] = e.time;
-            std::memcpy(&s.b_position[3 * (b + m)], e.position, sizeof(e.position));
-            s.b_pair[b + m] = e.pair;
-            s.b_energy[b + m] = e.energy();
-            s.b_normal[b + m] = e.energy_normal;
-            s.b_tangential[b + m] = e.energy_tangential;
-            s.b_rolling[b + m] = e.energy_rolling;
-            s.b_speed[b + m] = e.impact_speed;
-            s.b_kind[b + m] = static_cast<std::uint8_t>(e.kind);
+        const double first = batch.events.front().time;
+        if (!(first >= s.last_event_time)) {
+            throw SchemaMismatch(fmt::format(
+                "run file {}: batch starts at t = {} s, before the last event written (t = {} s); "
+                "events must arrive in non-decreasing time",
+                s.path, first, s.last_event_time));
         }
-        if (s.ids.valid()) {
-            std::memcpy(&s.b_ids[2 * b], &batch.ids[k], take * sizeof(EventIds));
+        const std::size_t chunk = s.options.chunk_rows;
+        const std::uint64_t stride = s.options.index_stride;
+        std::size_t k = 0;
+        while (k < batch.size()) {
+            const std::size_t take = std::min(batch.size() - k, chunk - s.buffered);
+            const std::uint64_t row0 = s.events_total();
+            // Index entries for the rows j·K in [row0, row0 + take).
+            for (std::uint64_t r = (row0 + stride - 1) / stride * stride; r < row0 + take;
+                 r += stride) {
+                s.pending_index_row.push_back(r);
+                s.pending_index_time.push_back(batch.events[k + (r - row0)].time);
+            }
+            const std::size_t b = s.buffered;
+            for (std::size_t m = 0; m < take; ++m) {
+                const CollisionEvent& e = batch.events[k + m];
+                s.b_time[b + m] = e.time;
+                std::memcpy(&s.b_position[3 * (b + m)], e.position, sizeof(e.position));
+                s.b_pair[b + m] = e.pair;
+                s.b_energy[b + m] = e.energy();
+                s.b_normal[b + m] = e.energy_normal;
+                s.b_tangential[b + m] = e.energy_tangential;
+                s.b_rolling[b + m] = e.energy_rolling;
+                s.b_speed[b + m] = e.impact_speed;
+                s.b_kind[b + m] = static_cast<std::uint8_t>(e.kind);
+            }
+            if (s.ids.valid()) {
+                std::memcpy(&s.b_ids[2 * b], &batch.ids[k], take * sizeof(EventIds));
+            }
+            s.buffered += take;
+            k += take;
+            if (s.buffered == chunk) {
+                s.write_buffer();
+                s.chunk_start += chunk;
+                s.buffered = 0;
+            }
         }
-        s.buffered += take;
-        k += take;
-        if (s.buffered == chunk) {
-            s.write_buffer();
-            s.chunk_start += chunk;
-            s.buffered = 0;
-        }
-    }
-    s.last_event_time = batch.events.back().time;
-    s.last_time = std::max(s.last_time, s.last_event_time);
+        s.last_event_time = batch.events.back().time;
+        s.last_time = std::max(s.last_time, s.last_event_time);
+    });
 }
 
 void RunFileWriter::append_frame(const Frame& frame) {
     Impl& s = *m_impl;
     s.require_open("append_frame");
-    frame.validate(s.particles);
-    if (!(frame.time >= s.last_frame_time)) {
-        throw SchemaMismatch(fmt::format("run file {}: frame at t = {} s follows a frame at "
-                                         "t = {} s; frames must be in non-decreasing time",
-                                         s.path, frame.time, s.last_frame_time));
-    }
-    s.frame_time.write(s.frame_rows, 1, H5T_NATIVE_DOUBLE, &frame.time);
-    s.frame_position.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.position.data());
-    s.frame_velocity.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.velocity.data());
-    ++s.frame_rows;
-    s.last_frame_time = frame.time;
-    s.last_time = std::max(s.last_time, frame.time);
+    s.guarded([&] {
+        frame.validate(s.particles);
+        if (!(frame.time >= s.last_frame_time)) {
+            throw SchemaMismatch(fmt::format("run file {}: frame at t = {} s follows a frame at "
+                                             "t = {} s; frames must be in non-decreasing time",
+                                             s.path, frame.time, s.last_frame_time));
+        }
+        s.frame_time.write(s.frame_rows, 1, H5T_NATIVE_DOUBLE, &frame.time);
+        s.frame_position.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.position.data());
+        s.frame_velocity.write(s.frame_rows, 1, H5T_NATIVE_FLOAT, frame.velocity.data());
+        ++s.frame_rows;
+        s.last_frame_time = frame.time;
+        s.last_time = std::max(s.last_time, frame.time);
+    });
 }
 
 void RunFileWriter::append_ledger(const LedgerRecord& record) {
     Impl& s = *m_impl;
     s.require_open("append_ledger");
-    std::array<double, kLedgerColumns.size()> values{};
-    std::memcpy(values.data(), &record, sizeof(record));
-    for (std::size_t k = 0; k < values.size(); ++k) {
-        s.ledger_columns[k].write(s.ledger_rows, 1, H5T_NATIVE_DOUBLE, &values[k]);
-    }
-    ++s.ledger_rows;
-    s.last_time = std::max(s.last_time, record.time);
+    s.guarded([&] {
+        std::array<double, kLedgerColumns.size()> values{};
+        std::memcpy(values.data(), &record, sizeof(record));
+        for (std::size_t k = 0; k < values.size(); ++k) {
+            s.ledger_columns[k].write(s.ledger_rows, 1, H5T_NATIVE_DOUBLE, &values[k]);
+        }
+        ++s.ledger_rows;
+        s.last_time = std::max(s.last_time, record.time);
+    });
 }
 
 void RunFileWriter::flush() {
     m_impl->require_open("flush");
-    m_impl->flush();
+    m_impl->guarded([&] { m_impl->flush(); });
 }
 
 void RunFileWriter::close() {
@@ -346,10 +478,13 @@ void RunFileWriter::close() {
 void RunFileWriter::close(double end_time) {
     Impl& s = *m_impl;
     s.require_open("close");
-    s.write_buffer();
-    s.write_counts(end_time, true);
-    h5_check(H5Fflush(s.file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", s.where());
-    s.close_all();
+    s.guarded([&] {
+        s.write_buffer();
+        s.h5_flush();
+        s.write_counts(end_time, true);
+        s.h5_flush();
+        s.close_all();
+    });
 }
 
 void RunFileWriter::set_stop_reason(const std::string& reason) {
