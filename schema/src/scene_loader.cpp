@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/json_reader.hpp"
+#include "drumbeat/schema/json_text.hpp"
 #include "drumbeat/schema/pair_table.hpp"
 
 #include <algorithm>
@@ -346,30 +347,9 @@ void read_contact_time_output(JsonReader& root, Scene& s) {
 } // namespace
 
 json SceneLoader::parse_text(std::string_view text, const std::string& source_name) {
-    try {
-        return json::parse(text.begin(), text.end());
-    } catch (const json::parse_error& e) {
-        std::size_t line = 1;
-        std::size_t col = 1;
-        const std::size_t end = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-        for (std::size_t i = 0; i < end; ++i) {
-            if (text[i] == '\n') {
-                ++line;
-                col = 1;
-            } else {
-                ++col;
-            }
-        }
-        std::string detail = e.what();
-        if (const auto p = detail.find("error while parsing"); p != std::string::npos) {
-            detail = detail.substr(p);
-        }
-        std::replace(detail.begin(), detail.end(), '\n', ' ');
-        JsonReader::fail(source_name, "",
-                         fmt::format("not valid JSON at line {}, column {}: {}; allowed: a JSON "
-                                     "object as described in docs/SCENE_FORMAT.md",
-                                     line, col, detail));
-    }
+    JsonTextOptions options;
+    options.allowed = "a JSON object as described in docs/SCENE_FORMAT.md";
+    return parse_json_text(text, source_name, options);
 }
 
 Scene SceneLoader::load_file(const std::filesystem::path& path,
@@ -423,89 +403,6 @@ Scene SceneLoader::parse(const json& doc, const std::string& source_name) {
     root.finish();
     s.source = doc;
     return s;
-}
-
-std::string SceneLoader::to_pointer(std::string_view key) {
-    if (key.empty() || key.front() == '/') {
-        return std::string(key);
-    }
-    std::string out;
-    std::size_t start = 0;
-    while (start <= key.size()) {
-        const std::size_t dot = std::min(key.find('.', start), key.size());
-        out.push_back('/');
-        out.append(JsonReader::escape(key.substr(start, dot - start)));
-        start = dot + 1;
-    }
-    return out;
-}
-
-void SceneLoader::apply_override(json& doc, std::string_view key, std::string_view value) {
-    const std::string pointer = to_pointer(key);
-    const std::string src = fmt::format("--set {}", key);
-    if (pointer.empty()) {
-        JsonReader::fail(src, "",
-                         "empty key; allowed: a dotted path such as drum.speed_rpm or a "
-                         "JSON pointer such as /drum/speed_rpm");
-    }
-    json parsed = json::parse(value.begin(), value.end(), nullptr, false);
-    if (parsed.is_discarded()) {
-        parsed = std::string(value);
-    }
-    json::json_pointer ptr;
-    try {
-        ptr = json::json_pointer(pointer);
-    } catch (const json::exception&) {
-        JsonReader::fail(src, "",
-                         fmt::format("\"{}\" is not a valid JSON pointer; allowed: "
-                                     "/a/b with ~0 for '~' and ~1 for '/'",
-                                     pointer));
-    }
-    const json::json_pointer parent = ptr.parent_pointer();
-    if (!doc.contains(parent) || !(doc[parent].is_object() || doc[parent].is_array())) {
-        JsonReader::fail(src, parent.to_string(),
-                         "no such object or array in the scene; allowed: a path to an existing "
-                         "key (see docs/SCENE_FORMAT.md)");
-    }
-    json& holder = doc[parent];
-    if (holder.is_array()) {
-        const std::string& tok = ptr.back();
-        const bool digits = !tok.empty() && std::all_of(tok.begin(), tok.end(), [](char c) {
-            return c >= '0' && c <= '9';
-        });
-        if (!digits || tok.size() > 9 || std::stoull(tok) >= holder.size()) {
-            JsonReader::fail(src, pointer,
-                             fmt::format("no element \"{}\" in an array of {}; allowed: 0 to {}",
-                                         tok, holder.size(), holder.size() - 1));
-        }
-        doc[ptr] = parsed;
-        return;
-    }
-    if (holder.contains(ptr.back())) {
-        doc[ptr] = parsed;
-        return;
-    }
-    // A new key: keep it only if the format knows it (a trial parse reports unknown keys and bad
-    // values at exactly this pointer; errors elsewhere are left for the real load).
-    json trial = doc;
-    trial[ptr] = parsed;
-    try {
-        (void)parse(trial, src);
-    } catch (const ConfigError& e) {
-        if (e.pointer() == pointer) {
-            throw;
-        }
-    }
-    doc = std::move(trial);
-}
-
-void SceneLoader::apply_assignment(json& doc, std::string_view assignment) {
-    const auto eq = assignment.find('=');
-    if (eq == std::string_view::npos) {
-        JsonReader::fail(fmt::format("--set {}", assignment), "",
-                         "expected KEY=VALUE; allowed: e.g. --set drum.speed_rpm=80");
-    }
-    apply_override(doc, assignment.substr(0, eq), assignment.substr(eq + 1));
 }
 
 } // namespace drumbeat::schema
