@@ -20,12 +20,22 @@ double sphere_volume(double diameter) {
     return kPi * diameter * diameter * diameter / 6.0;
 }
 
-std::uint64_t steps_for(double duration, double dt) {
+/// ceil(duration / dt), forgiving round-off when duration is an exact multiple of dt; as a double
+/// so that a count past every integer range is still a number (check_steps refuses it).
+double step_count(double duration, double dt) {
     if (!(duration > 0) || !(dt > 0)) {
         return 0;
     }
-    // ceil, forgiving round-off when duration is an exact multiple of dt
-    return static_cast<std::uint64_t>(std::ceil(duration / dt * (1 - 1e-12)));
+    return std::ceil(duration / dt * (1 - 1e-12));
+}
+
+std::uint64_t steps_for(double duration, double dt) {
+    const double n = step_count(duration, dt);
+    return n < 1.8e19 ? static_cast<std::uint64_t>(n) : std::numeric_limits<std::uint64_t>::max();
+}
+
+std::string sp_name(const Scene& scene, std::size_t k) {
+    return scene.species[k].name;
 }
 
 } // namespace
@@ -86,6 +96,7 @@ SceneFigures::SceneFigures(const Scene& scene, std::optional<double> impact_spee
     }
     m_explicit_step = scene.time.step.has_value();
     m_time_step = m_explicit_step ? *scene.time.step : scene.time.step_fraction * m_rayleigh_time;
+    check_steps(scene);
     m_steps = steps_for(scene.time.duration, m_time_step);
     m_settle_steps = steps_for(scene.time.settle_time, m_time_step);
 
@@ -123,6 +134,7 @@ void SceneFigures::count_particles(const Scene& scene) {
         m_species[k].radius = 0.5 * sp.diameter;
         m_species[k].mass = mat.density * sphere_volume(sp.diameter);
     }
+    m_random_fill = scene.particles.empty();
     if (!scene.particles.empty()) {
         for (const auto& p : scene.particles) {
             ++m_species.at(static_cast<std::size_t>(p.species)).count;
@@ -134,6 +146,18 @@ void SceneFigures::count_particles(const Scene& scene) {
             const double share =
                 k < scene.composition.volume_share.size() ? scene.composition.volume_share[k] : 0.0;
             const double n = solids * share / sphere_volume(scene.species[k].diameter);
+            if (!(n <= static_cast<double>(kMaxParticles))) {
+                const double d_min =
+                    std::cbrt(6.0 * solids * share / (kPi * static_cast<double>(kMaxParticles)));
+                throw ConfigError(
+                    fmt::format("/species/{}/diameter", k),
+                    fmt::format(
+                        "species \"{}\" (diameter {} m) gives {:.4g} particles at this fill; "
+                        "allowed: at most {} particles in a scene, i.e. a diameter >= "
+                        "{:.3g} m for this drum and fill (or a smaller drum or "
+                        "composition.fill_fraction)",
+                        sp_name(scene, k), scene.species[k].diameter, n, kMaxParticles, d_min));
+            }
             m_species[k].count = static_cast<std::size_t>(std::llround(n));
             if (share > 0 && m_species[k].count == 0) {
                 m_warnings.push_back(fmt::format(
@@ -144,6 +168,14 @@ void SceneFigures::count_particles(const Scene& scene) {
     }
     for (const auto& f : m_species) {
         m_total_count += f.count;
+    }
+    if (m_total_count > kMaxParticles) {
+        throw ConfigError(scene.particles.empty() ? "/composition/fill_fraction" : "/particles",
+                          fmt::format("the scene has {} particles; allowed: at most {} particles "
+                                      "in a scene",
+                                      m_total_count, kMaxParticles));
+    }
+    for (const auto& f : m_species) {
         m_total_mass += static_cast<double>(f.count) * f.mass;
         m_solid_volume += static_cast<double>(f.count) * sphere_volume(2 * f.radius);
     }
@@ -205,10 +237,70 @@ void SceneFigures::estimates(const Scene& scene) {
     const double n = static_cast<double>(m_total_count);
     m_events_per_s = n * kContactsPerParticle / scene.output.segment_interval;
     const double events = m_events_per_s * scene.time.duration;
-    m_frames =
-        static_cast<std::size_t>(std::floor(scene.time.duration / scene.output.frame_interval)) + 1;
+    const double frames = std::floor(scene.time.duration / scene.output.frame_interval) + 1;
+    // at most one frame per step (Simulation::run), and saturated rather than undefined
+    m_frames = static_cast<std::size_t>(
+        std::min({frames, static_cast<double>(m_steps) + 1, static_cast<double>(kMaxSteps) + 1}));
     m_file_bytes = events * static_cast<double>(sizeof(CollisionEvent)) +
                    static_cast<double>(m_frames) * n * kBytesPerFrameParticle;
+}
+
+void SceneFigures::check_steps(const Scene& scene) const {
+    const double dt = m_time_step;
+    const double limit = static_cast<double>(kMaxSteps);
+    if (!(dt > 0) || !std::isfinite(dt)) {
+        throw ConfigError(m_explicit_step ? "/time/step" : "/time/step_fraction",
+                          fmt::format("time step {} s (from T_Rayleigh {} s); allowed: a finite "
+                                      "time step > 0",
+                                      dt, m_rayleigh_time));
+    }
+    struct Span {
+        const char* key;
+        const char* pointer;
+        double value;
+    };
+    std::vector<Span> spans = {{"time.duration", "/time/duration", scene.time.duration}};
+    if (scene.particles.empty()) { // only a random fill settles
+        spans.push_back({"time.settle_time", "/time/settle_time", scene.time.settle_time});
+    }
+    const double default_dt = scene.time.step_fraction * m_rayleigh_time;
+    for (const auto& s : spans) {
+        const double n = step_count(s.value, dt);
+        if (n <= limit) {
+            continue;
+        }
+        // Blame the explicit step when the default step would have been fine for this time.
+        if (m_explicit_step && step_count(s.value, default_dt) <= limit) {
+            throw ConfigError(
+                "/time/step",
+                fmt::format("time step {} s needs {:.4g} steps for {} = {} s; allowed: at most "
+                            "{:g} steps, i.e. time.step >= {:.4g} s for this {}",
+                            dt, n, s.key, s.value, limit, s.value / limit, s.key));
+        }
+        throw ConfigError(s.pointer,
+                          fmt::format("{} = {} s needs {:.4g} steps of {:.4g} s; allowed: at "
+                                      "most {:g} steps, i.e. {} <= {:.4g} s with this time step",
+                                      s.key, s.value, n, dt, limit, s.key, limit * dt));
+    }
+}
+
+double SceneFigures::estimated_run_bytes() const noexcept {
+    return static_cast<double>(m_total_count) * kRunBytesPerParticle;
+}
+
+void SceneFigures::check_memory(double available_bytes) const {
+    const double need = estimated_run_bytes();
+    if (need <= available_bytes) {
+        return;
+    }
+    constexpr double gib = 1024.0 * 1024.0 * 1024.0;
+    throw ConfigError(m_random_fill ? "/composition/fill_fraction" : "/particles",
+                      fmt::format("{} particles need about {:.3g} GiB ({} B each) but this "
+                                  "machine has {:.3g} GiB; allowed: at most {:.0f} particles here "
+                                  "(fewer or larger particles)",
+                                  m_total_count, need / gib, kRunBytesPerParticle,
+                                  available_bytes / gib,
+                                  std::floor(available_bytes / kRunBytesPerParticle)));
 }
 
 const PairFigures& SceneFigures::worst_pair() const {

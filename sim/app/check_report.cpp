@@ -76,6 +76,8 @@ void print_check(const std::string& file, const Scene& scene, const SceneFigures
                f.estimated_events_per_second(),
                f.estimated_events_per_second() * scene.time.duration,
                bytes(f.estimated_file_bytes()), f.frame_count(), scene.output.frame_interval);
+    fmt::print("  memory ~ {} for the run ({} B per particle)\n", bytes(f.estimated_run_bytes()),
+               SceneFigures::kRunBytesPerParticle);
     fmt::print("\nwarnings   {}\n", f.warnings().size());
     for (const auto& w : f.warnings()) {
         fmt::print("  warning: {}\n", w);

@@ -13,14 +13,18 @@
 #include "run_job.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <fmt/format.h>
+#include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -40,6 +44,24 @@ struct Options {
     int threads = 0;
     std::string balance = "fixed";
 };
+
+/// The memory a run may use: physical memory (sysconf), or the cgroup's limit
+/// (/sys/fs/cgroup/memory.max) when that is lower.
+double machine_memory_bytes() {
+    double bytes = std::numeric_limits<double>::infinity();
+    const long pages = ::sysconf(_SC_PHYS_PAGES);
+    const long page_size = ::sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page_size > 0) {
+        bytes = static_cast<double>(pages) * static_cast<double>(page_size);
+    }
+    std::ifstream in("/sys/fs/cgroup/memory.max");
+    std::string limit;
+    if (in >> limit && !limit.empty() &&
+        std::all_of(limit.begin(), limit.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        bytes = std::min(bytes, std::stod(limit));
+    }
+    return bytes;
+}
 
 /// "drumbeat-sim: error: <file>: <pointer>: <message>" from a ConfigError whose message starts
 /// with its source name (SceneLoader's convention).
@@ -64,8 +86,11 @@ int run(const Options& o) {
         overrides.push_back(fmt::format("time.duration={}", *o.duration));
     }
     const Scene scene = drumbeat::schema::SceneLoader::load_file(o.scene, overrides);
+    // Particle and step limits are checked here (ConfigError), the memory before anything of
+    // the run is allocated: --check refuses what the run would refuse.
+    const SceneFigures figures(scene, o.impact_speed);
+    figures.check_memory(machine_memory_bytes());
     if (o.check) {
-        const SceneFigures figures(scene, o.impact_speed);
         drumbeat::sim::app::print_check(o.scene, scene, figures);
         return 0;
     }
@@ -112,6 +137,11 @@ int main(int argc, char** argv) {
             return app.exit(e);
         }
         std::cerr << "drumbeat-sim: error: " << e.what() << "\n";
+        return 2;
+    }
+    if (app.count("--out") > 0 && o.out.empty()) {
+        std::cerr << "drumbeat-sim: error: --out: empty file name; allowed: a path for the HDF5 "
+                     "run file (or no --out)\n";
         return 2;
     }
     try {

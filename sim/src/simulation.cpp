@@ -342,7 +342,8 @@ double Simulation::settle(double max_time, double speed_threshold) {
     m_events.set_sink(nullptr);
     set_drum_omega(0.0);
     const double start = m_time;
-    const auto check_every = static_cast<std::uint64_t>(std::max(1.0, 1e-3 / m_dt));
+    // every millisecond of settling, clamped so that the cast is defined (and never 0) for any dt
+    const auto check_every = static_cast<std::uint64_t>(std::clamp(1e-3 / m_dt, 1.0, 1e12));
     while (m_time - start < max_time && !stop_requested()) {
         step();
         if (m_steps % check_every == 0 && m_time - start > 0.05) {

@@ -21,6 +21,8 @@
 ///   Estimates (labelled so): events/s = N·(contacts per particle)/segment_interval, i.e. every
 ///     contact of a dense bed (coordination 6 → 3 contacts per particle) emits one segment event
 ///     per segment interval; short impacts add to this. File size = events·40 B + frames·N·24 B.
+///   Limits (ConfigError at the key to change): at most kMaxParticles particles (per species and
+///     in all); at most kMaxSteps steps for the duration and for the settle time (random fill).
 ///   Warnings: steps per contact < 15; overlap > 5 % of the smaller radius; a species with a
 ///     positive share but zero particles; g = 0 with a rotating drum.
 #include "drumbeat/schema/scene.hpp"
@@ -62,6 +64,18 @@ public:
     static constexpr double kMaxOverlapFraction = 0.05;
     static constexpr double kContactsPerParticle = 3.0;    ///< assumption of the event estimate
     static constexpr double kBytesPerFrameParticle = 24.0; ///< f4 position + f4 velocity
+    /// The most particles a scene may have (docs/SCENE_FORMAT.md): particle ids are u32 with
+    /// 0xFFFFFFFF for the wall, and the neighbour list's pair slots are i32 (about 10 pairs per
+    /// particle with the skin), so 1e8 particles keep both well inside their ranges.
+    static constexpr std::uint64_t kMaxParticles = 100'000'000;
+    /// The most time steps for time.duration, and for time.settle_time (a random fill settles
+    /// first). 1e12 steps is ten days at a million steps per second, and keeps step × Δt exact.
+    static constexpr std::uint64_t kMaxSteps = 1'000'000'000'000;
+    /// Memory of a run per particle, for the memory check: a settling bed of 15000 particles
+    /// (paper-F10-n40, 1 thread) peaks at about 3.6 KB per particle above the program's 13 MB
+    /// (arrays, neighbour list, contact history, vector growth); rounded up to 8 KB for more
+    /// threads, the output buffers and a denser contact network.
+    static constexpr double kRunBytesPerParticle = 8192.0;
 
     /// `impact_speed` in m/s; default max(ω D/2, 1 m/s).
     explicit SceneFigures(const Scene& scene, std::optional<double> impact_speed = std::nullopt);
@@ -104,15 +118,22 @@ public:
     [[nodiscard]] double estimated_file_bytes() const noexcept { return m_file_bytes; }
     [[nodiscard]] std::size_t frame_count() const noexcept { return m_frames; }
     [[nodiscard]] const std::vector<std::string>& warnings() const noexcept { return m_warnings; }
+    /// total_count() × kRunBytesPerParticle (B).
+    [[nodiscard]] double estimated_run_bytes() const noexcept;
+    /// Throws ConfigError (at /composition/fill_fraction, or /particles for an explicit list)
+    /// when estimated_run_bytes() exceeds `available_bytes`, naming both figures.
+    void check_memory(double available_bytes) const;
 
 private:
     void count_particles(const Scene& scene);
     void pair_figures(const Scene& scene);
     void estimates(const Scene& scene);
+    void check_steps(const Scene& scene) const;
 
     std::vector<SpeciesFigures> m_species;
     std::vector<PairFigures> m_pairs;
     std::size_t m_total_count = 0;
+    bool m_random_fill = true;
     double m_total_mass = 0;
     double m_drum_volume = 0;
     double m_solid_volume = 0;
