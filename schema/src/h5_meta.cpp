@@ -11,6 +11,9 @@ namespace drumbeat::schema {
 
 namespace L = h5_layout;
 
+/// /meta/scene_source: the scene file's text as given (docs/HDF5_LAYOUT.md).
+constexpr const char* kSceneSource = "scene_source";
+
 namespace {
 
 std::string in(const std::string& path, const char* object) {
@@ -42,6 +45,7 @@ void h5_write_meta(hid_t file, const RunMeta& meta, const std::string& path) {
     h5_write_attribute<double>(g, L::kSegmentInterval, meta.segment_interval, w);
     h5_write_attribute<std::uint8_t>(g, L::kComplete, 0, w);
     h5_write_string(g, L::kScene, meta.scene_json, w);
+    h5_write_string(g, kSceneSource, meta.scene_source, w);
 
     // Pair table: names as a string dataset, species indices as attributes of it.
     std::vector<std::string> names;
@@ -116,6 +120,9 @@ RunMeta h5_read_meta(hid_t file, const std::string& path) {
     meta.frame_interval = h5_read_attribute<double>(g, L::kFrameInterval, w);
     meta.segment_interval = h5_read_attribute<double>(g, L::kSegmentInterval, w);
     meta.scene_json = h5_read_string(g, L::kScene, w);
+    if (h5_has_link(g, kSceneSource, w)) { // absent in files written before it was added
+        meta.scene_source = h5_read_string(g, kSceneSource, w);
+    }
 
     const std::vector<std::string> names = h5_read_strings(g, L::kPairs, w);
     std::vector<std::int32_t> first;

@@ -204,6 +204,7 @@ json run_meta_to_json(const RunMeta& meta) {
         {"frame_interval", meta.frame_interval},
         {"segment_interval", meta.segment_interval},
         {"scene", meta.scene_json},
+        {"scene_source", meta.scene_source},
         {"species", std::move(species)},
         {"pairs", std::move(pairs)},
         {"particles", {{"species", meta.particles.species}, {"radius", std::move(radius)}}}};
@@ -239,6 +240,9 @@ RunMeta run_meta_from_json(const json& root) {
     meta.segment_interval =
         get_number(member(root, "", "segment_interval"), "/segment_interval", true);
     meta.scene_json = get_string(member(root, "", "scene"), "/scene");
+    if (root.contains("scene_source")) { // optional: senders of older builds leave it out
+        meta.scene_source = get_string(root.at("scene_source"), "/scene_source");
+    }
     meta.species = read_species(root);
     meta.pairs = read_pairs(root, static_cast<int>(meta.species.size()));
     meta.particles = read_particles(root, meta.species.size());

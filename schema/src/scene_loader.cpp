@@ -361,11 +361,14 @@ Scene SceneLoader::load_file(const std::filesystem::path& path,
     std::ostringstream buf;
     buf << in.rdbuf();
     const std::string source = path.string();
-    json doc = parse_text(buf.str(), source);
+    std::string text = buf.str();
+    json doc = parse_text(text, source);
     for (const auto& o : overrides) {
         apply_assignment(doc, o);
     }
-    return parse(doc, source);
+    Scene s = parse(doc, source);
+    s.source_text = std::move(text);
+    return s;
 }
 
 Scene SceneLoader::parse(const json& doc, const std::string& source_name) {

@@ -428,6 +428,7 @@ schema::RunMeta Simulation::run_meta() const {
     m.software_version = schema::kSoftwareVersion;
     m.seed = m_scene.seed;
     m.scene_json = m_scene.source.is_null() ? std::string{} : m_scene.source.dump();
+    m.scene_source = m_scene.source_text;
     m.drum_diameter = m_scene.drum.diameter;
     m.drum_length = m_scene.drum.length;
     m.drum_speed = m_omega_target;

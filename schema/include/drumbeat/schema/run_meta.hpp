@@ -30,6 +30,7 @@ struct RunMeta {
     std::uint32_t schema_version = 0;
     std::string run_id;           ///< unique id of the run (hex), same in file and stream
     std::string scene_json;       ///< the scene exactly as run (after --set overrides)
+    std::string scene_source;     ///< the scene file's text as given (before overrides), or ""
     std::string software_version; ///< drumbeat version that produced the run
     std::uint64_t seed = 0;
     double drum_diameter = 0;    ///< m

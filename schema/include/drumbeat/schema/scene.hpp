@@ -105,6 +105,9 @@ struct Scene {
     StiffnessSpec stiffness;
     OutputSpec output;
     nlohmann::json source; ///< the JSON as loaded (after overrides), stored in /meta/scene
+    /// The scene file's text byte for byte (before overrides), stored in /meta/scene_source;
+    /// empty when the scene did not come from a file (SceneLoader::parse).
+    std::string source_text;
 
     /// Factor applied to every shear modulus (1 when the scene runs at true stiffness).
     [[nodiscard]] double stiffness_scale() const;
