@@ -228,7 +228,8 @@ void JsonReader::finish() const {
 }
 
 std::string JsonReader::show(const nlohmann::json& v) {
-    std::string s = v.dump();
+    // replace, not throw, on invalid UTF-8: a message must never fail to be made
+    std::string s = v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     if (s.size() > 60) {
         s = s.substr(0, 57) + "...";
     }

@@ -178,6 +178,17 @@ json parse_json_text(std::string_view text, std::string_view source,
         throw JsonTextError(JsonTextProblem::syntax, "",
                             fmt::format("{}: not valid JSON at line {}, column {}: {}; allowed: {}",
                                         source, line, col, detail, options.allowed));
+    } catch (const json::exception& e) {
+        // a number past the range of a double ("1e309") is out_of_range.406, not a parse_error
+        std::string detail = e.what();
+        if (const auto p = detail.find("] ");
+            detail.starts_with("[json.exception.") && p != std::string::npos) {
+            detail.erase(0, p + 2);
+        }
+        std::replace(detail.begin(), detail.end(), '\n', ' ');
+        throw JsonTextError(
+            JsonTextProblem::syntax, "",
+            fmt::format("{}: not valid JSON: {}; allowed: {}", source, detail, options.allowed));
     }
 }
 

@@ -61,7 +61,15 @@ json override_value(std::string_view value, const std::string& src, const std::s
         return parse_json_text(value, src);
     } catch (const JsonTextError& e) {
         if (e.problem() == JsonTextProblem::syntax) {
-            return std::string(value);
+            json text = std::string(value);
+            try {
+                (void)text.dump(); // /meta/scene stores it: it must be valid UTF-8
+            } catch (const json::type_error&) {
+                JsonReader::fail(src, pointer,
+                                 "the value is neither JSON nor valid UTF-8 text; allowed: a "
+                                 "JSON value, or UTF-8 text taken as a string");
+            }
+            return text;
         }
         std::string msg = e.what();
         if (!e.pointer().empty() && msg.starts_with(e.pointer() + ": ")) {

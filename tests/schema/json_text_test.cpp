@@ -92,3 +92,10 @@ TEST_CASE("json text: a syntax error is one line with line and column", "[unit]"
                          Catch::EndsWith("; allowed: a scene"));
     CHECK(error_of("").problem() == JsonTextProblem::syntax);
 }
+
+TEST_CASE("json text: a number past the range of a double is a syntax error", "[unit]") {
+    const auto e = error_of(R"({"a": 1e309})");
+    CHECK(e.problem() == JsonTextProblem::syntax);
+    CHECK(std::string(e.what()) == "in.json: not valid JSON: number overflow parsing '1e309'; "
+                                   "allowed: valid JSON (RFC 8259)");
+}

@@ -179,3 +179,14 @@ TEST_CASE("load_file keeps the scene file's text as given", "[unit]") {
     CHECK(s.source["drum"]["speed_rpm"] == 55);
     CHECK(SceneLoader::parse(json::parse(file_text(tiny())), "x.json").source_text.empty());
 }
+
+TEST_CASE("--set: a value that is neither JSON nor UTF-8 is refused at the key", "[unit]") {
+    const auto e = set_error("drum.diameter=\xcd\x50\xcd");
+    CHECK(e.pointer() == "/drum/diameter");
+    CHECK_THAT(e.what(), Catch::Contains("neither JSON nor valid UTF-8 text"));
+    // 1e309 is not a JSON number a double can hold: taken as a string, refused by the load
+    const auto e309 =
+        config_error([] { (void)SceneLoader::load_file(tiny(), {"drum.diameter=1e309"}); });
+    CHECK(e309.pointer() == "/drum/diameter");
+    CHECK_THAT(e309.what(), Catch::Contains("expected a number, got string \"1e309\""));
+}
