@@ -70,7 +70,27 @@ void JsonReader::fail(const std::string& pointer, const std::string& detail) con
 
 void JsonReader::fail(const std::string& source, const std::string& pointer,
                       const std::string& detail) {
-    throw ConfigError(pointer, fmt::format("{}: {}", source, detail));
+    throw ConfigError(printable(pointer), printable(fmt::format("{}: {}", source, detail)));
+}
+
+std::string JsonReader::printable(std::string_view text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '\n') {
+            out += "\\n";
+        } else if (c == '\r') {
+            out += "\\r";
+        } else if (c == '\t') {
+            out += "\\t";
+        } else if (u < 0x20 || u == 0x7f) {
+            out += fmt::format("\\u{:04x}", u);
+        } else {
+            out += c;
+        }
+    }
+    return out;
 }
 
 std::string JsonReader::child(std::string_view key) const {

@@ -125,10 +125,11 @@ private:
             }
             pointer += '/';
             pointer += JsonReader::escape(key);
-            throw JsonTextError(JsonTextProblem::duplicate_key, pointer,
-                                fmt::format("{}: duplicate key \"{}\" in one object; allowed: "
-                                            "each key at most once per object",
-                                            m_source, key));
+            throw JsonTextError(
+                JsonTextProblem::duplicate_key, JsonReader::printable(pointer),
+                JsonReader::printable(fmt::format("{}: duplicate key \"{}\" in one object; "
+                                                  "allowed: each key at most once per object",
+                                                  m_source, key)));
         }
         top.keys.insert(key);
         top.key = std::move(key);
@@ -149,12 +150,13 @@ json parse_json_text(std::string_view text, std::string_view source,
     const DepthScan scan = scan_depth(text, options.max_depth);
     if (scan.first_over != std::string::npos) {
         const auto [line, col] = line_column(text, scan.first_over);
-        throw JsonTextError(JsonTextProblem::too_deep, "",
-                            fmt::format("{}: JSON nested {} levels deep (level {} reached at line "
-                                        "{}, column {}); allowed: at most {} levels of nested "
-                                        "arrays and objects",
-                                        source, scan.depth, options.max_depth + 1, line, col,
-                                        options.max_depth));
+        throw JsonTextError(
+            JsonTextProblem::too_deep, "",
+            JsonReader::printable(fmt::format(
+                "{}: JSON nested {} levels deep (level {} reached at line "
+                "{}, column {}); allowed: at most {} levels of nested "
+                "arrays and objects",
+                source, scan.depth, options.max_depth + 1, line, col, options.max_depth)));
     }
     try {
         if (!options.reject_duplicate_keys) {
@@ -175,9 +177,11 @@ json parse_json_text(std::string_view text, std::string_view source,
         }
         std::replace(detail.begin(), detail.end(), '\n', ' ');
         std::replace(detail.begin(), detail.end(), '\r', ' ');
-        throw JsonTextError(JsonTextProblem::syntax, "",
-                            fmt::format("{}: not valid JSON at line {}, column {}: {}; allowed: {}",
-                                        source, line, col, detail, options.allowed));
+        throw JsonTextError(
+            JsonTextProblem::syntax, "",
+            JsonReader::printable(fmt::format("{}: not valid JSON at line {}, column {}: {}; "
+                                              "allowed: {}",
+                                              source, line, col, detail, options.allowed)));
     } catch (const json::exception& e) {
         // a number past the range of a double ("1e309") is out_of_range.406, not a parse_error
         std::string detail = e.what();

@@ -190,3 +190,15 @@ TEST_CASE("--set: a value that is neither JSON nor UTF-8 is refused at the key",
     CHECK(e309.pointer() == "/drum/diameter");
     CHECK_THAT(e309.what(), Catch::Contains("expected a number, got string \"1e309\""));
 }
+
+TEST_CASE("a key with a control character still gives a one-line message", "[unit]") {
+    const auto path = write_temp(
+        "newline-key.json", "{\"schema_version\": 1, \"line\\nbreak\": 1, \"line\\nbreak\": 2}");
+    const auto dup = config_error([&] { (void)SceneLoader::load_file(path); });
+    CHECK(dup.pointer() == "/line\\nbreak");
+    json doc = SceneLoader::parse_text(file_text(tiny()), "tiny.json");
+    doc["drum"]["tab\there"] = 1;
+    const auto unknown = config_error([&] { (void)SceneLoader::parse(doc, "tiny.json"); });
+    CHECK(unknown.pointer() == "/drum/tab\\there");
+    CHECK_THAT(unknown.what(), Catch::Contains("unknown key \"tab\\there\""));
+}

@@ -85,6 +85,9 @@ public:
     /// Short rendering of a value for messages (at most ~60 characters).
     static std::string show(const nlohmann::json& v);
     static std::string type_name(const nlohmann::json& v);
+    /// `text` with control characters written as JSON escapes ("\n", "\u0001"), so that a key
+    /// or value from the input cannot break a one-line message.
+    static std::string printable(std::string_view text);
     /// RFC 6901 escaping of one reference token ('~' -> "~0", '/' -> "~1").
     static std::string escape(std::string_view token);
     /// The closest candidate within edit distance 2, if any.
