@@ -184,7 +184,20 @@ void SceneLoader::apply_assignment(json& doc, std::string_view assignment) {
         JsonReader::fail(fmt::format("--set {}", assignment), "",
                          "expected KEY=VALUE; allowed: e.g. --set drum.speed_rpm=80");
     }
-    apply_override(doc, assignment.substr(0, eq), assignment.substr(eq + 1));
+    const std::string_view key = assignment.substr(0, eq);
+    try {
+        apply_override(doc, key, assignment.substr(eq + 1));
+    } catch (const json::exception& e) {
+        // not expected (the path is followed by hand), but never nlohmann's text with exit 1
+        std::string detail = e.what();
+        if (const auto p = detail.find("] "); p != std::string::npos) {
+            detail.erase(0, p + 2);
+        }
+        JsonReader::fail(fmt::format("--set {}", key), to_pointer(key),
+                         fmt::format("cannot apply the override: {}; allowed: a path to an "
+                                     "existing key (see docs/SCENE_FORMAT.md)",
+                                     detail));
+    }
 }
 
 } // namespace drumbeat::schema
