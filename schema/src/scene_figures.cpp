@@ -277,10 +277,13 @@ void SceneFigures::check_steps(const Scene& scene) const {
                             "{:g} steps, i.e. time.step >= {:.4g} s for this {}",
                             dt, n, s.key, s.value, limit, s.value / limit, s.key));
         }
-        throw ConfigError(s.pointer,
-                          fmt::format("{} = {} s needs {:.4g} steps of {:.4g} s; allowed: at "
-                                      "most {:g} steps, i.e. {} <= {:.4g} s with this time step",
-                                      s.key, s.value, n, dt, limit, s.key, limit * dt));
+        throw ConfigError(
+            s.pointer,
+            fmt::format("{} = {} s needs {:.4g} steps of {:.4g} s{}; allowed: at "
+                        "most {:g} steps, i.e. {} <= {:.4g} s with this time step",
+                        s.key, s.value, n, dt,
+                        m_explicit_step ? "" : " (time.step_fraction x the smallest Rayleigh time)",
+                        limit, s.key, limit * dt));
     }
 }
 
