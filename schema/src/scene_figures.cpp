@@ -31,11 +31,8 @@ double step_count(double duration, double dt) {
 
 std::uint64_t steps_for(double duration, double dt) {
     const double n = step_count(duration, dt);
+    // 1.8e19 < 2^64: the cast is defined below it (check_steps refuses far less anyway)
     return n < 1.8e19 ? static_cast<std::uint64_t>(n) : std::numeric_limits<std::uint64_t>::max();
-}
-
-std::string sp_name(const Scene& scene, std::size_t k) {
-    return scene.species[k].name;
 }
 
 } // namespace
@@ -156,7 +153,7 @@ void SceneFigures::count_particles(const Scene& scene) {
                         "allowed: at most {} particles in a scene, i.e. a diameter >= "
                         "{:.3g} m for this drum and fill (or a smaller drum or "
                         "composition.fill_fraction)",
-                        sp_name(scene, k), scene.species[k].diameter, n, kMaxParticles, d_min));
+                        scene.species[k].name, scene.species[k].diameter, n, kMaxParticles, d_min));
             }
             m_species[k].count = static_cast<std::size_t>(std::llround(n));
             if (share > 0 && m_species[k].count == 0) {
