@@ -190,9 +190,9 @@ json parse_json_text(std::string_view text, std::string_view source,
             detail.erase(0, p + 2);
         }
         std::replace(detail.begin(), detail.end(), '\n', ' ');
-        throw JsonTextError(
-            JsonTextProblem::syntax, "",
-            fmt::format("{}: not valid JSON: {}; allowed: {}", source, detail, options.allowed));
+        throw JsonTextError(JsonTextProblem::syntax, "",
+                            JsonReader::printable(fmt::format("{}: not valid JSON: {}; allowed: {}",
+                                                              source, detail, options.allowed)));
     }
 }
 
