@@ -212,7 +212,9 @@ TEST_CASE("Run file windows through the index equal filtering a full read", "[un
         });
         REQUIRE(n == want.size());
         require_same(got, want);
-        REQUIRE(std::memcmp(got_ids.data(), want_ids.data(), got_ids.size() * 8) == 0);
+        REQUIRE(got_ids.size() == want_ids.size());
+        REQUIRE((got_ids.empty() ||
+                 std::memcmp(got_ids.data(), want_ids.data(), got_ids.size() * 8) == 0));
         // The column path delivers the same rows: time, position, pair and the stored total.
         std::size_t row = 0;
         const auto nc =
