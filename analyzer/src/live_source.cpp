@@ -3,6 +3,7 @@
 #include "drumbeat/analyzer/analysis_request.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/particle_groups.hpp"
+#include "drumbeat/schema/energy_floor.hpp"
 #include "drumbeat/schema/error.hpp"
 
 #include <algorithm>
@@ -118,6 +119,9 @@ void LiveSource::check_events(const schema::EventBatch& batch) const {
                                          batch.size(), k, what));
     };
     const std::size_t pairs = m_meta->pairs.size();
+    const schema::EnergyFloors floors = schema::energy_floors(*m_meta);
+    const auto part_floor = static_cast<float>(floors.part);
+    const auto total_floor = static_cast<float>(floors.total);
     double previous = m_have_event ? m_last_event : -HUGE_VAL;
     for (std::size_t k = 0; k < batch.events.size(); ++k) {
         const auto& e = batch.events[k];
@@ -133,9 +137,16 @@ void LiveSource::check_events(const schema::EventBatch& batch) const {
         }
         previous = e.time;
         for (const float v : {e.energy_normal, e.energy_tangential, e.energy_rolling}) {
-            if (!(v >= 0.0f && v <= std::numeric_limits<float>::max())) {
-                refuse(k, fmt::format("energy {} J; allowed: finite, >= 0", v));
+            if (!(v >= part_floor && v <= std::numeric_limits<float>::max())) {
+                refuse(k, fmt::format("energy part {} J; allowed: finite, >= {} "
+                                      "(energy_floor.hpp: this run's floor)",
+                                      v, part_floor));
             }
+        }
+        if (!(e.energy() >= total_floor)) {
+            refuse(k, fmt::format("energy {} J; allowed: >= {} (energy_floor.hpp: this run's "
+                                  "floor)",
+                                  e.energy(), total_floor));
         }
     }
 }

@@ -103,22 +103,23 @@ void EventRowChecks::check_pairs(const std::uint8_t* p, std::size_t n, std::uint
     }
 }
 
-void EventRowChecks::check_non_negative(const float* v, std::size_t n, std::uint64_t row0,
-                                        const char* name, const char* unit) const {
+void EventRowChecks::check_at_least(const float* v, std::size_t n, std::uint64_t row0,
+                                    const char* name, const char* unit, float floor) const {
     constexpr float kMax = std::numeric_limits<float>::max();
     int bad = 0; // a vectorised pass; the scan below runs only on failure
     for (std::size_t k = 0; k < n; ++k) {
-        // Fails for NaN, negative values and +inf.
-        bad |= static_cast<int>(!(v[k] >= 0.0f)) | static_cast<int>(!(v[k] <= kMax));
+        // Fails for NaN, values below the floor and +inf.
+        bad |= static_cast<int>(!(v[k] >= floor)) | static_cast<int>(!(v[k] <= kMax));
     }
     if (bad == 0) {
         return;
     }
     for (std::size_t k = 0; k < n; ++k) {
-        if (!(v[k] >= 0.0f && v[k] <= kMax)) {
-            throw SchemaMismatch(fmt::format("{} row {}: {} {}; allowed: a finite number >= 0 "
-                                             "(the file is corrupt)",
-                                             dataset(name), row0 + k, v[k], unit));
+        if (!(v[k] >= floor && v[k] <= kMax)) {
+            throw SchemaMismatch(fmt::format(
+                "{} row {}: {} {}; allowed: a finite number >= {}{} (the file is corrupt)",
+                dataset(name), row0 + k, v[k], unit, floor,
+                floor < 0.0f ? " (energy_floor.hpp: this run's floor)" : ""));
         }
     }
 }

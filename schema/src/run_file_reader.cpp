@@ -218,7 +218,8 @@ RunFileReader RunFileReader::open(const std::filesystem::path& path) {
                           "H5Fopen (open run file)", fmt::format("file {}", impl->path));
     impl->meta = h5_read_meta(impl->file.get(), impl->path);
     impl->check_meta();
-    impl->checks = EventRowChecks(impl->path, impl->meta.pairs.size());
+    impl->checks = EventRowChecks(impl->path, impl->meta.pairs.size(),
+                                  energy_floors(impl->meta));
     {
         const std::string w = impl->where(L::kMeta);
         const H5Handle g = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT), w);
@@ -334,9 +335,9 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
         s.energy_normal.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
         s.energy_tangential.read(row0, count, H5T_NATIVE_FLOAT, s.r_f1.data());
         s.energy_rolling.read(row0, count, H5T_NATIVE_FLOAT, s.r_f2.data());
-        s.checks.check_non_negative(s.r_f0.data(), count, row0, L::kEnergyNormal, "J");
-        s.checks.check_non_negative(s.r_f1.data(), count, row0, L::kEnergyTangential, "J");
-        s.checks.check_non_negative(s.r_f2.data(), count, row0, L::kEnergyRolling, "J");
+        s.checks.check_parts(s.r_f0.data(), count, row0, L::kEnergyNormal);
+        s.checks.check_parts(s.r_f1.data(), count, row0, L::kEnergyTangential);
+        s.checks.check_parts(s.r_f2.data(), count, row0, L::kEnergyRolling);
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].energy_normal = s.r_f0[k];
             out.events[k].energy_tangential = s.r_f1[k];
@@ -345,7 +346,7 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     } else if ((columns & C::energy) != 0) {
         s.r_f0.resize(count);
         s.energy.read(row0, count, H5T_NATIVE_FLOAT, s.r_f0.data());
-        s.checks.check_non_negative(s.r_f0.data(), count, row0, L::kEnergy, "J");
+        s.checks.check_totals(s.r_f0.data(), count, row0, L::kEnergy);
         for (std::size_t k = 0; k < count; ++k) {
             out.events[k].energy_normal = s.r_f0[k];
         }
@@ -455,7 +456,7 @@ std::uint64_t RunFileReader::for_each_column_batch(
             s.pair.read(row, rows, H5T_NATIVE_UINT8, batch.pair.data());
             s.energy.read(row, rows, H5T_NATIVE_FLOAT, batch.energy.data());
             s.checks.check_pairs(batch.pair.data(), rows, row);
-            s.checks.check_non_negative(batch.energy.data(), rows, row, L::kEnergy, "J");
+            s.checks.check_totals(batch.energy.data(), rows, row, L::kEnergy);
             callback(batch);
         });
 }

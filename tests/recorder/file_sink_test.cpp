@@ -167,11 +167,21 @@ TEST_CASE("FileSink: flushes at least every flush_interval while data arrives", 
         std::this_thread::sleep_for(8ms);
     }
     const auto stop = std::chrono::steady_clock::now();
-    std::this_thread::sleep_for(2 * kInterval); // idle with data: the last rows get flushed too
+    // Idle with data: the last rows get flushed too, one interval after the last flush. Wait
+    // for that flush on a condition (bounded at 3 s: a loaded machine can delay the writer
+    // thread well past 2 intervals) rather than for a fixed time.
     std::vector<std::chrono::steady_clock::time_point> seen;
-    {
-        std::lock_guard lock(m);
-        seen = at;
+    const auto idle_deadline = stop + 3s;
+    while (true) {
+        {
+            std::lock_guard lock(m);
+            seen = at;
+        }
+        if ((!seen.empty() && seen.back() > stop) ||
+            std::chrono::steady_clock::now() > idle_deadline) {
+            break;
+        }
+        std::this_thread::sleep_for(10ms);
     }
     sink.end_run({});
     // Tolerance: a flush is due interval after the previous one and happens at the next batch

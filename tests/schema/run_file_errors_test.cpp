@@ -1,6 +1,7 @@
 // Run file refusals: foreign schema versions (the attribute rewritten with the raw HDF5 C API),
 // missing and non-HDF5 files, time-order and id violations, unwritable paths. Each error must be
 // of the documented type and name the file (and the version where one is involved).
+#include "drumbeat/schema/energy_floor.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
@@ -350,6 +351,34 @@ TEST_CASE("Run file with a negative or NaN energy is refused naming the row", "[
         EventBatch b;
         CHECK_THROWS_WITH(RunFileReader::open(path).read_events(0, 100, event_columns::all, b),
                           Contains("/events/energy_rolling row 5"));
+    }
+}
+
+TEST_CASE("Run file with energies below 0 within the run's floors reads; below them it is refused",
+          "[unit]") {
+    // Real runs hold tangential parts of -8.6e-8 J and totals of -1e-13 J (energy_floor.hpp);
+    // a reader must take them. The floors come from the file's /meta.
+    const auto path = write_events_run("energy_floors", 100);
+    const auto floors = drumbeat::schema::energy_floors(RunFileReader::open(path).meta());
+    REQUIRE(floors.total < -1e-11);
+    REQUIRE(floors.part < 1e3 * floors.total);
+    poke(path, "/events/energy_tangential", 7, static_cast<float>(1e3 * floors.total),
+         H5T_NATIVE_FLOAT);
+    poke(path, "/events/energy_normal", 6, -2.4e-12f, H5T_NATIVE_FLOAT);
+    poke(path, "/events/energy", 8, -1e-13f, H5T_NATIVE_FLOAT);
+    EventBatch b;
+    CHECK_NOTHROW(RunFileReader::open(path).read_events(0, 100, event_columns::all, b));
+    CHECK(b.size() == 100);
+    SECTION("a total below its floor") {
+        poke(path, "/events/energy", 9, static_cast<float>(2.0 * floors.total), H5T_NATIVE_FLOAT);
+        CHECK_THROWS_WITH(RunFileReader::open(path).read_events(0, 100, event_columns::all, b),
+                          Contains("/events/energy row 9") && Contains("floor"));
+    }
+    SECTION("a part below its floor") {
+        poke(path, "/events/energy_rolling", 9, static_cast<float>(2.0 * floors.part),
+             H5T_NATIVE_FLOAT);
+        CHECK_THROWS_WITH(RunFileReader::open(path).read_events(0, 100, event_columns::all, b),
+                          Contains("/events/energy_rolling row 9") && Contains("floor"));
     }
 }
 

@@ -64,7 +64,7 @@ std::string file_text(const std::filesystem::path& path) {
 
 } // namespace
 
-TEST_CASE("--set: an index past every integer range is one ConfigError at the key", "[unit]") {
+TEST_CASE("scene --set: an index past every integer range is one ConfigError at the key", "[unit]") {
     const auto e = set_error("species.99999999999999999999.diameter=1");
     CHECK(e.pointer() == "/species/99999999999999999999");
     CHECK_THAT(e.what(), Catch::Contains("--set species.99999999999999999999.diameter") &&
@@ -78,7 +78,7 @@ TEST_CASE("--set: an index past every integer range is one ConfigError at the ke
     CHECK(set_error("drum.diameter.x.y=1").pointer() == "/drum/diameter");
 }
 
-TEST_CASE("--set: a value nested too deep or with a repeated key is refused", "[unit]") {
+TEST_CASE("scene --set: a value nested too deep or with a repeated key is refused", "[unit]") {
     const auto deep =
         set_error("drum.diameter=" + std::string(100000, '[') + std::string(100000, ']'));
     CHECK(deep.pointer() == "/drum/diameter");
@@ -180,7 +180,7 @@ TEST_CASE("load_file keeps the scene file's text as given", "[unit]") {
     CHECK(SceneLoader::parse(json::parse(file_text(tiny())), "x.json").source_text.empty());
 }
 
-TEST_CASE("--set: a value that is neither JSON nor UTF-8 is refused at the key", "[unit]") {
+TEST_CASE("scene --set: a value that is neither JSON nor UTF-8 is refused at the key", "[unit]") {
     const auto e = set_error("drum.diameter=\xcd\x50\xcd");
     CHECK(e.pointer() == "/drum/diameter");
     CHECK_THAT(e.what(), Catch::Contains("neither JSON nor valid UTF-8 text"));
