@@ -1,6 +1,6 @@
 # drumbeat — event-recording DEM for rotating drums, with a separate analyzer.
-# Dependency direction (DESIGN §2): sim -> recorder -> schema; analyzer -> schema (+ recorder for
-# live sources). The analyzer never links the simulator.
+# Dependency direction (docs/ARCHITECTURE.md): sim -> recorder_interface (event_sink.hpp) -> schema;
+# analyzer -> schema (+ recorder for live sources). The analyzer never links the simulator.
 cmake_minimum_required(VERSION 3.20)
 project(drumbeat VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -17,10 +17,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(DRUMBEAT_WERROR "Treat warnings as errors" OFF)
 option(DRUMBEAT_BUILD_TESTS "Build the Catch2 test suites" ${PROJECT_IS_TOP_LEVEL})
 option(DRUMBEAT_BUILD_BENCH "Build the benchmarks in tools/bench" ON)
-option(DRUMBEAT_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
+include(cmake/Native.cmake)
+include(cmake/Stages.cmake)
 include(cmake/Sanitizers.cmake)
 
 # Where the shipped scenes live, for tests and --check defaults.
