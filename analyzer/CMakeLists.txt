@@ -2,12 +2,10 @@
 drumbeat_add_stage(analyzer)
 target_link_libraries(drumbeat_analyzer PUBLIC drumbeat::schema drumbeat::recorder)
 
-# HDF5 output of the analyses (rrte_h5_output.cpp) uses the C API directly.
-target_link_libraries(drumbeat_analyzer PRIVATE HDF5::HDF5)
-
 # drumbeat-analyze: info|rrte|si|lacey|spectrum|timeseries|compare|live|serve (docs/ANALYZER_CLI.md).
 file(GLOB _app CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(drumbeat-analyze ${_app})
 target_link_libraries(drumbeat-analyze PRIVATE drumbeat::analyzer CLI11::CLI11 fmt::fmt
-                      nlohmann_json::nlohmann_json cppzmq drumbeat_warnings)
+                      nlohmann_json::nlohmann_json drumbeat_warnings)
+# The query service (query_server.cpp) answers on a ZeroMQ REP socket of its own.
 target_link_libraries(drumbeat_analyzer PRIVATE cppzmq)

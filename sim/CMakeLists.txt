@@ -1,6 +1,6 @@
 drumbeat_add_stage(sim)
 target_link_libraries(drumbeat_sim
-  PUBLIC drumbeat::recorder drumbeat::schema Eigen3::Eigen OpenMP::OpenMP_CXX)
+  PUBLIC drumbeat::recorder_interface drumbeat::schema Eigen3::Eigen OpenMP::OpenMP_CXX)
 # std::sqrt without the errno branch and its out-of-line call (the engine never reads errno;
 # a negative argument still gives NaN, which the stability guard catches).
 # -fno-trapping-math: the engine never reads the floating-point exception flags, so GCC may

@@ -30,7 +30,7 @@ endfunction()
 
 drumbeat_add_test_suite(schema drumbeat::schema HDF5::HDF5)
 drumbeat_add_test_suite(recorder drumbeat::recorder)
-drumbeat_add_test_suite(sim drumbeat::sim)
+drumbeat_add_test_suite(sim drumbeat::sim drumbeat::recorder)
 drumbeat_add_test_suite(analyzer drumbeat::analyzer)
 
 # Scripted tests (h5py, command-line behaviour) live in tests/scripts/CMakeLists.txt.

@@ -1,15 +1,16 @@
 #include "drumbeat/analyzer/json_h5_output.hpp"
 
-#include "h5_write.hpp"
+#include "drumbeat/schema/h5_tree_writer.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <limits>
 
 namespace drumbeat::analyzer {
 
 namespace {
 
-using h5w::Handle;
 using nlohmann::json;
 
 bool numeric(const json& v) {
@@ -38,76 +39,51 @@ bool numeric_matrix(const json& a) {
     });
 }
 
-void write_strings(hid_t group, const std::string& name, const json& a, const std::string& file) {
-    std::size_t width = 1;
-    for (const auto& v : a) {
-        width = std::max(width, v.get<std::string>().size());
-    }
-    std::vector<char> data(a.size() * width, '\0');
-    for (std::size_t k = 0; k < a.size(); ++k) {
-        const auto s = a[k].get<std::string>();
-        std::copy(s.begin(), s.end(), data.begin() + static_cast<std::ptrdiff_t>(k * width));
-    }
-    const Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "H5Tcopy");
-    h5w::check(H5Tset_size(type.get(), width), "H5Tset_size");
-    h5w::check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "H5Tset_strpad");
-    const hsize_t dims[1] = {a.size()};
-    const Handle space(H5Screate_simple(1, dims, nullptr), H5Sclose, "H5Screate_simple");
-    const Handle set(H5Dcreate2(group, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
-                                H5P_DEFAULT, H5P_DEFAULT),
-                     H5Dclose, fmt::format("cannot create dataset {} in {}", name, file));
-    if (!data.empty()) {
-        h5w::check(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
-                   fmt::format("cannot write dataset {} in {}", name, file));
-    }
+std::string child(const std::string& group, const std::string& name) {
+    return group == "/" ? "/" + name : group + "/" + name;
 }
 
-void write_value(hid_t group, const std::string& name, const json& v, const std::string& file);
+void write_value(schema::H5TreeWriter& out, const std::string& group, const std::string& name,
+                 const json& v);
 
-void write_object(hid_t group, const json& object, const std::string& file) {
+void write_object(schema::H5TreeWriter& out, const std::string& group, const json& object) {
     for (auto it = object.begin(); it != object.end(); ++it) {
         std::string key = it.key();
         std::replace(key.begin(), key.end(), '/', '_'); // HDF5 path separator
-        write_value(group, key, it.value(), file);
+        write_value(out, group, key, it.value());
     }
 }
 
-Handle subgroup(hid_t group, const std::string& name, const std::string& file) {
-    return Handle(H5Gcreate2(group, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                  fmt::format("cannot create group {} in {}", name, file));
-}
-
-void write_elements(hid_t group, const json& array, const std::string& file) {
+void write_elements(schema::H5TreeWriter& out, const std::string& group, const json& array) {
     for (std::size_t k = 0; k < array.size(); ++k) {
-        const Handle g = subgroup(group, fmt::format("{:03}", k), file);
-        write_object(g.get(), array[k], file);
+        const std::string g = child(group, fmt::format("{:03}", k));
+        out.group(g);
+        write_object(out, g, array[k]);
     }
 }
 
-void write_value(hid_t group, const std::string& name, const json& v, const std::string& file) {
-    const char* n = name.c_str();
+void write_value(schema::H5TreeWriter& out, const std::string& group, const std::string& name,
+                 const json& v) {
+    const std::string path = child(group, name);
     if (v.is_object()) {
-        const Handle g = subgroup(group, name, file);
-        write_object(g.get(), v, file);
+        out.group(path);
+        write_object(out, path, v);
     } else if (v.is_string()) {
-        h5w::attr_string(group, n, v.get<std::string>(), file);
+        out.attribute(group, name, v.get<std::string>());
     } else if (v.is_number_unsigned()) {
-        h5w::attr_scalar<std::uint64_t>(group, n, H5T_STD_U64LE, H5T_NATIVE_UINT64,
-                                        v.get<std::uint64_t>(), file);
+        out.attribute<std::uint64_t>(group, name, v.get<std::uint64_t>());
     } else if (v.is_number_integer()) {
-        h5w::attr_scalar<std::int64_t>(group, n, H5T_STD_I64LE, H5T_NATIVE_INT64,
-                                       v.get<std::int64_t>(), file);
+        out.attribute<std::int64_t>(group, name, v.get<std::int64_t>());
     } else if (v.is_boolean()) {
-        h5w::attr_scalar<std::uint8_t>(group, n, H5T_STD_U8LE, H5T_NATIVE_UINT8,
-                                       v.get<bool>() ? 1 : 0, file);
+        out.attribute<std::uint8_t>(group, name, v.get<bool>() ? 1 : 0);
     } else if (v.is_number() || v.is_null()) {
-        h5w::attr_scalar<double>(group, n, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, as_double(v), file);
+        out.attribute<double>(group, name, as_double(v));
     } else if (numeric_vector(v)) {
         std::vector<double> data;
         for (const auto& x : v) {
             data.push_back(as_double(x));
         }
-        h5w::dataset(group, n, {v.size()}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, file);
+        out.dataset<double>(path, {v.size()}, data);
     } else if (numeric_matrix(v)) {
         std::vector<double> data;
         for (const auto& row : v) {
@@ -115,34 +91,35 @@ void write_value(hid_t group, const std::string& name, const json& v, const std:
                 data.push_back(as_double(x));
             }
         }
-        h5w::dataset(group, n, {v.size(), v.front().size()}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                     data, file);
+        out.dataset<double>(path, {v.size(), v.front().size()}, data);
     } else if (std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_string(); })) {
-        write_strings(group, name, v, file);
+        std::vector<std::string> values;
+        for (const auto& x : v) {
+            values.push_back(x.get<std::string>());
+        }
+        out.strings(path, values);
     } else if (std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_object(); })) {
-        const Handle g = subgroup(group, name, file);
-        write_elements(g.get(), v, file);
+        out.group(path);
+        write_elements(out, path, v);
     } else {
-        h5w::attr_string(group, n, v.dump(), file);
+        out.attribute(group, name, v.dump());
     }
 }
 
 } // namespace
 
 void JsonH5Output::write(const std::filesystem::path& path, const nlohmann::json& result) {
-    const std::string file = path.string();
-    const Handle f(h5w::create_memory_file(path), H5Fclose,
-                   fmt::format("cannot create HDF5 output file {}", file));
-    h5w::attr_string(f.get(), "format", "drumbeat-analyze json-h5 v1", file);
+    schema::H5TreeWriter out(path);
+    out.attribute("/", "format", std::string("drumbeat-analyze json-h5 v1"));
     if (result.is_object()) {
-        write_object(f.get(), result, file);
+        write_object(out, "/", result);
     } else if (result.is_array() && std::all_of(result.begin(), result.end(),
                                                 [](const json& x) { return x.is_object(); })) {
-        write_elements(f.get(), result, file);
+        write_elements(out, "/", result);
     } else {
-        write_value(f.get(), "result", result, file);
+        write_value(out, "/", "result", result);
     }
-    h5w::save_memory_file(f.get(), path);
+    out.save();
 }
 
 } // namespace drumbeat::analyzer

@@ -2,19 +2,16 @@
 
 #include "drumbeat/analyzer/rrte_csv_output.hpp"
 #include "drumbeat/schema/error.hpp"
-#include "h5_write.hpp"
+#include "drumbeat/schema/h5_tree_writer.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <hdf5.h>
 #include <limits>
 
 namespace drumbeat::analyzer {
 
 namespace {
-
-using namespace h5w;
 
 /// Grid order (i slowest, z fastest) to the (z, j, i) order of XDMF/VTK (i fastest).
 template <typename T>
@@ -50,25 +47,25 @@ std::vector<double> cylinder_nodes(const RrteResult& r, double diameter, double 
     return out;
 }
 
-void field_datasets(hid_t group, const RrteResult& r, const RrteField& f, double diameter,
-                    double length, const std::string& file) {
-    const Handle g(H5Gcreate2(group, "cells", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                   "cannot create cells group in " + file);
-    const std::vector<hsize_t> dims = {static_cast<hsize_t>(r.axial), static_cast<hsize_t>(r.n_j),
-                                       static_cast<hsize_t>(r.n)};
-    dataset(g.get(), "energy", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, zji(f.energy, r), file);
-    dataset(g.get(), "events", dims, H5T_STD_U64LE, H5T_NATIVE_UINT64, zji(f.events, r), file);
-    dataset(g.get(), "particles", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, zji(f.particles, r),
-            file);
-    dataset(g.get(), "rrte", dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, zji(f.rrte, r), file);
+void field_datasets(schema::H5TreeWriter& out, const std::string& group, const RrteResult& r,
+                    const RrteField& f, double diameter, double length) {
+    const std::string g = group + "/cells";
+    out.group(g);
+    const std::vector<std::size_t> dims = {static_cast<std::size_t>(r.axial),
+                                           static_cast<std::size_t>(r.n_j),
+                                           static_cast<std::size_t>(r.n)};
+    out.dataset<double>(g + "/energy", dims, zji(f.energy, r));
+    out.dataset<std::uint64_t>(g + "/events", dims, zji(f.events, r));
+    out.dataset<double>(g + "/particles", dims, zji(f.particles, r));
+    out.dataset<double>(g + "/rrte", dims, zji(f.rrte, r));
     if (r.grid.kind == GridKind::cylindrical) {
-        dataset(g.get(), "nodes", {dims[0] + 1, dims[1] + 1, dims[2] + 1, 3}, H5T_IEEE_F64LE,
-                H5T_NATIVE_DOUBLE, cylinder_nodes(r, diameter, length), file);
+        out.dataset<double>(g + "/nodes", {dims[0] + 1, dims[1] + 1, dims[2] + 1, 3},
+                            cylinder_nodes(r, diameter, length));
     }
 }
 
-void map_dataset(hid_t group, const char* name, const MapRows& rows, std::size_t cols,
-                 const std::string& file) {
+void map_dataset(schema::H5TreeWriter& out, const std::string& path, const MapRows& rows,
+                 std::size_t cols) {
     std::vector<double> data;
     data.reserve(rows.size() * cols);
     for (const auto& row : rows) {
@@ -77,7 +74,7 @@ void map_dataset(hid_t group, const char* name, const MapRows& rows, std::size_t
                                                     : std::numeric_limits<double>::quiet_NaN());
         }
     }
-    dataset(group, name, {rows.size(), cols}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, file);
+    out.dataset<double>(path, {rows.size(), cols}, data);
 }
 
 } // namespace
@@ -89,49 +86,41 @@ void RrteH5Output::write(const std::filesystem::path& path, const std::vector<Rr
         throw InternalError(
             fmt::format("RrteH5Output: {} fields for {} results", fields.size(), results.size()));
     }
-    const std::string file = path.string();
-    const Handle f(create_memory_file(path), H5Fclose,
-                   fmt::format("cannot create HDF5 output file {}", file));
-    attr_string(f.get(), "run_id", run_id, file);
-    attr_string(f.get(), "source", source, file);
-    attr_scalar<std::uint8_t>(f.get(), "complete", H5T_STD_U8LE, H5T_NATIVE_UINT8, complete ? 1 : 0,
-                              file);
-    attr_scalar<std::uint64_t>(f.get(), "results", H5T_STD_U64LE, H5T_NATIVE_UINT64, results.size(),
-                               file);
-    const Handle top(H5Gcreate2(f.get(), "rrte", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                     "cannot create /rrte in " + file);
+    schema::H5TreeWriter out(path);
+    out.attribute("/", "run_id", run_id);
+    out.attribute("/", "source", source);
+    out.attribute<std::uint8_t>("/", "complete", complete ? 1 : 0);
+    out.attribute<std::uint64_t>("/", "results", results.size());
+    out.group("/rrte");
     for (std::size_t k = 0; k < results.size(); ++k) {
         const RrteResult& r = results[k];
-        const std::string name = fmt::format("{:03}", k);
-        const Handle g(H5Gcreate2(top.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                       H5Gclose, fmt::format("cannot create /rrte/{} in {}", name, file));
-        attr_string(g.get(), "grid", RrteCsvOutput::grid_label(r), file);
-        attr_string(g.get(), "kind",
-                    r.grid.kind == GridKind::cartesian ? "cartesian" : "cylindrical", file);
-        attr_scalar<int>(g.get(), "n", H5T_STD_I32LE, H5T_NATIVE_INT, r.n, file);
-        attr_scalar<int>(g.get(), "n_j", H5T_STD_I32LE, H5T_NATIVE_INT, r.n_j, file);
-        attr_scalar<int>(g.get(), "axial", H5T_STD_I32LE, H5T_NATIVE_INT, r.axial, file);
-        attr_scalar<double>(g.get(), "t0", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, r.window.t0, file);
-        attr_scalar<double>(g.get(), "t1", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, r.window.t1, file);
-        attr_string(g.get(), "pairs", fmt::format("{}", fmt::join(r.pairs, ",")), file);
-        attr_scalar<std::uint64_t>(g.get(), "events", H5T_STD_U64LE, H5T_NATIVE_UINT64, r.events,
-                                   file);
-        attr_scalar<double>(g.get(), "energy", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, r.energy, file);
-        attr_scalar<double>(g.get(), "total_rrte", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                            r.total_rrte.value_or(std::numeric_limits<double>::quiet_NaN()), file);
-        attr_string(g.get(), "normalize", to_string(r.normalize), file);
-        attr_string(g.get(), "time_norm", to_string(r.time_norm), file);
-        attr_scalar<double>(g.get(), "min_particles", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                            r.min_particles, file);
-        attr_scalar<std::uint64_t>(g.get(), "frames", H5T_STD_U64LE, H5T_NATIVE_UINT64, r.frames,
-                                   file);
-        map_dataset(g.get(), "radial", r.radial, static_cast<std::size_t>(r.n_j), file);
-        map_dataset(g.get(), "axial", r.axial_map, static_cast<std::size_t>(r.axial), file);
+        const std::string g = fmt::format("/rrte/{:03}", k);
+        out.group(g);
+        out.attribute(g, "grid", RrteCsvOutput::grid_label(r));
+        out.attribute(
+            g, "kind",
+            std::string(r.grid.kind == GridKind::cartesian ? "cartesian" : "cylindrical"));
+        out.attribute<std::int32_t>(g, "n", r.n);
+        out.attribute<std::int32_t>(g, "n_j", r.n_j);
+        out.attribute<std::int32_t>(g, "axial", r.axial);
+        out.attribute<double>(g, "t0", r.window.t0);
+        out.attribute<double>(g, "t1", r.window.t1);
+        out.attribute(g, "pairs", fmt::format("{}", fmt::join(r.pairs, ",")));
+        out.attribute<std::uint64_t>(g, "events", r.events);
+        out.attribute<double>(g, "energy", r.energy);
+        out.attribute<double>(g, "total_rrte",
+                              r.total_rrte.value_or(std::numeric_limits<double>::quiet_NaN()));
+        out.attribute(g, "normalize", std::string(to_string(r.normalize)));
+        out.attribute(g, "time_norm", std::string(to_string(r.time_norm)));
+        out.attribute<double>(g, "min_particles", r.min_particles);
+        out.attribute<std::uint64_t>(g, "frames", r.frames);
+        map_dataset(out, g + "/radial", r.radial, static_cast<std::size_t>(r.n_j));
+        map_dataset(out, g + "/axial", r.axial_map, static_cast<std::size_t>(r.axial));
         if (!fields.empty()) {
-            field_datasets(g.get(), r, fields[k], geometry.diameter, geometry.length, file);
+            field_datasets(out, g, r, fields[k], geometry.diameter, geometry.length);
         }
     }
-    save_memory_file(f.get(), path);
+    out.save();
 }
 
 } // namespace drumbeat::analyzer

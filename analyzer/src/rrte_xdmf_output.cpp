@@ -1,7 +1,7 @@
 #include "drumbeat/analyzer/rrte_xdmf_output.hpp"
 
 #include "drumbeat/analyzer/rrte_csv_output.hpp"
-#include "drumbeat/recorder/xdmf_writer.hpp"
+#include "drumbeat/schema/xdmf_writer.hpp"
 
 #include <fmt/format.h>
 
@@ -23,11 +23,8 @@ void attribute(std::string& out, const char* name, const std::string& dims, cons
 std::string RrteXdmfOutput::render(const std::string& h5_file_name,
                                    const std::vector<RrteResult>& results,
                                    const FieldGeometry& geometry) {
-    const std::string file = recorder::XdmfWriter::xml_escape(h5_file_name);
-    std::string out = "<?xml version=\"1.0\" ?>\n"
-                      "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
-                      "<Xdmf Version=\"2.0\">\n"
-                      "  <Domain>\n";
+    const std::string file = schema::XdmfWriter::xml_escape(h5_file_name);
+    std::string out;
     for (std::size_t k = 0; k < results.size(); ++k) {
         const RrteResult& r = results[k];
         const std::string ref = fmt::format("{}:/rrte/{:03}/cells", file, k);
@@ -35,7 +32,7 @@ std::string RrteXdmfOutput::render(const std::string& h5_file_name,
         const std::string nodes = fmt::format("{} {} {}", r.axial + 1, r.n_j + 1, r.n + 1);
         out += fmt::format("    <Grid Name=\"{:03} grid {} window [{:.9g}, {:.9g}) s\" "
                            "GridType=\"Uniform\">\n",
-                           k, recorder::XdmfWriter::xml_escape(RrteCsvOutput::grid_label(r)),
+                           k, schema::XdmfWriter::xml_escape(RrteCsvOutput::grid_label(r)),
                            r.window.t0, r.window.t1);
         if (r.grid.kind == GridKind::cartesian) {
             const double h = geometry.diameter / r.n;
@@ -63,14 +60,12 @@ std::string RrteXdmfOutput::render(const std::string& h5_file_name,
         attribute(out, "particles", cells, "Float", 8, ref);
         out += "    </Grid>\n";
     }
-    out += "  </Domain>\n"
-           "</Xdmf>\n";
-    return out;
+    return schema::XdmfWriter::document(out);
 }
 
 void RrteXdmfOutput::write(const std::filesystem::path& xmf_path, const std::string& h5_file_name,
                            const std::vector<RrteResult>& results, const FieldGeometry& geometry) {
-    recorder::XdmfWriter::write_text(xmf_path, render(h5_file_name, results, geometry));
+    schema::XdmfWriter::write_text(xmf_path, render(h5_file_name, results, geometry));
 }
 
 } // namespace drumbeat::analyzer

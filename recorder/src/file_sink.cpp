@@ -1,7 +1,7 @@
 #include "drumbeat/recorder/file_sink.hpp"
 
-#include "drumbeat/recorder/xdmf_writer.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/xdmf_writer.hpp"
 
 #include <atomic>
 #include <condition_variable>
@@ -150,7 +150,7 @@ struct FileSink::Impl {
     }
 
     void write_xdmf() {
-        XdmfWriter::write(xdmf_path(), path.filename().string(), particles, frame_times);
+        schema::XdmfWriter::write(xdmf_path(), path.filename().string(), particles, frame_times);
         xdmf_frames = frame_times.size();
         last_xdmf = Clock::now();
     }

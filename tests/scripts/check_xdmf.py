@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""check_xdmf.py RUN.xmf — checks the ParaView sidecar of a run file (recorder::XdmfWriter).
+"""check_xdmf.py RUN.xmf — checks the ParaView sidecar of a run file (schema::XdmfWriter).
 
 Well-formed XML (xml.etree); one temporal collection; one Uniform grid per row of /frames/time,
 in order, with <Time> equal to that row; Polyvertex topology of N = len(/particles/species)

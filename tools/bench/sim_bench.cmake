@@ -3,5 +3,5 @@
 #   build/bin/sim_bench [scene.json] [--steps N] [--repeats R] [--settle S] [--sink none,null,memory]
 #   tools/bench/run_sim_bench.sh runs it as documented.
 add_executable(sim_bench ${CMAKE_CURRENT_LIST_DIR}/sim_bench.cpp)
-target_link_libraries(sim_bench PRIVATE drumbeat::sim CLI11::CLI11 fmt::fmt drumbeat_warnings)
+target_link_libraries(sim_bench PRIVATE drumbeat::sim drumbeat::recorder CLI11::CLI11 fmt::fmt drumbeat_warnings)
 target_compile_definitions(sim_bench PRIVATE DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

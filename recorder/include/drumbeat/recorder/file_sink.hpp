@@ -55,7 +55,7 @@ struct FileSinkOptions {
     std::size_t queue_bytes = std::size_t{16} << 20;
     /// Chunking and index of the file (schema::RunFileWriterOptions).
     schema::RunFileWriterOptions writer{};
-    /// Write the ParaView sidecar RUN.xmf (XdmfWriter) at end_run.
+    /// Write the ParaView sidecar RUN.xmf (schema::XdmfWriter) at end_run.
     bool write_xdmf = true;
     /// Also rewrite RUN.xmf after a flush when frames were added and this much wall time passed
     /// since it was last written (0: only at end_run). It names only flushed frames.

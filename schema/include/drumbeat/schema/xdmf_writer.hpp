@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace drumbeat::recorder {
+namespace drumbeat::schema {
 
 class XdmfWriter {
 public:
@@ -26,6 +26,9 @@ public:
     static void write(const std::filesystem::path& xmf_path, const std::string& h5_file_name,
                       std::size_t particles, const std::vector<double>& frame_times);
 
+    /// A complete XDMF 2 document: the XML declaration, <Xdmf Version="2.0"> and one <Domain>
+    /// holding `domain` (the <Grid> elements, already indented by four spaces).
+    [[nodiscard]] static std::string document(const std::string& domain);
     /// `s` with & < > " ' replaced by XML entities (for names and paths inside the XML).
     [[nodiscard]] static std::string xml_escape(const std::string& s);
     /// Writes `text` to `path` atomically (PATH.tmp, then renamed over PATH); IoError naming the
@@ -33,4 +36,4 @@ public:
     static void write_text(const std::filesystem::path& path, const std::string& text);
 };
 
-} // namespace drumbeat::recorder
+} // namespace drumbeat::schema

@@ -1,4 +1,4 @@
-#include "drumbeat/recorder/xdmf_writer.hpp"
+#include "drumbeat/schema/xdmf_writer.hpp"
 
 #include "drumbeat/schema/error.hpp"
 
@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 #include <system_error>
 
-namespace drumbeat::recorder {
+namespace drumbeat::schema {
 
 std::string XdmfWriter::xml_escape(const std::string& s) {
     std::string out;
@@ -60,11 +60,7 @@ std::string XdmfWriter::render(const std::string& h5_file_name, std::size_t part
     const std::size_t n = particles;
     std::string out;
     out.reserve(512 + frames * 1400);
-    out += "<?xml version=\"1.0\" ?>\n"
-           "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
-           "<Xdmf Version=\"2.0\">\n"
-           "  <Domain>\n"
-           "    <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    out += "    <Grid Name=\"frames\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     for (std::size_t k = 0; k < frames; ++k) {
         out += fmt::format("      <Grid Name=\"frame_{}\" GridType=\"Uniform\">\n"
                            "        <Time Value=\"{:.17g}\"/>\n"
@@ -89,10 +85,18 @@ std::string XdmfWriter::render(const std::string& h5_file_name, std::size_t part
         out += "        </Attribute>\n"
                "      </Grid>\n";
     }
-    out += "    </Grid>\n"
+    out += "    </Grid>\n";
+    return document(out);
+}
+
+std::string XdmfWriter::document(const std::string& domain) {
+    return "<?xml version=\"1.0\" ?>\n"
+           "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+           "<Xdmf Version=\"2.0\">\n"
+           "  <Domain>\n" +
+           domain +
            "  </Domain>\n"
            "</Xdmf>\n";
-    return out;
 }
 
 void XdmfWriter::write(const std::filesystem::path& xmf_path, const std::string& h5_file_name,
@@ -125,4 +129,4 @@ void XdmfWriter::write_text(const std::filesystem::path& xmf_path, const std::st
     }
 }
 
-} // namespace drumbeat::recorder
+} // namespace drumbeat::schema
