@@ -1,6 +1,7 @@
 # drumbeat — event-recording DEM for rotating drums, with a separate analyzer.
 # Dependency direction (docs/ARCHITECTURE.md): sim -> recorder_interface (event_sink.hpp) -> schema;
-# analyzer -> schema (+ recorder for live sources). The analyzer never links the simulator.
+# analyzer -> schema (+ recorder: live sources, the query service's socket). The analyzer never
+# links the simulator; tests/scripts/check_boundaries.py checks these directions.
 cmake_minimum_required(VERSION 3.20)
 project(drumbeat VERSION 0.1.0 LANGUAGES C CXX)
 

@@ -7,5 +7,3 @@ file(GLOB _app CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(drumbeat-analyze ${_app})
 target_link_libraries(drumbeat-analyze PRIVATE drumbeat::analyzer CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json drumbeat_warnings)
-# The query service (query_server.cpp) answers on a ZeroMQ REP socket of its own.
-target_link_libraries(drumbeat_analyzer PRIVATE cppzmq)

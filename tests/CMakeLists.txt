@@ -31,7 +31,7 @@ endfunction()
 drumbeat_add_test_suite(schema drumbeat::schema HDF5::HDF5)
 drumbeat_add_test_suite(recorder drumbeat::recorder)
 drumbeat_add_test_suite(sim drumbeat::sim drumbeat::recorder)
-drumbeat_add_test_suite(analyzer drumbeat::analyzer)
+drumbeat_add_test_suite(analyzer drumbeat::analyzer cppzmq)
 
 # Scripted tests (h5py, command-line behaviour) live in tests/scripts/CMakeLists.txt.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/CMakeLists.txt)

@@ -31,10 +31,8 @@ STAGES = ("schema", "recorder", "sim", "analyzer", "tools")
 
 # (rule, file relative to ROOT, text that occurs on the offending line): known exceptions.
 ALLOWED = [
-    # The query service (drumbeat-analyze serve) answers on a ZeroMQ REP socket of its own; moving
-    # the socket behind a recorder interface is still to do.
-    ("zmq-only-recorder", "analyzer/src/query_server.cpp", "#include <zmq.hpp>"),
-    ("zmq-only-recorder", "analyzer/CMakeLists.txt", "cppzmq"),
+    # None today. An entry: ("rule", "path/of/file", "text on the offending line"), with a comment
+    # saying why it stays and what would remove it.
 ]
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]')
