@@ -179,7 +179,8 @@ AcnnResult AcnnIndex::evaluate(const schema::Frame& frame) const {
     }
     const double span = res.l_seg - res.l_mix;
     if (span > 0.0) {
-        res.si = std::clamp((res.l_now - res.l_mix) / span, 0.0, 1.0);
+        res.si_unclipped = (res.l_now - res.l_mix) / span;
+        res.si = std::clamp(*res.si_unclipped, 0.0, 1.0);
     }
     return res;
 }

@@ -5,6 +5,7 @@
 #include "drumbeat/analyzer/acnn_index.hpp"
 #include "drumbeat/schema/error.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
@@ -72,15 +73,23 @@ double partial(bool media, double u) {
 } // namespace
 
 TEST_CASE("ACNN R1 and R2: random labels give SI < 0.1", "[unit]") {
+    // On the value before the [0, 1] clip: an error that drives it below 0 (a wrong sign or the
+    // wrong reference subtracted) would read SI = 0 after it.
     const auto c = make(600, 1200, [](bool, double u) { return kL * u; });
-    CHECK(si(c, options(AcnnMethod::r1)) < 0.1);
-    CHECK(si(c, options(AcnnMethod::r2)) < 0.1);
+    for (const auto method : {AcnnMethod::r1, AcnnMethod::r2}) {
+        const AcnnResult r = AcnnIndex(c.meta, options(method)).evaluate(c.frame);
+        REQUIRE(r.si_unclipped.has_value());
+        CHECK(std::abs(*r.si_unclipped) < 0.1);
+        CHECK(*r.si_unclipped == Approx((r.l_now - r.l_mix) / (r.l_seg - r.l_mix)));
+        CHECK(r.si.value() == std::clamp(*r.si_unclipped, 0.0, 1.0));
+    }
 }
 
 TEST_CASE("ACNN R1 and R2: ideal end/centre bands give SI = 1, either way round", "[unit]") {
     const auto c = make(600, 1200, ends);
     const AcnnResult r = AcnnIndex(c.meta, options(AcnnMethod::r1)).evaluate(c.frame);
     CHECK(r.si.value() == Approx(1.0).margin(1e-12));
+    CHECK(r.si_unclipped.value() == Approx(1.0).margin(1e-12)); // not above 1 either
     CHECK(r.media_outside);
     CHECK(r.l_now == Approx(r.l_seg).epsilon(1e-12));
     // Profile: slabs 0-4 and 15-19 hold only media, 5-14 only abrasive.

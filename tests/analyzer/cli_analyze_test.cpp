@@ -6,6 +6,7 @@
 #include "file_test_runs.hpp"
 #include "test_paths.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -339,6 +340,61 @@ TEST_CASE("CLI info, spectrum, compare, si, lacey, timeseries", "[integration]")
     CHECK(ts["points"][1]["total_rrte"].get<double>() == Approx(e_mid / (6 * 0.3)).epsilon(1e-9));
     CHECK(ts["points"][1]["si_time"] == 0.4);
     CHECK(ts["points"][0]["energy"].get<double>() > 1e20);
+}
+
+TEST_CASE("CLI si and lacey: the known run's values against a hand calculation", "[integration]") {
+    // The known run's six particles (file_test_runs.hpp), grid 20: slabs of 0.01 m, z_c = 0.05 m.
+    // Media (r 3 mm, volume 8 v) in slabs 2, 7, 9; abrasive (r 1.5 mm, volume v) in 0, 5, 5.
+    // V = 27 v, phi = 8/9; d_k = |(k + 0.5) 0.01 - 0.05|.
+    //   L_now = |sum_k (V_Mk - phi V_k) d_k| / V
+    //         = |-8/9 0.045 + 8/9 0.025 - 16/9 0.005 + 8/9 0.025 + 8/9 0.045| / 27 = 0.32/243 m
+    //   L_seg: media (mean d 0.0317 m against 0.0183 m) take d = 0.045, 0.045, 0.025 -> 0.64/243 m
+    const auto si = json_of("si " + known());
+    REQUIRE(si["frames"].size() == 10);
+    for (const auto& f : si["frames"]) {
+        const double l_now = f["l_now"].get<double>();
+        const double l_seg = f["l_seg"].get<double>();
+        const double l_mix = f["l_mix"].get<double>();
+        CHECK(l_now == Approx(0.32 / 243).epsilon(1e-6));
+        CHECK(l_seg == Approx(0.64 / 243).epsilon(1e-6));
+        CHECK(l_mix >= 0.0);
+        CHECK(l_mix < l_seg);
+        CHECK(f["si"].get<double>() ==
+              Approx(std::clamp((l_now - l_mix) / (l_seg - l_mix), 0.0, 1.0)).margin(1e-12));
+        CHECK(f["outer_species"] == "media");
+        const auto& phi = f["media_fraction"];
+        REQUIRE(phi.size() == 10);
+        for (int k = 0; k < 10; ++k) {
+            INFO("slab " << k);
+            if (k == 2 || k == 7 || k == 9) {
+                CHECK(phi[k].get<double>() == 1.0);
+            } else if (k == 0 || k == 5) {
+                CHECK(phi[k].get<double>() == 0.0);
+            } else {
+                CHECK(phi[k].is_null());
+            }
+        }
+    }
+    // Lacey, every particle alone in its cell (n_min 1, pure cells), weights n_c = 1:
+    //   p = 8/9, S^2 = (3 (1/9)^2 + 3 (8/9)^2) / 6 = 195/486, sigma0^2 = p q = 8/81,
+    //   W = mean cell volume 4.5 v, sigma_r^2 = p q (p v + q 8 v) / W = 8/81 * 32/81,
+    //   M = (sigma0^2 - S^2) / (sigma0^2 - sigma_r^2) = -81/16 (count weights: S^2 > p q).
+    //   Each z layer holds one species only (p = 0 or 1, or empty): no index.
+    const auto la = json_of("lacey " + known() + " --window 0.2:0.6 --min-particles 1");
+    REQUIRE(la["frames"].size() == 4);
+    for (const auto& f : la["frames"]) {
+        const auto& d = f["drum"];
+        CHECK(d["p"].get<double>() == Approx(8.0 / 9).epsilon(1e-6));
+        CHECK(d["s2"].get<double>() == Approx(195.0 / 486).epsilon(1e-6));
+        CHECK(d["sigma0_2"].get<double>() == Approx(8.0 / 81).epsilon(1e-6));
+        CHECK(d["sigmar_2"].get<double>() == Approx(8.0 / 81 * 32 / 81).epsilon(1e-6));
+        CHECK(d["index"].get<double>() == Approx(-81.0 / 16).epsilon(1e-6));
+        CHECK(d["cells_kept"] == 6);
+        REQUIRE(f["sections"].size() == 10);
+        for (const auto& sec : f["sections"]) {
+            CHECK(sec["index"].is_null());
+        }
+    }
 }
 
 TEST_CASE("CLI bad input: exit 2 with one clear line", "[integration]") {

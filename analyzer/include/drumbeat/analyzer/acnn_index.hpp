@@ -43,13 +43,14 @@ struct AcnnOptions {
 };
 
 struct AcnnResult {
-    double time = 0.0; ///< s, the frame's time
-    std::optional<double> si;
-    double l_now = 0.0;              ///< m
-    double l_seg = 0.0;              ///< m
-    double l_mix = 0.0;              ///< m
-    bool media_outside = true;       ///< media are the species farther from the centre
-    std::vector<double> slab_centre; ///< z_k, m
+    double time = 0.0;                  ///< s, the frame's time
+    std::optional<double> si;           ///< the clipped index, in [0, 1]
+    std::optional<double> si_unclipped; ///< (L_now − L_mix)/(L_seg − L_mix) before the clip
+    double l_now = 0.0;                 ///< m
+    double l_seg = 0.0;                 ///< m
+    double l_mix = 0.0;                 ///< m
+    bool media_outside = true;          ///< media are the species farther from the centre
+    std::vector<double> slab_centre;    ///< z_k, m
     std::vector<std::optional<double>> media_fraction; ///< φ_k (volume), nullopt for empty slabs
     std::size_t particles = 0;                         ///< media + abrasive particles used
     std::size_t outside = 0; ///< media + abrasive particles outside the grid
