@@ -346,9 +346,11 @@ TEST_CASE("stability guard stops with a clear message", "[unit]") {
 
 TEST_CASE("the guard catches the integrator failing at large time-step fractions", "[validation]") {
     // Two 6 mm beads meet at 1 m/s at true stiffness (t_c ≈ 19.7 µs, T_R = 3.46 µs). At 25 %
-    // T_R the impact is fine; as the fraction grows the discrete contact overshoots, until the
-    // overlap bound (5 % of R) trips. The threshold found is reported.
+    // T_R the impact is fine; as the fraction grows the discrete contact overshoots and creates
+    // energy, until the guard trips. docs/VALIDATION.md: no failure up to 4 × T_R; at 8 × T_R the
+    // kinetic-energy bound (runaway energy) stops the run.
     double first_failure = 0;
+    auto failure = sim::StabilityFailure::non_finite;
     for (const double fraction : {0.25, 0.5, 1.0, 2.0, 4.0, 8.0}) {
         auto scene = test::free_space_scene();
         scene.time.step_fraction = fraction;
@@ -357,12 +359,13 @@ TEST_CASE("the guard catches the integrator failing at large time-step fractions
         s.add_particle(0, Vec3(0.0031, 0, 0.5), Vec3(-0.5, 0, 0));
         try {
             s.run(0.002);
-        } catch (const sim::StabilityError&) {
+        } catch (const sim::StabilityError& e) {
             first_failure = fraction;
+            failure = e.failure();
             break;
         }
     }
     INFO("first failing fraction " << first_failure);
-    CHECK(first_failure > 0.25);
-    CHECK(first_failure > 0.0);
+    CHECK(first_failure == 8.0);
+    CHECK(failure == sim::StabilityFailure::runaway_energy);
 }
