@@ -31,6 +31,8 @@ struct StreamReceiver::Impl {
     schema::WireDecoder decoder;
     zmq::context_t context{1};
     zmq::socket_t socket;
+    zmq::socket_t monitor; // sub_connect only: ZMQ_EVENT_CONNECTED of `socket` (wait_connected)
+    bool connected = false;
     std::string bound;
     StreamReceiverStats stats;
     schema::WireSequenceTracker tracker;
@@ -74,6 +76,13 @@ struct StreamReceiver::Impl {
                     }
                     socket.set(zmq::sockopt::subscribe, type);
                 }
+                constexpr const char* kMonitor = "inproc://drumbeat-stream-receiver-monitor";
+                if (zmq_socket_monitor(socket.handle(), kMonitor, ZMQ_EVENT_CONNECTED) != 0) {
+                    throw zmq::error_t();
+                }
+                monitor = zmq::socket_t(context, zmq::socket_type::pair);
+                monitor.set(zmq::sockopt::linger, 0);
+                monitor.connect(kMonitor);
                 socket.connect(options.endpoint);
             }
             bound = detail::last_endpoint(socket);
@@ -82,6 +91,14 @@ struct StreamReceiver::Impl {
                           " '" + options.endpoint + "': " + e.what());
         }
     }
+
+    ~Impl() {
+        if (monitor.handle() != nullptr && socket.handle() != nullptr) {
+            zmq_socket_monitor(socket.handle(), nullptr, 0);
+        }
+    }
+    Impl(const Impl&) = delete;
+    Impl& operator=(const Impl&) = delete;
 
     void reject(const std::string& why) {
         ++stats.rejected;
@@ -180,7 +197,23 @@ std::optional<schema::DecodedMessage> StreamReceiver::receive(std::chrono::milli
 std::optional<schema::DecodedMessage> StreamReceiver::receive() {
     return m_impl->receive(m_impl->options.receive_timeout);
 }
+bool StreamReceiver::wait_connected(std::chrono::milliseconds timeout) {
+    Impl& d = *m_impl;
+    if (d.options.mode == ReceiveMode::pull_bind || d.connected) {
+        return true;
+    }
+    if (d.monitor.handle() == nullptr) {
+        return false; // closed
+    }
+    std::vector<zmq::message_t> event;
+    d.connected = detail::receive_message(d.monitor, event, timeout);
+    return d.connected;
+}
 void StreamReceiver::close() {
+    if (m_impl->monitor.handle() != nullptr) {
+        zmq_socket_monitor(m_impl->socket.handle(), nullptr, 0);
+        m_impl->monitor.close();
+    }
     if (m_impl->socket.handle() != nullptr) {
         m_impl->socket.close();
     }

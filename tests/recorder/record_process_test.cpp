@@ -249,7 +249,9 @@ TEST_CASE("drumbeat-record --forward pub: passes the run on to a live viewer", "
         dir / "stderr.txt");
     REQUIRE(rec.wait_listening());
     CHECK_THAT(rec.log(), Catch::Contains("forwarding on pub:" + live));
-    std::this_thread::sleep_for(300ms); // reconnect interval 100 ms: the SUB is attached now
+    // The forwarder sends nothing before the viewer's SUB is attached: wait for that (ZeroMQ
+    // reconnects every 100 ms), bounded.
+    REQUIRE(viewer.wait_connected(10s));
     const schema::RunMeta meta = test::stream_meta(kSeed, kParticles);
     recorder::StreamSink sink(ep, {});
     play_run(sink, meta, 3);

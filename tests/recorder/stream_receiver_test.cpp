@@ -179,3 +179,17 @@ TEST_CASE("receive() returns nothing on timeout, bounded in time", "[unit]") {
     CHECK_THROWS_AS(recorder::StreamReceiver({.endpoint = "tcp://127.0.0.1"}), ConfigError);
     CHECK_THROWS_AS(recorder::StreamReceiver({.endpoint = rx.endpoint()}), IoError); // in use
 }
+
+TEST_CASE("A SUB receiver knows when it has connected to a pub: sender", "[integration]") {
+    const auto dir = test::fresh_temp_dir("rx-connected");
+    const std::string ep = test::ipc_endpoint(dir, "pub.sock");
+    recorder::StreamReceiver rx({.endpoint = ep, .mode = recorder::ReceiveMode::sub_connect});
+    CHECK_FALSE(rx.wait_connected(300ms)); // nothing is bound there yet
+    const recorder::StreamSink pub("pub:" + ep, {});
+    CHECK(rx.wait_connected(10s));
+    CHECK(rx.wait_connected(0ms)); // stays true
+    rx.close();
+    recorder::StreamReceiver pull({.endpoint = test::ipc_endpoint(dir, "pull.sock")});
+    CHECK(pull.wait_connected(0ms)); // a bound PULL has nothing to wait for
+    std::filesystem::remove_all(dir);
+}

@@ -90,6 +90,11 @@ public:
     [[nodiscard]] std::optional<schema::DecodedMessage> receive(std::chrono::milliseconds timeout);
     [[nodiscard]] std::optional<schema::DecodedMessage> receive();
 
+    /// sub_connect: waits up to `timeout` until the SUB has connected to the sender (ZeroMQ's
+    /// connection event); true once it has, false on timeout or after close(). A `pub:` sender
+    /// drops what it sends before then. pull_bind: true at once (the socket is bound).
+    [[nodiscard]] bool wait_connected(std::chrono::milliseconds timeout);
+
     /// Closes the socket now (receive() then returns nothing at once). A lossless sender waits
     /// for this after its bye (StreamSink::end_run): close as soon as the bye has been read.
     void close();
