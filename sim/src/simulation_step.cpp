@@ -4,6 +4,7 @@
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "hot_clones.hpp"
+#include "wall_contact_law.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -137,8 +138,7 @@ inline void Simulation::pair_loop(std::size_t begin, std::size_t end, ContactTab
         count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
                                           (slot[k] >= 0));
     }
-    if (!m_options.pair_batches ||
-        m_model.rolling_model() == schema::RollingModel::constant_torque) {
+    if (!m_options.pair_batches) {
         listed_pairs_one_by_one(count, table, a, dt);
     } else {
         listed_pairs_batched(count, table, a, dt);
@@ -155,7 +155,7 @@ inline void prefetch_lines(const void* record, std::size_t lines) {
 }
 } // namespace
 
-// The constant-torque rolling model has no batched form (contact_batch.hpp): one pair at a time.
+// One pair at a time through ContactModel::evaluate (SimulationOptions::pair_batches off).
 inline void Simulation::listed_pairs_one_by_one(std::size_t count, ContactTable& table,
                                                 ForceAccount& a, double dt) {
     static_assert(sizeof(TrackedContact) == 64 * kRecordLines);
@@ -252,37 +252,27 @@ inline void Simulation::listed_pairs_batched(std::size_t count, ContactTable& ta
     }
 }
 
-// One evaluated lane: forces and torques added, the overlap bound checked, the energies
-// accounted (as pair_kernel() does for one pair).
+// One evaluated lane, handed to the follow-up of every contact (apply_contact).
 inline void Simulation::scatter_lane(const ContactBatch& b, std::size_t l, std::uint32_t i,
                                      std::uint32_t j, std::uint8_t pair, ContactEpisode& episode,
                                      bool was_open, ForceAccount& a) {
-    const Vec3 force(b.force[0][l], b.force[1][l], b.force[2][l]);
-    a.force[j] += force;
-    a.force[i] -= force;
-    a.torque[i] += Vec3(b.torque_1[0][l], b.torque_1[1][l], b.torque_1[2][l]);
-    a.torque[j] += Vec3(b.torque_2[0][l], b.torque_2[1][l], b.torque_2[2][l]);
-    const double r_i = m_radius[i];
-    const double r_min = std::min(r_i, m_radius[j]);
-    const double overlap = b.overlap[l];
-    const schema::EventIds ids{m_id[i], m_id[j]};
-    if (overlap > m_options.overlap_limit * r_min) {
-        fail_overlap(ids, overlap, r_min);
-    }
     ContactForce f;
+    f.force = Vec3(b.force[0][l], b.force[1][l], b.force[2][l]);
+    f.torque_1 = Vec3(b.torque_1[0][l], b.torque_1[1][l], b.torque_1[2][l]);
+    f.torque_2 = Vec3(b.torque_2[0][l], b.torque_2[1][l], b.torque_2[2][l]);
     f.approach_speed = b.approach_speed[l];
     f.elastic_energy = b.elastic_energy[l];
     f.dissipated_normal = b.dissipated_normal[l];
     f.dissipated_tangential = b.dissipated_tangential[l];
     f.dissipated_rolling = b.dissipated_rolling[l];
     f.elastic_residual = b.elastic_residual[l];
+    const double overlap = b.overlap[l];
     const bool touching = overlap > 0.0;
     f.in_contact = touching;
     f.opened = touching && !was_open;
     f.closed = !touching && was_open;
     const Vec3 n(b.normal[0][l], b.normal[1][l], b.normal[2][l]);
-    const Vec3 point = m_x[i] + (r_i - 0.5 * overlap) * n;
-    account(episode, f, point, pair, ids, a);
+    apply_contact<false>(i, j, f, n, overlap, pair, episode, a);
 }
 
 // Thread t ≥ 1 wrote its pair forces only within m_pair_reach[t] (zero elsewhere): the sum
@@ -405,43 +395,58 @@ void Simulation::process_pair(std::uint32_t i, std::uint32_t j, const Vec3& d, d
 
 inline void Simulation::pair_kernel(std::uint32_t i, std::uint32_t j, const Vec3& d, double dist2,
                                     TrackedContact& c, double dt, ForceAccount& a) {
-    const double r_i = m_radius[i];
-    const double r_j = m_radius[j];
-    const double r_min = std::min(r_i, r_j);
-    const double overlap_bound = m_options.overlap_limit * r_min;
-    const Vec3 x_i = m_x[i];
-    const schema::EventIds ids{m_id[i], m_id[j]};
     const auto pair = m_pair_of[m_species[i] * m_scene.species.size() + m_species[j]];
-    const PairProperties& props = m_props[pair];
-    Vec3* const force = a.force;
-    Vec3* const torque = a.torque;
     const double dist = std::sqrt(dist2);
     ContactGeometry g;
     g.normal = dist > 0.0 ? Vec3(d * (1.0 / dist)) : Vec3(Vec3::UnitX());
-    g.overlap = (r_i + r_j) - dist;
-    g.lever_1 = r_i;
-    g.lever_2 = r_j;
+    g.overlap = (m_radius[i] + m_radius[j]) - dist;
+    g.lever_1 = m_radius[i];
+    g.lever_2 = m_radius[j];
     g.velocity_1 = m_v[i];
     g.omega_1 = m_w[i];
     g.velocity_2 = m_v[j];
     g.omega_2 = m_w[j];
-    const ContactForce f = m_model.evaluate(props, g, c.history, dt);
-    force[j] += f.force;
+    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
+    apply_contact<false>(i, j, f, g.normal, g.overlap, pair, c.episode, a);
+}
+
+// The follow-up of every evaluated contact: body 2 is particle j, or the drum wall (kWall, j
+// unused). Forces and torques added, the overlap bound checked, the energies and events
+// accounted. Every input is read before the first store: Eigen's SSE stores may alias
+// anything, so a member read after one is reloaded through `this`.
+template <bool kWall>
+inline void Simulation::apply_contact(std::uint32_t i, std::uint32_t j, const ContactForce& f,
+                                      const Vec3& normal, double overlap, std::uint8_t pair,
+                                      ContactEpisode& episode, ForceAccount& a) {
+    const double r_i = m_radius[i];
+    const double r_min = kWall ? r_i : std::min(r_i, m_radius[j]);
+    const double overlap_bound = m_options.overlap_limit * r_min;
+    const Vec3 x_i = m_x[i];
+    const schema::EventIds ids{m_id[i], kWall ? schema::kWallId : m_id[j]};
+    Vec3* const force = a.force;
+    Vec3* const torque = a.torque;
+    if constexpr (!kWall) {
+        force[j] += f.force;
+    }
     force[i] -= f.force;
     torque[i] += f.torque_1;
-    torque[j] += f.torque_2;
-    if (g.overlap > overlap_bound) {
-        fail_overlap(ids, g.overlap, r_min);
+    if constexpr (!kWall) {
+        torque[j] += f.torque_2;
     }
-    const Vec3 point = x_i + (r_i - 0.5 * g.overlap) * g.normal;
-    account(c.episode, f, point, pair, ids, a);
+    if (overlap > overlap_bound) {
+        fail_overlap(ids, overlap, r_min);
+    }
+    const Vec3 point = x_i + (r_i - 0.5 * overlap) * normal;
+    account(episode, f, point, pair, ids, a);
 }
 
 void Simulation::fail_overlap(schema::EventIds ids, double overlap, double r_min) const {
+    const bool wall = ids.second == schema::kWallId;
+    const std::string bodies = wall ? fmt::format("particle {} with the drum wall", ids.first)
+                                    : fmt::format("particles {} and {}", ids.first, ids.second);
     fail(static_cast<int>(StabilityFailure::overlap), ids.first,
-         fmt::format("overlap of particles {} and {} is {:.3g} m = {:.2f} % of the smaller "
-                     "radius (limit {:.2f} %)",
-                     ids.first, ids.second, overlap, 100.0 * overlap / r_min,
+         fmt::format("overlap of {} is {:.3g} m = {:.2f} % of {} (limit {:.2f} %)", bodies, overlap,
+                     100.0 * overlap / r_min, wall ? "its radius" : "the smaller radius",
                      100.0 * m_options.overlap_limit),
          "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
 }
@@ -462,21 +467,11 @@ inline void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWall
     g.velocity_2 = DrumWalls::velocity(m_omega, wc.point);
     g.omega_2 = Vec3(0.0, 0.0, m_omega);
     const auto pair = m_wall_of[m_species[i]];
-    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
-    a.force[i] -= f.force;
-    a.torque[i] += f.torque_1;
+    const WallContactLaw law(m_model.rolling_model(), m_model.clamp_tension());
+    const ContactForce f = law.evaluate(m_props[pair], g, c.history, dt);
     a.drive_work -= f.work_on_2;
     a.drum_torque -= (wc.point.cross(f.force) + f.torque_2).z();
-    if (g.overlap > m_options.overlap_limit * m_radius[i]) {
-        fail(static_cast<int>(StabilityFailure::overlap), m_id[i],
-             fmt::format("overlap of particle {} with the drum wall is {:.3g} m = {:.2f} % of its "
-                         "radius (limit {:.2f} %)",
-                         m_id[i], g.overlap, 100.0 * g.overlap / m_radius[i],
-                         100.0 * m_options.overlap_limit),
-             "raise the stiffness (/stiffness/shear_modulus) or lower /time/step_fraction");
-    }
-    const Vec3 point = m_x[i] + (m_radius[i] - 0.5 * g.overlap) * g.normal;
-    account(c.episode, f, point, pair, {m_id[i], schema::kWallId}, a);
+    apply_contact<true>(i, i, f, g.normal, g.overlap, pair, c.episode, a);
 }
 
 inline void Simulation::account(ContactEpisode& episode, const ContactForce& f, const Vec3& point,

@@ -1,8 +1,9 @@
 // The batched pair model (contact_batch.hpp) against the one-contact model (contact_model.hpp),
 // the oracle: eight contact histories at a time over whole episodes (approach, touch, slide or
-// stick, separate), every rolling model the batch supports, with and without the tension clamp.
-// The two differ only in the order of a few sums and in FMA contraction: each output must agree
-// to 1e-9 of that output's largest magnitude over the run.
+// stick, separate), every rolling model, with and without the tension clamp. The two are the one
+// law (contact_model.hpp) over its two lane types and differ only in the order of a few sums
+// and in FMA contraction (contact_lane.hpp): each output must agree to 1e-9 of that output's
+// largest magnitude over the run.
 #include "drumbeat/sim/contact_batch.hpp"
 #include "drumbeat/sim/contact_model.hpp"
 #include "drumbeat/sim/contact_properties.hpp"
@@ -167,6 +168,8 @@ TEST_CASE("the batched pair model agrees with the one-contact model over whole e
     const std::vector<Case> cases{{RollingModel::rvd, false},
                                   {RollingModel::rvd, true},
                                   {RollingModel::ai_type_a, false},
+                                  {RollingModel::constant_torque, false},
+                                  {RollingModel::constant_torque, true},
                                   {RollingModel::none, false}};
     for (const Case& c : cases) {
         for (std::uint64_t seed = 1; seed <= 6; ++seed) {

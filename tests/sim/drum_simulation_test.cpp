@@ -366,3 +366,17 @@ TEST_CASE("the guard catches the integrator failing at large time-step fractions
     CHECK(first_failure > 0.25);
     CHECK(first_failure > 0.0);
 }
+
+TEST_CASE("the steps-per-contact check's impact speed is max(ωD/2, 1 m/s)", "[unit]") {
+    // Hand values: D = 0.1 m at 60 rpm has a shell speed 2π·0.05 = 0.314 m/s, below the 1 m/s
+    // floor; D = 1 m at 60 rpm has π m/s. (ωD/2 + √(gD) would be 1.30 and 6.27 m/s.)
+    const sim::Simulation small(test::paper_scene(0.1, 0.03, 60.0, 5e7));
+    CHECK(small.impact_reference_speed() == 1.0);
+    const sim::Simulation large(test::paper_scene(1.0, 0.03, 60.0, 5e7));
+    CHECK(large.impact_reference_speed() == Approx(3.14159265358979).epsilon(1e-12));
+    sim::SimulationOptions given;
+    given.impact_speed = 2.5;
+    CHECK(
+        sim::Simulation(test::paper_scene(1.0, 0.03, 60.0, 5e7), given).impact_reference_speed() ==
+        2.5);
+}

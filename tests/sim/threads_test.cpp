@@ -26,8 +26,10 @@ sim::SimulationOptions on_threads(int threads) {
 
 /// The small drum settled and turning for 0.03 s on one thread, most particles in contact: the
 /// common start of the comparisons below.
-sim::Simulation turning_drum() {
-    const auto scene = test::small_drum_scene();
+sim::Simulation
+turning_drum(drumbeat::schema::RollingModel rolling = drumbeat::schema::RollingModel::rvd) {
+    auto scene = test::small_drum_scene();
+    scene.contact.rolling = rolling;
     sim::Simulation s(scene, on_threads(1));
     test::fill_lattice(s, scene);
     (void)s.settle(0.1, 1e-3);
@@ -151,15 +153,18 @@ TEST_CASE("a stability failure met by the second thread stops the step", "[unit]
 
 TEST_CASE("the batched pair loop reproduces the one-by-one loop to rounding", "[integration]") {
     // As above: one settled, turning state continued with the touching pairs evaluated in SIMD
-    // lanes (contact_batch.hpp) and one by one (contact_model.hpp), on one and on two threads.
-    const sim::Simulation batched = turning_drum();
+    // lanes (contact_batch.hpp) and one by one (contact_model.hpp), on one and on two threads,
+    // with rvd and with constant-torque rolling (whose batch path differs most from rvd's).
+    using drumbeat::schema::RollingModel;
+    const auto rolling = GENERATE(RollingModel::rvd, RollingModel::constant_torque);
+    const sim::Simulation batched = turning_drum(rolling);
     for (const int threads : {1, 2}) {
         sim::Simulation a = batched;
         sim::Simulation b = batched;
         a.set_threads(threads);
         b.set_threads(threads);
         b.set_pair_batches(false);
-        INFO(threads << " threads");
+        INFO(threads << " threads, rolling model " << static_cast<int>(rolling));
         step_and_compare(a, b);
     }
 }

@@ -1,22 +1,20 @@
 #pragma once
 /// @file contact_batch.hpp
-/// ContactModel::evaluate() for particle pairs, kLanes contacts at a time in structure-of-arrays
-/// form, written so the compiler evaluates the lanes in SIMD registers (`omp simd`, four
-/// doubles per AVX2 register). The same equations, units and energy account as
-/// contact_model.hpp (Hertz normal + Tsuji damping, Mindlin spring with re-projected history and
-/// Coulomb cap, rolling torques, trapezoid work of the previous and the new force sample), for
-/// the pair case only: body 2 is a particle (no work_on_2) and the rolling model is rvd, Ai type
-/// A or none (constant_torque keeps the one-contact path). Branches become selects: every lane
-/// computes both sides and keeps one; a lane that does not touch ends with a zero history, as
-/// ContactModel::evaluate resets it.
+/// The contact law (contact_model.hpp) for particle pairs, kLanes contacts at a time in
+/// structure-of-arrays form: the loop over the lanes evaluates ContactModel::law<SimdLane>
+/// (contact_lane.hpp), which the compiler vectorizes (`omp simd`, four doubles per AVX2
+/// register). The same equations, units and energy account as one contact, every rolling model,
+/// for the pair case only: body 2 is a particle (no work_on_2). The law is branch-free: a lane
+/// that does not touch ends with a zero history, as ContactModel::evaluate leaves it.
 ///
 /// Layout: vectors as [component][lane]; the caller fills the inputs and the history of lanes
 /// [0, count), calls evaluate(), and reads the outputs and the new history back. Lanes past
 /// `count` are computed too (from whatever they hold, finite after construction) and ignored.
 /// evaluate() is compiled for AVX2 and for plain x86-64 (hot_clones.hpp) with
 /// -fno-trapping-math, without which GCC keeps the selects as branches and the loop scalar.
-/// Results agree with ContactModel::evaluate to rounding (the order of a dot product and the
-/// contraction into FMA may differ); tests/sim/contact_batch_test.cpp checks that.
+/// Results agree with ContactModel::evaluate to rounding (the two lane types' order of a dot
+/// product, a unit vector's scaling and FMA contraction, contact_lane.hpp);
+/// tests/sim/contact_batch_test.cpp checks that.
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/contact_model.hpp"
 #include "drumbeat/sim/contact_properties.hpp"
@@ -66,8 +64,14 @@ public:
     void load_history(std::size_t l, const ContactHistory& h);
     void store_history(std::size_t l, ContactHistory& h) const;
 
-    /// Evaluates all lanes over a step dt (s); rolling is rvd, ai_type_a or none.
+    /// Evaluates all lanes over a step dt (s).
     void evaluate(schema::RollingModel rolling, bool clamp_tension, double dt) noexcept;
+
+private:
+    template <RollingForm kForm>
+    void evaluate_lanes(ContactModel::Switches s, double dt) noexcept;
+    template <RollingForm kForm>
+    void evaluate_lane(std::size_t l, ContactModel::Switches s, double dt) noexcept;
 };
 
 inline void ContactBatch::load_history(std::size_t l, const ContactHistory& h) {

@@ -10,6 +10,10 @@
 /// second body is (F_n^e + F_n^d) n̂. Tension (F_n < 0) is allowed while δ > 0 by default, which
 /// recovers the input restitution exactly for this damping form; `clamp_tension` clamps F_n ≥ 0
 /// (physics-spec §3 table: e is then biased up).
+///
+/// force() is the form the contact law evaluates (contact_model.hpp, both lane types): the
+/// coefficients from s = √δ and q = δ^{1/4} and the per-pair constants k_H and cn_quarter
+/// (contact_properties.hpp), δ = 0 when apart (then both forces are 0).
 #include "drumbeat/sim/contact_properties.hpp"
 
 #include <cmath>
@@ -17,6 +21,21 @@
 namespace drumbeat::sim {
 
 struct HertzNormal {
+    struct Force {
+        double elastic = 0; ///< F_n^e, N
+        double damping = 0; ///< F_n^d, N
+    };
+    /// F_n^e = k_H δ s, F_n^d = −(cn_quarter q) v_n (0 when not touching; with clamp_tension
+    /// F_n^d ≥ −F_n^e).
+    [[nodiscard, gnu::always_inline]] static Force force(double k_hertz, double cn_quarter,
+                                                         double delta, double root, double quarter,
+                                                         double v_n, bool touching,
+                                                         bool clamp_tension) {
+        const double elastic = k_hertz * delta * root;
+        const double free = -(cn_quarter * quarter) * v_n;
+        const double clamped = clamp_tension & (elastic + free < 0.0) ? -elastic : free;
+        return {elastic, touching ? clamped : 0.0};
+    }
     [[nodiscard]] static double elastic_force(const PairProperties& p, double overlap) {
         return p.k_hertz * overlap * std::sqrt(overlap);
     }

@@ -13,8 +13,13 @@
 ///
 /// Time step Δt (s): scene.time.step if given, else time.step_fraction × the Rayleigh time of
 /// the smallest particle. A warning is recorded when a Hertz contact at the reference impact speed
-/// v_ref = ω D/2 + √(|g| D) (drum shell speed plus a fall over the diameter; or
-/// SimulationOptions::impact_speed) lasts fewer than 15 steps for some pair type.
+/// v_ref = max(ω D/2, 1 m/s) (schema::SceneFigures; or SimulationOptions::impact_speed) lasts
+/// fewer than 15 steps for some pair type. Why this speed: the drum wall moves particles at no
+/// more than its shell speed ω D/2, and in the rolling and cascading regimes the drums run in,
+/// particles slide down the free surface in a dense layer instead of falling over the diameter,
+/// so their impacts stay below about 1 m/s at laboratory sizes; a free fall over D
+/// (√(2|g|D), cataracting) is the exception, not the reference. The check is insensitive to the
+/// choice: t_c ∝ v^{−1/5}, so twice the speed costs 13 % of the steps per contact.
 ///
 /// Ledger (schema::LedgerRecord, DESIGN §5): drive_work = Δ(kinetic + rotational +
 /// gravitational + elastic) + dissipated, to the contact model's elastic residual (O(Δt²)).
@@ -60,8 +65,8 @@ struct SimulationOptions {
     /// construction. Results are reproducible for a fixed thread count.
     int threads = 1;
     /// Evaluate the touching pairs ContactBatch::kLanes at a time in SIMD lanes
-    /// (contact_batch.hpp); false: one by one through ContactModel (the oracle; also what the
-    /// constant-torque rolling model always uses). The same physics to rounding.
+    /// (contact_batch.hpp); false: one by one through ContactModel::evaluate (the oracle). The
+    /// same law (contact_model.hpp), the same physics to rounding.
     bool pair_batches = true;
     /// Split the pair list and the particles among the threads in proportion to their measured
     /// speeds, re-chosen at every neighbour rebuild (thread_range.hpp rebalanced_shares):
@@ -265,8 +270,14 @@ private:
                                                    ForceAccount& a);
     [[gnu::always_inline]] inline void
     process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c, double dt, ForceAccount& a);
-    // Inlined into process_pair/process_wall (simulation_step.cpp, the only callers) so that
-    // the contact model's result stays in registers instead of being stored for the call.
+    /// The follow-up of one evaluated contact, pair (j) or wall (kWall): forces, overlap
+    /// check, account() (simulation_step.cpp).
+    template <bool kWall>
+    [[gnu::always_inline]] inline void
+    apply_contact(std::uint32_t i, std::uint32_t j, const ContactForce& f, const Vec3& normal,
+                  double overlap, std::uint8_t pair, ContactEpisode& episode, ForceAccount& a);
+    // Inlined into apply_contact (simulation_step.cpp, the only caller) so that the contact
+    // model's result stays in registers instead of being stored for the call.
     [[gnu::always_inline]] inline void account(ContactEpisode& episode, const ContactForce& f,
                                                const Vec3& point, std::uint8_t pair,
                                                schema::EventIds ids, ForceAccount& a) const;
