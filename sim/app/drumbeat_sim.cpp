@@ -36,8 +36,8 @@ struct Options {
     std::vector<std::string> overrides;
     std::optional<double> impact_speed;
     bool check = false;
-    unsigned sort_every = 20;
-    int threads = 0;
+    unsigned sort_every = drumbeat::sim::SimulationOptions{}.sort_every_rebuilds;
+    int threads = drumbeat::sim::SimulationOptions{}.threads;
     std::string balance = "fixed";
     bool allow_remote = false;
 };
@@ -98,8 +98,10 @@ int main(int argc, char** argv) {
                    "impact speed for --check contact figures (m/s; default max(wD/2, 1))");
     app.add_flag("--check", o.check, "validate the scene, print derived figures, exit");
     app.add_option("--sort-every", o.sort_every,
-                   "re-sort the particles in space every N neighbour-list rebuilds for memory "
-                   "locality (default 20; 0 = never; results agree to round-off)");
+                   fmt::format("re-sort the particles in space every N neighbour-list rebuilds "
+                               "for memory locality (default {}; 0 = never; results agree to "
+                               "round-off)",
+                               drumbeat::sim::SimulationOptions{}.sort_every_rebuilds));
     app.add_option("--threads", o.threads,
                    "OpenMP threads of the step (default: OMP_NUM_THREADS, else every core; "
                    "a run is reproducible for a fixed thread count)")

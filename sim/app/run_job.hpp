@@ -5,6 +5,7 @@
 /// summary. Returns the process exit code (0 done, 3 stopped by the stability guard, 1 stopped
 /// by a signal); bad input throws ConfigError/IoError (exit code 2 in main).
 #include "drumbeat/schema/scene.hpp"
+#include "drumbeat/sim/simulation.hpp"
 
 #include <string>
 #include <vector>
@@ -16,10 +17,12 @@ struct RunOptions {
     std::string out;                  ///< HDF5 run file; empty = none
     std::vector<std::string> streams; ///< stream endpoint specs
     bool progress = true;             ///< progress line on stderr when it is a terminal
-    unsigned sort_every = 20;         ///< spatial re-sort every N neighbour rebuilds (0 = off)
-    int threads = 0;                  ///< OpenMP threads of the step; 0 = omp_get_max_threads()
-    bool balance_by_time = false;     ///< SimulationOptions::balance_by_time (--balance time)
-    bool allow_remote = false;        ///< --allow-remote: a pub: stream may bind beyond loopback
+    /// spatial re-sort every N neighbour rebuilds (0 = off); the library's default
+    unsigned sort_every = SimulationOptions{}.sort_every_rebuilds;
+    /// OpenMP threads of the step; 0 = omp_get_max_threads(); the library's default
+    int threads = SimulationOptions{}.threads;
+    bool balance_by_time = false; ///< SimulationOptions::balance_by_time (--balance time)
+    bool allow_remote = false;    ///< --allow-remote: a pub: stream may bind beyond loopback
 };
 
 int run_job(const RunOptions& options, const schema::Scene& scene);

@@ -8,7 +8,9 @@
 #   --wait-quiet S     first wait, polling every 60 s for up to S seconds, until the 1-minute load
 #                      average is below LOAD_MAX (default 1.5); measures anyway after S seconds
 #   --runs K           sim_bench processes to run (each prints R repeats per sink; default 1)
-# env: STEPS (2000), REPEATS (3), SETTLE (0.1 s), WARMUP (500), BED (a data file from an earlier
+# env: THREADS (1) and SORT_EVERY (0): the benchmark's one-core bed without re-sorting (sim_bench
+#      itself defaults to the library's, as drumbeat-sim: every core, re-sort every 20 rebuilds),
+#      STEPS (2000), REPEATS (3), SETTLE (0.1 s), WARMUP (500), BED (a data file from an earlier
 #      sim_bench --write-data: start from it instead of filling and settling), and run_peers.sh's
 #      PEER_STEPS (3000) and PEER_SETTLE (1000): run_peers.sh's STEPS and SETTLE (in steps), plus its
 #      other variables (REPEATS is shared).
@@ -54,7 +56,8 @@ for k in $(seq 1 "$runs"); do
     data_opt=()
     [[ $k == 1 ]] && data_opt=(--write-data "$out/bed.data")
     [[ -n ${BED:-} ]] && data_opt+=(--read-data "$BED")
-    "$build/bin/sim_bench" --steps "${STEPS:-2000}" --repeats "${REPEATS:-3}" \
+    "$build/bin/sim_bench" --threads "${THREADS:-1}" --sort-every "${SORT_EVERY:-0}" \
+        --steps "${STEPS:-2000}" --repeats "${REPEATS:-3}" \
         --settle "${SETTLE:-$([[ -n ${BED:-} ]] && echo 0 || echo 0.1)}" --warmup "${WARMUP:-500}" "${data_opt[@]}" \
         --set "stiffness.shear_modulus=${BENCH_G:-1e8}" --set drum.spin_up=0 "${extra[@]}" |
         tee "$out/sim_bench.$k.txt"

@@ -71,9 +71,9 @@ struct Options {
     std::uint64_t warmup = 500;
     std::string sinks = "none,null,memory";
     std::string file_out = "/tmp/drumbeat-sim-bench.h5";
-    int threads = 1;
+    int threads = drumbeat::sim::SimulationOptions{}.threads; ///< 0: omp_get_max_threads()
     bool sort = false;
-    unsigned sort_every = 0;
+    unsigned sort_every = drumbeat::sim::SimulationOptions{}.sort_every_rebuilds;
     double skin = -1; ///< m; < 0: the engine's default (0.3 × the smallest radius)
     bool one_by_one = false;
     std::string balance = "fixed";
@@ -317,10 +317,13 @@ Sample time_repeat(Simulation& sim, std::uint64_t steps, drumbeat::recorder::Eve
 
 int run(const Options& o) {
     print_machine();
-    omp_set_num_threads(o.threads);
+    if (o.threads > 0) {
+        omp_set_num_threads(o.threads);
+    }
     fmt::print("threads    {} (the force loop splits the pair list and the walls; "
                "force_account.hpp), shares {}\n",
-               o.threads, o.balance == "time" ? "balanced by time" : "fixed");
+               o.threads > 0 ? o.threads : omp_get_max_threads(),
+               o.balance == "time" ? "balanced by time" : "fixed");
     fmt::print("pairs      {}\n", o.one_by_one ? "one by one (contact_model.hpp)"
                                                : "in SIMD batches (contact_batch.hpp)");
     const auto scene = drumbeat::schema::SceneLoader::load_file(o.scene, o.overrides);
@@ -486,7 +489,10 @@ int main(int argc, char** argv) {
     app.add_option("--warmup", o.warmup, "untimed steps of rotation before timing");
     app.add_option("--sink", o.sinks, "comma list of none|null|memory|file (none = events off)");
     app.add_option("--file-out", o.file_out, "run file of the `file` sink mode");
-    app.add_option("--threads", o.threads, "OpenMP threads")->check(CLI::PositiveNumber);
+    app.add_option("--threads", o.threads,
+                   "OpenMP threads (default: the library's, 0 = OMP_NUM_THREADS, else every "
+                   "core, as drumbeat-sim)")
+        ->check(CLI::NonNegativeNumber);
     app.add_option("--balance", o.balance, "threads' shares: fixed (default) or time")
         ->check(CLI::IsMember({"fixed", "time"}));
     app.add_flag(
@@ -494,8 +500,9 @@ int main(int argc, char** argv) {
         "Morton-sort the particles before adding them (with --sort-every 0: a sorted start "
         "that is never re-sorted)");
     app.add_option("--sort-every", o.sort_every,
-                   "re-sort spatially every N neighbour rebuilds, and once before the warm-up "
-                   "(drumbeat-sim: 20; default 0)");
+                   fmt::format("re-sort spatially every N neighbour rebuilds, and once before "
+                               "the warm-up (default: the library's, {}, as drumbeat-sim)",
+                               drumbeat::sim::SimulationOptions{}.sort_every_rebuilds));
     app.add_option("--skin", o.skin,
                    "Verlet skin (m; default: 0.3 x the smallest radius, as drumbeat-sim)")
         ->check(CLI::PositiveNumber);

@@ -57,13 +57,16 @@ struct SimulationOptions {
     double skin = -1;                    ///< m, Verlet skin; < 0: 0.3 × smallest radius
     double impact_speed = -1;            ///< m/s, v_ref for the steps-per-contact check; < 0: auto
     std::size_t event_batch_size = 4096;
+    // threads and sort_every_rebuilds: the one set of defaults of every run; drumbeat-sim
+    // (--threads, --sort-every) and sim_bench read theirs from here.
     /// Re-sort the particles in Morton order of their position (spatial_order.hpp) every this
     /// many neighbour-list rebuilds, for memory locality; 0 = never (particle i stays particle i).
     /// Frames, the run meta's particle table, events and messages always use particle ids.
-    unsigned sort_every_rebuilds = 0;
+    unsigned sort_every_rebuilds = 20;
     /// OpenMP threads of the step (force_account.hpp); 0 = omp_get_max_threads() at
-    /// construction. Results are reproducible for a fixed thread count.
-    int threads = 1;
+    /// construction (OMP_NUM_THREADS, else every core). Results are reproducible for a fixed
+    /// thread count.
+    int threads = 0;
     /// Evaluate the touching pairs ContactBatch::kLanes at a time in SIMD lanes
     /// (contact_batch.hpp); false: one by one through ContactModel::evaluate (the oracle). The
     /// same law (contact_model.hpp), the same physics to rounding.
