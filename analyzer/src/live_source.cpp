@@ -138,7 +138,7 @@ void LiveSource::check_events(const schema::EventBatch& batch) const {
         previous = e.time;
         for (const float v : {e.energy_normal, e.energy_tangential, e.energy_rolling}) {
             if (!(v >= part_floor && v <= std::numeric_limits<float>::max())) {
-                refuse(k, fmt::format("energy part {} J; allowed: finite, >= {} "
+                refuse(k, fmt::format("energy {} J of one mechanism; allowed: finite, >= {} "
                                       "(energy_floor.hpp: this run's floor)",
                                       v, part_floor));
             }
