@@ -5,6 +5,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
+#include "corrupt_runs.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
@@ -242,53 +243,9 @@ std::filesystem::path write_events_run(const std::string& name, int n) {
     return path;
 }
 
-/// Overwrites row `row` of the 1-D dataset `name` with `value` (memory type `type`).
-template <typename T>
-void poke(const std::filesystem::path& path, const char* name, hsize_t row, T value, hid_t type) {
-    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    REQUIRE(file >= 0);
-    const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
-    REQUIRE(d >= 0);
-    const hid_t space = H5Dget_space(d);
-    const hsize_t one = 1;
-    REQUIRE(H5Sselect_hyperslab(space, H5S_SELECT_SET, &row, nullptr, &one, nullptr) >= 0);
-    const hid_t mem = H5Screate_simple(1, &one, nullptr);
-    REQUIRE(H5Dwrite(d, type, mem, space, H5P_DEFAULT, &value) >= 0);
-    H5Sclose(mem);
-    H5Sclose(space);
-    H5Dclose(d);
-    REQUIRE(H5Fclose(file) >= 0);
-}
-
-/// Cuts the dataset `name` to `rows` rows.
-void cut(const std::filesystem::path& path, const char* name, hsize_t rows) {
-    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    REQUIRE(file >= 0);
-    const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
-    REQUIRE(d >= 0);
-    const hid_t s = H5Dget_space(d);
-    hsize_t dims[3] = {0, 0, 0};
-    REQUIRE(H5Sget_simple_extent_dims(s, dims, nullptr) >= 1);
-    H5Sclose(s);
-    dims[0] = rows;
-    REQUIRE(H5Dset_extent(d, dims) >= 0);
-    H5Dclose(d);
-    REQUIRE(H5Fclose(file) >= 0);
-}
-
-/// Rewrites the scalar /meta attribute `name` (memory type `type`).
-template <typename T>
-void set_meta(const std::filesystem::path& path, const char* name, T value, hid_t type) {
-    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    REQUIRE(file >= 0);
-    const hid_t meta = H5Gopen2(file, "/meta", H5P_DEFAULT);
-    const hid_t attr = H5Aopen(meta, name, H5P_DEFAULT);
-    REQUIRE(attr >= 0);
-    REQUIRE(H5Awrite(attr, type, &value) >= 0);
-    H5Aclose(attr);
-    H5Gclose(meta);
-    REQUIRE(H5Fclose(file) >= 0);
-}
+using drumbeat::test::cut;
+using drumbeat::test::poke;
+using drumbeat::test::set_meta;
 
 /// Reads the whole run by each path the analyzer uses (records, batches of records, column
 /// batches); each must throw. Returns the first error's text.
