@@ -218,8 +218,7 @@ RunFileReader RunFileReader::open(const std::filesystem::path& path) {
                           "H5Fopen (open run file)", fmt::format("file {}", impl->path));
     impl->meta = h5_read_meta(impl->file.get(), impl->path);
     impl->check_meta();
-    impl->checks = EventRowChecks(impl->path, impl->meta.pairs.size(),
-                                  energy_floors(impl->meta));
+    impl->checks = EventRowChecks(impl->path, impl->meta.pairs.size(), energy_floors(impl->meta));
     {
         const std::string w = impl->where(L::kMeta);
         const H5Handle g = H5Handle::group(H5Gopen2(impl->file.get(), L::kMeta, H5P_DEFAULT), w);

@@ -4,7 +4,6 @@
 #include "drumbeat/schema/run_meta.hpp"
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <limits>
 #include <numbers>

@@ -1,11 +1,11 @@
 // Run file refusals: foreign schema versions (the attribute rewritten with the raw HDF5 C API),
 // missing and non-HDF5 files, time-order and id violations, unwritable paths. Each error must be
 // of the documented type and name the file (and the version where one is involved).
+#include "corrupt_runs.hpp"
 #include "drumbeat/schema/energy_floor.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
-#include "corrupt_runs.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>

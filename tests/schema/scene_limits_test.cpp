@@ -64,7 +64,8 @@ std::string file_text(const std::filesystem::path& path) {
 
 } // namespace
 
-TEST_CASE("scene --set: an index past every integer range is one ConfigError at the key", "[unit]") {
+TEST_CASE("scene --set: an index past every integer range is one ConfigError at the key",
+          "[unit]") {
     const auto e = set_error("species.99999999999999999999.diameter=1");
     CHECK(e.pointer() == "/species/99999999999999999999");
     CHECK_THAT(e.what(), Catch::Contains("--set species.99999999999999999999.diameter") &&
