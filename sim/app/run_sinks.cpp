@@ -11,24 +11,33 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
+#include <unistd.h>
 
 namespace drumbeat::sim::app {
 
 namespace {
 
 /// Fails at once (IoError naming the path) when `path` cannot be created or written, so that a
-/// bad --out is reported before the drum is filled and settled. Leaves no file behind.
+/// bad --out is reported before the drum is filled and settled. Touches nothing: a file that
+/// appeared at --out and vanished again would read, to a watcher or after a kill, as a lost run.
 void check_writable(const std::filesystem::path& path) {
+    namespace fs = std::filesystem;
+    const auto fail = [&](const std::string& why) {
+        throw IoError(fmt::format("cannot write the run file {}: {}", path.string(), why));
+    };
     std::error_code ec;
-    const bool existed = std::filesystem::exists(path, ec);
-    std::FILE* f = std::fopen(path.c_str(), "ab");
-    if (f == nullptr) {
-        throw IoError(
-            fmt::format("cannot write the run file {}: {}", path.string(), std::strerror(errno)));
+    if (fs::is_directory(path, ec)) {
+        fail("it is a directory");
     }
-    std::fclose(f);
-    if (!existed) {
-        std::filesystem::remove(path, ec);
+    if (fs::exists(path, ec)) {
+        if (::access(path.c_str(), W_OK) != 0) {
+            fail(std::strerror(errno));
+        }
+        return;
+    }
+    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    if (::access(dir.c_str(), W_OK | X_OK) != 0) {
+        fail(fmt::format("{} ({})", std::strerror(errno), dir.string()));
     }
 }
 
