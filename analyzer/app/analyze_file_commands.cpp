@@ -1,4 +1,4 @@
-/// drumbeat-analyze info, rrte and compare (DESIGN §7, docs/ANALYZER_CLI.md).
+/// drumbeat-analyze info, rrte and compare (docs/DESIGN.md §7, docs/ANALYZER_CLI.md).
 #include "analyze_options.hpp"
 #include "commands.hpp"
 #include "drumbeat/analyzer/output_file.hpp"

@@ -1,4 +1,4 @@
-/// drumbeat-analyze si, lacey and timeseries: analyses of the frames (DESIGN §6–§7).
+/// drumbeat-analyze si, lacey and timeseries: analyses of the frames (docs/DESIGN.md §6–§7).
 #include "analyze_options.hpp"
 #include "commands.hpp"
 #include "drumbeat/analyzer/acnn_index.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 /// @file analyze_options.hpp
 /// Shared pieces of the drumbeat-analyze file subcommands: binding the common options of
-/// DESIGN §7 to a CLI11 subcommand, writing the output, warnings.
+/// docs/DESIGN.md §7 to a CLI11 subcommand, writing the output, warnings.
 #include "drumbeat/analyzer/analysis_request.hpp"
 #include "drumbeat/analyzer/file_source.hpp"
 #include "drumbeat/analyzer/grid.hpp"

@@ -1,5 +1,5 @@
 /// drumbeat-analyze spectrum: energy histograms with log bins chosen at analysis time, per pair
-/// type and window, and the paper's Monte Carlo estimator as an option (DESIGN §6).
+/// type and window, and the paper's Monte Carlo estimator as an option (docs/DESIGN.md §6).
 #include "analyze_options.hpp"
 #include "commands.hpp"
 #include "drumbeat/analyzer/energy_spectrum.hpp"

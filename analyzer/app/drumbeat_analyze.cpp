@@ -1,6 +1,6 @@
 /// drumbeat-analyze info|rrte|si|lacey|spectrum|timeseries|compare RUN.h5 [options]
 /// drumbeat-analyze live --connect ENDPOINT [options]; serve --bind ENDPOINT --data-dir DIR
-/// (DESIGN §7, docs/ANALYZER_CLI.md).
+/// (docs/DESIGN.md §7, docs/ANALYZER_CLI.md).
 /// Exit codes: 0 success; 2 bad input — options, missing or non-HDF5 files, files of another
 /// schema version, corrupt files, windows outside the run, unknown pair names, outputs that
 /// cannot be written — with one line "drumbeat-analyze: error: …" on stderr; 1 anything else

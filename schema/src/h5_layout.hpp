@@ -1,6 +1,6 @@
 #pragma once
 /// @file h5_layout.hpp
-/// Names of the run-file layout, schema v1 (DESIGN §3, §7; docs/HDF5_LAYOUT.md). Shared by
+/// Names of the run-file layout, schema v1 (docs/DESIGN.md §3, §7; docs/HDF5_LAYOUT.md). Shared by
 /// RunFileWriter and RunFileReader so the two cannot drift apart.
 namespace drumbeat::schema::h5_layout {
 

@@ -1,5 +1,5 @@
 /// drumbeat-sim SCENE.json [--out RUN.h5] [--stream ENDPOINT] [--duration S] [--set KEY=VALUE]...
-///              [--check]                                                       (DESIGN §7)
+///              [--check]                                                       (docs/DESIGN.md §7)
 /// --check loads the scene (with overrides), prints the derived figures and exits 0.
 /// Without --check it fills and settles the drum, rotates it for the duration and writes the run
 /// to the sinks (run_job.hpp).

@@ -1,7 +1,7 @@
 #pragma once
 // WallContactLaw: the contact law of contact_model.hpp for the wall contacts, as a scalar Vec3
 // evaluation with branches (the equations, units and energy account of that header, and the
-// physics-spec sections of hertz_normal.hpp, mindlin_tangential.hpp and rolling_friction.hpp).
+// docs/PHYSICS.md sections of hertz_normal.hpp, mindlin_tangential.hpp and rolling_friction.hpp).
 //
 // Why a second text of the law: ContactModel::law<ScalarLane> gives the same physics, but GCC
 // vectorises (SLP) and contracts into FMA a branch-free scalar body differently from this

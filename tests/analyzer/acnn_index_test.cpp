@@ -1,4 +1,4 @@
-// ACNN segregation index (physics-spec §7): random labels -> ~0, ideal end/centre bands -> 1,
+// ACNN segregation index (docs/PHYSICS.md §7): random labels -> ~0, ideal end/centre bands -> 1,
 // mirror z -> L − z leaves SI unchanged, scaling all counts leaves SI unchanged.
 // Drum D = 0.2 m, L = 0.4 m; grid N = 10 -> N' = 20 slabs. 600 media (r = 5 mm) and
 // 1200 abrasive (r = 2.5 mm) at uniform random positions in the cylinder (seeded here).

@@ -85,7 +85,7 @@ double e_cells(const std::function<bool(Cell)>& in) {
 
 } // namespace
 
-TEST_CASE("CLI rrte prints the DESIGN §7 JSON with the known numbers", "[integration]") {
+TEST_CASE("CLI rrte prints the docs/DESIGN.md §7 JSON with the known numbers", "[integration]") {
     const auto j = json_of("rrte " + known() + " --grid 20 --window 0.2:0.6 --normalize none");
     CHECK(j["grid"]["n"] == 20);
     CHECK(j["grid"]["axial"] == 10);

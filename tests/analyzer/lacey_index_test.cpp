@@ -1,4 +1,4 @@
-// Lacey index on hand-computed 2-cell cases (physics-spec §6).
+// Lacey index on hand-computed 2-cell cases (docs/PHYSICS.md §6).
 // Drum D = 1, L = 1, grid 1x1x2: cell A = z < 0.5, cell B = z >= 0.5.
 // Media r = 2 r_a, so one media particle is 8 abrasive volumes (unit v_a below).
 //   A: 2 media + 4 abrasive -> V = 20, x = 16/20 = 0.8, n = 6

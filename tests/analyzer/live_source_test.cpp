@@ -1,4 +1,4 @@
-// Live source vs file replay on the same synthetic run (DESIGN §6: identical numbers).
+// Live source vs file replay on the same synthetic run (docs/DESIGN.md §6: identical numbers).
 //
 // Run: D = 1 m, L = 2 m, species abrasive (0) and media (1); pair 1 = abrasive-media.
 // Events: 5000 at times k·4e-4 s (k = 0…4999, so t ∈ [0, 2)), then 7 more at exactly t = 2.0

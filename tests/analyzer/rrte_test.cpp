@@ -1,4 +1,4 @@
-// RRTE normalisations against hand-computed numbers (DESIGN §6).
+// RRTE normalisations against hand-computed numbers (docs/DESIGN.md §6).
 //
 // Drum D = 1 m, L = 1 m, grid 2x2x2 (cells 0.5 m). Cells used (i, j, k):
 //   A = (0,0,0)  B = (1,1,1)  C = (1,0,0)  Z = (0,0,1)
@@ -164,7 +164,7 @@ TEST_CASE("RRTE with no frames in the window: region and frames are undefined, n
     CHECK_FALSE(frames.radial[0][0].has_value());
 }
 
-TEST_CASE("RRTE JSON carries the DESIGN §7 fields with null where undefined", "[unit]") {
+TEST_CASE("RRTE JSON carries the docs/DESIGN.md §7 fields with null where undefined", "[unit]") {
     const auto k = make_case();
     const auto j = to_json(run(k, "media-abrasive", {}));
     CHECK(j.at("grid").at("n") == 2);

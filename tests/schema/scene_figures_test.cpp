@@ -1,4 +1,4 @@
-// SceneFigures against the numbers of physics-spec §1 and §3 (computed there independently,
+// SceneFigures against the numbers of docs/PHYSICS.md §1 and §3 (computed there independently,
 // printed to 3–4 significant figures: tolerance 0.5 % unless stated).
 #include "drumbeat/schema/pair_table.hpp"
 #include "drumbeat/schema/scene_figures.hpp"
@@ -36,14 +36,14 @@ const PairFigures& pair_named(const SceneFigures& f, const std::string& name) {
 
 } // namespace
 
-TEST_CASE("Rayleigh time matches physics-spec §1 (R = 3 mm, rho 2500, nu 0.25)", "[unit]") {
+TEST_CASE("Rayleigh time matches docs/PHYSICS.md §1 (R = 3 mm, rho 2500, nu 0.25)", "[unit]") {
     CHECK(SceneFigures::rayleigh_time(0.003, 2500, 22e9, 0.25) == Approx(3.46e-6).epsilon(kTol));
     CHECK(SceneFigures::rayleigh_time(0.003, 2500, 1e9, 0.25) == Approx(16.2e-6).epsilon(kTol));
     CHECK(SceneFigures::rayleigh_time(0.003, 2500, 1e8, 0.25) == Approx(51.4e-6).epsilon(kTol));
     CHECK(SceneFigures::rayleigh_time(0.003, 2500, 1e7, 0.25) == Approx(162e-6).epsilon(kTol));
 }
 
-TEST_CASE("Restitution beta matches physics-spec §8.1", "[unit]") {
+TEST_CASE("Restitution beta matches docs/PHYSICS.md §8.1", "[unit]") {
     // printed to 4 decimals: absolute tolerance 6e-5
     CHECK(SceneFigures::beta(0.91) == Approx(-0.0300).margin(6e-5));
     CHECK(SceneFigures::beta(0.727) == Approx(-0.1010).margin(6e-5));
@@ -74,7 +74,7 @@ TEST_CASE("Paper counts and masses (F read as bulk bed, packing 0.60)", "[unit]"
     CHECK(f.species()[1].mass == Approx(2.262e-3).epsilon(kTol));
 }
 
-TEST_CASE("Hertz figures at true stiffness, 1 m/s (physics-spec §1, §3)", "[unit]") {
+TEST_CASE("Hertz figures at true stiffness, 1 m/s (docs/PHYSICS.md §1, §3)", "[unit]") {
     // the paper scene with the stiffness scale removed
     const SceneFigures f(paper("paper-F10-n40", {"stiffness.shear_modulus=22e9"}), 1.0);
     CHECK(f.stiffness_scale() == Approx(1.0));
@@ -115,7 +115,7 @@ TEST_CASE("Hertz figures at true stiffness, 1 m/s (physics-spec §1, §3)", "[un
 }
 
 TEST_CASE("Softened paper scene: 100 MPa step, steps and the steps-per-contact warning", "[unit]") {
-    // physics-spec's table is for G = 1e8 (the scene now uses 3e8, docs/STUDY.md).
+    // docs/PHYSICS.md table is for G = 1e8 (the scene now uses 3e8, docs/STUDY.md).
     const SceneFigures f(paper("paper-F10-n40", {"stiffness.shear_modulus=1e8"}));
     CHECK(f.true_shear_modulus() == 22e9);
     CHECK(f.used_shear_modulus() == Approx(1e8));
@@ -131,7 +131,7 @@ TEST_CASE("Softened paper scene: 100 MPa step, steps and the steps-per-contact w
     CHECK_THAT(f.warnings()[0], Catch::Contains("abrasive-abrasive") && Catch::Contains("< 15"));
 }
 
-TEST_CASE("Drum figures: shell speed, Froude number, critical speed (physics-spec §1)", "[unit]") {
+TEST_CASE("Drum figures: shell speed, Froude number, critical speed (docs/PHYSICS.md §1)", "[unit]") {
     const SceneFigures f40(paper("paper-F10-n40"));
     CHECK(f40.froude() == Approx(0.36).epsilon(0.01));
     CHECK(f40.critical_rpm() == Approx(67.9).epsilon(kTol));
@@ -142,7 +142,7 @@ TEST_CASE("Drum figures: shell speed, Froude number, critical speed (physics-spe
     CHECK(fv.impact_speed() == 2.0);
 }
 
-TEST_CASE("Too soft: 10 MPa at 2 m/s overlaps about 17 % of R* (physics-spec §1)", "[unit]") {
+TEST_CASE("Too soft: 10 MPa at 2 m/s overlaps about 17 % of R* (docs/PHYSICS.md §1)", "[unit]") {
     const SceneFigures f(paper("paper-F10-n40", {"stiffness.shear_modulus=1e7"}), 2.0);
     const auto& p = pair_named(f, "abrasive-abrasive");
     CHECK(p.peak_overlap / p.r_star == Approx(0.17).epsilon(0.03)); // "≈ 17 %"

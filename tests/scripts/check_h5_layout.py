@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Checks a drumbeat run file against the schema v1 layout (DESIGN §7, docs/HDF5_LAYOUT.md) with
+"""Checks a drumbeat run file against the schema v1 layout (docs/DESIGN.md §7, docs/HDF5_LAYOUT.md) with
 h5py only: every name exists with its dtype and shape, the columns agree with the event count,
 /events/energy is the float32 sum of its parts, time is sorted and the time index is consistent.
 

@@ -1,4 +1,4 @@
-// Unit tests of the contact models against the physics-spec numbers and hand-evaluated formulas.
+// Unit tests of the contact models against the docs/PHYSICS.md numbers and hand-evaluated formulas.
 #include "../../sim/src/wall_contact_law.hpp" // the engine's private wall text of the law
 #include "drumbeat/sim/contact_model.hpp"
 #include "drumbeat/sim/contact_properties.hpp"
@@ -23,7 +23,7 @@ ElasticBody glass(double diameter) {
 
 } // namespace
 
-TEST_CASE("equivalent properties match physics-spec §1 derived figures", "[unit]") {
+TEST_CASE("equivalent properties match docs/PHYSICS.md §1 derived figures", "[unit]") {
     const auto pp = PairProperties::particles(glass(0.006), glass(0.012), 0.8185, 0.435, 0.01);
     const auto pw = PairProperties::particle_wall(glass(0.012), 3e9, 0.35, 0.722, 0.5, 0.055);
     CHECK(pp.e_star == Approx(29.33e9).epsilon(1e-3));
@@ -35,7 +35,7 @@ TEST_CASE("equivalent properties match physics-spec §1 derived figures", "[unit
     CHECK(pw.r_star == Approx(0.006).epsilon(1e-12));
     CHECK(pw.m_star == Approx(2.262e-3).epsilon(1e-3));
     CHECK(pw.wall);
-    // β of physics-spec §8 item 1.
+    // β of docs/PHYSICS.md §8 item 1.
     CHECK(damping_beta(0.91) == Approx(-0.0300).margin(5e-5));
     CHECK(damping_beta(0.727) == Approx(-0.1010).margin(5e-5));
     CHECK(damping_beta(0.8185) == Approx(-0.0636).margin(5e-5));
@@ -43,7 +43,7 @@ TEST_CASE("equivalent properties match physics-spec §1 derived figures", "[unit
     CHECK_THROWS(damping_beta(0.0));
 }
 
-TEST_CASE("Rayleigh time and Hertz figures match physics-spec tables", "[unit]") {
+TEST_CASE("Rayleigh time and Hertz figures match PHYSICS.md tables", "[unit]") {
     CHECK(rayleigh_time(0.003, 2500, 22e9, 0.25) == Approx(3.46e-6).epsilon(2e-3));
     CHECK(rayleigh_time(0.003, 2500, 1e8, 0.25) == Approx(51.4e-6).epsilon(2e-3));
     const auto p66 = PairProperties::particles(glass(0.006), glass(0.006), 1, 0, 0);
@@ -62,7 +62,7 @@ TEST_CASE("normal force: Hertz plus EDEM damping, tension allowed or clamped", "
     g.normal = Vec3::UnitX();
     g.overlap = delta;
     g.velocity_2 = Vec3(v_sep, 0, 0);
-    // Hand formulas, physics-spec §2.2.
+    // Hand formulas, docs/PHYSICS.md §2.2.
     const double e_star = p.e_star;
     const double f_el = 4.0 / 3.0 * e_star * std::sqrt(p.r_star) * std::pow(delta, 1.5);
     const double s_n = 2.0 * e_star * std::sqrt(p.r_star * delta);

@@ -1,4 +1,4 @@
-// Drum filling: geometry, overlaps, counts, reproducibility, mixing (DESIGN §4 "Filling").
+// Drum filling: geometry, overlaps, counts, reproducibility, mixing (docs/DESIGN.md §4 "Filling").
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/drum_filler.hpp"
 

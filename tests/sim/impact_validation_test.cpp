@@ -1,4 +1,4 @@
-// Binary impacts against the analytic Hertz results (physics-spec §3).
+// Binary impacts against the analytic Hertz results (docs/PHYSICS.md §3).
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/sim/contact_properties.hpp"
 #include "drumbeat/sim/simulation.hpp"
@@ -82,7 +82,7 @@ TEST_CASE("elastic head-on Hertz impact: peak overlap, contact time, e = 1", "[v
     sim::Simulation s(scene);
     const double v0 = 1.0;
     const auto imp = head_on(s, scene, 0, 0, v0);
-    // Analytic (physics-spec §3), from properties computed here.
+    // Analytic (docs/PHYSICS.md §3), from properties computed here.
     const double m_star = 0.5 * test::sphere_mass(0.006);
     const double r_star = 0.0015;
     const double e_star = 1.0 / (2.0 * (1 - 0.0625) / (2 * 22e9 * 1.25));

@@ -1,6 +1,6 @@
 #pragma once
 /// Scenes built in code for the sim tests (the JSON loader is tested elsewhere): the paper's
-/// materials (physics-spec §1) — glass beads of 6 mm ("abrasive", species 0) and 12 mm ("media",
+/// materials (docs/PHYSICS.md §1) — glass beads of 6 mm ("abrasive", species 0) and 12 mm ("media",
 /// species 1), acrylic drum — with helpers to change one interaction or the stiffness.
 #include "drumbeat/schema/pair_table.hpp"
 #include "drumbeat/schema/scene.hpp"
@@ -28,7 +28,7 @@ inline void set_interaction(schema::Scene& s, int a, int b, double e, double mu_
     s.interactions.push_back({a, b, e, mu_s, mu_r});
 }
 
-/// The paper's two species and interactions (physics-spec §1, §8 item 1) in a drum of the given
+/// The paper's two species and interactions (docs/PHYSICS.md §1, §8 item 1) in a drum of the given
 /// size and speed; gravity (0, −9.81, 0); true stiffness unless `shear_modulus` > 0.
 inline schema::Scene paper_scene(double diameter = 0.4, double length = 0.4, double rpm = 0.0,
                                  double shear_modulus = 0.0) {

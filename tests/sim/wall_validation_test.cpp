@@ -1,5 +1,5 @@
 // A sphere on the flat low end cap (z = 0) of a wide drum at rest, gravity along −z: the cap is
-// exactly flat, so the plane results of physics-spec §2.4 and §3 apply without a curvature
+// exactly flat, so the plane results of docs/PHYSICS.md §2.4 and §3 apply without a curvature
 // correction (the inner cylinder would be concave, 1/R* = 1/R − 1/R_drum).
 #include "drumbeat/sim/simulation.hpp"
 #include "scene_builders.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 /// @file acnn_index.hpp
 /// Axial segregation index SI(t) from frames: the ACNN of Huang et al. (2021) as reconstructed
-/// in physics-spec §7, oriented 1 = segregated, 0 = mixed (see docs/ANALYSIS.md).
+/// in docs/PHYSICS.md §7, oriented 1 = segregated, 0 = mixed (see docs/ANALYSIS.md).
 ///
 /// R1 (default, slab-weighted axial-centre distance). Slabs k = 0…N'−1 of the grid's z layers,
 /// centres z_k, z_c = L/2, d_k = |z_k − z_c|; V_Xk = volume of species X (media M, abrasive A)

@@ -1,6 +1,6 @@
 #pragma once
 /// @file analysis_request.hpp
-/// The common analysis options of drumbeat-analyze (DESIGN §7), parsed and validated against a
+/// The common analysis options of drumbeat-analyze (docs/DESIGN.md §7), parsed and validated against a
 /// run: `--grid N` or `--grid NxNxN'` (repeatable; cylindrical with `--cylindrical`, then
 /// `NxMxN'` = rings × sectors × layers), `--window T0:T1` (repeatable, half-open [t0, t1)),
 /// `--pairs a-b,c-d|all`, `--normalize region|run|none`, `--time-norm duration|frames`,

@@ -2,7 +2,7 @@
 /// @file file_source.hpp
 /// File replay: feeds a run file's events and frames to the analyzer's accumulation code
 /// (RegionAccumulator, EnergySpectrum, MonteCarloEstimator, AcnnIndex, LaceyIndex) — the same
-/// functions the live source calls, so replay and live give identical numbers (DESIGN §6).
+/// functions the live source calls, so replay and live give identical numbers (docs/DESIGN.md §6).
 ///
 /// Reading is limited to what the analysis needs:
 ///   * events: only the columns asked for (default time + position + pair + total energy,

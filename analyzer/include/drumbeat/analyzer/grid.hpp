@@ -1,6 +1,6 @@
 #pragma once
 /// @file grid.hpp
-/// Regions of the drum for the analyzer (DESIGN §6, physics-spec §5).
+/// Regions of the drum for the analyzer (docs/DESIGN.md §6, docs/PHYSICS.md §5).
 ///
 /// Cartesian grid: N × N × N' cells over the drum's bounding box [−D/2, D/2]² × [0, L];
 /// index i along x (horizontal), j along y (vertical, up), k along z (the axis). Cell edge

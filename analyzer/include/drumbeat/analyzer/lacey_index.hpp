@@ -1,6 +1,6 @@
 #pragma once
 /// @file lacey_index.hpp
-/// Lacey mixing index from one frame on a Cartesian or cylindrical grid (physics-spec §6).
+/// Lacey mixing index from one frame on a Cartesian or cylindrical grid (docs/PHYSICS.md §6).
 ///
 /// Tracer = media; composition of cell c: x_c = V_Mc / V_c (volume fraction); n_c = particles
 /// (media + abrasive) with centre in c. Cells with n_c >= n_min are kept. For a section (the

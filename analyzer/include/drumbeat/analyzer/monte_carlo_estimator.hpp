@@ -1,6 +1,6 @@
 #pragma once
 /// @file monte_carlo_estimator.hpp
-/// The paper's Monte Carlo estimate of the regional total energy (physics-spec §5), as an
+/// The paper's Monte Carlo estimate of the regional total energy (docs/PHYSICS.md §5), as an
 /// option beside the exact sum.
 ///
 /// For region c with S_c selected events in the window, energies e_1…e_S: draw K samples

@@ -1,6 +1,6 @@
 #pragma once
 /// @file rrte.hpp
-/// Regional relative total energy (RRTE) maps, DESIGN §6 and physics-spec §5.
+/// Regional relative total energy (RRTE) maps, docs/DESIGN.md §6 and docs/PHYSICS.md §5.
 ///
 /// From the regional total energy E_ijz of a window [t0, t1) (RegionTotals::energy):
 ///   radial map  R_ij = Σ_z E_ijz / (N_obj(i, j) · T)
@@ -44,7 +44,7 @@ struct RrteOptions {
 
 using MapRows = std::vector<std::vector<std::optional<double>>>;
 
-/// Maps 1:1 onto the `rrte` JSON of DESIGN §7 (plus a few extra fields).
+/// Maps 1:1 onto the `rrte` JSON of docs/DESIGN.md §7 (plus a few extra fields).
 struct RrteResult {
     GridSpec grid;
     int n = 0;     ///< cells along i (and j for Cartesian)

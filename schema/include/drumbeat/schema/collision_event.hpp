@@ -1,6 +1,6 @@
 #pragma once
 /// @file collision_event.hpp
-/// The collision-event record (schema v1, DESIGN §3 and §7).
+/// The collision-event record (schema v1, docs/DESIGN.md §3 and §7).
 ///
 /// One record per contact episode (first touch to separation: kind `closed`) and, for contacts
 /// open longer than the scene's segment interval, one record per segment (kind `segment`) so that

@@ -1,6 +1,6 @@
 #pragma once
 /// @file ledger_record.hpp
-/// One row of the energy ledger (`/ledger/*`, one row per frame), DESIGN §5.
+/// One row of the energy ledger (`/ledger/*`, one row per frame), docs/DESIGN.md §5.
 /// All energies in J, cumulative since the start of the run (t = 0) except the state energies,
 /// which are the values at `time`. Torque in N·m about +z (the drum axis).
 ///

@@ -1,7 +1,7 @@
 #pragma once
 /// @file scene_figures.hpp
 /// SceneFigures: the numbers derived from a Scene that `drumbeat-sim --check` prints and the
-/// engine uses (physics-spec §1, §2.1, §2.6, §3). SI units.
+/// engine uses (docs/PHYSICS.md §1, §2.1, §2.6, §3). SI units.
 ///
 ///   Particle counts (random fill): bed = F·V_drum (V_drum = πD²L/4); solids = φ·bed; species s
 ///     gets solids·share_s, count_s = round(V_s / (π d_s³/6)). Explicit list: its counts.

@@ -6,7 +6,7 @@
 
 namespace drumbeat::schema {
 
-/// Version of the event record, HDF5 layout, wire protocol and scene format (DESIGN §3).
+/// Version of the event record, HDF5 layout, wire protocol and scene format (docs/DESIGN.md §3).
 inline constexpr std::uint32_t kSchemaVersion = 1;
 
 /// Software version string of this build (CMake project version).

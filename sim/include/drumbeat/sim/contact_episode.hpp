@@ -1,6 +1,6 @@
 #pragma once
 /// @file contact_episode.hpp
-/// Per-contact energy bookkeeping from first touch to separation (DESIGN §5, physics-spec §4),
+/// Per-contact energy bookkeeping from first touch to separation (docs/DESIGN.md §5, docs/PHYSICS.md §4),
 /// turned into schema::CollisionEvent records: `closed` at separation, `segment` every segment
 /// interval while the contact stays open.
 ///

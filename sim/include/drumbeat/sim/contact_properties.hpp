@@ -1,6 +1,6 @@
 #pragma once
 /// @file contact_properties.hpp
-/// Equivalent contact properties of one pair type (physics-spec §2.1), precomputed once per pair
+/// Equivalent contact properties of one pair type (docs/PHYSICS.md §2.1), precomputed once per pair
 /// type (species–species and species–wall, indexed like the run's schema::PairTable) so that the
 /// force loop does no divisions.
 ///
@@ -12,7 +12,7 @@
 ///   k_H  = (4/3) E* √R*                         N/m^{3/2}
 /// plus the interaction's restitution e, static friction μ_s and rolling friction μ_r.
 ///
-/// Derived time scales (physics-spec §2.6, §3):
+/// Derived time scales (docs/PHYSICS.md §2.6, §3):
 ///   Rayleigh time      T_R = π R √(ρ/G) / (0.1631 ν + 0.8766)                       s
 ///   Hertz contact time t_c = 2.8682 (m*² / (R* E*² v))^{1/5}   (elastic, approach speed v)
 ///   peak overlap       δ_max = (15 m* v² / (16 E* √R*))^{2/5}                      m

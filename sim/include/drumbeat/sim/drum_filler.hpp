@@ -1,9 +1,9 @@
 #pragma once
 /// @file drum_filler.hpp
-/// Initial filling of the drum (DESIGN §4 "Filling"): random, non-overlapping, well-mixed
+/// Initial filling of the drum (docs/DESIGN.md §4 "Filling"): random, non-overlapping, well-mixed
 /// placement of spheres of several species, which then settle under gravity.
 ///
-/// Geometry (DESIGN §7): drum of inner diameter D and length L, axis along +z from z = 0 to
+/// Geometry (docs/DESIGN.md §7): drum of inner diameter D and length L, axis along +z from z = 0 to
 /// z = L through x = y = 0, gravity −y. A sphere of diameter d with centre p is accepted when
 ///     √(p_x² + p_y²) <= D/2 − d/2 − c,   d/2 + c <= p_z <= L − d/2 − c,   p_y <= h,
 /// and for every sphere q already placed  |p − q| >= (d_p + d_q)/2 + c,

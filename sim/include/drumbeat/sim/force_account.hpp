@@ -1,6 +1,6 @@
 #pragma once
 /// @file force_account.hpp
-/// What one thread gathers during one force evaluation of Simulation (DESIGN §4 "Threads"):
+/// What one thread gathers during one force evaluation of Simulation (docs/DESIGN.md §4 "Threads"):
 /// its share of the contact forces and torques, the energy sums of its contacts, the events
 /// they closed or segmented, and the first stability failure it met.
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// @file hertz_normal.hpp
-/// Hertz normal contact with EDEM (Tsuji-form) damping (physics-spec §2.2).
+/// Hertz normal contact with EDEM (Tsuji-form) damping (docs/PHYSICS.md §2.2).
 ///
 ///   elastic force      F_n^e = k_H δ^{3/2},  k_H = (4/3) E* √R*                N
 ///   normal stiffness   S_n   = 2 E* √(R* δ)                                      N/m
@@ -9,7 +9,7 @@
 /// δ = overlap (m, > 0 in contact), v_n = n̂·v_rel (m/s, > 0 while separating). The force on the
 /// second body is (F_n^e + F_n^d) n̂. Tension (F_n < 0) is allowed while δ > 0 by default, which
 /// recovers the input restitution exactly for this damping form; `clamp_tension` clamps F_n ≥ 0
-/// (physics-spec §3 table: e is then biased up).
+/// (docs/PHYSICS.md §3 table: e is then biased up).
 ///
 /// force() is the form the contact law evaluates (contact_model.hpp, both lane types): the
 /// coefficients from s = √δ and q = δ^{1/4} and the per-pair constants k_H and cn_quarter

@@ -1,7 +1,7 @@
 #pragma once
 /// @file mindlin_tangential.hpp
-/// Mindlin "no-slip" tangential spring with damping and a Coulomb cap (physics-spec §2.3),
-/// LIGGGHTS behaviour (physics-spec §8 item 6):
+/// Mindlin "no-slip" tangential spring with damping and a Coulomb cap (docs/PHYSICS.md §2.3),
+/// LIGGGHTS behaviour (docs/PHYSICS.md §8 item 6):
 ///
 ///   history            ξ ← ξ − (ξ·n̂) n̂  (re-project onto the current tangent plane), ξ += v_t Δt m
 ///   stiffness          S_t = 8 G* √(R* δ)                                             N/m

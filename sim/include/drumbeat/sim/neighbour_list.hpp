@@ -1,6 +1,6 @@
 #pragma once
 /// @file neighbour_list.hpp
-/// Verlet (skin) neighbour list for spheres, built from a uniform cell grid (DESIGN §4
+/// Verlet (skin) neighbour list for spheres, built from a uniform cell grid (docs/DESIGN.md §4
 /// "Neighbours"; performance-notes §3 items 3–5).
 ///
 /// Definition. A pair (i, j), i < j, is in the list when

@@ -1,7 +1,7 @@
 #pragma once
 /// @file rolling_friction.hpp
-/// Rolling-friction torques (physics-spec §2.4), selected by schema::RollingModel. F_n is the
-/// elastic normal force k_H δ^{3/2} (N, LIGGGHTS choice, physics-spec §8 item 7); torques in N·m
+/// Rolling-friction torques (docs/PHYSICS.md §2.4), selected by schema::RollingModel. F_n is the
+/// elastic normal force k_H δ^{3/2} (N, LIGGGHTS choice, docs/PHYSICS.md §8 item 7); torques in N·m
 /// about each body's centre; ω in rad/s. x̂ = x/|x| (no torque when x = 0); (·)_⊥ = component
 /// perpendicular to n̂.
 ///

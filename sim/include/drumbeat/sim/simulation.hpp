@@ -1,6 +1,6 @@
 #pragma once
 /// @file simulation.hpp
-/// The DEM domain (DESIGN §4, §5): particle state (structure of arrays, double precision, an
+/// The DEM domain (docs/DESIGN.md §4, §5): particle state (structure of arrays, double precision, an
 /// original id per particle), the drum as analytic rotating walls, gravity, the pair candidates
 /// (NeighbourList, a Verlet list with skin), per-contact history aligned with the pair list and
 /// per particle for the three walls, the exact energy account, collision events and the ledger.
@@ -21,7 +21,7 @@
 /// (√(2|g|D), cataracting) is the exception, not the reference. The check is insensitive to the
 /// choice: t_c ∝ v^{−1/5}, so twice the speed costs 13 % of the steps per contact.
 ///
-/// Ledger (schema::LedgerRecord, DESIGN §5): drive_work = Δ(kinetic + rotational +
+/// Ledger (schema::LedgerRecord, docs/DESIGN.md §5): drive_work = Δ(kinetic + rotational +
 /// gravitational + elastic) + dissipated, to the contact model's elastic residual (O(Δt²)).
 ///
 /// Stability guard (StabilityError): non-finite state, kinetic energy above

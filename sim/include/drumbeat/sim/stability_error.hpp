@@ -1,6 +1,6 @@
 #pragma once
 /// @file stability_error.hpp
-/// Thrown by the stability guard when the integration has failed (DESIGN §4 "Stability"): a
+/// Thrown by the stability guard when the integration has failed (docs/DESIGN.md §4 "Stability"): a
 /// non-finite state, runaway kinetic energy, an overlap beyond the bound, or a particle outside
 /// the drum. The message says what, when (time, step), which particle (original id) and what to
 /// change. drumbeat-sim maps it to exit code 3.
