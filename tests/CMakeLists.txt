@@ -1,5 +1,5 @@
 # Test suites: one Catch2 executable per stage, tests/<stage>/*.cpp.
-# Tiers (reference/style-anchors.md §9), selected by Catch2 tag and registered as CTest labels:
+# Tiers (docs/ARCHITECTURE.md "Tests"), selected by Catch2 tag and registered as CTest labels:
 #   [unit]        under a second each          ctest -L unit
 #   [integration] seconds                      ctest -L integration
 #   [validation]  physics against analytic results, cheap enough for CI   ctest -L validation

@@ -1,7 +1,7 @@
 #pragma once
 /// @file neighbour_list.hpp
 /// Verlet (skin) neighbour list for spheres, built from a uniform cell grid (docs/DESIGN.md §4
-/// "Neighbours"; performance-notes §3 items 3–5).
+/// "Neighbours").
 ///
 /// Definition. A pair (i, j), i < j, is in the list when
 ///     |x_i − x_j|² < (r_i + r_j + s)²        (s = skin, m)
@@ -23,7 +23,7 @@
 /// Contact history. previous_index()[k] is, for pair k of the current list, the index of the same
 /// (i, j) in the list of the previous build (as pairs() returned it, see apply_permutation), or −1
 /// for a new pair. It is computed at build time by a merge of the two sorted lists (O(P)), so the
-/// force loop indexes per-pair history by k without any hash lookup (performance-notes §3 item 4).
+/// force loop indexes per-pair history by k without any hash lookup (docs/DESIGN.md §4).
 #include "drumbeat/sim/pair_ij.hpp"
 
 #include <Eigen/Core>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file spatial_order.hpp
-/// Spatial sorting of particles for memory locality (performance-notes §3 item 2; LAMMPS
+/// Spatial sorting of particles for memory locality (docs/DESIGN.md §4 "Neighbours"; LAMMPS
 /// `atom_modify sort`). Particles are ordered by the Morton (Z-order) key of their cell in a
 /// uniform grid of the given cell size laid over their bounding box; ties keep the old order.
 #include <Eigen/Core>
