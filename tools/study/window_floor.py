@@ -61,7 +61,8 @@ def run(name, overrides, runs_dir):
     print(f"window_floor: {name}: {' '.join(cmd[1:])}", flush=True)
     t0 = time.monotonic()
     p = subprocess.run(cmd, capture_output=True, text=True)
-    out = {"command": " ".join(cmd), "rc": p.returncode, "wall_s": time.monotonic() - t0,
+    out = {"command": " ".join(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c for c in cmd),
+           "rc": p.returncode, "wall_s": time.monotonic() - t0,
            "summary": summary_lines(p.stdout)}
     if p.returncode != 0:
         sys.exit(f"window_floor: {name} failed (rc {p.returncode}): {p.stderr.strip()[-400:]}")
