@@ -102,7 +102,7 @@ TEST_CASE("Hertz figures at true stiffness, 1 m/s (docs/PHYSICS.md §1, §3)", "
         CHECK(p.g_star == Approx(r.g_star).epsilon(kTol));
         CHECK(p.r_star == Approx(r.r_star).epsilon(1e-9));
         CHECK(p.m_star == Approx(r.m_star).epsilon(kTol));
-        // steps per contact from the spec's own t_c and dt
+        // steps per contact from the t_c and dt of docs/PHYSICS.md §1 and §3
         CHECK(p.steps_per_contact == Approx(r.tc / 0.866e-6).epsilon(0.01));
     }
     // 6-6 peak force (4/3) E* sqrt(R*) delta^1.5 = 26.3 N (§3)
@@ -115,7 +115,7 @@ TEST_CASE("Hertz figures at true stiffness, 1 m/s (docs/PHYSICS.md §1, §3)", "
 }
 
 TEST_CASE("Softened paper scene: 100 MPa step, steps and the steps-per-contact warning", "[unit]") {
-    // docs/PHYSICS.md table is for G = 1e8 (the scene now uses 3e8, docs/STUDY.md).
+    // The 100 MPa row of the docs/PHYSICS.md §1 table (the paper scenes run at 3e8, docs/STUDY.md).
     const SceneFigures f(paper("paper-F10-n40", {"stiffness.shear_modulus=1e8"}));
     CHECK(f.true_shear_modulus() == 22e9);
     CHECK(f.used_shear_modulus() == Approx(1e8));
