@@ -131,7 +131,8 @@ TEST_CASE("Softened paper scene: 100 MPa step, steps and the steps-per-contact w
     CHECK_THAT(f.warnings()[0], Catch::Contains("abrasive-abrasive") && Catch::Contains("< 15"));
 }
 
-TEST_CASE("Drum figures: shell speed, Froude number, critical speed (docs/PHYSICS.md §1)", "[unit]") {
+TEST_CASE("Drum figures: shell speed, Froude number, critical speed (docs/PHYSICS.md §1)",
+          "[unit]") {
     const SceneFigures f40(paper("paper-F10-n40"));
     CHECK(f40.froude() == Approx(0.36).epsilon(0.01));
     CHECK(f40.critical_rpm() == Approx(67.9).epsilon(kTol));

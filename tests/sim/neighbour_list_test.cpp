@@ -1,4 +1,5 @@
-// Neighbour list and spatial order against independent O(N²) oracles (docs/DESIGN.md §4 "Neighbours").
+// Neighbour list and spatial order against independent O(N²) oracles (docs/DESIGN.md §4
+// "Neighbours").
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
 #include "drumbeat/sim/spatial_order.hpp"

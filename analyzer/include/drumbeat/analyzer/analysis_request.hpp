@@ -1,7 +1,7 @@
 #pragma once
 /// @file analysis_request.hpp
-/// The common analysis options of drumbeat-analyze (docs/DESIGN.md §7), parsed and validated against a
-/// run: `--grid N` or `--grid NxNxN'` (repeatable; cylindrical with `--cylindrical`, then
+/// The common analysis options of drumbeat-analyze (docs/DESIGN.md §7), parsed and validated
+/// against a run: `--grid N` or `--grid NxNxN'` (repeatable; cylindrical with `--cylindrical`, then
 /// `NxMxN'` = rings × sectors × layers), `--window T0:T1` (repeatable, half-open [t0, t1)),
 /// `--pairs a-b,c-d|all`, `--normalize region|run|none`, `--time-norm duration|frames`,
 /// `--min-particles X`, `--format json|csv|h5`, `--out FILE`.

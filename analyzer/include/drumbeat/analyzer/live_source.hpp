@@ -1,8 +1,8 @@
 #pragma once
 /// @file live_source.hpp
-/// Live analysis of a run as it streams (`drumbeat-analyze live`, docs/DESIGN.md §6): decoded stream
-/// messages (docs/STREAM_PROTOCOL.md) go into the SAME RegionAccumulator that file replay uses,
-/// so the final maps equal those of a replay of the recorded log, number for number.
+/// Live analysis of a run as it streams (`drumbeat-analyze live`, docs/DESIGN.md §6): decoded
+/// stream messages (docs/STREAM_PROTOCOL.md) go into the SAME RegionAccumulator that file replay
+/// uses, so the final maps equal those of a replay of the recorded log, number for number.
 ///
 /// Socket-agnostic: the caller receives messages (recorder::StreamReceiver, or anything else)
 /// and hands each to feed(). Stream semantics:

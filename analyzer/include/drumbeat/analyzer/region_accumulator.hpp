@@ -1,6 +1,7 @@
 #pragma once
 /// @file region_accumulator.hpp
-/// One pass over a run's events and frames filling several grids × several windows (docs/DESIGN.md §6).
+/// One pass over a run's events and frames filling several grids × several windows (docs/DESIGN.md
+/// §6).
 ///
 /// Per (grid g, window w) and cell c:
 ///   energy[c]    = Σ e_k  over events k with pair ∈ selection, t0 <= t_k < t1, cell(x_k) = c  (J)

@@ -1,8 +1,8 @@
 #pragma once
 /// @file fan_out_sink.hpp
 /// Hands every call to several sinks in order (e.g. `--out` together with one or more
-/// `--stream`, docs/DESIGN.md §3 "Fan-out is explicit"). end_run reaches every sink even when one of them
-/// throws; the first error is rethrown afterwards.
+/// `--stream`, docs/DESIGN.md §3 "Fan-out is explicit"). end_run reaches every sink even when one
+/// of them throws; the first error is rethrown afterwards.
 ///
 /// When one sink throws from write_events, write_frame, write_ledger or flush (a stream whose
 /// receiver stopped, a full disk), every sink is ended at once with `RunStatus{complete = false,

@@ -1,11 +1,11 @@
 #pragma once
 /// @file scene.hpp
-/// The typed scene (docs/DESIGN.md §3 "Scene file", §7): what drumbeat-sim runs. Loaded from JSON by
-/// SceneLoader (scene_loader.hpp), which applies defaults and validates every key; derived
+/// The typed scene (docs/DESIGN.md §3 "Scene file", §7): what drumbeat-sim runs. Loaded from JSON
+/// by SceneLoader (scene_loader.hpp), which applies defaults and validates every key; derived
 /// figures (particle counts, time step, steps per contact) come from SceneFigures.
 ///
-/// Frame of reference (docs/DESIGN.md §7): SI units; drum axis along +z from the end cap at z = 0 to
-/// z = L through x = y = 0; y vertical up; gravity default (0, −9.81, 0) m/s².
+/// Frame of reference (docs/DESIGN.md §7): SI units; drum axis along +z from the end cap at z = 0
+/// to z = L through x = y = 0; y vertical up; gravity default (0, −9.81, 0) m/s².
 #include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -66,7 +66,7 @@ enum class RollingModel : std::uint8_t { none, rvd, constant_torque, ai_type_a }
 
 struct ContactSpec {
     RollingModel rolling = RollingModel::rvd;
-    bool clamp_tension = false; ///< clamp F_n >= 0 (docs/PHYSICS.md §8 item 5); default allow tension
+    bool clamp_tension = false; ///< clamp F_n >= 0 (docs/PHYSICS.md §8.5); default: tension allowed
 };
 
 struct TimeSpec {

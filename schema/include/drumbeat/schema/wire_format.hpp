@@ -1,7 +1,7 @@
 #pragma once
 /// @file wire_format.hpp
-/// Constants of the stream-message format, schema v1 (docs/DESIGN.md §3 "Stream protocol"; the byte-by-byte
-/// layout is in docs/STREAM_PROTOCOL.md).
+/// Constants of the stream-message format, schema v1 (docs/DESIGN.md §3 "Stream protocol"; the
+/// byte-by-byte layout is in docs/STREAM_PROTOCOL.md).
 ///
 /// A message is a vector of parts (each a byte string; the recorder maps them onto one ZeroMQ
 /// multipart message, this codec knows nothing of sockets):

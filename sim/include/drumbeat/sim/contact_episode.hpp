@@ -1,8 +1,8 @@
 #pragma once
 /// @file contact_episode.hpp
-/// Per-contact energy bookkeeping from first touch to separation (docs/DESIGN.md §5, docs/PHYSICS.md §4),
-/// turned into schema::CollisionEvent records: `closed` at separation, `segment` every segment
-/// interval while the contact stays open.
+/// Per-contact energy bookkeeping from first touch to separation (docs/DESIGN.md §5,
+/// docs/PHYSICS.md §4), turned into schema::CollisionEvent records: `closed` at separation,
+/// `segment` every segment interval while the contact stays open.
 ///
 /// Energies (J) are the contact model's exact per-step dissipation (contact_model.hpp), summed
 /// in double and converted to float only in the event. The event position is the mean contact

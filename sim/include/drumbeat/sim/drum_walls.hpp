@@ -1,8 +1,8 @@
 #pragma once
 /// @file drum_walls.hpp
 /// The drum as analytic surfaces: an inner cylinder of radius D/2 about the z axis and two flat
-/// end caps at z = 0 and z = L (docs/DESIGN.md §4, §7 frame of reference). All three rotate rigidly at
-/// ω about +z, so the wall velocity at a point r is ω ẑ × r (m/s).
+/// end caps at z = 0 and z = L (docs/DESIGN.md §4, §7 frame of reference). All three rotate rigidly
+/// at ω about +z, so the wall velocity at a point r is ω ẑ × r (m/s).
 ///
 /// For a sphere of centre x and radius R (m):
 ///   cylinder   ρ = √(x² + y²), n̂ = (x, y, 0)/ρ, δ = ρ + R − D/2, wall point c = (D/2) n̂ + z ẑ

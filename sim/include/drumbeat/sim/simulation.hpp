@@ -1,7 +1,7 @@
 #pragma once
 /// @file simulation.hpp
-/// The DEM domain (docs/DESIGN.md §4, §5): particle state (structure of arrays, double precision, an
-/// original id per particle), the drum as analytic rotating walls, gravity, the pair candidates
+/// The DEM domain (docs/DESIGN.md §4, §5): particle state (structure of arrays, double precision,
+/// an original id per particle), the drum as analytic rotating walls, gravity, the pair candidates
 /// (NeighbourList, a Verlet list with skin), per-contact history aligned with the pair list and
 /// per particle for the three walls, the exact energy account, collision events and the ledger.
 ///
