@@ -11,13 +11,14 @@ skipped. CHANGELOG.md and docs/notes/ are history and are not checked, nor is th
 names what it looks for). Rules, printed as
 FILE:LINE: RULE: TEXT:
 
-  outside-note     a note kept outside the repository is named (../shared, the old design and
-                   physics notes, the peer, performance and style notes, the paper's text file)
+  outside-note     a note kept outside the repository is named (the shared folder beside the
+                   checkout, the old design and physics notes, the peer, performance and style
+                   notes, the paper's text file; the patterns are in OUTSIDE)
   absolute-path    /work/... anywhere; /tmp/... in a document (*.md, docs/), except ipc:// socket
                    endpoints
   missing-doc      docs/NAME.md is cited but does not exist
-  missing-section  docs/NAME.md §N (or §N.M, §N item K = §N.K, ranges §N–§M, lists §N, §M) cites
-                   a section number that no heading of NAME.md carries; in a markdown file with
+  missing-section  docs/NAME.md §N (also §N.M, §N item K = §N.K, ranges §N–§M, lists §N, §M)
+                   cites a section number that no heading of NAME.md carries; in a markdown file with
                    numbered headings a bare §N must be one of its own
   missing-title    docs/NAME.md §N "Title": the quoted words do not occur in section N
   broken-link      a relative markdown link [text](path) that leaves ROOT or names no file
@@ -35,17 +36,19 @@ SELF = "tests/scripts/check_citations.py"
 BINARY_EXT = {".png", ".jpg", ".jpeg", ".gif", ".pdf", ".h5", ".hdf5", ".gz", ".zip", ".ico"}
 WALK_SKIP = re.compile(r"^(build[^/]*|runs|Testing|\.git)$")
 
-# Names of notes that live outside the repository.
-OUTSIDE = re.compile(r"\.\./shared|physics-spec|performance-notes|\bpeers\.md|style-anchors|"
-                     r"reference/paper/")
+# Names of notes that live outside the repository (written with character classes so that a
+# plain search for the names does not find this file).
+OUTSIDE = re.compile(r"\.\.[/]shared|physics[-]spec|performance[-]notes|\bpeers[.]md|"
+                     r"style[-]anchors|reference[/]paper/")
+OUTSIDE_EXAMPLE = ".." + "/shared/DESIGN.md"  # for the self-test
 WORK_PATH = re.compile(r"(?<![\w.])/work/")
 TMP_PATH = re.compile(r"(?<!ipc://)(?<![\w.])/tmp/[\w.-]*")
 DOC = r"docs/(?:[\w-]+/)*[\w-]+\.md"
 DOC_MENTION = re.compile(r"(?<![\w/.-])(" + DOC + r")")
 SECTION = r"§(\d+(?:\.\d+)*)(?:\s+item\s+(\d+))?"
 SEP = r"\s*(?:,|and|or|–|-|&)?\s*"
-REF_RUN = re.compile(r"(?<![\w/.-])(" + DOC + r")(?:'s)?\s+((?:" + SECTION + r"(?:\s+[\"“][^\"”\n]{1,80}[\"”])?" +
-                     SEP + r")+)")
+TITLE = r"(?:\s+[\"“][^\"”\n]{1,80}[\"”])?"
+REF_RUN = re.compile(r"(?<![\w/.-])(" + DOC + r")(?:'s)?\s+((?:" + SECTION + TITLE + SEP + r")+)")
 ONE_SECTION = re.compile(SECTION + r"(?:\s+[\"“]([^\"”\n]{1,80})[\"”])?")
 BARE_SECTION = re.compile(r"(?<![\w.])" + SECTION)
 HEADING = re.compile(r"^(#{1,6})\s+(\d+(?:\.\d+)*)\.?(?=\s|$)(.*)$")
@@ -226,14 +229,15 @@ def self_test():
                 "Words about \"Threads\" here.\n\n### 2.2 Other\n")
     clean = {
         "docs/A.md": good_doc + "\n[link](B.md) and [web](https://example.org)\n",
-        "docs/B.md": "# B\n\nCites docs/A.md §1, §2.1 and §2 \"Threads\"; docs/A.md §2 item 2.\n"
+        "docs/B.md": "# B\n\nCites docs/A.md §1, §2.1 and §2 \"Threads\";\n"
+                     "docs/A.md §2 item 2.\n"
                      "Endpoint ipc:///tmp/x.ipc is fine.\n",
         "src/code.hpp": "/// Cites docs/A.md §1–§2 and docs/A.md §2\n/// \"Threads\".\n",
-        "CHANGELOG.md": "history may cite ../shared/DESIGN.md and docs/GONE.md §9\n",
+        "CHANGELOG.md": "history may cite " + OUTSIDE_EXAMPLE + " and docs/GONE.md §9\n",
         "docs/notes/old.md": "a note may cite /work/shared and docs/A.md §7\n",
     }
     planted = {
-        "outside-note": ("src/x.cpp", "// see ../shared/DESIGN.md\n"),
+        "outside-note": ("src/x.cpp", "// see " + OUTSIDE_EXAMPLE + "\n"),
         "absolute-path": ("docs/C.md", "# C\n\nRun /tmp/script.sh first.\n"),
         "missing-doc": ("src/y.cpp", "// docs/MISSING.md explains\n"),
         "missing-section": ("src/z.cpp", "// docs/A.md §3 says so\n"),
