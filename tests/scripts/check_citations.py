@@ -18,8 +18,8 @@ FILE:LINE: RULE: TEXT:
                    endpoints
   missing-doc      docs/NAME.md is cited but does not exist
   missing-section  docs/NAME.md §N (also §N.M, §N item K = §N.K, ranges §N–§M, lists §N, §M)
-                   cites a section number that no heading of NAME.md carries; in a markdown file with
-                   numbered headings a bare §N must be one of its own
+                   cites a section number that no heading of NAME.md carries; in a markdown
+                   file with numbered headings a bare §N must be one of its own
   missing-title    docs/NAME.md §N "Title": the quoted words do not occur in section N
   broken-link      a relative markdown link [text](path) that leaves ROOT or names no file
 """
