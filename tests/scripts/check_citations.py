@@ -17,7 +17,7 @@ FILE:LINE: RULE: TEXT:
   absolute-path    /work/... anywhere; /tmp/... in a document (*.md, docs/), except ipc:// socket
                    endpoints
   missing-doc      docs/NAME.md is cited but does not exist
-  missing-section  docs/NAME.md §N (also §N.M, §N item K = §N.K, ranges §N–§M, lists §N, §M)
+  missing-section  docs/NAME.md §N (also §N.M, §N item K = §N.K, §N–§M, §N, §M)
                    cites a section number that no heading of NAME.md carries; in a markdown
                    file with numbered headings a bare §N must be one of its own
   missing-title    docs/NAME.md §N "Title": the quoted words do not occur in section N
