@@ -249,17 +249,20 @@ void write_data(const Simulation& sim, const drumbeat::schema::Scene& scene,
     const auto w = sim.angular_velocities();
     const auto r = sim.radii();
     const auto mass = sim.masses();
+    // The arrays are in storage order (re-sorted with --sort-every); the species of the run
+    // metadata are by particle id: write each row under its id, with the species of that id.
+    const auto ids = sim.ids();
     const auto species_of = sim.run_meta().particles.species;
     fmt::print(f, "Atoms # sphere\n\n");
     for (std::size_t i = 0; i < sim.size(); ++i) {
         const double vol = 4.0 / 3.0 * std::numbers::pi * r[i] * r[i] * r[i];
-        fmt::print(f, "{} {} {:.9g} {:.9g} {:.17g} {:.17g} {:.17g}\n", i + 1, species_of[i] + 1,
-                   2 * r[i], mass[i] / vol, x[i].x(), x[i].y(), x[i].z());
+        fmt::print(f, "{} {} {:.9g} {:.9g} {:.17g} {:.17g} {:.17g}\n", ids[i] + 1,
+                   species_of[ids[i]] + 1, 2 * r[i], mass[i] / vol, x[i].x(), x[i].y(), x[i].z());
     }
     fmt::print(f, "\nVelocities\n\n");
     for (std::size_t i = 0; i < sim.size(); ++i) {
-        fmt::print(f, "{} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", i + 1, v[i].x(), v[i].y(),
-                   v[i].z(), w[i].x(), w[i].y(), w[i].z());
+        fmt::print(f, "{} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", ids[i] + 1, v[i].x(),
+                   v[i].y(), v[i].z(), w[i].x(), w[i].y(), w[i].z());
     }
     std::fclose(f);
 }
