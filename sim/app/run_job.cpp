@@ -8,6 +8,7 @@
 #include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
+#include "phase_rates.hpp"
 #include "run_sinks.hpp"
 
 #include <atomic>
@@ -128,8 +129,43 @@ private:
     std::chrono::steady_clock::time_point m_last;
 };
 
+double contacts_per_particle(const Simulation& sim) {
+    return sim.size() > 0
+               ? static_cast<double>(sim.open_contacts()) / static_cast<double>(sim.size())
+               : 0.0;
+}
+
+/// Feeds PhaseRates from the run loop's progress reports (one per frame interval).
+class PhaseWatch {
+public:
+    PhaseWatch(PhaseRates& rates, const Simulation& sim, double spin_up)
+        : m_rates(rates), m_sim(sim), m_spin_up(spin_up), m_steps(sim.steps()), m_time(sim.time()),
+          m_last(std::chrono::steady_clock::now()) {}
+
+    void update(const RunProgress& p) {
+        const auto now = std::chrono::steady_clock::now();
+        if (p.steps == m_steps) {
+            return;
+        }
+        m_rates.add(PhaseRates::rotation_phase(p.time, m_spin_up), p.steps - m_steps,
+                    p.time - m_time, std::chrono::duration<double>(now - m_last).count(),
+                    contacts_per_particle(m_sim));
+        m_steps = p.steps;
+        m_time = p.time;
+        m_last = now;
+    }
+
+private:
+    PhaseRates& m_rates;
+    const Simulation& m_sim;
+    double m_spin_up;
+    std::uint64_t m_steps;
+    double m_time;
+    std::chrono::steady_clock::time_point m_last;
+};
+
 void print_summary(const Simulation& sim, const RunWatch& watch, double wall, double settled,
-                   std::uint64_t run_steps) {
+                   std::uint64_t run_steps, const PhaseRates& phases) {
     const auto& a = *watch.first;
     const auto& b = watch.last;
     const double mech_a = a.kinetic + a.rotational + a.gravitational + a.elastic;
@@ -153,6 +189,7 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
                si(sim.time_step(), "s"));
     fmt::print("wall time  {:.2f} s of rotation: {:.0f} steps/s, {:.3g} particle-steps/s\n", wall,
                steps / wall, steps * static_cast<double>(sim.size()) / wall);
+    fmt::print("{}", phases.report(sim.size(), "phases     ", "           "));
     fmt::print("events     {} ({} frames, {} ledger rows)\n", watch.events, watch.frames,
                watch.ledger_rows);
     fmt::print("energy     drive work {:.6g} J, dissipated {:.6g} J (normal {:.4g}, tangential "
@@ -189,11 +226,18 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     sim.set_stop_flag(&g_stop);
 
     double settled = 0;
+    PhaseRates phases;
     if (scene.particles.empty() && scene.time.settle_time > 0) {
         fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
                    scene.time.settle_time);
         try {
+            const std::uint64_t steps = sim.steps();
+            const auto start = std::chrono::steady_clock::now();
             settled = sim.settle(scene.time.settle_time);
+            phases.add(
+                PhaseRates::Phase::settling, sim.steps() - steps, settled,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                contacts_per_particle(sim));
         } catch (const StabilityError& e) {
             // Nothing was recorded yet (the run starts after settling): no run file is begun.
             fmt::print(stderr,
@@ -214,11 +258,14 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     ProgressLine progress(options.progress, sim.size());
     const std::uint64_t first_step = sim.steps();
     const auto run_start = std::chrono::steady_clock::now();
+    PhaseWatch phase_watch(phases, sim, scene.drum.spin_up);
     int code = 0;
     try {
         if (!g_stop.load()) {
-            sim.run(scene.time.duration,
-                    [&](const RunProgress& p) { progress.update(p, first_step); });
+            sim.run(scene.time.duration, [&](const RunProgress& p) {
+                progress.update(p, first_step);
+                phase_watch.update(p);
+            });
         }
         progress.finish();
     } catch (const StabilityError& e) {
@@ -247,7 +294,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
     if (watch.first) {
-        print_summary(sim, watch, wall, settled, sim.steps() - first_step);
+        print_summary(sim, watch, wall, settled, sim.steps() - first_step, phases);
     }
     if (!options.out.empty()) {
         fmt::print("run file   {}\n", options.out);
