@@ -10,6 +10,7 @@
 #include "drumbeat/analyzer/rrte_h5_output.hpp"
 #include "drumbeat/analyzer/rrte_xdmf_output.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/json_text.hpp"
 #include "drumbeat/schema/run_meta_json.hpp"
 
 #include <algorithm>
@@ -49,11 +50,12 @@ nlohmann::json info_json(const FileSource& src) {
     }
     nlohmann::json scene_name = nullptr;
     try {
-        const auto scene = nlohmann::json::parse(meta.scene_json);
+        // The file's scene text comes from outside: the project's parser bounds its depth.
+        const auto scene = schema::parse_json_text(meta.scene_json, "/meta/scene");
         if (scene.is_object() && scene.contains("name") && scene["name"].is_string()) {
             scene_name = scene["name"];
         }
-    } catch (const nlohmann::json::exception&) {
+    } catch (const ConfigError&) {
         scene_name = nullptr; // a scene that is not JSON has no name to show
     }
     std::vector<std::uint64_t> per_species(meta.species.size(), 0);
