@@ -33,6 +33,7 @@ add_subdirectory(recorder)
 add_subdirectory(sim)
 add_subdirectory(analyzer)
 add_subdirectory(tools)
+add_subdirectory(python)
 
 if(DRUMBEAT_BUILD_TESTS)
   enable_testing()

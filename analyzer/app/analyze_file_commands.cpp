@@ -1,6 +1,7 @@
 /// drumbeat-analyze info, rrte and compare (docs/DESIGN.md §7, docs/ANALYZER_CLI.md).
 #include "analyze_options.hpp"
 #include "commands.hpp"
+#include "drumbeat/analyzer/file_analyses.hpp"
 #include "drumbeat/analyzer/output_file.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/particle_groups.hpp"
@@ -10,13 +11,11 @@
 #include "drumbeat/analyzer/rrte_h5_output.hpp"
 #include "drumbeat/analyzer/rrte_xdmf_output.hpp"
 #include "drumbeat/schema/error.hpp"
-#include "drumbeat/schema/run_meta_json.hpp"
 
 #include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
-#include <numbers>
 #include <sstream>
 
 namespace drumbeat::analyzer::app {
@@ -32,73 +31,6 @@ struct RunArgs {
 };
 
 // ---- info -------------------------------------------------------------------------------------
-
-nlohmann::json info_json(const FileSource& src) {
-    const auto& meta = src.meta();
-    const auto& reader = src.reader();
-    std::vector<std::uint64_t> per_pair(meta.pairs.size(), 0);
-    schema::EventBatch batch;
-    constexpr std::uint64_t kRows = 1u << 20;
-    for (std::uint64_t row = 0; row < reader.event_count(); row += kRows) {
-        const auto n = static_cast<std::size_t>(std::min(kRows, reader.event_count() - row));
-        // The reader refuses a pair index outside the table (a corrupt file).
-        reader.read_events(row, n, schema::event_columns::pair, batch);
-        for (const auto& e : batch.events) {
-            ++per_pair[e.pair];
-        }
-    }
-    nlohmann::json scene_name = nullptr;
-    try {
-        const auto scene = nlohmann::json::parse(meta.scene_json);
-        if (scene.is_object() && scene.contains("name") && scene["name"].is_string()) {
-            scene_name = scene["name"];
-        }
-    } catch (const nlohmann::json::exception&) {
-        scene_name = nullptr; // a scene that is not JSON has no name to show
-    }
-    std::vector<std::uint64_t> per_species(meta.species.size(), 0);
-    for (const auto s : meta.particles.species) {
-        if (s < per_species.size()) {
-            ++per_species[s];
-        }
-    }
-    nlohmann::json species = nlohmann::json::array();
-    for (std::size_t k = 0; k < meta.species.size(); ++k) {
-        nlohmann::json row = schema::species_to_json(meta.species[k]);
-        row["particles"] = per_species[k];
-        species.push_back(std::move(row));
-    }
-    nlohmann::json pairs = nlohmann::json::array();
-    for (std::size_t k = 0; k < meta.pairs.size(); ++k) {
-        pairs.push_back({{"index", k}, {"name", meta.pairs[k].name}, {"events", per_pair[k]}});
-    }
-    const auto span = src.span();
-    const auto& ft = src.frame_times();
-    return {{"file", src.path().string()},
-            {"run_id", meta.run_id},
-            {"scene", scene_name},
-            {"schema_version", meta.schema_version},
-            {"software_version", meta.software_version},
-            {"seed", meta.seed},
-            {"drum",
-             {{"diameter", meta.drum_diameter},
-              {"length", meta.drum_length},
-              {"speed", meta.drum_speed},
-              {"speed_rpm", meta.drum_speed * 60.0 / (2.0 * std::numbers::pi)}}},
-            {"species", species},
-            {"particles", meta.particles.size()},
-            {"pairs", pairs},
-            {"events", reader.event_count()},
-            {"time_span", {span.t0, span.t1}},
-            {"end_time", reader.end_time()},
-            {"frames",
-             {{"count", ft.size()},
-              {"first", ft.empty() ? nlohmann::json(nullptr) : nlohmann::json(ft.front())},
-              {"last", ft.empty() ? nlohmann::json(nullptr) : nlohmann::json(ft.back())},
-              {"interval", meta.frame_interval}}},
-            {"segment_interval", meta.segment_interval},
-            {"complete", reader.complete()}};
-}
 
 std::string info_text(const nlohmann::json& j) {
     std::ostringstream s;
@@ -133,7 +65,7 @@ void run_info(const RunArgs& a) {
     const auto format =
         parse_format(a.options.format, {OutputFormat::json, OutputFormat::text, OutputFormat::h5});
     const auto src = open_run(a.runs.at(0));
-    const auto j = info_json(src);
+    const auto j = run_info_json(src);
     if (format == OutputFormat::text) {
         emit(info_text(j), a.options.out);
     } else {
@@ -147,26 +79,9 @@ void run_info(const RunArgs& a) {
 /// `fields`, also each result's 3-D field (for the HDF5/XDMF export).
 std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& req,
                                 std::vector<RrteField>* fields = nullptr) {
-    const auto& meta = src.meta();
-    auto grids = make_grids(req.grids, meta);
-    const ParticleGroups groups(meta);
-    warn_grid_sizes(grids, groups.media_diameter());
+    warn_grid_sizes(make_grids(req.grids, src.meta()), ParticleGroups(src.meta()).media_diameter());
     warn_windows(req.windows, src, req.rrte.normalize == Normalize::region);
-    const PairSelection pairs(meta.pairs, req.pair_list);
-    RegionAccumulator acc(grids, req.windows, pairs, groups);
-    src.replay(acc);
-    std::vector<RrteResult> out;
-    for (std::size_t g = 0; g < acc.grids().size(); ++g) {
-        for (std::size_t w = 0; w < acc.windows().size(); ++w) {
-            const RegionTotals totals = acc.totals(g, w);
-            out.push_back(compute_rrte(totals, acc.grids()[g], req.pair_names,
-                                       groups.counted_total(), req.rrte));
-            if (fields != nullptr) {
-                fields->push_back(compute_rrte_field(totals, out.back()));
-            }
-        }
-    }
-    return out;
+    return rrte_pass(src, req, fields);
 }
 
 void run_rrte(const RunArgs& a) {

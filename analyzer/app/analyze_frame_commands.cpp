@@ -2,6 +2,7 @@
 #include "analyze_options.hpp"
 #include "commands.hpp"
 #include "drumbeat/analyzer/acnn_index.hpp"
+#include "drumbeat/analyzer/file_analyses.hpp"
 #include "drumbeat/analyzer/lacey_index.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/particle_groups.hpp"
@@ -173,13 +174,8 @@ void run_timeseries(const FrameArgs& a) {
     for (std::size_t k = 0; k < series.size(); ++k) {
         const double centre = 0.5 * (series[k].window.t0 + series[k].window.t1);
         std::optional<AcnnResult> r;
-        if (!ft.empty()) {
-            auto it = std::lower_bound(ft.begin(), ft.end(), centre);
-            if (it == ft.end() ||
-                (it != ft.begin() && std::fabs(*(it - 1) - centre) <= std::fabs(*it - centre))) {
-                --it;
-            }
-            const auto f = static_cast<std::size_t>(it - ft.begin());
+        if (const auto nearest = nearest_frame(ft, centre)) {
+            const auto f = *nearest;
             if (!si_at.contains(f)) {
                 si_at.emplace(f, acnn.evaluate(src.reader().read_frame(f)));
             }

@@ -1,5 +1,6 @@
 #include "analyze_options.hpp"
 
+#include "drumbeat/analyzer/file_analyses.hpp"
 #include "drumbeat/analyzer/json_h5_output.hpp"
 #include "drumbeat/analyzer/output_file.hpp"
 #include "drumbeat/schema/error.hpp"
@@ -154,19 +155,7 @@ std::vector<Grid> make_grids(const std::vector<GridSpec>& specs, const schema::R
 }
 
 std::vector<std::uint64_t> selected_frames(const FileSource& src, const AnalysisOptions& o) {
-    if (o.windows.empty()) {
-        std::vector<std::uint64_t> all(src.frame_times().size());
-        for (std::size_t k = 0; k < all.size(); ++k) {
-            all[k] = k;
-        }
-        return all;
-    }
-    std::vector<TimeWindow> windows;
-    for (const auto& w : o.windows) {
-        windows.push_back(parse_window(w));
-        check_window_in_run(windows.back(), src.span(), src.path().string());
-    }
-    return src.frames_in(windows);
+    return frames_of_windows(src, o.windows);
 }
 
 std::string csv_value(const std::optional<double>& v) {
