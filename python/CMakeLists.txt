@@ -20,7 +20,7 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
 endif()
 
 set(_pkg ${CMAKE_BINARY_DIR}/python/drumbeat)
-pybind11_add_module(drumbeat_python MODULE src/module.cpp src/convert.cpp src/core_run.cpp
+pybind11_add_module(drumbeat_python MODULE NO_EXTRAS src/module.cpp src/convert.cpp src/core_run.cpp
                     src/core_run_frames.cpp)
 target_link_libraries(drumbeat_python PRIVATE drumbeat::analyzer fmt::fmt
                       nlohmann_json::nlohmann_json drumbeat_warnings)

@@ -189,7 +189,8 @@ class Run:
                                  float(column_width), float(wall_margin))
 
     def events(self, window=None, columns=None, windows=None):
-        """The collision events of the window(s), read straight from the file, as a dict of
+        """The collision events of the window(s) (default: every row of the file), read straight
+        from the file, as a dict of
         numpy columns: time (s), position (E x 3, m), pair (index into run.pairs), energy (J),
         energy_normal, energy_tangential, energy_rolling (J), impact_speed (m/s), kind
         (0 closed, 1 segment), ids (E x 2, when the run recorded them).

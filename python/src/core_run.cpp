@@ -7,6 +7,7 @@
 #include "drumbeat/schema/run_meta_json.hpp"
 
 #include <fmt/format.h>
+#include <limits>
 #include <numbers>
 
 namespace drumbeat::python {
@@ -159,6 +160,7 @@ py::dict CoreRun::events(const Strings& windows, const Strings& columns) const {
     }
     const bool ids = (set & ec::ids) != 0 && m_src.reader().has_ids();
     const auto wins = windows_of(m_src, windows);
+    const bool whole_file = windows.empty(); // every row, also those at the end time
     std::vector<double> time;
     std::vector<float> position;
     std::vector<std::uint8_t> pair;
@@ -171,29 +173,33 @@ py::dict CoreRun::events(const Strings& windows, const Strings& columns) const {
     std::vector<std::uint32_t> id;
     {
         py::gil_scoped_release release;
-        m_src.for_each_event_batch(
-            wins,
-            [&](const schema::EventBatch& b) {
-                for (std::size_t k = 0; k < b.events.size(); ++k) {
-                    const auto& e = b.events[k];
-                    time.push_back(e.time);
-                    if ((set & ec::position) != 0) {
-                        position.insert(position.end(), e.position, e.position + 3);
-                    }
-                    pair.push_back(e.pair);
-                    kind.push_back(static_cast<std::uint8_t>(e.kind));
-                    energy.push_back(e.energy());
-                    normal.push_back(e.energy_normal);
-                    tangential.push_back(e.energy_tangential);
-                    rolling.push_back(e.energy_rolling);
-                    speed.push_back(e.impact_speed);
-                    if (ids && k < b.ids.size()) {
-                        id.push_back(b.ids[k].first);
-                        id.push_back(b.ids[k].second);
-                    }
+        const auto collect = [&](const schema::EventBatch& b) {
+            for (std::size_t k = 0; k < b.events.size(); ++k) {
+                const auto& e = b.events[k];
+                time.push_back(e.time);
+                if ((set & ec::position) != 0) {
+                    position.insert(position.end(), e.position, e.position + 3);
                 }
-            },
-            set);
+                pair.push_back(e.pair);
+                kind.push_back(static_cast<std::uint8_t>(e.kind));
+                energy.push_back(e.energy());
+                normal.push_back(e.energy_normal);
+                tangential.push_back(e.energy_tangential);
+                rolling.push_back(e.energy_rolling);
+                speed.push_back(e.impact_speed);
+                if (ids && k < b.ids.size()) {
+                    id.push_back(b.ids[k].first);
+                    id.push_back(b.ids[k].second);
+                }
+            }
+        };
+        if (whole_file) {
+            const double inf = std::numeric_limits<double>::infinity();
+            m_src.reader().for_each_batch(-inf, inf, analyzer::FileSource::kDefaultBatchRows,
+                                          collect, set);
+        } else {
+            m_src.for_each_event_batch(wins, collect, set);
+        }
     }
     const auto n = static_cast<py::ssize_t>(time.size());
     py::dict d;
