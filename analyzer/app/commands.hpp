@@ -19,5 +19,7 @@ void add_compare_command(CLI::App& app);
 // Streams and the service (analyze_live.cpp, analyze_serve.cpp).
 void add_live_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
+// Runs from other solvers (analyze_import.cpp).
+void add_import_command(CLI::App& app);
 
 } // namespace drumbeat::analyzer::app

@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     cmd::add_compare_command(app);
     cmd::add_live_command(app);
     cmd::add_serve_command(app);
+    cmd::add_import_command(app);
     if (argc > 1 && argv[1][0] != '-') {
         std::string names;
         bool known = false;

@@ -15,8 +15,9 @@ import warnings as _warnings
 
 from . import _core
 from ._client import Client, ServiceError, live
+from ._export import export_csv
 
-__all__ = ["open", "Run", "RrteMap", "Client", "ServiceError", "live"]
+__all__ = ["open", "Run", "RrteMap", "Client", "ServiceError", "live", "export_csv"]
 
 
 
