@@ -21,7 +21,7 @@ endif()
 
 set(_pkg ${CMAKE_BINARY_DIR}/python/drumbeat)
 pybind11_add_module(drumbeat_python MODULE NO_EXTRAS src/module.cpp src/convert.cpp src/core_run.cpp
-                    src/core_run_frames.cpp)
+                    src/core_run_frames.cpp src/live_stream.cpp)
 target_link_libraries(drumbeat_python PRIVATE drumbeat::analyzer fmt::fmt
                       nlohmann_json::nlohmann_json drumbeat_warnings)
 set_target_properties(drumbeat_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_pkg})

@@ -4,6 +4,7 @@
 #include "drumbeat/analyzer/particle_groups.hpp"
 #include "drumbeat/analyzer/region_accumulator.hpp"
 #include "drumbeat/schema/run_meta_json.hpp"
+#include "drumbeat/schema/run_provenance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -52,30 +53,36 @@ nlohmann::json run_info_json(const FileSource& src) {
     }
     const auto span = src.span();
     const auto& ft = src.frame_times();
-    return {{"file", src.path().string()},
-            {"run_id", meta.run_id},
-            {"scene", scene_name},
-            {"schema_version", meta.schema_version},
-            {"software_version", meta.software_version},
-            {"seed", meta.seed},
-            {"drum",
-             {{"diameter", meta.drum_diameter},
-              {"length", meta.drum_length},
-              {"speed", meta.drum_speed},
-              {"speed_rpm", meta.drum_speed * 60.0 / (2.0 * std::numbers::pi)}}},
-            {"species", species},
-            {"particles", meta.particles.size()},
-            {"pairs", pairs},
-            {"events", reader.event_count()},
-            {"time_span", {span.t0, span.t1}},
-            {"end_time", reader.end_time()},
-            {"frames",
-             {{"count", ft.size()},
-              {"first", ft.empty() ? nlohmann::json(nullptr) : nlohmann::json(ft.front())},
-              {"last", ft.empty() ? nlohmann::json(nullptr) : nlohmann::json(ft.back())},
-              {"interval", meta.frame_interval}}},
-            {"segment_interval", meta.segment_interval},
-            {"complete", reader.complete()}};
+    nlohmann::json info = {
+        {"file", src.path().string()},
+        {"run_id", meta.run_id},
+        {"scene", scene_name},
+        {"schema_version", meta.schema_version},
+        {"software_version", meta.software_version},
+        {"seed", meta.seed},
+        {"drum",
+         {{"diameter", meta.drum_diameter},
+          {"length", meta.drum_length},
+          {"speed", meta.drum_speed},
+          {"speed_rpm", meta.drum_speed * 60.0 / (2.0 * std::numbers::pi)}}},
+        {"species", species},
+        {"particles", meta.particles.size()},
+        {"pairs", pairs},
+        {"events", reader.event_count()},
+        {"time_span", {span.t0, span.t1}},
+        {"end_time", reader.end_time()},
+        {"frames",
+         {{"count", ft.size()},
+          {"first", ft.empty() ? nlohmann::json(nullptr) : nlohmann::json(ft.front())},
+          {"last", ft.empty() ? nlohmann::json(nullptr) : nlohmann::json(ft.back())},
+          {"interval", meta.frame_interval}}},
+        {"segment_interval", meta.segment_interval},
+        {"complete", reader.complete()}};
+    // A run made by `drumbeat-analyze import` says where it came from (docs/IMPORT.md).
+    if (const auto from = schema::read_import_provenance(src.path())) {
+        info["imported_from"] = nlohmann::json::parse(*from, nullptr, false);
+    }
+    return info;
 }
 
 std::vector<RrteResult> rrte_pass(const FileSource& src, const AnalysisRequest& req,

@@ -134,15 +134,27 @@ def live(endpoint, every=0.5, listen=True, grid=20, pairs=None, timeout=None):
     dict: time, total_rrte (W per particle so far, NaN if undefined), si, events, energy (J),
     lost. The last item has "final": True and "result": the final rrte JSON (as
     ``drumbeat-analyze live`` writes it), and "complete". `timeout` (s): stop after that long
-    without a message (default: wait for bye)."""
+    without a message (default: wait for bye). The endpoint is bound when live() returns, so
+    the sender may start right after."""
     stream = _core.LiveStream(endpoint, bool(listen), float(every), str(grid),
                               "" if pairs is None else (pairs if isinstance(pairs, str)
                                                         else ",".join(pairs)),
                               0.0 if timeout is None else float(timeout))
-    while True:
-        item = stream.next()
+    return _Live(stream)
+
+
+class _Live:
+    """The iterator of drumbeat.live; the endpoint is bound (or connected) when it is made."""
+
+    def __init__(self, stream):
+        self._stream = stream
+        self.endpoint = stream.endpoint
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        item = self._stream.next()
         if item is None:
-            return
-        yield item
-        if item.get("final"):
-            return
+            raise StopIteration
+        return item

@@ -6,11 +6,13 @@
 #include "core_run.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "live_stream.hpp"
 
 #include <pybind11/stl.h>
 
 namespace py = pybind11;
 using drumbeat::python::CoreRun;
+using drumbeat::python::LiveStream;
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "Compiled core of drumbeat (use the package `drumbeat`, not this module).";
@@ -48,4 +50,11 @@ PYBIND11_MODULE(_core, m) {
              py::arg("column_width"), py::arg("wall_margin"))
         .def("events", &CoreRun::events, py::arg("windows"), py::arg("columns"))
         .def("frames", &CoreRun::frames, py::arg("windows"), py::arg("velocities"));
+    py::class_<LiveStream>(m, "LiveStream")
+        .def(py::init<const std::string&, bool, double, const std::string&, const std::string&,
+                      double>(),
+             py::arg("endpoint"), py::arg("listen"), py::arg("every"), py::arg("grid"),
+             py::arg("pairs"), py::arg("idle_timeout"))
+        .def("next", &LiveStream::next)
+        .def_property_readonly("endpoint", &LiveStream::endpoint);
 }
