@@ -35,22 +35,19 @@ def main():
     p.add_argument("--out", default="cross-section.png", help="output PNG (default cross-section.png)")
     args = p.parse_args()
     slabs = [parse_slab(s) for s in (args.slab or ["0:0.03", "0.485:0.515", "0.97:1"])]
-    with plotlib.open_run(args.run) as f:
-        for need in ["/frames/time", "/frames/position", "/particles/species", "/particles/radius",
-                     "/meta/species/role"]:
-            if need not in f:
-                plotlib.fail(f"{args.run}: no {need}; expected a drumbeat run file with frames")
-        times = f["/frames/time"][...]
-        if len(times) == 0:
-            plotlib.fail(f"{args.run}: no frames; expected a run file with at least one frame")
-        k = len(times) - 1 if args.time is None else int(np.argmin(np.abs(times - args.time)))
-        x = f["/frames/position"][k].astype("f8")
-        species = f["/particles/species"][...]
-        radius = f["/particles/radius"][...].astype("f8")
-        roles = [r.decode() if isinstance(r, bytes) else str(r) for r in f["/meta/species/role"][...]]
-        big_r = 0.5 * float(f["/meta"].attrs["drum_diameter"])
-        length = float(f["/meta"].attrs["drum_length"])
-        run_id = f["/meta"].attrs.get("run_id", "")
+    run = plotlib.open_module_run(args.run)
+    times = run.frame_times
+    if len(times) == 0:
+        plotlib.fail(f"{args.run}: no frames; expected a run file with at least one frame")
+    k = len(times) - 1 if args.time is None else int(np.argmin(np.abs(times - args.time)))
+    frame = run.frames(window=(times[k], np.nextafter(times[k], np.inf)))
+    x = frame["position"][0].astype("f8")
+    species = frame["species"]
+    radius = frame["radius"].astype("f8")
+    roles = [s["role"] for s in run.species]
+    big_r = 0.5 * run.drum["diameter"]
+    length = run.drum["length"]
+    run_id = run.run_id
     media = np.array([roles[s] == "media" for s in species])
     fig, axes = plt.subplots(1, len(slabs), figsize=(4.2 * len(slabs), 4.4), squeeze=False)
     for ax, (a, b) in zip(axes[0], slabs):

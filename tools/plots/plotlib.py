@@ -68,6 +68,29 @@ def open_run(path):
     return f
 
 
+def open_module_run(path):
+    """Open a run file with the Python module drumbeat (docs/PYTHON.md; from build/python when it
+    is not on PYTHONPATH); exit 2 as open_run does if the file is missing or not a run file."""
+    if not os.path.isfile(path):
+        fail(f"{path}: no such file; expected a drumbeat run file (HDF5, docs/HDF5_LAYOUT.md)")
+    try:
+        import drumbeat
+    except ImportError:
+        root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        sys.path.insert(0, os.path.join(os.environ.get("BUILD_DIR", os.path.join(root, "build")),
+                                        "python"))
+        try:
+            import drumbeat
+        except ImportError as e:
+            print(f"{PROG}: error: the Python module drumbeat is not built ({e}); run tools/test",
+                  file=sys.stderr)
+            sys.exit(1)
+    try:
+        return drumbeat.open(path)
+    except OSError as e:
+        fail(f"{path}: {e}; expected a drumbeat run file (docs/HDF5_LAYOUT.md)")
+
+
 def short_run(run_id):
     """First 8 hex digits of a run id (titles)."""
     if isinstance(run_id, bytes):
