@@ -142,3 +142,21 @@ def test_bad_file_is_os_error_with_the_cli_message(tmp_path):
         with pytest.raises(OSError) as e:
             drumbeat.open(path)
         assert str(e.value) == err.strip().removeprefix("drumbeat-analyze: error: ")
+
+
+def test_incomplete_run_warns_and_says_so(tiny_run, tmp_path):
+    import shutil
+
+    import h5py
+
+    cut = tmp_path / "cut.h5"
+    shutil.copy(tiny_run, cut)
+    with h5py.File(cut, "r+") as f:  # what a killed writer leaves: /meta complete = 0
+        attr = f["/meta"].attrs
+        attr.modify("complete", np.zeros((), dtype=attr["complete"].dtype))
+    cli, err = run_cli("rrte", cut, "--grid", "10")
+    assert "incomplete" in err and cli["complete"] is False
+    with pytest.warns(RuntimeWarning, match="incomplete"):
+        run = drumbeat.open(cut)
+    assert run.complete is False
+    assert run.rrte(grid=10).json == cli
