@@ -239,17 +239,20 @@ py::dict CoreRun::frames(const Strings& windows, bool velocities) const {
     py::array_t<float> position({f, n, py::ssize_t{3}});
     py::array_t<float> velocity(velocities ? std::vector<py::ssize_t>{f, n, 3}
                                            : std::vector<py::ssize_t>{0, n, 3});
+    double* time_out = time.mutable_data();
+    float* position_out = position.mutable_data();
+    float* velocity_out = velocity.mutable_data();
     {
         py::gil_scoped_release release;
         for (std::size_t k = 0; k < frames.size(); ++k) {
             const auto fr = m_src.reader().read_frame(frames[k]);
             fr.validate(meta.particles.size());
-            time.mutable_data()[k] = fr.time;
+            time_out[k] = fr.time;
             std::copy(fr.position.begin(), fr.position.end(),
-                      position.mutable_data() + k * fr.position.size());
+                      position_out + k * fr.position.size());
             if (velocities) {
                 std::copy(fr.velocity.begin(), fr.velocity.end(),
-                          velocity.mutable_data() + k * fr.velocity.size());
+                          velocity_out + k * fr.velocity.size());
             }
         }
     }
