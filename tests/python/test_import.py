@@ -139,3 +139,19 @@ def test_bad_frames_exit_2(tmp_path):
     _, err = run_cli("import", SAMPLE / "sample-events.csv", "--out", tmp_path / "r.h5",
                      expect=2)
     assert "--scene" in err and len(err.strip().splitlines()) == 1
+
+
+def test_blank_separated_columns_and_bad_options(tmp_path):
+    src = (SAMPLE / "sample-events.csv").read_text().splitlines()
+    (tmp_path / "e.txt").write_text("\n".join("  ".join(r.split(",")) for r in src) + "\n")
+    summary, _ = run_cli("import", tmp_path / "e.txt", "--scene", SCENE, "--delimiter", "blanks",
+                         "--out", tmp_path / "r.h5")
+    assert summary["events"] == len(src) - 1
+    for args, option in ((["--delimiter", "tabs"], "--delimiter"),
+                         (["--column", "energy"], "--column"),
+                         (["--column", "heat=Q"], "--column"),
+                         (["--end-time", "0.001"], "--end-time")):
+        _, err = run_cli("import", SAMPLE / "sample-events.csv", "--scene", SCENE, *args,
+                         "--out", tmp_path / "x.h5", expect=2)
+        assert err.startswith(f"drumbeat-analyze: error: {option}: ") and err.count("\n") == 1
+    assert not (tmp_path / "x.h5").exists()
