@@ -82,3 +82,11 @@ def test_client_rrte_equals_the_cli(service):
     with pytest.raises(drumbeat.ServiceError) as e:
         client.info("../outside.h5")
     assert e.value.code == "bad_path"
+
+
+def test_live_without_a_sender_times_out_with_os_error(tmp_path):
+    stream = drumbeat.live(f"ipc://{tmp_path}/quiet.ipc", timeout=0.5)
+    with pytest.raises(OSError, match="no hello received"):
+        next(stream)
+    with pytest.raises(ValueError, match="allow-remote|loopback"):
+        drumbeat.live("tcp://0.0.0.0:5999")
