@@ -3,14 +3,17 @@
 // reported like on one thread. (Ledger closure and sorting on 2 threads:
 // drum_simulation_test.cpp.)
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/neighbour_list.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
+#include "drumbeat/sim/thread_range.hpp"
 #include "small_drum.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <span>
+#include <string>
 #include <vector>
 
 using namespace drumbeat;
@@ -130,25 +133,63 @@ TEST_CASE("uneven thread shares reproduce the one-thread step to rounding", "[in
     CHECK(two.thread_shares()[0] == 0.5);
 }
 
+namespace {
+
+/// The thread of a two-thread step that evaluates candidate pair (i, j) at the first step, found
+/// independently of the engine: the pair's place in the neighbour list (sorted by (i, j),
+/// neighbour_list.hpp) and the split of that list into equal halves (thread_range.hpp: with no
+/// open contact yet every candidate weighs the same). −1 if (i, j) is not a candidate.
+int first_step_thread_of_pair(std::span<const Vec3> x, std::span<const double> radius, double skin,
+                              std::uint32_t i, std::uint32_t j) {
+    sim::NeighbourList list(skin);
+    list.build(x, radius);
+    const auto pairs = list.pairs();
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        if (pairs[k].i == i && pairs[k].j == j) {
+            for (int t = 0; t < 2; ++t) {
+                const auto [begin, end] = sim::thread_range(pairs.size(), t, 2);
+                if (k >= begin && k < end) {
+                    return t;
+                }
+            }
+        }
+    }
+    return -1;
+}
+
+} // namespace
+
 TEST_CASE("a stability failure met by the second thread stops the step", "[unit]") {
-    // Twenty touching pairs along x; the last one overlaps by 6.7 % of the smaller radius and
-    // lies in the second thread's range of the pair list.
+    // Twenty touching pairs along x, 3 cm apart (each pair is its own only candidate); the pair
+    // `bad` overlaps by 6.7 % of the smaller radius. The last pair lies in the second thread's
+    // half of the pair list, the first one in the first thread's half: both must be reported
+    // like on one thread.
+    const int bad = GENERATE(19, 0);
+    INFO("overlapping pair " << bad);
     auto scene = test::free_space_scene();
     sim::Simulation s(scene, on_threads(2));
     for (int k = 0; k < 20; ++k) {
         const double x0 = 0.03 * k - 0.3;
-        const double gap = k == 19 ? 0.0002 : 0.0;
+        const double gap = k == bad ? 0.0002 : 0.0;
         s.add_particle(0, Vec3(x0, 0, 0.5));
         s.add_particle(0, Vec3(x0 + 0.006 - gap, 0, 0.5));
     }
+    const auto first = static_cast<std::uint32_t>(2 * bad);
+    const std::vector<double> radius(s.size(), 0.003);
+    // Any skin below the 2.4 cm gap between pairs gives the engine's list of 20 candidates.
+    const int thread = first_step_thread_of_pair(s.positions(), radius, 0.001, first, first + 1);
+    CHECK(thread == (bad == 19 ? 1 : 0));
     try {
         s.step();
         FAIL("no StabilityError");
     } catch (const sim::StabilityError& e) {
         CHECK(e.failure() == sim::StabilityFailure::overlap);
-        CHECK(e.particle_id() == 38);
-        CHECK_THAT(e.what(), Catch::Contains("particles 38 and 39"));
+        CHECK(e.particle_id() == first);
+        CHECK_THAT(e.what(), Catch::Contains("particles " + std::to_string(first) + " and " +
+                                             std::to_string(first + 1)));
     }
+    CHECK(s.candidate_pairs() == 20); // the list the split above was computed for
+    CHECK(s.neighbour_builds() == 1);
 }
 
 TEST_CASE("the batched pair loop reproduces the one-by-one loop to rounding", "[integration]") {
