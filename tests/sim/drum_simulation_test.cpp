@@ -3,12 +3,14 @@
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "small_drum.hpp"
+#include "validation_log.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <string>
 
 using namespace drumbeat;
 using sim::Vec3;
@@ -33,6 +35,30 @@ Closure closure_of(const std::vector<schema::LedgerRecord>& rows) {
     c.drive = b.drive_work - a.drive_work;
     c.defect = c.drive - (state(b) - state(a)) - dissipated;
     return c;
+}
+
+/// "N particles, Δt = … µs": the run's figures for the check's text.
+std::string run_figures(const sim::Simulation& s) {
+    return std::to_string(s.size()) + " particles, Δt = " + test::json_number(s.time_step() * 1e6) +
+           " µs";
+}
+
+/// Reports the ledger closure |defect| / drive (%) of a run against the 1 % bound.
+void report_closure(const std::string& run, const Closure& c) {
+    test::report_validation({"ledger closure, " + run,
+                             "drive work = Δ(kinetic + rotational + gravitational + elastic) + "
+                             "dissipated",
+                             "1 % of the drive work", 100.0 * std::abs(c.defect) / c.drive,
+                             "% of the drive work"});
+}
+
+/// Reports Σ event energies + open contacts against the ledger's dissipation (relative).
+void report_events(const std::string& run, const sim::Simulation& s) {
+    const double total = s.dissipation().total();
+    test::report_validation(
+        {"events against the ledger, " + run,
+         "Σ event energies + still-open contacts = the ledger's dissipation", "1e-9 relative",
+         std::abs(s.event_energy() + s.open_contact_energy() - total) / total, "relative"});
 }
 
 /// The small test drum filled on a lattice, sorting every `every` rebuilds (0: never).
@@ -67,6 +93,14 @@ TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up"
               << b.dissipated_normal << " t " << b.dissipated_tangential << " r "
               << b.dissipated_rolling << "), closure " << closure << " J, residual "
               << s.elastic_residual() << " J, events " << s.event_count());
+    const std::string run =
+        "D = 0.1 m, L = 0.03 m, 60 rpm, G = 5e7 Pa, acrylic wall, " + run_figures(s) + ", 0.4 s";
+    report_closure(run, c);
+    test::report_validation(
+        {"same run: closure defect against the integrator's elastic residual",
+         "−(elastic residual) = " + test::json_number(-s.elastic_residual()) + " J",
+         "1e-5 of the drive work", closure, "J"});
+    report_events(run, s);
     CHECK(drive > 0.0);
     CHECK(std::abs(closure) < 0.01 * drive);
     // The closure defect is the contact model's elastic residual, up to the velocity-Verlet
@@ -102,11 +136,17 @@ TEST_CASE("spin-up ramps the drum speed linearly and the ledger still closes", "
     s.set_sink(&sink);
     s.run(0.1);
     // ω(t) = ω_target · t / 0.2 at t = 0.1: half the speed, to one step.
+    test::report_validation(
+        {"spin-up over 0.2 s, the 0.1 m drum: drum speed at t = 0.1 s",
+         "ω/2 = " + test::json_number(0.5 * target) + " rad/s",
+         "one step's change (" + test::json_number(target * s.time_step() / 0.2) + " rad/s)",
+         s.drum_omega(), "rad/s"});
     CHECK(s.drum_omega() == Approx(0.5 * target).margin(target * s.time_step() / 0.2));
     s.run(0.15);
     CHECK(s.drum_omega() == target);
     const auto c = closure_of(sink.ledger());
     INFO("drive " << c.drive << " J, closure " << c.defect << " J");
+    report_closure("spin-up 0.2 s, then 0.05 s at speed, the 0.1 m drum, " + run_figures(s), c);
     CHECK(c.drive > 0.0);
     CHECK(std::abs(c.defect) < 0.01 * c.drive);
     CHECK(s.run_meta().drum_speed == target);
@@ -134,6 +174,41 @@ TEST_CASE("ledger closes to 1 % of the drive work over 2 s of a 2,000-particle d
     const auto c = closure_of(sink.ledger());
     INFO("N " << s.size() << " dt " << s.time_step() << " drive " << c.drive << " J, closure "
               << c.defect << " J, events " << s.event_count());
+    const std::string run =
+        "D = 0.15 m, L = 0.08 m, 40 rpm, G = 5e7 Pa, glass wall, " + run_figures(s) + ", 2 s";
+    report_closure(run, c);
+    report_events(run, s);
+    CHECK(c.drive > 0.0);
+    CHECK(std::abs(c.defect) < 0.01 * c.drive);
+    CHECK(s.event_energy() + s.open_contact_energy() ==
+          Approx(s.dissipation().total()).epsilon(1e-9));
+}
+
+TEST_CASE("ledger closes to 1 % of the drive work over 2 s with the acrylic wall", "[validation]") {
+    // The scenes' wall material (acrylic, scaled with the stiffness), which the 2,000-particle
+    // test above cannot use at G = 5e7 Pa. The 334-particle drum of the first test for 2 s, at
+    // G = 1e8 Pa: at 5e7 it closes too (0.13 %), but the same drum at 40 rpm stops at t = 1.07 s
+    // with a 5.15 % wall overlap, too close to the guard's 5 % for a test (at 1e8 both speeds
+    // run). About 5 s of one core, a sixth of the test above; the 2,000-particle drum with the
+    // acrylic wall at 1e8 Pa closes too (0.10 %), at about twice the cost of the test above.
+    auto scene = test::small_drum_scene();
+    scene.stiffness.shear_modulus = 1e8;
+    REQUIRE(scene.drum.material == 1);
+    REQUIRE(scene.materials[1].name == "acrylic");
+    sim::Simulation s(scene);
+    test::fill_lattice(s, scene);
+    recorder::MemorySink sink;
+    (void)s.settle(0.3, 1e-3);
+    s.set_sink(&sink);
+    s.run(2.0);
+    REQUIRE(sink.ledger().size() == 41); // t = 0, 0.05, …, 2
+    const auto c = closure_of(sink.ledger());
+    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << c.drive << " J, closure "
+              << c.defect << " J, events " << s.event_count());
+    const std::string run =
+        "D = 0.1 m, L = 0.03 m, 60 rpm, G = 1e8 Pa, acrylic wall, " + run_figures(s) + ", 2 s";
+    report_closure(run, c);
+    report_events(run, s);
     CHECK(c.drive > 0.0);
     CHECK(std::abs(c.defect) < 0.01 * c.drive);
     CHECK(s.event_energy() + s.open_contact_energy() ==
@@ -366,6 +441,10 @@ TEST_CASE("the guard catches the integrator failing at large time-step fractions
         }
     }
     INFO("first failing fraction " << first_failure);
+    test::report_validation({"stability guard: 6–6 mm impact at 1 m/s, G = 22 GPa, Δt = 0.25, "
+                             "0.5, 1, 2, 4, 8 × T_R: the first fraction the guard stops",
+                             "no failure up to 4 × T_R; the kinetic-energy bound stops 8 × T_R",
+                             "exact", first_failure, "× T_R"});
     CHECK(first_failure == 8.0);
     CHECK(failure == sim::StabilityFailure::runaway_energy);
 }

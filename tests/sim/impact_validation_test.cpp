@@ -3,9 +3,11 @@
 #include "drumbeat/sim/contact_properties.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "scene_builders.hpp"
+#include "validation_log.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <string>
 
 using namespace drumbeat;
 using sim::Vec3;
@@ -92,6 +94,18 @@ TEST_CASE("elastic head-on Hertz impact: peak overlap, contact time, e = 1", "[v
     INFO("steps per contact " << imp.steps_per_contact << ", delta_max " << imp.peak_overlap
                               << " vs " << delta_max << ", t_c " << imp.contact_time << " vs "
                               << t_c);
+    test::report_validation(
+        {"elastic head-on 6–6 mm glass impact at 1 m/s, G = 22 GPa, 25 % T_R: "
+         "peak overlap",
+         "δ_max = (15 m* v²/(16 E* √R*))^(2/5) = " + test::json_number(delta_max * 1e6) + " µm",
+         "1 %", imp.peak_overlap * 1e6, "µm"});
+    test::report_validation({"same impact: contact time",
+                             "t_c = 2.9432 δ_max / v = " + test::json_number(t_c * 1e6) + " µs",
+                             "1 %", imp.contact_time * 1e6, "µs"});
+    test::report_validation(
+        {"same impact: steps per contact", "more than 20", "—", imp.steps_per_contact, "steps"});
+    test::report_validation({"same impact (e = 1, μ = 0): rebound speed / approach speed",
+                             "1 (elastic)", "1e-3", imp.rebound / v0, ""});
     CHECK(imp.steps_per_contact > 20);
     CHECK(imp.peak_overlap == Approx(delta_max).epsilon(0.01));
     CHECK(imp.contact_time == Approx(t_c).epsilon(0.01));
@@ -109,6 +123,12 @@ TEST_CASE("elastic head-on Hertz impact: peak overlap, contact time, e = 1", "[v
     const double err = std::abs(imp.kinetic_after / imp.kinetic_before - 1.0);
     const double err_fine = std::abs(imp_fine.kinetic_after / imp_fine.kinetic_before - 1.0);
     INFO("energy error " << err << " at 25 % T_R, " << err_fine << " at 5 % T_R");
+    test::report_validation({"same impact: relative change of the kinetic energy at 25 % T_R",
+                             "0 (conserved; velocity Verlet's error is O(Δt²))", "1e-3", err, ""});
+    test::report_validation(
+        {"same impact: relative change of the kinetic energy at 5 % T_R",
+         "below a tenth of the error at 25 % T_R (= " + test::json_number(err / 10.0) + ")", "—",
+         err_fine, ""});
     CHECK(err_fine < err / 10.0);
 }
 
@@ -116,10 +136,14 @@ TEST_CASE("restitution recovered for particle pairs and walls at 25 % T_R", "[va
     struct Case {
         int a, b;
         double e;
+        const char* name;
     };
     // e(6–6) 0.91, e(6–12) 0.8185, e(12–12) 0.727, e(6–wall) 0.90, e(12–wall) 0.722.
-    const Case cases[] = {
-        {0, 0, 0.91}, {0, 1, 0.8185}, {1, 1, 0.727}, {0, -1, 0.90}, {1, -1, 0.722}};
+    const Case cases[] = {{0, 0, 0.91, "6–6 mm"},
+                          {0, 1, 0.8185, "6–12 mm"},
+                          {1, 1, 0.727, "12–12 mm"},
+                          {0, -1, 0.90, "6 mm–wall"},
+                          {1, -1, 0.722, "12 mm–wall"}};
     for (const auto& c : cases) {
         const auto scene = test::free_space_scene();
         sim::Simulation s(scene);
@@ -128,6 +152,11 @@ TEST_CASE("restitution recovered for particle pairs and walls at 25 % T_R", "[va
         const double e_out = imp.rebound / v0;
         INFO("pair " << c.a << "-" << c.b << ": e_in " << c.e << " e_out " << e_out << " at "
                      << imp.steps_per_contact << " steps/contact");
+        test::report_validation(
+            {std::string("restitution ") + c.name + ", head-on at 1 m/s, G = 22 GPa, 25 % T_R",
+             "the scene's e = " + test::json_number(c.e) +
+                 " (the EDEM damping form, docs/PHYSICS.md §3)",
+             "1 %", e_out, ""});
         CHECK(imp.steps_per_contact >= 20);
         CHECK(e_out == Approx(c.e).epsilon(0.01));
     }
@@ -147,6 +176,13 @@ TEST_CASE("head-on impact energy: loss = ½m*v²(1−e²) = the closed event's e
     const double lost = imp.kinetic_before - imp.kinetic_after;
     INFO("lost " << lost << " J, formula " << expected << " J, events " << s.event_energy()
                  << " J, residual " << s.elastic_residual() << " J");
+    test::report_validation({"head-on 6–12 mm impact at 0.5 m/s: kinetic energy lost",
+                             "½ m* v² (1 − e²) = " + test::json_number(expected) + " J", "3 %",
+                             lost, "J"});
+    test::report_validation(
+        {"same impact: energy of its closed event − the elastic residual, against the loss",
+         "the measured loss (" + test::json_number(lost) + " J)", "1e-9 relative",
+         s.event_energy() - s.elastic_residual(), "J"});
     // e_out is within 1 % of e (previous test): 1 − e² within ~3 %.
     CHECK(lost == Approx(expected).epsilon(0.03));
     // The event's energy is the work of the damping forces along the discrete trajectory: it

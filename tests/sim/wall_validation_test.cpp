@@ -3,9 +3,11 @@
 // correction (the inner cylinder would be concave, 1/R* = 1/R − 1/R_drum).
 #include "drumbeat/sim/simulation.hpp"
 #include "scene_builders.hpp"
+#include "validation_log.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <string>
 
 using namespace drumbeat;
 using sim::Vec3;
@@ -33,6 +35,10 @@ TEST_CASE("resting overlap of a sphere on a wall", "[validation]") {
     s.run(0.003);
     const double delta = r - s.positions()[0].z();
     INFO("overlap " << delta << " m vs " << resting_overlap(0.012) << " m");
+    test::report_validation(
+        {"resting overlap of a 12 mm glass sphere on the acrylic end cap",
+         "δ_s = (3 m g / (4 E* √R))^(2/3) = " + test::json_number(resting_overlap(0.012)) + " m",
+         "0.5 %", delta, "m"});
     CHECK(delta == Approx(resting_overlap(0.012)).epsilon(0.005));
     CHECK(std::abs(s.velocities()[0].z()) < 1e-6);
 }
@@ -54,6 +60,16 @@ TEST_CASE("a sphere launched sliding on a wall rolls at 5/7 v0", "[validation]")
     const double slip = (v + w.cross(Vec3(0, 0, -r))).norm();
     INFO("v at t_roll/2 " << v_half << ", final " << v.x() << " (5/7 v0 = " << 5.0 / 7.0 * v0
                           << "), slip " << slip);
+    test::report_validation(
+        {"6 mm sphere launched sliding without spin at v0 = 0.5 m/s on the "
+         "end cap (μ = 0.5): speed at half the sliding time",
+         "v0 − μ g t_roll/2 = " + test::json_number(v0 - mu * kG * 0.5 * t_roll) + " m/s", "1 %",
+         v_half, "m/s"});
+    test::report_validation({"same sphere: speed once rolling",
+                             "5/7 v0 = " + test::json_number(5.0 / 7.0 * v0) + " m/s", "1 %", v.x(),
+                             "m/s"});
+    test::report_validation({"same sphere: slip speed once rolling", "0",
+                             "1e-3 v0 = " + test::json_number(1e-3 * v0) + " m/s", slip, "m/s"});
     CHECK(v_half == Approx(v0 - mu * kG * 0.5 * t_roll).epsilon(0.01));
     CHECK(v.x() == Approx(5.0 / 7.0 * v0).epsilon(0.01));
     CHECK(slip < 1e-3 * v0);
@@ -78,6 +94,10 @@ TEST_CASE("rolling friction decelerates a rolling sphere at (5/7) mu_r g", "[val
         const double a = (v1 - s.velocities()[0].x()) / (s.time() - t1);
         const double expected = 5.0 / 7.0 * mu_r * kG;
         INFO("model " << static_cast<int>(model) << ": deceleration " << a << " vs " << expected);
+        test::report_validation(
+            {std::string("rolling deceleration of a 6 mm sphere on the end cap (μ_r = 0.05), ") +
+                 (model == RollingModel::rvd ? "RVD model" : "constant-torque model"),
+             "a = (5/7) μ_r g = " + test::json_number(expected) + " m/s²", "1 %", a, "m/s²"});
         CHECK(a == Approx(expected).epsilon(0.01));
         // Stopping distance v0²/(2a) is the consequence; the dissipation is rolling work.
         CHECK(s.dissipation().rolling > 0.0);
