@@ -4,6 +4,7 @@
 // 1200 abrasive (r = 2.5 mm) at uniform random positions in the cylinder (seeded here).
 #include "drumbeat/analyzer/acnn_index.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "run_meta_builder.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -28,17 +29,12 @@ struct Config {
 template <class ZOf>
 Config make(std::size_t media, std::size_t abrasive, ZOf z_of, std::uint64_t seed = 5) {
     Config c;
-    c.meta.drum_diameter = kD;
-    c.meta.drum_length = kL;
-    c.meta.species = {{"abrasive", "abrasive", "ore", 0.005, 2700},
-                      {"media", "media", "steel", 0.010, 7800}};
-    c.meta.pairs = schema::PairTable({"abrasive", "media"});
+    std::vector<std::uint8_t> species;
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     for (std::size_t p = 0; p < media + abrasive; ++p) {
         const bool m = p < media;
-        c.meta.particles.species.push_back(m ? 1 : 0);
-        c.meta.particles.radius.push_back(m ? 0.005f : 0.0025f);
+        species.push_back(m ? 1 : 0);
         const double r = 0.09 * std::sqrt(u(rng));
         const double th = 2.0 * std::numbers::pi * u(rng);
         c.frame.position.push_back(static_cast<float>(r * std::cos(th)));
@@ -46,6 +42,12 @@ Config make(std::size_t media, std::size_t abrasive, ZOf z_of, std::uint64_t see
         c.frame.position.push_back(static_cast<float>(z_of(m, u(rng))));
     }
     c.frame.velocity.assign(c.frame.position.size(), 0.0f);
+    c.meta = test::RunMetaBuilder()
+                 .drum(kD, kL)
+                 .species({{"abrasive", "abrasive", "ore", 0.005, 2700},
+                           {"media", "media", "steel", 0.010, 7800}})
+                 .particles(species)
+                 .build();
     return c;
 }
 

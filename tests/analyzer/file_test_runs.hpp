@@ -8,6 +8,7 @@
 /// in [0, 0.2), the chosen events of `chosen()` evenly spaced in [0.2, 0.6) (the first at 0.2
 /// exactly), one huge event at exactly 0.6 and 3,000 huge events in (0.6, 1.0).
 #include "drumbeat/schema/run_file_writer.hpp"
+#include "run_meta_builder.hpp"
 
 #include <array>
 #include <cmath>
@@ -57,22 +58,20 @@ inline const std::vector<Chosen>& chosen() {
 }
 
 inline schema::RunMeta known_meta() {
-    schema::RunMeta meta;
-    meta.run_id = "c0ffee";
-    meta.scene_json = R"({"name": "known-answers"})";
-    meta.drum_diameter = kD;
-    meta.drum_length = kL;
-    meta.drum_speed = 4.0;
-    meta.frame_interval = 0.1;
-    meta.segment_interval = 0.01;
-    meta.species = {{"media", "media", "steel", 0.006, 7800.0},
-                    {"abrasive", "abrasive", "glass", 0.003, 2500.0}};
-    meta.pairs = schema::PairTable({"media", "abrasive"});
+    std::vector<std::uint8_t> species;
     for (const auto& p : particles()) {
-        meta.particles.species.push_back(p.species);
-        meta.particles.radius.push_back(p.species == 0 ? 0.003f : 0.0015f);
+        species.push_back(p.species);
     }
-    return meta;
+    return RunMetaBuilder()
+        .run_id("c0ffee")
+        .scene_json(R"({"name": "known-answers"})")
+        .drum(kD, kL)
+        .speed(4.0)
+        .intervals(0.1, 0.01)
+        .species({{"media", "media", "steel", 0.006, 7800.0},
+                  {"abrasive", "abrasive", "glass", 0.003, 2500.0}})
+        .particles(species)
+        .build();
 }
 
 inline schema::CollisionEvent event_at(double t, std::array<float, 3> x, float e,

@@ -7,6 +7,7 @@
 //   σ_r² = p q (p·1 + q·8)/W, W = 18 -> (2/9)(10/3)/18 = 10/243.
 #include "drumbeat/analyzer/lacey_index.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -22,21 +23,22 @@ struct Config {
 
 Config make(std::vector<std::pair<int, int>> cells, float r_media, float r_abrasive) {
     Config c;
-    c.meta.drum_diameter = 1.0;
-    c.meta.drum_length = 1.0;
-    c.meta.species = {{"abrasive", "abrasive", "ore", 2.0 * r_abrasive, 2700},
-                      {"media", "media", "steel", 2.0 * r_media, 7800}};
-    c.meta.pairs = schema::PairTable({"abrasive", "media"});
+    std::vector<std::uint8_t> species;
     for (std::size_t k = 0; k < cells.size(); ++k) {
         const float z = k == 0 ? 0.25f : 0.75f;
         for (int m = 0; m < cells[k].first + cells[k].second; ++m) {
             const bool media = m < cells[k].first;
-            c.meta.particles.species.push_back(media ? 1 : 0);
-            c.meta.particles.radius.push_back(media ? r_media : r_abrasive);
+            species.push_back(media ? 1 : 0);
             c.frame.position.insert(c.frame.position.end(), {0.01f * m, -0.1f, z});
         }
     }
     c.frame.velocity.assign(c.frame.position.size(), 0.0f);
+    c.meta = test::RunMetaBuilder()
+                 .drum(1.0, 1.0)
+                 .species({{"abrasive", "abrasive", "ore", 2.0 * r_abrasive, 2700},
+                           {"media", "media", "steel", 2.0 * r_media, 7800}})
+                 .particles(species)
+                 .build();
     return c;
 }
 

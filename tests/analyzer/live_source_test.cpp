@@ -16,6 +16,7 @@
 #include "drumbeat/schema/version.hpp"
 #include "drumbeat/schema/wire_decoder.hpp"
 #include "drumbeat/schema/wire_encoder.hpp"
+#include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
@@ -38,19 +39,17 @@ struct Synthetic {
 
 Synthetic make_run() {
     Synthetic s;
-    s.meta.schema_version = schema::kSchemaVersion;
-    s.meta.run_id = kRunId;
-    s.meta.drum_diameter = 1.0;
-    s.meta.drum_length = 2.0;
-    s.meta.frame_interval = 0.25;
-    s.meta.species = {{"abrasive", "abrasive", "ore", 0.05, 2700},
-                      {"media", "media", "steel", 0.1, 7800}};
-    s.meta.pairs = schema::PairTable({"abrasive", "media"});
     const std::size_t n = 40;
-    for (std::size_t p = 0; p < n; ++p) {
-        s.meta.particles.species.push_back(static_cast<std::uint8_t>(p % 2));
-        s.meta.particles.radius.push_back(p % 2 == 0 ? 0.025f : 0.05f);
-    }
+    s.meta = test::RunMetaBuilder()
+                 .current_schema()
+                 .run_id(kRunId)
+                 .drum(1.0, 2.0)
+                 .speed(0.0)
+                 .intervals(0.25, 0.0)
+                 .species({{"abrasive", "abrasive", "ore", 0.05, 2700},
+                           {"media", "media", "steel", 0.1, 7800}})
+                 .particles(n, [](std::size_t p) { return static_cast<std::uint8_t>(p % 2); })
+                 .build();
     std::uint64_t state = 12345;
     const auto next = [&state]() {
         state = state * 6364136223846793005ULL + 1442695040888963407ULL;

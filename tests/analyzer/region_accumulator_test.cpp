@@ -4,6 +4,7 @@
 #include "drumbeat/analyzer/region_accumulator.hpp"
 #include "drumbeat/analyzer/rrte.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "run_meta_builder.hpp"
 
 #include <array>
 #include <catch2/catch.hpp>
@@ -20,15 +21,13 @@ using namespace drumbeat::analyzer;
 namespace {
 
 schema::RunMeta make_meta(double d, double l, std::size_t particles) {
-    schema::RunMeta m;
-    m.drum_diameter = d;
-    m.drum_length = l;
-    m.species = {{"abrasive", "abrasive", "ore", 0.006, 2700},
-                 {"media", "media", "steel", 0.012, 7800}};
-    m.pairs = schema::PairTable({"abrasive", "media"}); // 1 = abrasive-media, 2 = media-media
-    m.particles.species.assign(particles, 0);
-    m.particles.radius.assign(particles, 0.003f);
-    return m;
+    // Pairs: 1 = abrasive-media, 2 = media-media.
+    return test::RunMetaBuilder()
+        .drum(d, l)
+        .species({{"abrasive", "abrasive", "ore", 0.006, 2700},
+                  {"media", "media", "steel", 0.012, 7800}})
+        .particles(std::vector<std::uint8_t>(particles, 0))
+        .build();
 }
 
 schema::CollisionEvent event(double t, double x, double y, double z, float e, std::uint8_t pair) {

@@ -5,6 +5,7 @@
 // surface fit to 1.5° (its points are the mean of the top three centres of 24 mm columns).
 #include "drumbeat/analyzer/repose_angle.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -20,7 +21,10 @@ constexpr double kL = 0.1;
 constexpr double kPitch = 0.006;
 
 struct Bed {
-    schema::RunMeta meta;
+    schema::RunMeta meta = test::RunMetaBuilder()
+                               .drum(kD, kL)
+                               .species({{"abrasive", "abrasive", "glass", 0.006, 2500}})
+                               .build();
     schema::Frame frame;
     void add(double x, double y, double z) {
         meta.particles.species.push_back(0);
@@ -34,10 +38,6 @@ struct Bed {
 /// The segment below the chord whose downward normal is (sin α, −cos α), at distance c (m).
 Bed segment(double alpha_deg, double c) {
     Bed b;
-    b.meta.drum_diameter = kD;
-    b.meta.drum_length = kL;
-    b.meta.species = {{"abrasive", "abrasive", "glass", 0.006, 2500}};
-    b.meta.pairs = schema::PairTable({"abrasive"});
     const double a = alpha_deg * std::numbers::pi / 180.0;
     const double nx = std::sin(a);
     const double ny = -std::cos(a);

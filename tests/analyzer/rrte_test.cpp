@@ -12,6 +12,7 @@
 //   (1,1) = 6, occ 5.  N_run = 4 particles.
 #include "drumbeat/analyzer/rrte.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -43,13 +44,12 @@ Case make_case() {
     static const double c[3] = {0.25, -0.25, 0.25};
     static const double z[3] = {-0.25, -0.25, 0.75};
     Case k;
-    k.meta.drum_diameter = 1.0;
-    k.meta.drum_length = 1.0;
-    k.meta.species = {{"abrasive", "abrasive", "ore", 0.05, 2700},
-                      {"media", "media", "steel", 0.1, 7800}};
-    k.meta.pairs = schema::PairTable({"abrasive", "media"});
-    k.meta.particles.species = {0, 1, 0, 1};
-    k.meta.particles.radius = {0.025f, 0.05f, 0.025f, 0.05f};
+    k.meta = test::RunMetaBuilder()
+                 .drum(1.0, 1.0)
+                 .species({{"abrasive", "abrasive", "ore", 0.05, 2700},
+                           {"media", "media", "steel", 0.1, 7800}})
+                 .particles({0, 1, 0, 1})
+                 .build();
     const auto frame = [](double t, std::vector<const double*> where) {
         schema::Frame f;
         f.time = t;

@@ -4,6 +4,7 @@
 #include "drumbeat/analyzer/query_service.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
@@ -17,19 +18,16 @@ using nlohmann::json;
 
 TEST_CASE("Service repeated-query latency on 10 M events", "[.slow]") {
     const auto dir = test::fresh_temp_dir("service-bench");
-    schema::RunMeta m;
-    m.schema_version = schema::kSchemaVersion;
-    m.run_id = "ffeeddccbbaa99887766554433221100";
-    m.drum_diameter = 0.3;
-    m.drum_length = 0.1;
-    m.species = {{"abrasive", "abrasive", "ore", 0.004, 2700},
-                 {"media", "media", "steel", 0.008, 7800}};
-    m.pairs = schema::PairTable({"abrasive", "media"});
     const std::size_t particles = 2000;
-    for (std::size_t p = 0; p < particles; ++p) {
-        m.particles.species.push_back(static_cast<std::uint8_t>(p % 2));
-        m.particles.radius.push_back(p % 2 == 0 ? 0.002f : 0.004f);
-    }
+    const schema::RunMeta m =
+        test::RunMetaBuilder()
+            .current_schema()
+            .run_id("ffeeddccbbaa99887766554433221100")
+            .drum(0.3, 0.1)
+            .species({{"abrasive", "abrasive", "ore", 0.004, 2700},
+                      {"media", "media", "steel", 0.008, 7800}})
+            .particles(particles, [](std::size_t p) { return static_cast<std::uint8_t>(p % 2); })
+            .build();
     const std::size_t n_events = 10'000'000;
     const double duration = 10.0;
     std::mt19937_64 rng(7);

@@ -13,24 +13,23 @@
 // Span [0, 4); abrasive-media: 3 events, 7 J; all pairs: 31 J.
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "run_meta_builder.hpp"
 
 #include <filesystem>
 
 namespace drumbeat::test {
 
 inline schema::RunMeta service_meta() {
-    schema::RunMeta m;
-    m.schema_version = schema::kSchemaVersion;
-    m.run_id = "00112233445566778899aabbccddeeff";
-    m.drum_diameter = 1.0;
-    m.drum_length = 1.0;
-    m.frame_interval = 1.0;
-    m.species = {{"abrasive", "abrasive", "ore", 0.05, 2700},
-                 {"media", "media", "steel", 0.1, 7800}};
-    m.pairs = schema::PairTable({"abrasive", "media"});
-    m.particles.species = {0, 1, 0, 1};
-    m.particles.radius = {0.025f, 0.05f, 0.025f, 0.05f};
-    return m;
+    return RunMetaBuilder()
+        .current_schema()
+        .run_id("00112233445566778899aabbccddeeff")
+        .drum(1.0, 1.0)
+        .speed(0.0)
+        .intervals(1.0, 0.0)
+        .species(
+            {{"abrasive", "abrasive", "ore", 0.05, 2700}, {"media", "media", "steel", 0.1, 7800}})
+        .particles({0, 1, 0, 1})
+        .build();
 }
 
 /// Writes the run above to `path`; `scale` multiplies every energy (to tell versions apart).

@@ -1,6 +1,7 @@
 #include "drumbeat/recorder/fan_out_sink.hpp"
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -31,9 +32,7 @@ TEST_CASE("FanOutSink copies every call to every sink and reports end_run errors
     fan.add(std::move(a));
     fan.add(std::move(b));
 
-    schema::RunMeta meta;
-    meta.run_id = "abc";
-    fan.begin_run(meta);
+    fan.begin_run(test::RunMetaBuilder().run_id("abc").build());
     schema::EventBatch batch;
     batch.events.resize(3);
     batch.events[2].time = 1.5;

@@ -22,13 +22,10 @@ namespace drumbeat::test {
 
 /// synthetic_meta with what the wire codec requires: schema version and a 32-hex-digit run id.
 inline schema::RunMeta stream_meta(std::uint64_t seed, std::size_t particles) {
-    schema::RunMeta meta = synthetic_meta(seed, particles);
-    meta.schema_version = schema::kSchemaVersion;
     std::string hex = "5eed0000000000000000000000000000";
     const std::string s = std::to_string(seed % 1000000000000ull);
     hex.replace(hex.size() - s.size(), s.size(), s);
-    meta.run_id = hex;
-    return meta;
+    return RunMetaBuilder().current_schema().run_id(hex).seed(seed).particles(particles).build();
 }
 
 /// An ipc:// endpoint in a fresh temp dir (no fixed ports anywhere in the tests).

@@ -8,6 +8,7 @@
 ///            [−0.1, 0.1]² × [0, 0.05] m, energies in [0, 1e-6) J, pair < 5, kind 10 % segment
 ///   ids i:   (i mod N, i mod 3 == 0 ? wall : (i + 1) mod N)
 ///   frame k: time `t`, position/velocity values drawn from (seed, k, j)
+#include "../support/run_meta_builder.hpp"
 #include "drumbeat/schema/event_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
 #include "drumbeat/schema/ledger_record.hpp"
@@ -93,27 +94,14 @@ inline schema::LedgerRecord synthetic_ledger(std::uint64_t seed, std::uint64_t k
     return r;
 }
 
-/// The meta of a synthetic run: two species, `particles` particles (first quarter media).
+/// The meta of a synthetic run: the standard synthetic meta (run_meta_builder.hpp) with this
+/// seed and `particles` particles (first quarter media).
 inline schema::RunMeta synthetic_meta(std::uint64_t seed, std::size_t particles) {
-    schema::RunMeta meta;
-    meta.run_id = "f11e5eed" + std::to_string(seed);
-    meta.scene_json = R"({"name": "synthetic"})";
-    meta.software_version = "test";
-    meta.seed = seed;
-    meta.drum_diameter = 0.2;
-    meta.drum_length = 0.05;
-    meta.drum_speed = 4.18879;
-    meta.frame_interval = 0.01;
-    meta.segment_interval = 0.01;
-    meta.species = {{"media", "media", "steel", 0.008, 7800.0},
-                    {"abrasive", "abrasive", "glass", 0.003, 2500.0}};
-    meta.pairs = schema::PairTable({"media", "abrasive"});
-    for (std::size_t k = 0; k < particles; ++k) {
-        const bool media = 4 * k < particles;
-        meta.particles.species.push_back(media ? 0 : 1);
-        meta.particles.radius.push_back(media ? 0.004f : 0.0015f);
-    }
-    return meta;
+    return RunMetaBuilder()
+        .run_id("f11e5eed" + std::to_string(seed))
+        .seed(seed)
+        .particles(particles)
+        .build();
 }
 
 /// Bitwise equality of two trivially copyable values (memcmp: NaN payloads and −0 included).

@@ -2,6 +2,7 @@
 // reader calls the run corrupt (the reader side: run_file_errors_test.cpp).
 #include "drumbeat/schema/energy_floor.hpp"
 #include "drumbeat/schema/run_meta.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -15,17 +16,11 @@ using drumbeat::schema::SpeciesInfo;
 namespace {
 
 RunMeta two_species(double drum_speed, double drum_diameter) {
-    RunMeta m;
-    m.drum_speed = drum_speed;
-    m.drum_diameter = drum_diameter;
-    SpeciesInfo ore;
-    ore.diameter = 0.006;
-    ore.density = 2700;
-    SpeciesInfo ball;
-    ball.diameter = 0.012;
-    ball.density = 7800;
-    m.species = {ore, ball};
-    return m;
+    return drumbeat::test::RunMetaBuilder()
+        .drum(drum_diameter, 0.1)
+        .speed(drum_speed)
+        .species({{"ore", "abrasive", "ore", 0.006, 2700}, {"ball", "media", "steel", 0.012, 7800}})
+        .build();
 }
 
 } // namespace

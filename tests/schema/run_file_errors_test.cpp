@@ -6,6 +6,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
+#include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
@@ -22,13 +23,11 @@ using Catch::Matchers::Contains;
 namespace {
 
 RunMeta tiny_meta() {
-    RunMeta meta;
-    meta.run_id = "ff00";
-    meta.species = {{"media", "media", "steel", 0.01, 7800.0}};
-    meta.pairs = PairTable({"media"});
-    meta.particles.species = {0, 0};
-    meta.particles.radius = {0.005f, 0.005f};
-    return meta;
+    return drumbeat::test::RunMetaBuilder()
+        .run_id("ff00")
+        .species({{"media", "media", "steel", 0.01, 7800.0}})
+        .particles({0, 0})
+        .build();
 }
 
 CollisionEvent event_at(double t) {

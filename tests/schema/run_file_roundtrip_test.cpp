@@ -5,6 +5,7 @@
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <algorithm>
@@ -18,24 +19,17 @@ using namespace drumbeat::schema;
 namespace {
 
 RunMeta sample_meta(std::size_t particles) {
-    RunMeta meta;
-    meta.run_id = "0123abcd";
-    meta.scene_json = R"({"name": "round-trip", "drum": {"diameter": 0.3}})";
-    meta.software_version = "test-1.2.3";
-    meta.seed = 0xFEEDFACECAFEBEEFull;
-    meta.drum_diameter = 0.3;
-    meta.drum_length = 0.1;
-    meta.drum_speed = 4.18879;
-    meta.frame_interval = 0.05;
-    meta.segment_interval = 0.01;
-    meta.species = {{"media", "media", "steel", 0.01, 7800.0},
-                    {"abrasive", "abrasive", "glass", 0.004, 2500.0}};
-    meta.pairs = PairTable({"media", "abrasive"});
-    for (std::size_t k = 0; k < particles; ++k) {
-        meta.particles.species.push_back(static_cast<std::uint8_t>(k % 2));
-        meta.particles.radius.push_back(k % 2 == 0 ? 0.005f : 0.002f);
-    }
-    return meta;
+    return drumbeat::test::RunMetaBuilder()
+        .run_id("0123abcd")
+        .scene_json(R"({"name": "round-trip", "drum": {"diameter": 0.3}})")
+        .software_version("test-1.2.3")
+        .seed(0xFEEDFACECAFEBEEFull)
+        .drum(0.3, 0.1)
+        .intervals(0.05, 0.01)
+        .species({{"media", "media", "steel", 0.01, 7800.0},
+                  {"abrasive", "abrasive", "glass", 0.004, 2500.0}})
+        .particles(particles, [](std::size_t k) { return static_cast<std::uint8_t>(k % 2); })
+        .build();
 }
 
 /// Non-decreasing times with many exact duplicates (step 0 with probability 1/3).

@@ -2,6 +2,7 @@
 // API (h5py and h5dump see the same attribute).
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
+#include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
@@ -39,11 +40,10 @@ std::optional<std::string> meta_string(const std::filesystem::path& path, const 
 }
 
 RunMeta small_meta() {
-    RunMeta meta;
-    meta.run_id = "stop-reason";
-    meta.species = {{"media", "media", "steel", 0.01, 7800.0}};
-    meta.pairs = PairTable({"media"});
-    return meta;
+    return drumbeat::test::RunMetaBuilder()
+        .run_id("stop-reason")
+        .species({{"media", "media", "steel", 0.01, 7800.0}})
+        .build();
 }
 
 } // namespace

@@ -2,6 +2,7 @@
 // read speed benchmark (run by hand: drumbeat_schema_tests "[.slow]").
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
+#include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
@@ -15,12 +16,11 @@ using namespace drumbeat::schema;
 namespace {
 
 RunMeta bench_meta() {
-    RunMeta meta;
-    meta.run_id = "bench";
-    meta.species = {{"media", "media", "steel", 0.01, 7800.0},
-                    {"abrasive", "abrasive", "glass", 0.004, 2500.0}};
-    meta.pairs = PairTable({"media", "abrasive"});
-    return meta;
+    return drumbeat::test::RunMetaBuilder()
+        .run_id("bench")
+        .species({{"media", "media", "steel", 0.01, 7800.0},
+                  {"abrasive", "abrasive", "glass", 0.004, 2500.0}})
+        .build();
 }
 
 /// Chunk dimensions and fill settings of a dataset, read through the C API.

@@ -3,6 +3,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_meta_json.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -18,23 +19,19 @@ using nlohmann::json;
 namespace {
 
 RunMeta sample_meta() {
-    RunMeta m;
-    m.schema_version = kSchemaVersion;
-    m.run_id = "0123456789abcdef0123456789abcdef";
-    m.scene_json = R"({"name": "tiny", "drum": {"diameter": 0.3}})";
-    m.software_version = "0.1.0";
-    m.seed = std::numeric_limits<std::uint64_t>::max(); // exact only if kept as an integer
-    m.drum_diameter = 0.3;
-    m.drum_length = 0.2;
-    m.drum_speed = 40.0 * 2.0 * M_PI / 60.0; // not a short decimal: tests 17-digit output
-    m.frame_interval = 0.05;
-    m.segment_interval = 0.01;
-    m.species = {{"media", "media", "glass", 0.01, 2500.0},
-                 {"abrasive", "abrasive", "glass", 0.005, 2480.5}};
-    m.pairs = PairTable({"media", "abrasive"});
-    m.particles.species = {0, 1, 1, 0, 1};
-    m.particles.radius = {0.005f, 0.0025f, 0.0025f * 1.0001f, 0.005f, 1e-3f / 3.0f};
-    return m;
+    return drumbeat::test::RunMetaBuilder()
+        .current_schema()
+        .run_id("0123456789abcdef0123456789abcdef")
+        .scene_json(R"({"name": "tiny", "drum": {"diameter": 0.3}})")
+        .software_version("0.1.0")
+        .seed(std::numeric_limits<std::uint64_t>::max()) // exact only if kept as an integer
+        .drum(0.3, 0.2)
+        .speed(40.0 * 2.0 * M_PI / 60.0) // not a short decimal: tests 17-digit output
+        .intervals(0.05, 0.01)
+        .species({{"media", "media", "glass", 0.01, 2500.0},
+                  {"abrasive", "abrasive", "glass", 0.005, 2480.5}})
+        .particles({0, 1, 1, 0, 1}, {0.005f, 0.0025f, 0.0025f * 1.0001f, 0.005f, 1e-3f / 3.0f})
+        .build();
 }
 
 void require_same(const RunMeta& a, const RunMeta& b) {

@@ -4,6 +4,7 @@
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "drumbeat/schema/run_meta_json.hpp"
 #include "drumbeat/schema/version.hpp"
+#include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
@@ -14,21 +15,17 @@ using namespace drumbeat::schema;
 namespace {
 
 RunMeta meta_with_source(std::string source) {
-    RunMeta meta;
-    meta.schema_version = kSchemaVersion;
-    meta.run_id = "00112233445566778899aabbccddeeff";
-    meta.scene_json = R"({"drum":{"diameter":0.3},"name":"src"})";
-    meta.scene_source = std::move(source);
-    meta.software_version = "test";
-    meta.drum_diameter = 0.3;
-    meta.drum_length = 0.1;
-    meta.frame_interval = 0.05;
-    meta.segment_interval = 0.01;
-    meta.species = {{"media", "media", "steel", 0.01, 7800.0}};
-    meta.pairs = PairTable({"media"});
-    meta.particles.species = {0};
-    meta.particles.radius = {0.005f};
-    return meta;
+    return drumbeat::test::RunMetaBuilder()
+        .current_schema()
+        .run_id("00112233445566778899aabbccddeeff")
+        .scene_json(R"({"drum":{"diameter":0.3},"name":"src"})")
+        .scene_source(std::move(source))
+        .drum(0.3, 0.1)
+        .speed(0.0)
+        .intervals(0.05, 0.01)
+        .species({{"media", "media", "steel", 0.01, 7800.0}})
+        .particles({0})
+        .build();
 }
 
 const std::string kGiven =

@@ -15,6 +15,7 @@
 #include "drumbeat/schema/wire_decoder.hpp"
 #include "drumbeat/schema/wire_encoder.hpp"
 #include "fuzz_mutator.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -30,14 +31,14 @@ std::vector<WireMessage> corpus() {
     const RunId run = RunId::from_hex("0f0e0d0c0b0a09080706050403020100");
     WireEncoder enc(run);
     std::vector<WireMessage> out;
-    RunMeta meta;
-    meta.schema_version = kSchemaVersion;
-    meta.run_id = run.to_hex();
-    meta.scene_json = R"({"name":"fuzz"})";
-    meta.species = {{"a", "media", "m", 0.01, 1000.0}, {"b", "abrasive", "m", 0.005, 1000.0}};
-    meta.pairs = PairTable({"a", "b"});
-    meta.particles.species = {0, 1, 1};
-    meta.particles.radius = {0.005f, 0.0025f, 0.0025f};
+    const RunMeta meta =
+        drumbeat::test::RunMetaBuilder()
+            .current_schema()
+            .run_id(run.to_hex())
+            .scene_json(R"({"name":"fuzz"})")
+            .species({{"a", "media", "m", 0.01, 1000.0}, {"b", "abrasive", "m", 0.005, 1000.0}})
+            .particles({0, 1, 1})
+            .build();
     out.push_back(enc.hello(meta));
     for (const bool ids : {false, true}) {
         EventBatch b;

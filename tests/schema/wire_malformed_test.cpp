@@ -7,6 +7,7 @@
 #include "drumbeat/schema/wire_checksum.hpp"
 #include "drumbeat/schema/wire_decoder.hpp"
 #include "drumbeat/schema/wire_encoder.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 #include <cstring>
@@ -36,15 +37,12 @@ EventBatch three_events() {
 }
 
 RunMeta meta() {
-    RunMeta m;
-    m.schema_version = kSchemaVersion;
-    m.run_id = kRun.to_hex();
-    m.software_version = "test";
-    m.species = {{"media", "media", "steel", 0.01, 7800.0}};
-    m.pairs = PairTable({"media"});
-    m.particles.species = {0, 0};
-    m.particles.radius = {0.005f, 0.005f};
-    return m;
+    return drumbeat::test::RunMetaBuilder()
+        .current_schema()
+        .run_id(kRun.to_hex())
+        .species({{"media", "media", "steel", 0.01, 7800.0}})
+        .particles({0, 0})
+        .build();
 }
 
 template <class T>

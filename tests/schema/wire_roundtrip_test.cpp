@@ -7,6 +7,7 @@
 #include "drumbeat/schema/wire_checksum.hpp"
 #include "drumbeat/schema/wire_decoder.hpp"
 #include "drumbeat/schema/wire_encoder.hpp"
+#include "run_meta_builder.hpp"
 
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -50,23 +51,19 @@ EventBatch random_batch(std::size_t n, bool ids, std::uint32_t seed) {
 }
 
 RunMeta small_meta() {
-    RunMeta m;
-    m.schema_version = kSchemaVersion;
-    m.run_id = kRun.to_hex();
-    m.scene_json = R"({"name":"wire-test"})";
-    m.software_version = kSoftwareVersion;
-    m.seed = 42;
-    m.drum_diameter = 0.3;
-    m.drum_length = 0.1;
-    m.drum_speed = 4.18879020478639;
-    m.frame_interval = 0.05;
-    m.segment_interval = 0.01;
-    m.species = {{"media", "media", "steel", 0.01, 7800.0},
-                 {"ore", "abrasive", "rock", 0.004, 2650.0}};
-    m.pairs = PairTable({"media", "ore"});
-    m.particles.species = {0, 1, 1};
-    m.particles.radius = {0.005f, 0.002f, 0.002f};
-    return m;
+    return drumbeat::test::RunMetaBuilder()
+        .current_schema()
+        .run_id(kRun.to_hex())
+        .scene_json(R"({"name":"wire-test"})")
+        .software_version(kSoftwareVersion)
+        .seed(42)
+        .drum(0.3, 0.1)
+        .speed(4.18879020478639)
+        .intervals(0.05, 0.01)
+        .species(
+            {{"media", "media", "steel", 0.01, 7800.0}, {"ore", "abrasive", "rock", 0.004, 2650.0}})
+        .particles({0, 1, 1})
+        .build();
 }
 
 template <class T>

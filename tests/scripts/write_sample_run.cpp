@@ -1,6 +1,7 @@
 // write_sample_run PATH — writes a small run file for the h5py / h5dump layout checks
 // (tests/scripts/check_h5_layout.py): 2 species, 12 particles, 35,017 events with ids in three
 // uneven batches (chunks of 4,096 rows, an index entry every 1,000 rows), 4 frames, 4 ledger rows.
+#include "../support/run_meta_builder.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 
@@ -17,22 +18,15 @@ int main(int argc, char** argv) {
     }
     try {
         constexpr std::uint32_t kParticles = 12;
-        RunMeta meta;
-        meta.run_id = "5a3c1e";
-        meta.scene_json = R"({"name": "sample", "drum": {"diameter": 0.2, "length": 0.05}})";
-        meta.seed = 17;
-        meta.drum_diameter = 0.2;
-        meta.drum_length = 0.05;
-        meta.drum_speed = 4.18879;
-        meta.frame_interval = 0.05;
-        meta.segment_interval = 0.01;
-        meta.species = {{"media", "media", "steel", 0.008, 7800.0},
-                        {"abrasive", "abrasive", "glass", 0.003, 2500.0}};
-        meta.pairs = PairTable({"media", "abrasive"});
-        for (std::size_t k = 0; k < kParticles; ++k) {
-            meta.particles.species.push_back(k < 4 ? 0 : 1);
-            meta.particles.radius.push_back(k < 4 ? 0.004f : 0.0015f);
-        }
+        const RunMeta meta =
+            drumbeat::test::RunMetaBuilder()
+                .run_id("5a3c1e")
+                .scene_json(R"({"name": "sample", "drum": {"diameter": 0.2, "length": 0.05}})")
+                .software_version("")
+                .seed(17)
+                .intervals(0.05, 0.01)
+                .particles(kParticles, [](std::size_t k) -> std::uint8_t { return k < 4 ? 0 : 1; })
+                .build();
         auto writer = RunFileWriter::create(argv[1], meta, {4096, 1000});
 
         std::mt19937 rng(5);
