@@ -249,12 +249,15 @@ void write_data(const Simulation& sim, const drumbeat::schema::Scene& scene,
     const auto w = sim.angular_velocities();
     const auto r = sim.radii();
     const auto mass = sim.masses();
+    // The run meta's particle table is by particle id; the state arrays are in the current
+    // (possibly re-sorted) order, whose ids() map back to it.
     const auto species_of = sim.run_meta().particles.species;
+    const auto ids = sim.ids();
     fmt::print(f, "Atoms # sphere\n\n");
     for (std::size_t i = 0; i < sim.size(); ++i) {
         const double vol = 4.0 / 3.0 * std::numbers::pi * r[i] * r[i] * r[i];
-        fmt::print(f, "{} {} {:.9g} {:.9g} {:.17g} {:.17g} {:.17g}\n", i + 1, species_of[i] + 1,
-                   2 * r[i], mass[i] / vol, x[i].x(), x[i].y(), x[i].z());
+        fmt::print(f, "{} {} {:.9g} {:.9g} {:.17g} {:.17g} {:.17g}\n", i + 1,
+                   species_of[ids[i]] + 1, 2 * r[i], mass[i] / vol, x[i].x(), x[i].y(), x[i].z());
     }
     fmt::print(f, "\nVelocities\n\n");
     for (std::size_t i = 0; i < sim.size(); ++i) {
