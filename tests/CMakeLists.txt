@@ -23,7 +23,10 @@ function(drumbeat_add_test_suite stage)
   target_compile_definitions(${target} PRIVATE
     DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRUMBEAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   foreach(tier unit integration validation)
+    # -w NoTests: a ctest entry whose name no longer matches its Catch2 test (a ';' in a test
+    # name splits the CMake list) fails instead of passing with "No tests ran".
     catch_discover_tests(${target} TEST_SPEC "[${tier}]" TEST_PREFIX "${stage}:${tier}: "
+                         EXTRA_ARGS -w NoTests
                          PROPERTIES LABELS "${tier};${stage}" TIMEOUT 600)
   endforeach()
 endfunction()

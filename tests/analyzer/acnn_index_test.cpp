@@ -108,7 +108,7 @@ TEST_CASE("ACNN R1 and R2: ideal end/centre bands give SI = 1, either way round"
     CHECK_FALSE(ri.media_outside);
 }
 
-TEST_CASE("ACNN: partial segregation lies between; mirror z -> L - z leaves SI unchanged",
+TEST_CASE("ACNN: partial segregation lies between, mirror z -> L - z leaves SI unchanged",
           "[unit]") {
     for (const auto method : {AcnnMethod::r1, AcnnMethod::r2}) {
         auto c = make(600, 1200, partial);
@@ -145,7 +145,7 @@ TEST_CASE("ACNN: invariant to scaling all counts (each particle repeated 3 times
           Approx(si(one, options(AcnnMethod::r1))).margin(0.05));
 }
 
-TEST_CASE("ACNN: one species only is undefined; bad options throw", "[unit]") {
+TEST_CASE("ACNN: one species only is undefined, bad options throw", "[unit]") {
     const auto c = make(0, 100, [](bool, double u) { return kL * u; });
     CHECK_FALSE(AcnnIndex(c.meta, options(AcnnMethod::r1)).evaluate(c.frame).si.has_value());
     AcnnOptions bad = options(AcnnMethod::r1);

@@ -108,7 +108,7 @@ TEST_CASE("CLI rrte prints the docs/DESIGN.md §7 JSON with the known numbers", 
     CHECK(r["time_norm"] == "frames");
 }
 
-TEST_CASE("CLI rrte: several grids and windows give an array; pairs filter", "[integration]") {
+TEST_CASE("CLI rrte: several grids and windows give an array, pairs filter", "[integration]") {
     const auto j = json_of("rrte " + known() +
                            " --grid 10 --grid 20x20x5 --window 0.2:0.4 --window 0.4:0.6 "
                            "--normalize none --pairs media-wall,abrasive-media");

@@ -31,7 +31,7 @@ const schema::PairTable& table() {
 
 } // namespace
 
-TEST_CASE("LogBins: decade bins; min included, max overflow, non-positive underflow", "[unit]") {
+TEST_CASE("LogBins: decade bins, min included, max overflow, non-positive underflow", "[unit]") {
     const LogBins bins(std::ldexp(1.0, -10), 1.0, 10); // edges 2^-10 … 2^0, exact in float
     CHECK(bins.bin_of(std::ldexp(1.0, -10)) == 0);
     CHECK(bins.bin_of(std::ldexp(1.0, -11)) == -1);

@@ -119,7 +119,7 @@ TEST_CASE("File replay: region normalisation from the window's frames, null wher
     CHECK_FALSE(res.axial_map[3][3].has_value());
 }
 
-TEST_CASE("File replay: several grids and windows in one pass; sums equal the window energy",
+TEST_CASE("File replay: several grids and windows in one pass, sums equal the window energy",
           "[integration]") {
     RrteOptions none;
     none.normalize = Normalize::none;
@@ -185,7 +185,7 @@ TEST_CASE("File replay: several grids and windows in one pass; sums equal the wi
     }
 }
 
-TEST_CASE("File replay: disjoint windows read separately; window edges half-open",
+TEST_CASE("File replay: disjoint windows read separately, window edges half-open",
           "[integration]") {
     RrteOptions none;
     none.normalize = Normalize::none;

@@ -100,7 +100,7 @@ TEST_CASE("Cylindrical grid: points at chosen (r, theta, z) land in their cell",
     CHECK(dflt.n_j() == 24); // default 4 N sectors
 }
 
-TEST_CASE("Grid size warning outside 1.5-2 x the media diameter; bad specs throw", "[unit]") {
+TEST_CASE("Grid size warning outside 1.5-2 x the media diameter, bad specs throw", "[unit]") {
     // D = 0.5 m, media 12 mm: N = 20 -> 25 mm = 2.08 d; N = 25 -> 20 mm = 1.67 d; N = 30 -> 1.39 d.
     const auto warn = [](int n) {
         return Grid(GridSpec{GridKind::cartesian, n, std::nullopt, 0, 0.0}, 0.5, 0.5)

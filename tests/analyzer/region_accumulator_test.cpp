@@ -178,7 +178,7 @@ TEST_CASE("Window edges: an event at t0 is included, one at t1 excluded", "[unit
     CHECK_THROWS_AS(RegionAccumulator({}, {{0.0, 1.0}}, pairs, ParticleGroups(meta)), ConfigError);
 }
 
-TEST_CASE("Pair filters: only selected pairs enter; outside events are counted", "[unit]") {
+TEST_CASE("Pair filters: only selected pairs enter, outside events are counted", "[unit]") {
     const auto meta = make_meta(1.0, 1.0, 0);
     schema::EventBatch batch;
     batch.events = {event(0.1, -0.25, -0.25, 0.25, 1.0f, 0),

@@ -310,7 +310,7 @@ TEST_CASE("Run file with a negative or NaN energy is refused naming the row", "[
     }
 }
 
-TEST_CASE("Run file with energies below 0 within the run's floors reads; below them it is refused",
+TEST_CASE("Run file with energies below 0 within the run's floors reads, below them it is refused",
           "[unit]") {
     // Real runs hold tangential parts of -8.6e-8 J and totals of -1e-13 J (energy_floor.hpp);
     // a reader must take them. The floors come from the file's /meta.
@@ -326,9 +326,12 @@ TEST_CASE("Run file with energies below 0 within the run's floors reads; below t
     CHECK_NOTHROW(RunFileReader::open(path).read_events(0, 100, event_columns::all, b));
     CHECK(b.size() == 100);
     SECTION("a total below its floor") {
+        // Totals are checked where they are read: a read of the parts (event_columns::all) does
+        // not read /events/energy, a read of the total does.
         poke(path, "/events/energy", 9, static_cast<float>(2.0 * floors.total), H5T_NATIVE_FLOAT);
-        CHECK_THROWS_WITH(RunFileReader::open(path).read_events(0, 100, event_columns::all, b),
+        CHECK_THROWS_WITH(RunFileReader::open(path).read_events(0, 100, event_columns::energy, b),
                           Contains("/events/energy row 9") && Contains("floor"));
+        CHECK_THAT(read_all_error(path), Contains("/events/energy row 9"));
     }
     SECTION("a part below its floor") {
         poke(path, "/events/energy_rolling", 9, static_cast<float>(2.0 * floors.part),

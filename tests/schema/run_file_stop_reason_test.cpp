@@ -48,7 +48,7 @@ RunMeta small_meta() {
 
 } // namespace
 
-TEST_CASE("Run file: set_stop_reason writes /meta stop_reason; a complete run has none", "[unit]") {
+TEST_CASE("Run file: set_stop_reason writes /meta stop_reason, a complete run has none", "[unit]") {
     const auto dir = drumbeat::test::fresh_temp_dir("stop-reason");
     {
         auto writer = RunFileWriter::create(dir / "stopped.h5", small_meta());

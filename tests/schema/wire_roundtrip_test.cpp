@@ -242,7 +242,7 @@ TEST_CASE("Ledger rows round trip bit for bit", "[unit]") {
     CHECK_THROWS_AS(enc.ledger({}), drumbeat::SchemaMismatch);
 }
 
-TEST_CASE("Bye totals and hello meta round trip; sequence numbers count every message", "[unit]") {
+TEST_CASE("Bye totals and hello meta round trip, sequence numbers count every message", "[unit]") {
     WireEncoder enc(kRun);
     const WireDecoder dec;
     const RunMeta meta = small_meta();
