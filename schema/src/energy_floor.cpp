@@ -7,7 +7,6 @@
 namespace drumbeat::schema {
 
 EnergyFloors energy_floors(const RunMeta& meta) {
-    constexpr double kTotalRelative = 1e-6;
     constexpr double kSpeedFloor = 1.0; // m/s
     double m_max = 0.0;
     for (const SpeciesInfo& s : meta.species) {
@@ -20,7 +19,7 @@ EnergyFloors energy_floors(const RunMeta& meta) {
     if (!std::isfinite(e_ref)) {
         return {};
     }
-    return {-kTotalRelative * e_ref, -e_ref};
+    return {-e_ref, -e_ref};
 }
 
 } // namespace drumbeat::schema

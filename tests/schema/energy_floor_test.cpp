@@ -25,14 +25,16 @@ RunMeta two_species(double drum_speed, double drum_diameter) {
 
 } // namespace
 
-TEST_CASE("energy floors: the heaviest particle's energy at the reference speed, and 1e-6 of it",
+TEST_CASE("energy floors: the heaviest particle's energy at the reference speed, for totals and parts",
           "[unit]") {
     // 12 mm steel: m = 7800 π 0.012³ / 6 = 7.0573e-3 kg. At 40 rpm in a 0.3 m drum ωD/2 =
     // 0.628 m/s, below the 1 m/s floor: E_ref = ½ m = 3.5287e-3 J.
     const double rpm40 = 40.0 * 2.0 * std::numbers::pi / 60.0;
     const auto paper = energy_floors(two_species(rpm40, 0.3));
     CHECK(paper.part == Approx(-3.5287e-3).epsilon(1e-4));
-    CHECK(paper.total == Approx(-3.5287e-9).epsilon(1e-4));
+    // Segment totals of real runs reach −5.3e-9 J (energy_floor.hpp): the total's floor is the
+    // part's, not a round-off floor.
+    CHECK(paper.total == paper.part);
     // At 200 rad/s in a 0.3 m drum ωD/2 = 30 m/s: E_ref = ½ m 900 = 3.1758 J.
     CHECK(energy_floors(two_species(200.0, 0.3)).part == Approx(-3.1758).epsilon(1e-4));
     // The sign of the speed does not matter.

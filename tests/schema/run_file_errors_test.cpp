@@ -312,19 +312,20 @@ TEST_CASE("Run file with a negative or NaN energy is refused naming the row", "[
 
 TEST_CASE("Run file with energies below 0 within the run's floors reads, below them it is refused",
           "[unit]") {
-    // Real runs hold tangential parts of -8.6e-8 J and totals of -1e-13 J (energy_floor.hpp);
-    // a reader must take them. The floors come from the file's /meta.
+    // Real runs hold tangential parts of -8.6e-8 J and segment totals of -5.3e-9 J
+    // (energy_floor.hpp); a reader must take them. The floors come from the file's /meta.
     const auto path = write_events_run("energy_floors", 100);
     const auto floors = drumbeat::schema::energy_floors(RunFileReader::open(path).meta());
-    REQUIRE(floors.total < -1e-11);
-    REQUIRE(floors.part < 1e3 * floors.total);
-    poke(path, "/events/energy_tangential", 7, static_cast<float>(1e3 * floors.total),
-         H5T_NATIVE_FLOAT);
+    REQUIRE(floors.total < -1e-6);
+    REQUIRE(floors.part < -1e-6);
+    poke(path, "/events/energy_tangential", 7, -8.6e-8f, H5T_NATIVE_FLOAT);
     poke(path, "/events/energy_normal", 6, -2.4e-12f, H5T_NATIVE_FLOAT);
-    poke(path, "/events/energy", 8, -1e-13f, H5T_NATIVE_FLOAT);
+    poke(path, "/events/energy", 8, -5.3e-9f, H5T_NATIVE_FLOAT);
+    poke(path, "/events/energy", 5, static_cast<float>(0.5 * floors.total), H5T_NATIVE_FLOAT);
     EventBatch b;
     CHECK_NOTHROW(RunFileReader::open(path).read_events(0, 100, event_columns::all, b));
     CHECK(b.size() == 100);
+    CHECK_NOTHROW(RunFileReader::open(path).read_events(0, 100, event_columns::energy, b));
     SECTION("a total below its floor") {
         // Totals are checked where they are read: a read of the parts (event_columns::all) does
         // not read /events/energy, a read of the total does.
