@@ -1,7 +1,9 @@
 #include "h5_column.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "h5_filters.hpp"
 
+#include <algorithm>
 #include <fmt/format.h>
 
 namespace drumbeat::schema {
@@ -13,10 +15,10 @@ std::string where_of(const std::string& file, const std::string& parent_path,
     return fmt::format("file {}, dataset {}/{}", file, parent_path == "/" ? "" : parent_path, name);
 }
 
-H5Handle no_cache_access(const std::string& where) {
+H5Handle no_cache_access(const std::string& where, std::size_t bytes = 0) {
     H5Handle dapl = H5Handle::plist(H5Pcreate(H5P_DATASET_ACCESS), where);
-    h5_check(H5Pset_chunk_cache(dapl.get(), H5D_CHUNK_CACHE_NSLOTS_DEFAULT, 0,
-                                H5D_CHUNK_CACHE_W0_DEFAULT),
+    h5_check(H5Pset_chunk_cache(dapl.get(), H5D_CHUNK_CACHE_NSLOTS_DEFAULT, bytes,
+                                bytes == 0 ? H5D_CHUNK_CACHE_W0_DEFAULT : 1.0),
              "H5Pset_chunk_cache", where);
     return dapl;
 }
@@ -25,7 +27,7 @@ H5Handle no_cache_access(const std::string& where) {
 
 H5Column H5Column::create(hid_t parent, const std::string& parent_path, const std::string& name,
                           hid_t type, std::vector<hsize_t> shape, hsize_t chunk_rows,
-                          const std::string& file) {
+                          const std::string& file, Compression compression) {
     H5Column column;
     column.m_where = where_of(file, parent_path, name);
     column.m_shape = std::move(shape);
@@ -44,6 +46,9 @@ H5Column H5Column::create(hid_t parent, const std::string& parent_path, const st
     const H5Handle dcpl = H5Handle::plist(H5Pcreate(H5P_DATASET_CREATE), column.m_where);
     h5_check(H5Pset_chunk(dcpl.get(), rank, chunk.data()), "H5Pset_chunk", column.m_where);
     h5_check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time", column.m_where);
+    h5_set_filters(dcpl.get(), compression, column.m_where);
+    column.m_filtered = compression != Compression::none;
+    column.m_chunk_rows = chunk[0];
     const H5Handle dapl = no_cache_access(column.m_where);
     column.m_dataset = H5Handle::dataset(
         H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get()),
@@ -52,12 +57,39 @@ H5Column H5Column::create(hid_t parent, const std::string& parent_path, const st
 }
 
 H5Column H5Column::open(hid_t parent, const std::string& parent_path, const std::string& name,
-                        std::vector<hsize_t> shape, const std::string& file) {
+                        std::vector<hsize_t> shape, const std::string& file, bool for_reading) {
     H5Column column;
     column.m_where = where_of(file, parent_path, name);
     const H5Handle dapl = no_cache_access(column.m_where);
     column.m_dataset =
         H5Handle::dataset(H5Dopen2(parent, name.c_str(), dapl.get()), column.m_where);
+    {
+        const H5Handle dcpl = H5Handle::plist(H5Dget_create_plist(column.id()), column.m_where);
+        column.m_filtered =
+            h5_check(H5Pget_nfilters(dcpl.get()), "H5Pget_nfilters", column.m_where) > 0;
+        if (H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {
+            std::vector<hsize_t> chunk(static_cast<std::size_t>(shape.size()) + 1, 1);
+            h5_check(H5Pget_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
+                     "H5Pget_chunk", column.m_where);
+            column.m_chunk_rows = chunk[0];
+        }
+    }
+    if (for_reading && column.m_filtered) {
+        // Reopened with a cache of two chunks: a read of part of a chunk decompresses it once.
+        const H5Handle type = H5Handle::type(H5Dget_type(column.id()), column.m_where);
+        const H5Handle space = H5Handle::space(H5Dget_space(column.id()), column.m_where);
+        const int rank = H5Sget_simple_extent_ndims(space.get());
+        std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 1)), 0);
+        H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+        std::size_t chunk_bytes = H5Tget_size(type.get()) * column.m_chunk_rows;
+        for (std::size_t d = 1; d < dims.size(); ++d) {
+            chunk_bytes *= std::max<hsize_t>(dims[d], 1);
+        }
+        column.m_dataset = H5Handle();
+        const H5Handle cached = no_cache_access(column.m_where, 2 * chunk_bytes);
+        column.m_dataset =
+            H5Handle::dataset(H5Dopen2(parent, name.c_str(), cached.get()), column.m_where);
+    }
     const H5Handle space = H5Handle::space(H5Dget_space(column.id()), column.m_where);
     const int rank = h5_check(H5Sget_simple_extent_ndims(space.get()), "H5Sget_simple_extent_ndims",
                               column.m_where);

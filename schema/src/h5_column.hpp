@@ -1,11 +1,14 @@
 #pragma once
 /// @file h5_column.hpp
 /// One extendible, chunked HDF5 dataset seen as a column of rows: dims {rows, shape...} with the
-/// first dimension unlimited, chunked along rows ({chunk_rows, shape...}), no filters, no fill
-/// (H5D_FILL_TIME_NEVER) and a zero-byte chunk cache, so that whole-chunk writes and reads go
-/// straight to the file without a copy through the cache.
+/// first dimension unlimited, chunked along rows ({chunk_rows, shape...}), the filters of a
+/// schema::Compression (none by default), no fill (H5D_FILL_TIME_NEVER) and a zero-byte chunk
+/// cache, so that whole-chunk writes and reads go straight to the file without a copy through
+/// the cache. A compressed column opened for reading gets a cache of two chunks instead, so that
+/// reads of parts of a chunk decompress it once.
 ///
 /// Examples: /events/time {n} f8, /events/position {n, 3} f4, /frames/position {frames, N, 3}.
+#include "drumbeat/schema/compression.hpp"
 #include "h5_handle.hpp"
 
 #include <cstddef>
@@ -20,14 +23,16 @@ public:
 
     /// Creates an empty column `name` under `parent` with file type `type` (e.g.
     /// H5T_IEEE_F32LE), row shape `shape` ({} for scalars per row) and `chunk_rows` rows per
-    /// chunk. `file` is the file path, used in error messages.
+    /// chunk, compressed with `compression`. `file` is the file path, used in error messages.
     static H5Column create(hid_t parent, const std::string& parent_path, const std::string& name,
                            hid_t type, std::vector<hsize_t> shape, hsize_t chunk_rows,
-                           const std::string& file);
+                           const std::string& file, Compression compression = Compression::none);
     /// Opens an existing column; throws SchemaMismatch unless its rank and row shape are `shape`
-    /// (an entry 0 in `shape` accepts any extent in that dimension).
+    /// (an entry 0 in `shape` accepts any extent in that dimension). `for_reading`: a compressed
+    /// column gets a chunk cache of two chunks (the writer keeps the zero-byte cache).
     static H5Column open(hid_t parent, const std::string& parent_path, const std::string& name,
-                         std::vector<hsize_t> shape, const std::string& file);
+                         std::vector<hsize_t> shape, const std::string& file,
+                         bool for_reading = false);
 
     [[nodiscard]] hsize_t rows() const noexcept { return m_rows; }
     /// Values per row (the product of the row shape).
@@ -37,6 +42,10 @@ public:
     [[nodiscard]] bool valid() const noexcept { return m_dataset.valid(); }
     /// "file F, dataset /events/time", for messages.
     [[nodiscard]] const std::string& where() const noexcept { return m_where; }
+    /// Whether the column is stored through filters (compressed).
+    [[nodiscard]] bool filtered() const noexcept { return m_filtered; }
+    /// Rows per chunk.
+    [[nodiscard]] hsize_t chunk_rows() const noexcept { return m_chunk_rows; }
 
     /// Writes `count` rows at `row0` from `data` (in memory type `mem_type`), extending the
     /// dataset when row0 + count > rows().
@@ -55,6 +64,8 @@ private:
     mutable H5Handle m_space;
     std::vector<hsize_t> m_shape;
     hsize_t m_rows = 0;
+    hsize_t m_chunk_rows = 1;
+    bool m_filtered = false;
     std::string m_where;
 };
 

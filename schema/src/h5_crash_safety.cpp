@@ -20,6 +20,15 @@ H5Handle h5_no_eviction_access(const std::string& where) {
     return fapl;
 }
 
+H5Handle h5_file_creation(bool no_space_reuse, const std::string& where) {
+    H5Handle fcpl = H5Handle::plist(H5Pcreate(H5P_FILE_CREATE), where);
+    if (no_space_reuse) {
+        h5_check(H5Pset_file_space_strategy(fcpl.get(), H5F_FSPACE_STRATEGY_NONE, 0, 1),
+                 "H5Pset_file_space_strategy", where);
+    }
+    return fcpl;
+}
+
 std::filesystem::path h5_part_path(const std::filesystem::path& path) {
     std::filesystem::path p = path;
     p += ".part";

@@ -18,6 +18,13 @@ namespace drumbeat::schema {
 /// space that metadata does not use.
 H5Handle h5_no_eviction_access(const std::string& where);
 
+/// File creation: HDF5's defaults, or with `no_space_reuse` the file-space strategy NONE (no
+/// free-space manager, no aggregators: every allocation at the end of the file). A compressed
+/// chunk that is rewritten (the partial chunk of a flush, completed later) moves, and frees its
+/// old space, which the metadata on disk still points at until the next flush: under the default
+/// strategy that space could be handed to the next chunk and overwritten before the flush.
+H5Handle h5_file_creation(bool no_space_reuse, const std::string& where);
+
 /// The name a run file is built under: `RUN.h5` is created as `RUN.h5.part` (layout and meta),
 /// closed, renamed and reopened, so that `RUN.h5` never exists without a file that opens.
 std::filesystem::path h5_part_path(const std::filesystem::path& path);

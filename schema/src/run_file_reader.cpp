@@ -70,17 +70,17 @@ struct RunFileReader::Impl {
         const std::string w = where(L::kEvents);
         const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kEvents, H5P_DEFAULT), w);
         const hid_t e = g.get();
-        time = H5Column::open(e, L::kEvents, L::kTime, {}, path);
-        position = H5Column::open(e, L::kEvents, L::kPosition, {3}, path);
-        pair = H5Column::open(e, L::kEvents, L::kPair, {}, path);
-        energy = H5Column::open(e, L::kEvents, L::kEnergy, {}, path);
-        energy_normal = H5Column::open(e, L::kEvents, L::kEnergyNormal, {}, path);
-        energy_tangential = H5Column::open(e, L::kEvents, L::kEnergyTangential, {}, path);
-        energy_rolling = H5Column::open(e, L::kEvents, L::kEnergyRolling, {}, path);
-        impact_speed = H5Column::open(e, L::kEvents, L::kImpactSpeed, {}, path);
-        kind = H5Column::open(e, L::kEvents, L::kKind, {}, path);
+        time = H5Column::open(e, L::kEvents, L::kTime, {}, path, true);
+        position = H5Column::open(e, L::kEvents, L::kPosition, {3}, path, true);
+        pair = H5Column::open(e, L::kEvents, L::kPair, {}, path, true);
+        energy = H5Column::open(e, L::kEvents, L::kEnergy, {}, path, true);
+        energy_normal = H5Column::open(e, L::kEvents, L::kEnergyNormal, {}, path, true);
+        energy_tangential = H5Column::open(e, L::kEvents, L::kEnergyTangential, {}, path, true);
+        energy_rolling = H5Column::open(e, L::kEvents, L::kEnergyRolling, {}, path, true);
+        impact_speed = H5Column::open(e, L::kEvents, L::kImpactSpeed, {}, path, true);
+        kind = H5Column::open(e, L::kEvents, L::kKind, {}, path, true);
         if (h5_has_link(e, L::kIds, w)) {
-            ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path);
+            ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path, true);
         }
         // A file cut by a kill (complete = 0) may hold columns of unequal lengths: the readable
         // rows are the shortest column's, capped at the last flush's count. In a complete file
@@ -111,8 +111,8 @@ struct RunFileReader::Impl {
         if (stride == 0) {
             throw SchemaMismatch(fmt::format("{}: index_stride is 0", w));
         }
-        const H5Column it = H5Column::open(e, L::kEvents, L::kIndexTime, {}, path);
-        const H5Column ir = H5Column::open(e, L::kEvents, L::kIndexRow, {}, path);
+        const H5Column it = H5Column::open(e, L::kEvents, L::kIndexTime, {}, path, true);
+        const H5Column ir = H5Column::open(e, L::kEvents, L::kIndexRow, {}, path, true);
         const std::size_t n = std::min(it.rows(), ir.rows());
         index_time.resize(n);
         index_row.resize(n);
@@ -160,9 +160,9 @@ struct RunFileReader::Impl {
             const std::string w = where(L::kFrames);
             const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kFrames, H5P_DEFAULT), w);
             const hsize_t n = meta.particles.size();
-            frame_time = H5Column::open(g.get(), L::kFrames, L::kTime, {}, path);
-            frame_position = H5Column::open(g.get(), L::kFrames, L::kPosition, {n, 3}, path);
-            frame_velocity = H5Column::open(g.get(), L::kFrames, L::kVelocity, {n, 3}, path);
+            frame_time = H5Column::open(g.get(), L::kFrames, L::kTime, {}, path, true);
+            frame_position = H5Column::open(g.get(), L::kFrames, L::kPosition, {n, 3}, path, true);
+            frame_velocity = H5Column::open(g.get(), L::kFrames, L::kVelocity, {n, 3}, path, true);
             frames = std::min<std::uint64_t>({frame_time.rows(), frame_position.rows(),
                                               frame_velocity.rows(), committed_frames});
             if (complete) {
@@ -179,7 +179,7 @@ struct RunFileReader::Impl {
         ledger_rows = std::numeric_limits<std::uint64_t>::max();
         for (std::size_t k = 0; k < kLedgerColumns.size(); ++k) {
             ledger_columns[k] =
-                H5Column::open(g.get(), L::kLedger, std::string(kLedgerColumns[k]), {}, path);
+                H5Column::open(g.get(), L::kLedger, std::string(kLedgerColumns[k]), {}, path, true);
             ledger_rows = std::min<std::uint64_t>(ledger_rows, ledger_columns[k].rows());
             if (complete) {
                 check_complete_rows(ledger_columns[k], L::kLedger,

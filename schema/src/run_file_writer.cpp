@@ -42,6 +42,7 @@ struct RunFileWriter::Impl {
     std::filesystem::path file_path;
     std::string path; // file_path as a string, for messages
     RunFileWriterOptions options;
+    Compression compression = Compression::none;
     std::size_t particles = 0;
 
     H5Handle fapl; // h5_no_eviction_access, for create and every reopen
@@ -77,19 +78,19 @@ struct RunFileWriter::Impl {
     void create_columns() {
         const hid_t e = events.get();
         const hsize_t c = options.chunk_rows;
-        time = H5Column::create(e, L::kEvents, L::kTime, H5T_IEEE_F64LE, {}, c, path);
-        position = H5Column::create(e, L::kEvents, L::kPosition, H5T_IEEE_F32LE, {3}, c, path);
-        pair = H5Column::create(e, L::kEvents, L::kPair, H5T_STD_U8LE, {}, c, path);
-        energy = H5Column::create(e, L::kEvents, L::kEnergy, H5T_IEEE_F32LE, {}, c, path);
-        energy_normal =
-            H5Column::create(e, L::kEvents, L::kEnergyNormal, H5T_IEEE_F32LE, {}, c, path);
-        energy_tangential =
-            H5Column::create(e, L::kEvents, L::kEnergyTangential, H5T_IEEE_F32LE, {}, c, path);
-        energy_rolling =
-            H5Column::create(e, L::kEvents, L::kEnergyRolling, H5T_IEEE_F32LE, {}, c, path);
-        impact_speed =
-            H5Column::create(e, L::kEvents, L::kImpactSpeed, H5T_IEEE_F32LE, {}, c, path);
-        kind = H5Column::create(e, L::kEvents, L::kKind, H5T_STD_U8LE, {}, c, path);
+        const Compression z = compression;
+        const auto column = [&](const char* name, hid_t type, std::vector<hsize_t> shape) {
+            return H5Column::create(e, L::kEvents, name, type, std::move(shape), c, path, z);
+        };
+        time = column(L::kTime, H5T_IEEE_F64LE, {});
+        position = column(L::kPosition, H5T_IEEE_F32LE, {3});
+        pair = column(L::kPair, H5T_STD_U8LE, {});
+        energy = column(L::kEnergy, H5T_IEEE_F32LE, {});
+        energy_normal = column(L::kEnergyNormal, H5T_IEEE_F32LE, {});
+        energy_tangential = column(L::kEnergyTangential, H5T_IEEE_F32LE, {});
+        energy_rolling = column(L::kEnergyRolling, H5T_IEEE_F32LE, {});
+        impact_speed = column(L::kImpactSpeed, H5T_IEEE_F32LE, {});
+        kind = column(L::kKind, H5T_STD_U8LE, {});
         index_time =
             H5Column::create(e, L::kEvents, L::kIndexTime, H5T_IEEE_F64LE, {}, kIndexChunk, path);
         index_row =
@@ -102,14 +103,18 @@ struct RunFileWriter::Impl {
         const hid_t f = frames.get();
         const hsize_t n = particles;
         const hsize_t frame_bytes = std::max<hsize_t>(12 * n, 1);
-        // About 1 MiB per chunk, but at most kMaxFramesPerChunk frames so small runs stay small.
+        // About 1 MiB per chunk, but at most kMaxFramesPerChunk frames so small runs stay small;
+        // compressed, one frame per chunk (a chunk rewritten by every frame would be compressed
+        // again each time, and would move).
         const hsize_t frame_chunk =
-            std::clamp<hsize_t>(kFrameChunkBytes / frame_bytes, 1, kMaxFramesPerChunk);
+            z != Compression::none
+                ? 1
+                : std::clamp<hsize_t>(kFrameChunkBytes / frame_bytes, 1, kMaxFramesPerChunk);
         frame_time = H5Column::create(f, L::kFrames, L::kTime, H5T_IEEE_F64LE, {}, 1024, path);
         frame_position = H5Column::create(f, L::kFrames, L::kPosition, H5T_IEEE_F32LE, {n, 3},
-                                          frame_chunk, path);
+                                          frame_chunk, path, z);
         frame_velocity = H5Column::create(f, L::kFrames, L::kVelocity, H5T_IEEE_F32LE, {n, 3},
-                                          frame_chunk, path);
+                                          frame_chunk, path, z);
 
         for (std::size_t k = 0; k < kLedgerColumns.size(); ++k) {
             const std::string name(kLedgerColumns[k]);
@@ -315,6 +320,13 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
     impl->file_path = path;
     impl->path = path.string();
     impl->options = options;
+    impl->compression =
+        options.compression ? *options.compression : scene_compression(meta.scene_json);
+    if (const std::string why = compression_unavailable(impl->compression); !why.empty()) {
+        throw ConfigError("/output/compression",
+                          fmt::format("run file {}: compression \"{}\": {}", impl->path,
+                                      compression_name(impl->compression), why));
+    }
     impl->particles = meta.particles.size();
     // A regular file (or none) at RUN: built as RUN.part, closed, renamed to RUN and reopened,
     // so that from the moment RUN exists it is a file that opens (layout, meta, counts 0,
@@ -328,7 +340,8 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
         throw IoError(fmt::format("cannot replace the run file {}: {}", impl->path, ec.message()));
     }
     impl->fapl = h5_no_eviction_access(impl->where());
-    impl->file = H5Handle(H5Fcreate(build.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, impl->fapl.get()),
+    const H5Handle fcpl = h5_file_creation(impl->compression != Compression::none, impl->where());
+    impl->file = H5Handle(H5Fcreate(build.c_str(), H5F_ACC_TRUNC, fcpl.get(), impl->fapl.get()),
                           H5Fclose, "H5Fcreate (create run file)", impl->where());
     try {
         h5_write_meta(impl->file.get(), meta, impl->path);
@@ -374,7 +387,7 @@ void RunFileWriter::append_events(const EventBatch& batch) {
             s.has_ids = batch.has_ids();
             if (batch.has_ids()) {
                 s.ids = H5Column::create(s.events.get(), L::kEvents, L::kIds, H5T_STD_U32LE, {2},
-                                         s.options.chunk_rows, s.path);
+                                         s.options.chunk_rows, s.path, s.compression);
                 s.b_ids.resize(2 * s.options.chunk_rows);
             }
         } else if (*s.has_ids != batch.has_ids()) {
@@ -506,6 +519,9 @@ std::uint64_t RunFileWriter::ledger_count() const noexcept {
 }
 const std::filesystem::path& RunFileWriter::path() const noexcept {
     return m_impl->file_path;
+}
+Compression RunFileWriter::compression() const noexcept {
+    return m_impl->compression;
 }
 
 } // namespace drumbeat::schema

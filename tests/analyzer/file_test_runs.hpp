@@ -108,7 +108,7 @@ inline std::vector<schema::CollisionEvent> chosen_events() {
 
 /// Writes the "known" run (chunks of 256 rows, an index entry every 64 rows).
 inline void write_known_run(const std::filesystem::path& path) {
-    auto writer = schema::RunFileWriter::create(path, known_meta(), {256, 64});
+    auto writer = schema::RunFileWriter::create(path, known_meta(), {256, 64, {}});
     schema::EventBatch batch;
     const auto huge_at = centre({10, 10, 5});
     for (int k = 0; k < 3000; ++k) {

@@ -124,7 +124,7 @@ std::vector<schema::DecodedMessage> stream_of(const Synthetic& s, std::size_t ba
 
 std::filesystem::path write_file(const Synthetic& s, const std::string& name) {
     const auto path = test::fresh_temp_dir(name) / "run.h5";
-    auto w = schema::RunFileWriter::create(path, s.meta, {1000, 256});
+    auto w = schema::RunFileWriter::create(path, s.meta, {1000, 256, {}});
     schema::EventBatch b;
     b.events = s.events;
     w.append_events(b);

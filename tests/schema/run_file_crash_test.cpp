@@ -4,6 +4,7 @@
 // that moment leaves. The copy must open, say complete = 0 and hold exactly the rows of the last
 // flush (or none, before the first), bit for bit.
 #include "../recorder/synthetic_run.hpp"
+#include "drumbeat/schema/compression.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
@@ -187,4 +188,38 @@ TEST_CASE("Run file moved during the run is still written whole", "[unit]") {
     CHECK(reader.complete());
     CHECK(reader.event_count() == 202000);
     CHECK(reader.frame_count() == frames);
+}
+
+TEST_CASE("Run file killed after a compressed partial chunk moved: exactly the last flush",
+          "[unit]") {
+    // A flush writes the partial last chunk of each column; a later write completes it and, the
+    // chunk compressed to another size, moves it and frees the old space, which the metadata on
+    // disk (the last flush's) still points at. That space must not be reused before the next
+    // flush (h5_file_creation). Uneven flushes, a snapshot before each.
+    const auto name = GENERATE(from_range(compression_names()));
+    const Compression c = *parse_compression(name);
+    if (!compression_unavailable(c).empty()) {
+        WARN("skipped, filter unavailable: " << compression_unavailable(c));
+        return;
+    }
+    INFO("compression " << name);
+    const auto dir = test::fresh_temp_dir("crash_moved_chunk_" + name);
+    const auto path = dir / "run.h5";
+    RunFileWriterOptions options;
+    options.chunk_rows = 1000;
+    options.index_stride = 250;
+    options.compression = c;
+    auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles), options);
+    std::uint64_t frames = 0;
+    std::uint64_t events = 0;
+    Counts flushed{};
+    for (int round = 0; round < 12; ++round) {
+        const std::uint64_t n = 613 + 389 * static_cast<std::uint64_t>(round % 5);
+        append(writer, events, n, frames);
+        events += n;
+        check_snapshot(path, "between_" + std::to_string(round), flushed);
+        writer.flush();
+        flushed = {events, frames};
+    }
+    check_snapshot(path, "last", flushed);
 }

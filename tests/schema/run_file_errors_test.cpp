@@ -233,7 +233,7 @@ namespace {
 /// of 64 rows with an index entry every 16.
 std::filesystem::path write_events_run(const std::string& name, int n) {
     const auto path = drumbeat::test::fresh_temp_dir(name) / "run.h5";
-    auto writer = RunFileWriter::create(path, tiny_meta(), {64, 16});
+    auto writer = RunFileWriter::create(path, tiny_meta(), {64, 16, {}});
     EventBatch batch;
     for (int k = 0; k < n; ++k) {
         batch.events.push_back(event_at(0.01 * (k + 1)));

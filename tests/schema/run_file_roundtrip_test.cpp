@@ -123,7 +123,7 @@ void require_same(const std::vector<CollisionEvent>& got, const std::vector<Coll
 
 TEST_CASE("Run file events round trip bit for bit across uneven batches", "[unit]") {
     const bool with_ids = GENERATE(false, true);
-    const Written w = write_run(with_ids ? "rt-ids" : "rt", with_ids, {100, 37});
+    const Written w = write_run(with_ids ? "rt-ids" : "rt", with_ids, {100, 37, {}});
     const auto reader = RunFileReader::open(w.path);
     REQUIRE(reader.complete());
     REQUIRE(reader.event_count() == w.events.size());
@@ -154,7 +154,7 @@ TEST_CASE("Run file events round trip bit for bit across uneven batches", "[unit
 }
 
 TEST_CASE("Run file windows through the index equal filtering a full read", "[unit]") {
-    const Written w = write_run("windows", true, {64, 29});
+    const Written w = write_run("windows", true, {64, 29, {}});
     const auto reader = RunFileReader::open(w.path);
     std::vector<double> times;
     for (const auto& e : w.events) {
@@ -323,7 +323,7 @@ TEST_CASE("A writer destroyed without close leaves a readable, incomplete file",
     EventBatch batch;
     batch.events = make_events(150, rng);
     {
-        auto writer = RunFileWriter::create(path, sample_meta(2), {64, 16});
+        auto writer = RunFileWriter::create(path, sample_meta(2), {64, 16, {}});
         writer.append_events(batch);
     }
     const auto reader = RunFileReader::open(path);

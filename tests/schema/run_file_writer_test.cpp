@@ -46,7 +46,7 @@ std::vector<hsize_t> chunk_of(const std::filesystem::path& path, const char* dat
 TEST_CASE("Run file event columns are chunked by chunk_rows without filters", "[unit]") {
     const auto path = drumbeat::test::fresh_temp_dir("chunks") / "run.h5";
     {
-        auto writer = RunFileWriter::create(path, bench_meta(), {1000, 100});
+        auto writer = RunFileWriter::create(path, bench_meta(), {1000, 100, Compression::none});
         EventBatch batch;
         batch.events.resize(10);
         batch.ids.resize(10);

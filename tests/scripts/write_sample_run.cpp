@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
             meta.particles.species.push_back(k < 4 ? 0 : 1);
             meta.particles.radius.push_back(k < 4 ? 0.004f : 0.0015f);
         }
-        auto writer = RunFileWriter::create(argv[1], meta, {4096, 1000});
+        auto writer = RunFileWriter::create(argv[1], meta, {4096, 1000, {}});
 
         std::mt19937 rng(5);
         std::uniform_real_distribution<float> u(0.0f, 1.0f);

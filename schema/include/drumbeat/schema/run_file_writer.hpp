@@ -23,6 +23,7 @@
 /// evictions are off; after a flush a cache past 1 MiB is emptied by reopening the file). After a
 /// failed write (IoError: a full disk) the file is sealed: it keeps what the last flush wrote,
 /// nothing more reaches it, and every later call throws IoError.
+#include "drumbeat/schema/compression.hpp"
 #include "drumbeat/schema/event_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
 #include "drumbeat/schema/ledger_record.hpp"
@@ -31,6 +32,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace drumbeat::schema {
@@ -41,6 +43,13 @@ struct RunFileWriterOptions {
     std::size_t chunk_rows = 65536;
     /// K: one time-index entry every K rows (row j·K and its time).
     std::size_t index_stride = 8192;
+    /// Filters of the event columns and the frame arrays (compression.hpp); unset: the scene's
+    /// `output.compression` (RunMeta::scene_json), kDefaultCompression when it has none. The
+    /// time index, /frames/time and the ledger are never compressed (small, and read first).
+    /// A compressed file keeps one frame per chunk (each frame chunk written once) and uses
+    /// HDF5's file-space strategy NONE, so that space freed by a rewritten chunk is never reused
+    /// before the next flush (docs/HDF5_LAYOUT.md "Crash safety").
+    std::optional<Compression> compression;
 };
 
 class RunFileWriter {
@@ -49,7 +58,8 @@ public:
     /// and counts 0, built as `path` + ".part", flushed, renamed to `path` and reopened; a path
     /// that names something other than a regular file is written through. Throws IoError if the
     /// file cannot be created, SchemaMismatch if `meta` is inconsistent (particle table columns of
-    /// different lengths, a species table over 255 entries), ConfigError for zero options.
+    /// different lengths, a species table over 255 entries), ConfigError for zero options or a
+    /// compression that is unknown or cannot encode here (pointer /output/compression).
     static RunFileWriter create(const std::filesystem::path& path, const RunMeta& meta,
                                 const RunFileWriterOptions& options = {});
 
@@ -84,6 +94,8 @@ public:
     [[nodiscard]] std::uint64_t frame_count() const noexcept;
     [[nodiscard]] std::uint64_t ledger_count() const noexcept;
     [[nodiscard]] const std::filesystem::path& path() const noexcept;
+    /// The compression in use.
+    [[nodiscard]] Compression compression() const noexcept;
 
 private:
     struct Impl;
