@@ -13,6 +13,7 @@
 #include "drumbeat/recorder/stream_receiver.hpp"
 #include "drumbeat/recorder/stream_recorder.hpp"
 #include "drumbeat/recorder/stream_sink.hpp"
+#include "drumbeat/schema/compression.hpp"
 #include "drumbeat/schema/error.hpp"
 
 #include <CLI/CLI.hpp>
@@ -78,6 +79,7 @@ int run(int argc, char** argv) {
     double timeout_s = 10.0;
     double wait_s = -1.0;
     std::string forward;
+    std::string compression;
     int hwm = 64;
     bool allow_remote = false;
     app.add_option("--listen", listen,
@@ -92,6 +94,10 @@ int run(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--forward", forward,
                    "also forward the run to live viewers: pub:ENDPOINT (best effort, binds)");
+    app.add_option("--compression", compression,
+                   "run-file compression: none, deflate, lz4, shuffle-lz4, blosc-lz4, "
+                   "blosc-bitshuffle-lz4, blosc-zstd (default: the sender's scene "
+                   "output.compression, else shuffle-lz4)");
     app.add_option("--hwm", hwm, "receive high-water mark in messages")->capture_default_str();
     app.add_flag("--allow-remote", allow_remote,
                  "allow --listen and --forward to bind an address reachable from other machines "
@@ -118,7 +124,12 @@ int run(int argc, char** argv) {
         ro.high_water_mark = hwm;
         ro.log_name = "drumbeat-record";
         receiver = std::make_unique<recorder::StreamReceiver>(ro);
-        sinks.add(std::make_unique<recorder::FileSink>(out));
+        recorder::FileSinkOptions file_options;
+        if (!compression.empty()) {
+            file_options.writer.compression =
+                schema::checked_compression(compression, "--compression");
+        }
+        sinks.add(std::make_unique<recorder::FileSink>(out, file_options));
         if (!forward.empty()) {
             const auto spec = recorder::StreamEndpoint::parse(forward);
             if (spec.mode != recorder::StreamMode::pub_bind) {

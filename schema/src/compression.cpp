@@ -82,18 +82,25 @@ std::string compression_unavailable(Compression c) {
     return "unknown compression";
 }
 
-Compression checked_compression(std::string_view name, const std::string& pointer) {
+std::string compression_problem(std::string_view name) {
     const auto c = parse_compression(name);
     if (!c) {
-        throw ConfigError(pointer, fmt::format("unknown compression \"{}\"; allowed: {}", name,
-                                               fmt::join(kNames, ", ")));
+        return fmt::format("unknown compression \"{}\"; allowed: {}", name,
+                           fmt::join(kNames, ", "));
     }
     if (const std::string why = compression_unavailable(*c); !why.empty()) {
-        throw ConfigError(pointer, fmt::format("compression \"{}\": {}; allowed here: none, "
-                                               "deflate, or a setting whose plugin is installed",
-                                               name, why));
+        return fmt::format("compression \"{}\": {}; allowed here: none, deflate, or a setting "
+                           "whose plugin is installed",
+                           name, why);
     }
-    return *c;
+    return {};
+}
+
+Compression checked_compression(std::string_view name, const std::string& pointer) {
+    if (const std::string problem = compression_problem(name); !problem.empty()) {
+        throw ConfigError(pointer, problem);
+    }
+    return *parse_compression(name);
 }
 
 Compression scene_compression(const std::string& scene_json) {

@@ -340,6 +340,12 @@ void read_contact_time_output(JsonReader& root, Scene& s) {
         s.output.frame_interval = o->number_or("frame_interval", 0.05, Range::positive(), "s");
         s.output.segment_interval = o->number_or("segment_interval", 0.01, Range::positive(), "s");
         s.output.event_ids = o->boolean_or("event_ids", false);
+        const std::string compression =
+            o->string_or("compression", std::string(compression_name(kDefaultCompression)));
+        if (const std::string problem = compression_problem(compression); !problem.empty()) {
+            root.fail(o->child("compression"), problem);
+        }
+        s.output.compression = *parse_compression(compression);
         o->finish();
     }
 }

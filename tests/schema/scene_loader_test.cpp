@@ -108,6 +108,7 @@ TEST_CASE("Optional keys take the documented defaults", "[unit]") {
     CHECK(s.output.frame_interval == 0.05);
     CHECK(s.output.segment_interval == 0.01);
     CHECK_FALSE(s.output.event_ids);
+    CHECK(s.output.compression == drumbeat::schema::kDefaultCompression);
     CHECK(s.particles.empty());
     CHECK(s.source == json::parse(kMinimal));
 }

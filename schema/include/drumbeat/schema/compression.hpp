@@ -49,6 +49,9 @@ inline constexpr Compression kDefaultCompression = Compression::shuffle_lz4;
 /// stored in /meta/scene), or kDefaultCompression when the key or the scene is absent. Throws
 /// ConfigError (pointer /output/compression) for an unknown name or one that cannot encode here.
 [[nodiscard]] Compression scene_compression(const std::string& scene_json);
+/// Empty when `name` is a known setting that can encode here; otherwise the message (the bad
+/// value and what is allowed).
+[[nodiscard]] std::string compression_problem(std::string_view name);
 /// Throws ConfigError at `pointer` unless `name` is a known setting that can encode here.
 [[nodiscard]] Compression checked_compression(std::string_view name, const std::string& pointer);
 

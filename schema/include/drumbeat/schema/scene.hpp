@@ -1,11 +1,13 @@
 #pragma once
 /// @file scene.hpp
-/// The typed scene (docs/DESIGN.md §3 "Scene file", §7): what drumbeat-sim runs. Loaded from JSON by
-/// SceneLoader (scene_loader.hpp), which applies defaults and validates every key; derived
+/// The typed scene (docs/DESIGN.md §3 "Scene file", §7): what drumbeat-sim runs. Loaded from JSON
+/// by SceneLoader (scene_loader.hpp), which applies defaults and validates every key; derived
 /// figures (particle counts, time step, steps per contact) come from SceneFigures.
 ///
-/// Frame of reference (docs/DESIGN.md §7): SI units; drum axis along +z from the end cap at z = 0 to
-/// z = L through x = y = 0; y vertical up; gravity default (0, −9.81, 0) m/s².
+/// Frame of reference (docs/DESIGN.md §7): SI units; drum axis along +z from the end cap at z = 0
+/// to z = L through x = y = 0; y vertical up; gravity default (0, −9.81, 0) m/s².
+#include "drumbeat/schema/compression.hpp"
+
 #include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -66,7 +68,8 @@ enum class RollingModel : std::uint8_t { none, rvd, constant_torque, ai_type_a }
 
 struct ContactSpec {
     RollingModel rolling = RollingModel::rvd;
-    bool clamp_tension = false; ///< clamp F_n >= 0 (docs/PHYSICS.md §8 item 5); default allow tension
+    bool clamp_tension =
+        false; ///< clamp F_n >= 0 (docs/PHYSICS.md §8 item 5); default allow tension
 };
 
 struct TimeSpec {
@@ -87,6 +90,8 @@ struct OutputSpec {
     double frame_interval = 0.05;   ///< s between frames and ledger rows
     double segment_interval = 0.01; ///< s, long contacts emit a segment event this often
     bool event_ids = false;         ///< store /events/ids
+    /// Filters of the run file's event columns and frames (compression.hpp).
+    Compression compression = kDefaultCompression;
 };
 
 struct Scene {
