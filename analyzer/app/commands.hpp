@@ -16,6 +16,7 @@ void add_spectrum_command(CLI::App& app);
 void add_timeseries_command(CLI::App& app);
 void add_repose_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
+void add_repack_command(CLI::App& app); // analyze_repack_command.cpp
 // Streams and the service (analyze_live.cpp, analyze_serve.cpp).
 void add_live_command(CLI::App& app);
 void add_serve_command(CLI::App& app);

@@ -1,4 +1,5 @@
-/// drumbeat-analyze info|rrte|si|lacey|spectrum|timeseries|compare RUN.h5 [options]
+/// drumbeat-analyze info|rrte|si|lacey|spectrum|timeseries|compare RUN.h5 [options];
+/// repack IN OUT --compression NAME
 /// drumbeat-analyze live --connect ENDPOINT [options]; serve --bind ENDPOINT --data-dir DIR
 /// (docs/DESIGN.md §7, docs/ANALYZER_CLI.md).
 /// Exit codes: 0 success; 2 bad input — options, missing or non-HDF5 files, files of another
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
     cmd::add_timeseries_command(app);
     cmd::add_repose_command(app);
     cmd::add_compare_command(app);
+    cmd::add_repack_command(app);
     cmd::add_live_command(app);
     cmd::add_serve_command(app);
     if (argc > 1 && argv[1][0] != '-') {

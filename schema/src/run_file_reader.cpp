@@ -263,6 +263,9 @@ bool RunFileReader::has_ids() const noexcept {
 std::uint64_t RunFileReader::index_stride() const noexcept {
     return m_impl->stride;
 }
+std::uint64_t RunFileReader::chunk_rows() const noexcept {
+    return m_impl->time.chunk_rows();
+}
 std::uint64_t RunFileReader::frame_count() const noexcept {
     return m_impl->frames;
 }

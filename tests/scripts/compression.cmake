@@ -31,3 +31,16 @@ if(DRUMBEAT_H5DUMP)
     FIXTURES_REQUIRED drumbeat_sample_run LABELS "integration;schema" TIMEOUT 60
     FAIL_REGULAR_EXPRESSION "error|unable")
 endif()
+
+# drumbeat-analyze repack: the sample run (default compression) to none and to blosc-zstd and
+# back; h5diff finds no difference in any dataset's decoded values (repack_check.cmake).
+find_program(DRUMBEAT_H5DIFF h5diff)
+if(DRUMBEAT_H5DIFF)
+  add_test(NAME cli:compression:repack-h5diff
+           COMMAND ${CMAKE_COMMAND} -DANALYZE=$<TARGET_FILE:drumbeat-analyze>
+                   -DH5DIFF=${DRUMBEAT_H5DIFF} -DIN=${CMAKE_CURRENT_BINARY_DIR}/sample_run.h5
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/repack
+                   -P ${CMAKE_CURRENT_LIST_DIR}/repack_check.cmake)
+  set_tests_properties(cli:compression:repack-h5diff PROPERTIES
+    FIXTURES_REQUIRED drumbeat_sample_run LABELS "integration;cli" TIMEOUT 120)
+endif()

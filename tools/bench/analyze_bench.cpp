@@ -4,7 +4,8 @@
 // removed at the end; an existing FILE with EVENTS events is reused). Prints the median over
 // REPEATS (default 5) runs of wall and CPU events/s for: reading the analysis columns as 40-byte
 // records and as column batches (the replay path), one grid 20, and three grids (10, 20, 37) in
-// one pass. Runs from the page cache (the file was just written or read).
+// one pass. Runs from the page cache (the file was just written or read). With FILE a real run
+// (EVENTS its event count), the grids span its drum (/meta drum_diameter, drum_length).
 #include "drumbeat/analyzer/file_source.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/rrte.hpp"
@@ -115,10 +116,12 @@ void report(const char* what, std::uint64_t n, Timing t) {
 
 void rrte_pass(const analyzer::FileSource& src, const std::vector<int>& ns) {
     std::vector<analyzer::Grid> grids;
+    const double d = src.meta().drum_diameter > 0 ? src.meta().drum_diameter : kD;
+    const double l = src.meta().drum_length > 0 ? src.meta().drum_length : kL;
     for (const int n : ns) {
         analyzer::GridSpec s;
         s.n = n;
-        grids.emplace_back(s, kD, kL);
+        grids.emplace_back(s, d, l);
     }
     const analyzer::PairSelection pairs(src.meta().pairs, "abrasive-media");
     const analyzer::ParticleGroups groups(src.meta());

@@ -5,6 +5,11 @@
 //
 //   file_sink_bench [--events N (default 20,000,000)] [--batch B (4096)] [--ids]
 //                   [--dir DIR (system temp dir)] [--queue-mib M (16)] [--rate R (0)]
+//                   [--compression NAME (the default, compression.hpp)] [--from RUN.h5]
+//
+// --from RUN.h5 writes the events, meta and frames of a real run instead of random ones (its
+// first N events, in batches of B, repeated with shifted times when it holds fewer; a frame of
+// the run every event_count / frame_count events): compression depends on the data.
 //
 // --rate R paces the producer at R events/s of wall time (0: as fast as possible), as a
 // simulation would: then the writer keeps up and the producer cost is the copy alone.
@@ -13,17 +18,21 @@
 // every 200,000 events. Wall time runs from begin_run to the return of end_run (the file closed,
 // data in the page cache, no fsync). The file is removed afterwards.
 #include "drumbeat/recorder/file_sink.hpp"
+#include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <unistd.h>
+#include <vector>
 
 using namespace drumbeat;
 using Clock = std::chrono::steady_clock;
@@ -79,25 +88,63 @@ struct Result {
     std::uintmax_t bytes = 0;
 };
 
+/// The data written: batches cycled with times shifted by `span` per cycle, a frame every
+/// `events_per_frame` events.
+struct Source {
+    std::vector<schema::EventBatch> batches;
+    double span = 0;
+    schema::Frame frame;
+    std::uint64_t events_per_frame = kEventsPerFrame;
+};
+
+/// The first `events` events of a real run (ids if it has them), in batches of `batch`.
+Source real_source(const std::filesystem::path& run, std::uint64_t events, std::size_t batch,
+                   schema::RunMeta& meta) {
+    const auto reader = schema::RunFileReader::open(run);
+    meta = reader.meta();
+    Source src;
+    const std::uint64_t n = std::min(events, reader.event_count());
+    for (std::uint64_t row = 0; row < n; row += batch) {
+        schema::EventBatch b;
+        reader.read_events(row, static_cast<std::size_t>(std::min<std::uint64_t>(batch, n - row)),
+                           schema::event_columns::all, b);
+        src.batches.push_back(std::move(b));
+    }
+    if (src.batches.empty()) {
+        throw std::runtime_error("the run has no events");
+    }
+    src.span =
+        src.batches.back().events.back().time - src.batches.front().events.front().time + 1e-6;
+    src.frame = reader.frame_count() > 0 ? reader.read_frame(0) : schema::Frame{};
+    if (reader.frame_count() == 0) {
+        src.frame.position.assign(3 * meta.particles.size(), 0.1f);
+        src.frame.velocity.assign(3 * meta.particles.size(), -0.5f);
+    }
+    src.events_per_frame = std::max<std::uint64_t>(
+        1, reader.event_count() / std::max<std::uint64_t>(1, reader.frame_count()));
+    return src;
+}
+
 template <class Write, class Frame>
-void drive(std::uint64_t events, const schema::EventBatch& tmpl, double span, double rate,
-           double& producer, Write&& write, Frame&& frame) {
+void drive(std::uint64_t events, const Source& src, double rate, double& producer, Write&& write,
+           Frame&& frame) {
     const auto start = Clock::now();
-    schema::EventBatch batch = tmpl;
-    schema::Frame f;
-    f.position.assign(3 * kParticles, 0.1f);
-    f.velocity.assign(3 * kParticles, -0.5f);
+    schema::Frame f = src.frame;
     std::uint64_t written = 0;
+    schema::EventBatch batch;
     for (std::uint64_t b = 0; written < events; ++b) {
-        for (std::size_t k = 0; k < batch.size(); ++k) { // shift times (not timed)
-            batch.events[k].time = tmpl.events[k].time + static_cast<double>(b) * span;
+        const schema::EventBatch& tmpl = src.batches[b % src.batches.size()];
+        batch = tmpl;
+        const double shift = static_cast<double>(b / src.batches.size()) * src.span;
+        for (std::size_t k = 0; k < batch.size() && shift > 0; ++k) { // (not timed)
+            batch.events[k].time = tmpl.events[k].time + shift;
         }
         const auto t0 = Clock::now();
         write(batch);
         producer += std::chrono::duration<double>(Clock::now() - t0).count();
         const std::uint64_t before = written;
         written += batch.size();
-        if (written / kEventsPerFrame != before / kEventsPerFrame) {
+        if (written / src.events_per_frame != before / src.events_per_frame) {
             f.time = batch.events.back().time;
             frame(f);
         }
@@ -117,6 +164,8 @@ int main(int argc, char** argv) {
     std::filesystem::path dir = std::filesystem::temp_directory_path();
     std::size_t queue_mib = 16;
     double rate = 0;
+    schema::Compression compression = schema::kDefaultCompression;
+    std::filesystem::path from;
     for (int k = 1; k < argc; ++k) {
         const std::string a = argv[k];
         if (a == "--ids") {
@@ -129,17 +178,38 @@ int main(int argc, char** argv) {
             dir = argv[++k];
         } else if (k + 1 < argc && a == "--rate") {
             rate = std::strtod(argv[++k], nullptr);
+        } else if (k + 1 < argc && a == "--compression") {
+            const auto c = schema::parse_compression(argv[++k]);
+            if (!c || !schema::compression_unavailable(*c).empty()) {
+                fmt::print(stderr, "file_sink_bench: --compression {}: {}\n", argv[k],
+                           schema::compression_problem(argv[k]));
+                return 2;
+            }
+            compression = *c;
+        } else if (k + 1 < argc && a == "--from") {
+            from = argv[++k];
         } else if (k + 1 < argc && a == "--queue-mib") {
             queue_mib = std::strtoull(argv[++k], nullptr, 10);
         } else {
             fmt::print(stderr, "usage: file_sink_bench [--events N] [--batch B] [--ids] "
-                               "[--dir DIR] [--queue-mib M] [--rate R]\n");
+                               "[--dir DIR] [--queue-mib M] [--rate R] [--compression NAME] "
+                               "[--from RUN.h5]\n");
             return 2;
         }
     }
-    const double span = 1e-6 * static_cast<double>(batch);
-    const schema::EventBatch tmpl = template_batch(batch, ids, span);
-    const schema::RunMeta meta = bench_meta();
+    schema::RunMeta meta = bench_meta();
+    Source src;
+    if (from.empty()) {
+        src.span = 1e-6 * static_cast<double>(batch);
+        src.batches.push_back(template_batch(batch, ids, src.span));
+        src.frame.position.assign(3 * kParticles, 0.1f);
+        src.frame.velocity.assign(3 * kParticles, -0.5f);
+    } else {
+        src = real_source(from, events, batch, meta);
+        ids = src.batches.front().has_ids();
+    }
+    schema::RunFileWriterOptions writer_options;
+    writer_options.compression = compression;
     const auto path = dir / fmt::format("file_sink_bench_{}.h5", ::getpid());
 
     // 1. FileSink: producer on this thread, HDF5 on the writer thread.
@@ -148,11 +218,12 @@ int main(int argc, char** argv) {
         recorder::FileSinkOptions options;
         options.queue_bytes = queue_mib << 20;
         options.write_xdmf = false;
+        options.writer = writer_options;
         const auto t0 = Clock::now();
         recorder::FileSink sink(path, options);
         sink.begin_run(meta);
         drive(
-            events, tmpl, span, rate, sink_r.producer,
+            events, src, rate, sink_r.producer,
             [&](const schema::EventBatch& b) { sink.write_events(b); },
             [&](const schema::Frame& f) {
                 sink.write_frame(f);
@@ -171,10 +242,10 @@ int main(int argc, char** argv) {
     Result direct;
     {
         const auto t0 = Clock::now();
-        auto writer = schema::RunFileWriter::create(path, meta);
+        auto writer = schema::RunFileWriter::create(path, meta, writer_options);
         auto last_flush = Clock::now();
         drive(
-            events, tmpl, span, rate, direct.producer,
+            events, src, rate, direct.producer,
             [&](const schema::EventBatch& b) {
                 writer.append_events(b);
                 if (Clock::now() - last_flush >= std::chrono::seconds(1)) {
@@ -195,9 +266,10 @@ int main(int argc, char** argv) {
     std::filesystem::remove(path);
 
     const auto n = static_cast<double>(events);
-    fmt::print("file_sink_bench: {} events in batches of {}, {} ids, queue {} MiB, rate {}, "
-               "file in {}\n",
-               events, batch, ids ? "with" : "without", queue_mib,
+    fmt::print("file_sink_bench: {} events ({}) in batches of {}, {} ids, compression {}, "
+               "queue {} MiB, rate {}, file in {}\n",
+               events, from.empty() ? std::string("random") : from.string(), batch,
+               ids ? "with" : "without", schema::compression_name(compression), queue_mib,
                rate > 0 ? fmt::format("{:g} events/s", rate) : std::string("unlimited"),
                dir.string());
     fmt::print("FileSink:      {:6.2f} M events/s sustained ({:.3f} s), {:.2f} bytes/event on "

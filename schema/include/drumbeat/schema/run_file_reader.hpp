@@ -71,6 +71,8 @@ public:
     [[nodiscard]] bool has_ids() const noexcept;
     /// K of the time index (rows between entries).
     [[nodiscard]] std::uint64_t index_stride() const noexcept;
+    /// Rows per chunk of the event columns.
+    [[nodiscard]] std::uint64_t chunk_rows() const noexcept;
     /// The first row whose time is >= t (event_count() if none), found through the index and a
     /// scan of at most K + 1 rows.
     [[nodiscard]] std::uint64_t first_row_at_or_after(double t) const;
