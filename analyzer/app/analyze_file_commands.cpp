@@ -29,7 +29,16 @@ const Formats kMapFormats{OutputFormat::json, OutputFormat::csv, OutputFormat::h
 struct RunArgs {
     std::vector<std::string> runs;
     AnalysisOptions options;
+    unsigned threads = 0; ///< --threads of rrte and compare: 0 = every core
 };
+
+/// --threads N of the commands that replay events (FileSource::replay).
+void add_threads_option(CLI::App& sub, unsigned& threads) {
+    sub.add_option("--threads", threads,
+                   "threads reading and binning the events (default 0: every core); the maps "
+                   "are bit for bit the same for any N")
+        ->check(CLI::Range(0u, 1024u));
+}
 
 // ---- info -------------------------------------------------------------------------------------
 
@@ -145,7 +154,7 @@ void run_info(const RunArgs& a) {
 
 /// Every (grid, window) result of one run, grid-major, from one pass over the events; with
 /// `fields`, also each result's 3-D field (for the HDF5/XDMF export).
-std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& req,
+std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& req, unsigned threads,
                                 std::vector<RrteField>* fields = nullptr) {
     const auto& meta = src.meta();
     auto grids = make_grids(req.grids, meta);
@@ -154,7 +163,7 @@ std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& re
     warn_windows(req.windows, src, req.rrte.normalize == Normalize::region);
     const PairSelection pairs(meta.pairs, req.pair_list);
     RegionAccumulator acc(grids, req.windows, pairs, groups);
-    src.replay(acc);
+    src.replay(acc, FileSource::kDefaultBatchRows, threads);
     std::vector<RrteResult> out;
     for (std::size_t g = 0; g < acc.grids().size(); ++g) {
         for (std::size_t w = 0; w < acc.windows().size(); ++w) {
@@ -178,7 +187,8 @@ void run_rrte(const RunArgs& a) {
                                                req.out));
     }
     std::vector<RrteField> fields;
-    const auto results = rrte_of(src, req, req.format == OutputFormat::h5 ? &fields : nullptr);
+    const auto results =
+        rrte_of(src, req, a.threads, req.format == OutputFormat::h5 ? &fields : nullptr);
     if (req.format == OutputFormat::csv) {
         std::ostringstream s;
         RrteCsvOutput::write(s, results);
@@ -248,7 +258,7 @@ void run_compare(const RunArgs& a) {
         const auto src = open_run(run);
         const auto req =
             resolve(a.options, src.meta(), src.span(), src.path().string(), kMapFormats);
-        const auto results = rrte_of(src, req);
+        const auto results = rrte_of(src, req, a.threads);
         for (std::size_t k = 0; k < results.size(); ++k) {
             entries.push_back({run, src.meta().run_id, src.reader().complete(),
                                k / req.windows.size(), results[k]});
@@ -358,6 +368,7 @@ void add_rrte_command(CLI::App& app) {
                              a);
     sub->add_option("run", a->runs, "run file (HDF5)")->required()->expected(1);
     add_common_options(*sub, a->options, opt::all, "json|csv|h5");
+    add_threads_option(*sub, a->threads);
     sub->callback([a] { run_rrte(*a); });
 }
 
@@ -369,6 +380,7 @@ void add_compare_command(CLI::App& app) {
                              a);
     sub->add_option("runs", a->runs, "run files (HDF5), one or more")->required();
     add_common_options(*sub, a->options, opt::all, "json|csv|h5");
+    add_threads_option(*sub, a->threads);
     sub->callback([a] { run_compare(*a); });
 }
 

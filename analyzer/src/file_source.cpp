@@ -1,6 +1,11 @@
 #include "drumbeat/analyzer/file_source.hpp"
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 namespace drumbeat::analyzer {
 
@@ -77,17 +82,129 @@ FileSource::for_each_frame(const std::vector<TimeWindow>& windows,
     return frames.size();
 }
 
-ReplayStats FileSource::replay(RegionAccumulator& accumulator, std::size_t batch_rows) const {
+namespace {
+
+/// Hands column batches from one reading thread to one binning thread, in order, at most
+/// `depth` ahead; buffers are recycled (swapped), never copied.
+class BatchPipe {
+public:
+    explicit BatchPipe(std::size_t depth) : m_depth(depth) {}
+
+    /// Reading thread: moves `batch`'s contents into the pipe (gets a recycled buffer back);
+    /// false once the binning side has stopped.
+    bool push(schema::EventColumnBatch& batch) {
+        std::unique_lock lock(m_mutex);
+        m_space.wait(lock, [&] { return m_full.size() < m_depth || m_stopped; });
+        if (m_stopped) {
+            return false;
+        }
+        schema::EventColumnBatch slot;
+        if (!m_free.empty()) {
+            slot = std::move(m_free.back());
+            m_free.pop_back();
+        }
+        std::swap(slot, batch);
+        m_full.push_back(std::move(slot));
+        m_ready.notify_one();
+        return true;
+    }
+    /// Reading thread: no more batches (`error` set if reading failed).
+    void finish(std::exception_ptr error) {
+        const std::lock_guard lock(m_mutex);
+        m_done = true;
+        m_error = std::move(error);
+        m_ready.notify_one();
+    }
+    /// Binning thread: the next batch into `out` (its old contents recycled); false at the end.
+    /// Rethrows the reading thread's error.
+    bool pop(schema::EventColumnBatch& out) {
+        std::unique_lock lock(m_mutex);
+        m_ready.wait(lock, [&] { return !m_full.empty() || m_done; });
+        if (m_full.empty()) {
+            if (m_error) {
+                std::rethrow_exception(m_error);
+            }
+            return false;
+        }
+        m_free.push_back(std::move(out));
+        out = std::move(m_full.front());
+        m_full.pop_front();
+        m_space.notify_one();
+        return true;
+    }
+    /// Binning thread: stop the reader (after an error while binning).
+    void stop() {
+        const std::lock_guard lock(m_mutex);
+        m_stopped = true;
+        m_space.notify_one();
+    }
+
+private:
+    std::size_t m_depth;
+    std::mutex m_mutex;
+    std::condition_variable m_space, m_ready;
+    std::deque<schema::EventColumnBatch> m_full;
+    std::vector<schema::EventColumnBatch> m_free;
+    bool m_done = false;
+    bool m_stopped = false;
+    std::exception_ptr m_error;
+};
+
+/// Thrown inside the reading thread's callback to end the read early.
+struct PipeStopped {};
+
+} // namespace
+
+ReplayStats FileSource::replay(RegionAccumulator& accumulator, std::size_t batch_rows,
+                               unsigned threads) const {
+    if (threads == 0) {
+        threads = std::max(1u, std::thread::hardware_concurrency());
+    }
     ReplayStats stats;
     const auto& windows = accumulator.windows();
-    stats.spans = merge(windows).size();
+    const auto spans = merge(windows);
+    stats.spans = spans.size();
     stats.frames_read =
         for_each_frame(windows, [&](const schema::Frame& frame) { accumulator.add(frame); });
-    for (const auto& w : merge(windows)) {
-        stats.events_read += m_reader.for_each_column_batch(
-            w.t0, w.t1, batch_rows,
-            [&](const schema::EventColumnBatch& batch) { accumulator.add(batch); });
+    if (threads < 2) {
+        for (const auto& w : spans) {
+            stats.events_read += m_reader.for_each_column_batch(
+                w.t0, w.t1, batch_rows,
+                [&](const schema::EventColumnBatch& batch) { accumulator.add(batch); });
+        }
+        return stats;
     }
+    accumulator.set_threads(threads);
+    BatchPipe pipe(2);
+    std::thread reader([&] {
+        std::exception_ptr error;
+        try {
+            for (const auto& w : spans) {
+                m_reader.take_column_batches(w.t0, w.t1, batch_rows,
+                                             [&](schema::EventColumnBatch& batch) {
+                                                 if (!pipe.push(batch)) {
+                                                     throw PipeStopped{};
+                                                 }
+                                             });
+            }
+        } catch (const PipeStopped&) { // NOLINT(bugprone-empty-catch): the binning side stopped
+        } catch (...) {
+            error = std::current_exception();
+        }
+        pipe.finish(error);
+    });
+    try {
+        schema::EventColumnBatch batch;
+        while (pipe.pop(batch)) {
+            accumulator.add(batch);
+            stats.events_read += batch.size();
+        }
+    } catch (...) {
+        pipe.stop();
+        reader.join();
+        throw;
+    }
+    reader.join();
     return stats;
 }
 

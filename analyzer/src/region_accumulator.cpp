@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <fmt/format.h>
+#include <thread>
 
 namespace drumbeat::analyzer {
 
@@ -68,47 +69,73 @@ void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
     }
     std::sort(m_cuts.begin(), m_cuts.end());
     m_cuts.erase(std::unique(m_cuts.begin(), m_cuts.end()), m_cuts.end());
-    m_cut_pos.resize(m_cuts.size());
-    m_energy.resize(n);
-    m_cell.resize(n);
+    const std::size_t workers = std::min<std::size_t>(m_threads, m_grids.size());
+    m_scratch.resize(std::max<std::size_t>(workers, 1));
+    if (workers <= 1) {
+        for (std::size_t g = 0; g < m_grids.size(); ++g) {
+            add_grid(g, batch, m_scratch[0]);
+        }
+        return;
+    }
+    // Grid g on worker g mod workers: each grid's sums are added by one thread, in batch order.
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < workers; ++t) {
+        pool.emplace_back([&, t] {
+            for (std::size_t g = t; g < m_grids.size(); g += workers) {
+                add_grid(g, batch, m_scratch[t]);
+            }
+        });
+    }
+    for (std::size_t g = 0; g < m_grids.size(); g += workers) {
+        add_grid(g, batch, m_scratch[0]);
+    }
+    for (auto& th : pool) {
+        th.join();
+    }
+}
+
+void RegionAccumulator::add_grid(std::size_t g, const schema::EventColumnBatch& batch,
+                                 Scratch& scratch) {
+    const std::size_t n = batch.size();
+    scratch.cut_pos.resize(m_cuts.size());
+    scratch.energy.resize(n);
+    scratch.cell.resize(n);
     const auto compact_at = [&](std::size_t index) {
-        return m_cut_pos[static_cast<std::size_t>(
+        return scratch.cut_pos[static_cast<std::size_t>(
             std::lower_bound(m_cuts.begin(), m_cuts.end(), index) - m_cuts.begin())];
     };
-    for (std::size_t g = 0; g < m_grids.size(); ++g) {
-        const Grid& grid = m_grids[g];
-        const std::int32_t outside = grid.cell_count();
-        // Branch-free compaction of the selected events between consecutive cuts: cell and
-        // energy of selected event number `out` (events outside the grid go to slot `outside`).
-        const float* position = batch.position.data();
-        const float* energy_in = batch.energy.data();
-        const std::uint8_t* pair = batch.pair.data();
-        std::size_t out = 0;
-        m_cut_pos[0] = 0;
-        for (std::size_t s = 0; s + 1 < m_cuts.size(); ++s) {
-            for (std::size_t k = m_cuts[s]; k < m_cuts[s + 1]; ++k) {
-                const float* x = position + 3 * k;
-                const std::int32_t c = grid.cell_of(x[0], x[1], x[2]);
-                m_cell[out] = c < 0 ? outside : c;
-                m_energy[out] = energy_in[k];
-                out += m_selected[pair[k]];
-            }
-            m_cut_pos[s + 1] = out;
+    const Grid& grid = m_grids[g];
+    const std::int32_t outside = grid.cell_count();
+    // Branch-free compaction of the selected events between consecutive cuts: cell and
+    // energy of selected event number `out` (events outside the grid go to slot `outside`).
+    const float* position = batch.position.data();
+    const float* energy_in = batch.energy.data();
+    const std::uint8_t* pair = batch.pair.data();
+    std::int32_t* cells = scratch.cell.data();
+    float* energies = scratch.energy.data();
+    std::size_t out = 0;
+    scratch.cut_pos[0] = 0;
+    for (std::size_t s = 0; s + 1 < m_cuts.size(); ++s) {
+        for (std::size_t k = m_cuts[s]; k < m_cuts[s + 1]; ++k) {
+            const float* x = position + 3 * k;
+            const std::int32_t c = grid.cell_of(x[0], x[1], x[2]);
+            cells[out] = c < 0 ? outside : c;
+            energies[out] = energy_in[k];
+            out += m_selected[pair[k]];
         }
-        for (std::size_t w = 0; w < m_windows.size(); ++w) {
-            if (m_lo[w] >= m_hi[w]) {
-                continue;
-            }
-            Slot& sl = slot(g, w);
-            double* energy = sl.energy.data();
-            std::uint64_t* count = sl.events.data();
-            const std::int32_t* cell = m_cell.data();
-            const float* en = m_energy.data();
-            const std::size_t hi = compact_at(m_hi[w]);
-            for (std::size_t k = compact_at(m_lo[w]); k < hi; ++k) {
-                energy[cell[k]] += static_cast<double>(en[k]);
-                ++count[cell[k]];
-            }
+        scratch.cut_pos[s + 1] = out;
+    }
+    for (std::size_t w = 0; w < m_windows.size(); ++w) {
+        if (m_lo[w] >= m_hi[w]) {
+            continue;
+        }
+        Slot& sl = slot(g, w);
+        double* energy = sl.energy.data();
+        std::uint64_t* count = sl.events.data();
+        const std::size_t hi = compact_at(m_hi[w]);
+        for (std::size_t k = compact_at(m_lo[w]); k < hi; ++k) {
+            energy[cells[k]] += static_cast<double>(energies[k]);
+            ++count[cells[k]];
         }
     }
 }

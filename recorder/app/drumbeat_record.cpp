@@ -97,7 +97,7 @@ int run(int argc, char** argv) {
     app.add_option("--compression", compression,
                    "run-file compression: none, deflate, lz4, shuffle-lz4, blosc-lz4, "
                    "blosc-bitshuffle-lz4, blosc-zstd (default: the sender's scene "
-                   "output.compression, else shuffle-lz4)");
+                   "output.compression, else lz4)");
     app.add_option("--hwm", hwm, "receive high-water mark in messages")->capture_default_str();
     app.add_flag("--allow-remote", allow_remote,
                  "allow --listen and --forward to bind an address reachable from other machines "

@@ -440,6 +440,13 @@ std::uint64_t RunFileReader::for_each_batch(double t0, double t1, std::size_t ba
 std::uint64_t RunFileReader::for_each_column_batch(
     double t0, double t1, std::size_t batch_rows,
     const std::function<void(const EventColumnBatch&)>& callback) const {
+    return take_column_batches(t0, t1, batch_rows,
+                               [&](EventColumnBatch& batch) { callback(batch); });
+}
+
+std::uint64_t
+RunFileReader::take_column_batches(double t0, double t1, std::size_t batch_rows,
+                                   const std::function<void(EventColumnBatch&)>& callback) const {
     check_window_args(batch_rows);
     if (!(t0 < t1)) {
         return 0;

@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 using namespace drumbeat;
@@ -211,4 +212,48 @@ TEST_CASE("File source: span, merge and frames_in", "[unit]") {
     CHECK(src.frames_in({{0.2, 0.6}}) == std::vector<std::uint64_t>{2, 3, 4, 5});
     CHECK(src.frames_in({{0.25, 0.3}}).empty());
     CHECK_THROWS_AS(FileSource::open(known_run().parent_path() / "missing.h5"), IoError);
+}
+
+TEST_CASE("File replay on several threads gives the serial sums bit for bit", "[integration]") {
+    // The reading thread hands over the same batches in the same order and each grid is binned
+    // by one thread: every sum of every (grid, window) is the serial one, bit for bit. Batches
+    // of 37 rows: many hand-overs, windows cut across batches.
+    const auto src = FileSource::open(known_run());
+    const std::vector<TimeWindow> windows = {{0.0, 1.0}, {0.25, 0.75}, {0.5, 2.0}};
+    const PairSelection sel(src.meta().pairs, "all");
+    const ParticleGroups groups(src.meta());
+    const auto totals = [&](unsigned threads) {
+        std::vector<Grid> grids;
+        for (const int n : {10, 20, 37}) {
+            grids.emplace_back(grid_n(n), test::kD, test::kL);
+        }
+        RegionAccumulator acc(grids, windows, sel, groups);
+        const ReplayStats stats = src.replay(acc, 37, threads);
+        std::vector<RegionTotals> out;
+        for (std::size_t g = 0; g < grids.size(); ++g) {
+            for (std::size_t w = 0; w < windows.size(); ++w) {
+                out.push_back(acc.totals(g, w));
+            }
+        }
+        return std::pair{out, stats};
+    };
+    const auto [serial, serial_stats] = totals(1);
+    REQUIRE(serial_stats.events_read > 0);
+    for (const unsigned threads : {2u, 3u, 0u}) {
+        INFO("threads " << threads);
+        const auto [parallel, stats] = totals(threads);
+        CHECK(stats.events_read == serial_stats.events_read);
+        CHECK(stats.frames_read == serial_stats.frames_read);
+        REQUIRE(parallel.size() == serial.size());
+        for (std::size_t k = 0; k < serial.size(); ++k) {
+            INFO("result " << k);
+            CHECK(std::memcmp(parallel[k].energy.data(), serial[k].energy.data(),
+                              serial[k].energy.size() * sizeof(double)) == 0);
+            CHECK(parallel[k].events == serial[k].events);
+            CHECK(parallel[k].occupancy == serial[k].occupancy);
+            CHECK(std::memcmp(&parallel[k].outside_energy, &serial[k].outside_energy,
+                              sizeof(double)) == 0);
+            CHECK(parallel[k].selected_events == serial[k].selected_events);
+        }
+    }
 }

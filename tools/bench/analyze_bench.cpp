@@ -1,11 +1,13 @@
-// analyze_bench [EVENTS] [FILE] [REPEATS]: end-to-end throughput of `drumbeat-analyze rrte`
-// (file replay through the time index + RegionAccumulator + compute_rrte) on a synthetic run of
-// EVENTS events (default 10,000,000) written to FILE (default $TMPDIR/drumbeat-analyze-bench.h5,
-// removed at the end; an existing FILE with EVENTS events is reused). Prints the median over
-// REPEATS (default 5) runs of wall and CPU events/s for: reading the analysis columns as 40-byte
-// records and as column batches (the replay path), one grid 20, and three grids (10, 20, 37) in
-// one pass. Runs from the page cache (the file was just written or read). With FILE a real run
-// (EVENTS its event count), the grids span its drum (/meta drum_diameter, drum_length).
+// analyze_bench [EVENTS] [FILE] [REPEATS] [THREADS] [T1]: end-to-end throughput of
+// `drumbeat-analyze rrte` (file replay through the time index + RegionAccumulator + compute_rrte)
+// on a synthetic run of EVENTS events (default 10,000,000) written to FILE (default
+// $TMPDIR/drumbeat-analyze-bench.h5, removed at the end; an existing FILE with EVENTS events is
+// reused). Prints the median over REPEATS (default 5) runs of wall and CPU events/s for: reading
+// the analysis columns as 40-byte records and as column batches (the replay path), one grid 20, and
+// three grids (10, 20, 37) in one pass, each serially and with THREADS threads (FileSource::replay;
+// default 0: every core), over the run's span or, with T1, over [start, T1). Runs from the page
+// cache (the file was just written or read). With FILE a real run (EVENTS its event count), the
+// grids span its drum (/meta drum_diameter, drum_length).
 #include "drumbeat/analyzer/file_source.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/rrte.hpp"
@@ -19,6 +21,7 @@
 #include <fmt/format.h>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace drumbeat;
@@ -114,7 +117,8 @@ void report(const char* what, std::uint64_t n, Timing t) {
                what, t.wall, t.cpu, n / t.wall * 1e-6, n / t.cpu * 1e-6);
 }
 
-void rrte_pass(const analyzer::FileSource& src, const std::vector<int>& ns) {
+void rrte_pass(const analyzer::FileSource& src, const std::vector<int>& ns, unsigned threads,
+               analyzer::TimeWindow span) {
     std::vector<analyzer::Grid> grids;
     const double d = src.meta().drum_diameter > 0 ? src.meta().drum_diameter : kD;
     const double l = src.meta().drum_length > 0 ? src.meta().drum_length : kL;
@@ -125,8 +129,8 @@ void rrte_pass(const analyzer::FileSource& src, const std::vector<int>& ns) {
     }
     const analyzer::PairSelection pairs(src.meta().pairs, "abrasive-media");
     const analyzer::ParticleGroups groups(src.meta());
-    analyzer::RegionAccumulator acc(grids, {src.span()}, pairs, groups);
-    src.replay(acc);
+    analyzer::RegionAccumulator acc(grids, {span}, pairs, groups);
+    src.replay(acc, analyzer::FileSource::kDefaultBatchRows, threads);
     double total = 0.0;
     for (std::size_t g = 0; g < grids.size(); ++g) {
         const auto r = analyzer::compute_rrte(acc.totals(g, 0), acc.grids()[g], pairs.names(),
@@ -157,24 +161,38 @@ int main(int argc, char** argv) {
                    static_cast<double>(std::filesystem::file_size(path)) /
                        static_cast<double>(events));
         const auto src = analyzer::FileSource::open(path);
+        analyzer::TimeWindow span = src.span();
+        if (argc > 5) {
+            span.t1 = std::stod(argv[5]);
+        }
+        const std::uint64_t rows = src.reader().first_row_at_or_after(span.t1) -
+                                   src.reader().first_row_at_or_after(span.t0);
         fmt::print("median of {} runs\n", repeats);
         std::uint64_t n = 0;
         std::uint64_t m = 0;
-        report("read analysis columns as records", events, median_of(repeats, [&] {
-                   n = src.for_each_event_batch({src.span()}, [](const schema::EventBatch&) {});
+        report("read analysis columns as records", rows, median_of(repeats, [&] {
+                   n = src.for_each_event_batch({span}, [](const schema::EventBatch&) {});
                }));
-        report("read analysis columns as columns", events, median_of(repeats, [&] {
-                   const auto span = src.span();
+        report("read analysis columns as columns", rows, median_of(repeats, [&] {
                    m = src.reader().for_each_column_batch(span.t0, span.t1,
                                                           analyzer::FileSource::kDefaultBatchRows,
                                                           [](const schema::EventColumnBatch&) {});
                }));
-        report("rrte end to end, grid 20", events,
-               median_of(repeats, [&] { rrte_pass(src, {20}); }));
-        report("rrte end to end, grids 10,20,37", events, median_of(repeats, [&] {
-                   rrte_pass(src, {10, 20, 37});
+        const unsigned threads = argc > 4 ? static_cast<unsigned>(std::stoul(argv[4])) : 0;
+        const unsigned all =
+            threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : threads;
+        report("rrte end to end, grid 20", rows,
+               median_of(repeats, [&] { rrte_pass(src, {20}, 1, span); }));
+        report("rrte end to end, grids 10,20,37", rows, median_of(repeats, [&] {
+                   rrte_pass(src, {10, 20, 37}, 1, span);
                }));
-        if (n != events || m != events) {
+        const std::string one = fmt::format("rrte grid 20, {} threads", all);
+        const std::string three = fmt::format("rrte grids 10,20,37, {} threads", all);
+        report(one.c_str(), rows, median_of(repeats, [&] { rrte_pass(src, {20}, all, span); }));
+        report(three.c_str(), rows, median_of(repeats, [&] {
+                   rrte_pass(src, {10, 20, 37}, all, span);
+               }));
+        if (n != rows || m != rows) {
             throw std::runtime_error("read " + std::to_string(n) + " / " + std::to_string(m) +
                                      " events");
         }

@@ -61,9 +61,14 @@ public:
     std::uint64_t for_each_frame(const std::vector<TimeWindow>& windows,
                                  const std::function<void(const schema::Frame&)>& callback) const;
 
-    /// Feeds the accumulator the events and frames of its windows.
-    ReplayStats replay(RegionAccumulator& accumulator,
-                       std::size_t batch_rows = kDefaultBatchRows) const;
+    /// Feeds the accumulator the events and frames of its windows. With `threads` >= 2 the
+    /// events are read (and decompressed) on a reading thread, up to two batches ahead, while
+    /// this thread bins them, and the accumulator bins its grids on up to `threads` threads
+    /// (RegionAccumulator::set_threads); 0 means every core. The accumulator sees the same
+    /// batches in the same order whatever `threads`, so the sums are bit for bit those of the
+    /// serial replay (threads = 1).
+    ReplayStats replay(RegionAccumulator& accumulator, std::size_t batch_rows = kDefaultBatchRows,
+                       unsigned threads = 1) const;
 
 private:
     explicit FileSource(schema::RunFileReader reader);

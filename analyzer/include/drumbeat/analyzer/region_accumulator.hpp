@@ -1,6 +1,7 @@
 #pragma once
 /// @file region_accumulator.hpp
-/// One pass over a run's events and frames filling several grids × several windows (docs/DESIGN.md §6).
+/// One pass over a run's events and frames filling several grids × several windows (docs/DESIGN.md
+/// §6).
 ///
 /// Per (grid g, window w) and cell c:
 ///   energy[c]    = Σ e_k  over events k with pair ∈ selection, t0 <= t_k < t1, cell(x_k) = c  (J)
@@ -57,6 +58,10 @@ public:
     void add(const schema::EventColumnBatch& batch);
     /// Throws SchemaMismatch unless the frame holds one position per particle of the table.
     void add(const schema::Frame& frame);
+    /// Bins the grids of each column batch on up to `threads` threads (grid g on one thread,
+    /// its sums in the same order as with one thread: bit for bit the same result). 1 (the
+    /// default): all on the calling thread.
+    void set_threads(unsigned threads) noexcept { m_threads = threads < 1 ? 1 : threads; }
 
     [[nodiscard]] const std::vector<Grid>& grids() const noexcept { return m_grids; }
     [[nodiscard]] const std::vector<TimeWindow>& windows() const noexcept { return m_windows; }
@@ -86,14 +91,23 @@ private:
     std::vector<Slot> m_slots;
     std::uint64_t m_events_seen = 0;
     std::uint64_t m_frames_seen = 0;
+    /// Scratch of one grid's binning of one batch (one per thread).
+    struct Scratch {
+        std::vector<float> energy;
+        std::vector<std::int32_t> cell;
+        std::vector<std::size_t> cut_pos; ///< compacted position at each cut
+    };
+    /// Bins grid g of `batch` (m_lo, m_hi, m_cuts set for it) with `scratch`.
+    void add_grid(std::size_t g, const schema::EventColumnBatch& batch, Scratch& scratch);
+
+    unsigned m_threads = 1;
     // Scratch of one batch (reused).
     schema::EventColumnBatch m_columns;
-    std::vector<float> m_energy;
-    std::vector<std::int32_t> m_cell;
+    std::vector<Scratch> m_scratch;   ///< one per thread
+    std::vector<std::int32_t> m_cell; ///< frames
     std::vector<std::size_t> m_lo;
     std::vector<std::size_t> m_hi;
-    std::vector<std::size_t> m_cuts;    ///< sorted window ends inside the batch
-    std::vector<std::size_t> m_cut_pos; ///< compacted position at each cut
+    std::vector<std::size_t> m_cuts; ///< sorted window ends inside the batch
 };
 
 } // namespace drumbeat::analyzer

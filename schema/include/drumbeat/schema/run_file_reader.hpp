@@ -91,6 +91,11 @@ public:
     std::uint64_t
     for_each_column_batch(double t0, double t1, std::size_t batch_rows,
                           const std::function<void(const EventColumnBatch&)>& callback) const;
+    /// The same, but the callback may take the batch's contents (std::swap its vectors with
+    /// others, e.g. recycled ones): the reader refills whatever it finds. For a reading thread
+    /// that hands batches to another without copying them.
+    std::uint64_t take_column_batches(double t0, double t1, std::size_t batch_rows,
+                                      const std::function<void(EventColumnBatch&)>& callback) const;
 
     [[nodiscard]] std::uint64_t frame_count() const noexcept;
     [[nodiscard]] std::vector<double> frame_times() const;
