@@ -88,7 +88,7 @@ TEST_CASE("Run file write and read speed (benchmark)", "[.slow]") {
     }
     const auto start = std::chrono::steady_clock::now();
     {
-        auto writer = RunFileWriter::create(path, bench_meta());
+        auto writer = RunFileWriter::create(path, bench_meta(), {65536, 8192, Compression::none});
         for (std::size_t k = 0; k < kEvents / kBatch; ++k) {
             EventBatch& b = batches[k % batches.size()];
             for (auto& e : b.events) {
