@@ -28,7 +28,16 @@ const Formats kMapFormats{OutputFormat::json, OutputFormat::csv, OutputFormat::h
 struct RunArgs {
     std::vector<std::string> runs;
     AnalysisOptions options;
+    unsigned threads = 0; ///< --threads of rrte and compare: 0 = every core
 };
+
+/// --threads N of the commands that replay events (FileSource::replay).
+void add_threads_option(CLI::App& sub, unsigned& threads) {
+    sub.add_option("--threads", threads,
+                   "threads reading and binning the events (default 0: every core); the maps "
+                   "are bit for bit the same for any N")
+        ->check(CLI::Range(0u, 1024u));
+}
 
 // ---- info -------------------------------------------------------------------------------------
 
@@ -77,11 +86,11 @@ void run_info(const RunArgs& a) {
 
 /// Every (grid, window) result of one run, grid-major, from one pass over the events; with
 /// `fields`, also each result's 3-D field (for the HDF5/XDMF export).
-std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& req,
+std::vector<RrteResult> rrte_of(const FileSource& src, const AnalysisRequest& req, unsigned threads,
                                 std::vector<RrteField>* fields = nullptr) {
     warn_grid_sizes(make_grids(req.grids, src.meta()), ParticleGroups(src.meta()).media_diameter());
     warn_windows(req.windows, src, req.rrte.normalize == Normalize::region);
-    return rrte_pass(src, req, fields);
+    return rrte_pass(src, req, fields, threads);
 }
 
 void run_rrte(const RunArgs& a) {
@@ -93,7 +102,8 @@ void run_rrte(const RunArgs& a) {
                                                req.out));
     }
     std::vector<RrteField> fields;
-    const auto results = rrte_of(src, req, req.format == OutputFormat::h5 ? &fields : nullptr);
+    const auto results =
+        rrte_of(src, req, a.threads, req.format == OutputFormat::h5 ? &fields : nullptr);
     if (req.format == OutputFormat::csv) {
         std::ostringstream s;
         RrteCsvOutput::write(s, results);
@@ -163,7 +173,7 @@ void run_compare(const RunArgs& a) {
         const auto src = open_run(run);
         const auto req =
             resolve(a.options, src.meta(), src.span(), src.path().string(), kMapFormats);
-        const auto results = rrte_of(src, req);
+        const auto results = rrte_of(src, req, a.threads);
         for (std::size_t k = 0; k < results.size(); ++k) {
             entries.push_back({run, src.meta().run_id, src.reader().complete(),
                                k / req.windows.size(), results[k]});
@@ -273,6 +283,7 @@ void add_rrte_command(CLI::App& app) {
                              a);
     sub->add_option("run", a->runs, "run file (HDF5)")->required()->expected(1);
     add_common_options(*sub, a->options, opt::all, "json|csv|h5");
+    add_threads_option(*sub, a->threads);
     sub->callback([a] { run_rrte(*a); });
 }
 
@@ -284,6 +295,7 @@ void add_compare_command(CLI::App& app) {
                              a);
     sub->add_option("runs", a->runs, "run files (HDF5), one or more")->required();
     add_common_options(*sub, a->options, opt::all, "json|csv|h5");
+    add_threads_option(*sub, a->threads);
     sub->callback([a] { run_compare(*a); });
 }
 

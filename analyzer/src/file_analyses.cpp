@@ -93,7 +93,7 @@ nlohmann::json run_info_json(const FileSource& src) {
 }
 
 std::vector<RrteResult> rrte_pass(const FileSource& src, const AnalysisRequest& req,
-                                  std::vector<RrteField>* fields) {
+                                  std::vector<RrteField>* fields, unsigned threads) {
     const auto& meta = src.meta();
     std::vector<Grid> grids;
     for (const auto& s : req.grids) {
@@ -102,7 +102,7 @@ std::vector<RrteResult> rrte_pass(const FileSource& src, const AnalysisRequest& 
     const ParticleGroups groups(meta);
     const PairSelection pairs(meta.pairs, req.pair_list);
     RegionAccumulator acc(grids, req.windows, pairs, groups);
-    src.replay(acc);
+    src.replay(acc, FileSource::kDefaultBatchRows, threads);
     std::vector<RrteResult> out;
     for (std::size_t g = 0; g < acc.grids().size(); ++g) {
         for (std::size_t w = 0; w < acc.windows().size(); ++w) {

@@ -46,7 +46,7 @@ std::vector<hsize_t> chunk_of(const std::filesystem::path& path, const char* dat
 TEST_CASE("Run file event columns are chunked by chunk_rows without filters", "[unit]") {
     const auto path = drumbeat::test::fresh_temp_dir("chunks") / "run.h5";
     {
-        auto writer = RunFileWriter::create(path, bench_meta(), {1000, 100});
+        auto writer = RunFileWriter::create(path, bench_meta(), {1000, 100, Compression::none});
         EventBatch batch;
         batch.events.resize(10);
         batch.ids.resize(10);
@@ -88,7 +88,7 @@ TEST_CASE("Run file write and read speed (benchmark)", "[.slow]") {
     }
     const auto start = std::chrono::steady_clock::now();
     {
-        auto writer = RunFileWriter::create(path, bench_meta());
+        auto writer = RunFileWriter::create(path, bench_meta(), {65536, 8192, Compression::none});
         for (std::size_t k = 0; k < kEvents / kBatch; ++k) {
             EventBatch& b = batches[k % batches.size()];
             for (auto& e : b.events) {

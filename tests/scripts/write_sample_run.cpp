@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
                 .intervals(0.05, 0.01)
                 .particles(kParticles, [](std::size_t k) -> std::uint8_t { return k < 4 ? 0 : 1; })
                 .build();
-        auto writer = RunFileWriter::create(argv[1], meta, {4096, 1000});
+        auto writer = RunFileWriter::create(argv[1], meta, {4096, 1000, {}});
 
         std::mt19937 rng(5);
         std::uniform_real_distribution<float> u(0.0f, 1.0f);

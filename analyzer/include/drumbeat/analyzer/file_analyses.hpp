@@ -19,9 +19,11 @@ namespace drumbeat::analyzer {
 [[nodiscard]] nlohmann::json run_info_json(const FileSource& src);
 
 /// Every (grid, window) RRTE result of the request, grid-major, from one pass over the events;
-/// with `fields`, also each result's 3-D field.
+/// with `fields`, also each result's 3-D field. `threads` as FileSource::replay (0 = every core);
+/// the results are bit for bit the same for any value.
 [[nodiscard]] std::vector<RrteResult> rrte_pass(const FileSource& src, const AnalysisRequest& req,
-                                                std::vector<RrteField>* fields = nullptr);
+                                                std::vector<RrteField>* fields = nullptr,
+                                                unsigned threads = 1);
 
 /// Frames to evaluate: all of them when `windows` is empty, else those inside the windows
 /// ("T0:T1", each checked against the run's span: ConfigError("--window") naming the run).

@@ -71,6 +71,8 @@ public:
     [[nodiscard]] bool has_ids() const noexcept;
     /// K of the time index (rows between entries).
     [[nodiscard]] std::uint64_t index_stride() const noexcept;
+    /// Rows per chunk of the event columns.
+    [[nodiscard]] std::uint64_t chunk_rows() const noexcept;
     /// The first row whose time is >= t (event_count() if none), found through the index and a
     /// scan of at most K + 1 rows.
     [[nodiscard]] std::uint64_t first_row_at_or_after(double t) const;
@@ -89,6 +91,11 @@ public:
     std::uint64_t
     for_each_column_batch(double t0, double t1, std::size_t batch_rows,
                           const std::function<void(const EventColumnBatch&)>& callback) const;
+    /// The same, but the callback may take the batch's contents (std::swap its vectors with
+    /// others, e.g. recycled ones): the reader refills whatever it finds. For a reading thread
+    /// that hands batches to another without copying them.
+    std::uint64_t take_column_batches(double t0, double t1, std::size_t batch_rows,
+                                      const std::function<void(EventColumnBatch&)>& callback) const;
 
     [[nodiscard]] std::uint64_t frame_count() const noexcept;
     [[nodiscard]] std::vector<double> frame_times() const;

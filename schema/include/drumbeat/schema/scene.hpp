@@ -6,6 +6,8 @@
 ///
 /// Frame of reference (docs/DESIGN.md §7): SI units; drum axis along +z from the end cap at z = 0
 /// to z = L through x = y = 0; y vertical up; gravity default (0, −9.81, 0) m/s².
+#include "drumbeat/schema/compression.hpp"
+
 #include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -87,6 +89,8 @@ struct OutputSpec {
     double frame_interval = 0.05;   ///< s between frames and ledger rows
     double segment_interval = 0.01; ///< s, long contacts emit a segment event this often
     bool event_ids = false;         ///< store /events/ids
+    /// Filters of the run file's event columns and frames (compression.hpp).
+    Compression compression = kDefaultCompression;
 };
 
 struct Scene {
