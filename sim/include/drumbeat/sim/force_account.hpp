@@ -52,7 +52,7 @@ struct ForceAccount {
     double elastic = 0;     ///< J, U_n + U_t of the open contacts
     double drive_work = 0;  ///< J, work of the walls on the particles
     double drum_torque = 0; ///< N·m, about +z
-    double kinetic = 0;     ///< J·2, Σ m v² + I ω² of this thread's particles (second kick)
+    double kinetic = 0;     ///< J, Σ ½ m v² + ½ I ω² of this thread's particles (second kick)
     /// s in the step's loops since the last rebalance (balance_by_time; not a per-step sum)
     double busy = 0;
     std::vector<PendingEvent> events;

@@ -113,7 +113,7 @@ private:
     int m_threads = 1;
     /// A thread's pairs during build(), on cache lines of its own: adjacent vectors shared a
     /// line, and each push_back of one thread (writing its end pointer) evicted the other's
-    /// (false sharing: the threaded scan ran ~35 % slower per item; docs/PERFORMANCE.md).
+    /// (false sharing; docs/PERFORMANCE.md has the cost).
     struct alignas(64) ThreadPairs {
         std::vector<PairIJ> pairs;
     };

@@ -1,0 +1,105 @@
+// The force loop over the drum walls (Simulation::force_region, simulation_step.cpp): one
+// thread's range of particles against the cylinder and the two caps.
+#include "contact_follow_up.hpp"
+#include "drumbeat/sim/simulation.hpp"
+#include "hot_clones.hpp"
+#include "wall_contact_law.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <exception>
+
+namespace drumbeat::sim {
+
+// Walls: most particles touch none. The gates below are the overlap tests of
+// DrumWalls::contact without its square root (cylinder: ρ + r > R ⇔ ρ² > (R − r)²), so only
+// touching particles and open contacts (which must see their separation) are evaluated. As for
+// the pairs, the particles to evaluate are listed first and their wall records (one per wall,
+// 280 bytes, scattered through a 12 MB array on the paper scene) prefetched a few ahead.
+DRUMBEAT_HOT_CLONES
+void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a,
+                            double dt) noexcept {
+    try { // nothing may unwind through a clone (hot_clones.hpp)
+        wall_loop(begin, end, a, dt);
+    } catch (...) {
+        a.failure = std::current_exception();
+    }
+}
+
+inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccount& a, double dt) {
+    const double big_r = m_walls.radius();
+    const double length = m_walls.length();
+    a.force = m_p.f.data();
+    a.torque = m_p.t.data();
+    std::vector<std::uint32_t>& todo = a.at_walls;
+    todo.clear();
+    for (std::size_t k = begin; k < end; ++k) {
+        const Vec3& x = m_p.x[k];
+        const double r = m_p.radius[k];
+        const double reach = big_r - r;
+        const unsigned open = m_contacts.wall_active[k];
+        const bool cylinder =
+            (open & 1U) != 0 || reach <= 0.0 || x.x() * x.x() + x.y() * x.y() > reach * reach;
+        const bool low = (open & 2U) != 0 || x.z() < r;
+        const bool high = (open & 4U) != 0 || x.z() + r > length;
+        const unsigned mask = (cylinder ? 1U : 0U) | (low ? 2U : 0U) | (high ? 4U : 0U);
+        if (mask != 0) {
+            todo.push_back(static_cast<std::uint32_t>(8 * k + mask));
+        }
+    }
+    constexpr std::size_t kAhead = 4;
+    constexpr std::size_t kRecordLines = (sizeof(TrackedWallContact) + 63) / 64;
+    for (std::size_t m = 0; m < todo.size(); ++m) {
+        if (m + kAhead < todo.size()) {
+            const std::uint32_t next = todo[m + kAhead];
+            const auto& w = m_contacts.walls[next / 8];
+            for (std::size_t wall = 0; wall < kWallCount; ++wall) {
+                if ((next & (1U << wall)) != 0) {
+                    const char* record = reinterpret_cast<const char*>(&w[wall]);
+                    for (std::size_t line = 0; line <= kRecordLines; ++line) {
+                        __builtin_prefetch(record + 64 * line, 1);
+                    }
+                }
+            }
+        }
+        const std::uint32_t i = todo[m] / 8;
+        const unsigned mask = todo[m] % 8;
+        // A wall left out of the mask was not open, and stays closed: only the evaluated
+        // records are read (the others may not be in cache).
+        auto& w = m_contacts.walls[i];
+        unsigned still_open = 0;
+        for (std::size_t wall = 0; wall < kWallCount; ++wall) {
+            if ((mask & (1U << wall)) != 0) {
+                process_wall(i, static_cast<WallKind>(wall), w[wall], dt, a);
+                still_open |= w[wall].history.active ? 1U << wall : 0U;
+            }
+        }
+        m_contacts.wall_active[i] = static_cast<std::uint8_t>(still_open);
+    }
+}
+
+inline void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWallContact& c,
+                                     double dt, ForceAccount& a) {
+    const WallContact wc = m_walls.contact(wall, m_p.x[i], m_p.radius[i]);
+    if (!c.history.active && wc.overlap <= 0.0) {
+        return;
+    }
+    ContactGeometry g;
+    g.normal = wc.normal;
+    g.overlap = wc.overlap;
+    g.lever_1 = m_p.radius[i];
+    g.lever_2 = 0.0;
+    g.velocity_1 = m_p.v[i];
+    g.omega_1 = m_p.w[i];
+    g.velocity_2 = DrumWalls::velocity(m_omega, wc.point);
+    g.omega_2 = Vec3(0.0, 0.0, m_omega);
+    const auto pair = m_wall_of[m_p.species[i]];
+    const WallContactLaw law(m_model.rolling_model(), m_model.clamp_tension());
+    const ContactForce f = law.evaluate(m_props[pair], g, c.history, dt);
+    a.drive_work -= f.work_on_2;
+    a.drum_torque -= (wc.point.cross(f.force) + f.torque_2).z();
+    apply_contact<true>(i, i, f, g.normal, g.overlap, pair, c.episode, a);
+}
+
+} // namespace drumbeat::sim

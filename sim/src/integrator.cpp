@@ -1,0 +1,73 @@
+#include "drumbeat/sim/integrator.hpp"
+
+#include "hot_clones.hpp"
+
+namespace drumbeat::sim {
+
+void Integrator::reset_forces(ParticleState& p, const Vec3& gravity, int threads) {
+    const Vec3 zero = Vec3::Zero();
+    const std::size_t n = p.size();
+#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        p.f[i] = p.mass[i] * gravity;
+        p.t[i] = zero;
+    }
+}
+
+// Local pointers in both passes: through the arrays' owners the compiler reloads every data
+// pointer after each store (Eigen's SSE stores may alias anything).
+DRUMBEAT_HOT_CLONES
+bool Integrator::kick_drift(ParticleState& p, std::size_t begin, std::size_t end, double dt,
+                            const Vec3& gravity_in, const Vec3* x_build, double limit2) noexcept {
+    const double h = 0.5 * dt;
+    Vec3* const x = p.x.data();
+    Vec3* const v = p.v.data();
+    Vec3* const w = p.w.data();
+    Vec3* const f = p.f.data();
+    Vec3* const t = p.t.data();
+    const double* const mass = p.mass.data();
+    const double* const inv_mass = p.inv_mass.data();
+    const double* const inv_inertia = p.inv_inertia.data();
+    const Vec3 gravity = gravity_in;
+    const Vec3 zero = Vec3::Zero();
+    bool stale = false;
+    for (std::size_t i = begin; i < end; ++i) {
+        v[i] += (h * inv_mass[i]) * f[i];
+        w[i] += (h * inv_inertia[i]) * t[i];
+        x[i] += dt * v[i];
+        f[i] = mass[i] * gravity;
+        t[i] = zero;
+        stale = stale | ((x[i] - x_build[i]).squaredNorm() > limit2);
+    }
+    return stale;
+}
+
+DRUMBEAT_HOT_CLONES
+bool Integrator::second_kick(ParticleState& p, const DrumWalls& walls_in, std::size_t begin,
+                             std::size_t end, double dt, double& kinetic) noexcept {
+    const double h = 0.5 * dt;
+    const Vec3* const x = p.x.data();
+    Vec3* const v = p.v.data();
+    Vec3* const w = p.w.data();
+    const Vec3* const f = p.f.data();
+    const Vec3* const t = p.t.data();
+    const double* const mass = p.mass.data();
+    const double* const inv_mass = p.inv_mass.data();
+    const double* const inv_inertia = p.inv_inertia.data();
+    const double* const radius = p.radius.data();
+    const DrumWalls walls = walls_in;
+    double sum = 0; // Σ m v² + I ω², halved once at the end
+    bool bad = false;
+    for (std::size_t i = begin; i < end; ++i) {
+        v[i] += (h * inv_mass[i]) * f[i];
+        w[i] += (h * inv_inertia[i]) * t[i];
+        // I = (2/5) m r² (ParticleState::add), without the division of 1 / inv_inertia.
+        const double r2 = radius[i] * radius[i];
+        sum += mass[i] * (v[i].squaredNorm() + 0.4 * r2 * w[i].squaredNorm());
+        bad = bad | !walls.contains(x[i]);
+    }
+    kinetic = 0.5 * sum;
+    return bad;
+}
+
+} // namespace drumbeat::sim

@@ -1,0 +1,97 @@
+// The run loop of Simulation: the drum's spin-up, settling, the output cadence (frames, ledger
+// rows, events in the sink's order) and the stop flag. Each step is Simulation::step()
+// (simulation_step.cpp).
+#include "drumbeat/sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace drumbeat::sim {
+
+double Simulation::spun_up_omega() const noexcept {
+    const double spin_up = m_scene.drum.spin_up;
+    if (!(spin_up > 0.0)) {
+        return m_omega_target;
+    }
+    return m_omega_target * std::clamp((m_time - m_time_origin) / spin_up, 0.0, 1.0);
+}
+
+void Simulation::set_drum_omega(double omega) {
+    m_omega_target = omega;
+    m_omega = spun_up_omega();
+    update_energy_reference();
+}
+
+void Simulation::update_energy_reference() {
+    m_guard.set_reference(m_p, m_gravity, m_scene.drum.diameter, m_omega_target);
+}
+
+void Simulation::run(double duration, const std::function<void(const RunProgress&)>& progress) {
+    const auto n = static_cast<std::uint64_t>(std::llround(std::max(duration, 0.0) / m_dt));
+    const double end_time = m_time + static_cast<double>(n) * m_dt;
+    if (m_frames_written == 0) {
+        prepare_forces();
+        write_output();
+    }
+    const double interval = m_scene.output.frame_interval;
+    for (std::uint64_t s = 0; s < n && !stop_requested(); ++s) {
+        step();
+        const double next_frame = m_time_origin + static_cast<double>(m_frames_written) * interval;
+        if (interval > 0.0 && m_time >= next_frame - 0.5 * m_dt) {
+            write_output();
+            if (progress) {
+                progress({m_time, end_time, m_steps, m_events.count()});
+            }
+        }
+    }
+    m_events.flush();
+    if (progress) {
+        progress({m_time, end_time, m_steps, m_events.count()});
+    }
+}
+
+double Simulation::settle(double max_time, double speed_threshold) {
+    const double omega = m_omega;
+    auto* sink = m_events.sink();
+    m_events.set_sink(nullptr);
+    set_drum_omega(0.0);
+    const double start = m_time;
+    // every millisecond of settling, clamped so that the cast is defined (and never 0) for any dt
+    const auto check_every = static_cast<std::uint64_t>(std::clamp(1e-3 / m_dt, 1.0, 1e12));
+    while (m_time - start < max_time && !stop_requested()) {
+        step();
+        if (m_steps % check_every == 0 && m_time - start > 0.05) {
+            double speed = 0;
+            for (const auto& v : m_p.v) {
+                speed += v.norm();
+            }
+            if (speed <= speed_threshold * static_cast<double>(std::max<std::size_t>(size(), 1))) {
+                break;
+            }
+        }
+    }
+    const double settled = m_time - start;
+    // Reset the clock and the account: the run starts at t = 0 from the settled state.
+    m_time = m_time_origin = 0;
+    m_steps_since_origin = 0;
+    m_ledger.restart();
+    m_contacts.restart_episodes(0.0);
+    m_events = EventCollector(m_options.event_batch_size, m_scene.output.event_ids);
+    m_events.set_sink(sink);
+    set_drum_omega(omega);
+    m_forces_ready = false; // re-sample the forces with the drum speed of the run
+    return settled;
+}
+
+void Simulation::write_output() {
+    auto* sink = m_events.sink();
+    ++m_frames_written;
+    if (sink == nullptr) {
+        return;
+    }
+    m_events.flush();
+    sink->write_frame(frame());
+    sink->write_ledger(ledger());
+}
+
+} // namespace drumbeat::sim
