@@ -3,7 +3,6 @@
 #include "contact_follow_up.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "hot_clones.hpp"
-#include "wall_contact_law.hpp"
 
 #include <algorithm>
 #include <array>
@@ -95,8 +94,7 @@ inline void Simulation::process_wall(std::uint32_t i, WallKind wall, TrackedWall
     g.velocity_2 = DrumWalls::velocity(m_omega, wc.point);
     g.omega_2 = Vec3(0.0, 0.0, m_omega);
     const auto pair = m_wall_of[m_p.species[i]];
-    const WallContactLaw law(m_model.rolling_model(), m_model.clamp_tension());
-    const ContactForce f = law.evaluate(m_props[pair], g, c.history, dt);
+    const ContactForce f = m_model.evaluate(m_props[pair], g, c.history, dt);
     a.drive_work -= f.work_on_2;
     a.drum_torque -= (wc.point.cross(f.force) + f.torque_2).z();
     apply_contact<true>(i, i, f, g.normal, g.overlap, pair, c.episode, a);

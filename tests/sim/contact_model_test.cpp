@@ -1,5 +1,4 @@
 // Unit tests of the contact models against the docs/PHYSICS.md numbers and hand-evaluated formulas.
-#include "../../sim/src/wall_contact_law.hpp" // the engine's private wall text of the law
 #include "drumbeat/sim/contact_model.hpp"
 #include "drumbeat/sim/contact_properties.hpp"
 #include "drumbeat/sim/hertz_normal.hpp"
@@ -244,76 +243,4 @@ TEST_CASE("the pair variant (no work on body 2) gives the same forces and energi
     }
     CHECK(work_full > 0.0); // the full variant did track work on body 2
     CHECK_FALSE(full.active);
-}
-
-TEST_CASE("the wall law agrees with the shared law", "[unit]") {
-    // The wall contacts run their own scalar text of the law (sim/src/wall_contact_law.hpp, kept
-    // for bit-identical runs); it must give what ContactModel::law<ScalarLane> gives, to
-    // rounding, for every rolling model, touching or separating, with or without grip.
-    using drumbeat::schema::RollingModel;
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    const auto random = [&](double scale) {
-        return Vec3(scale * u(rng), scale * u(rng), scale * u(rng));
-    };
-    for (const RollingModel rolling : {RollingModel::none, RollingModel::rvd,
-                                       RollingModel::constant_torque, RollingModel::ai_type_a}) {
-        for (const bool clamp : {false, true}) {
-            const ContactModel shared(rolling, clamp);
-            const WallContactLaw wall(rolling, clamp);
-            for (int k = 0; k < 500; ++k) {
-                const auto p = PairProperties::particle_wall(glass(0.006), 3e9, 0.35, 0.9,
-                                                             k % 5 == 0 ? 0.0 : 0.5, 0.055);
-                ContactGeometry g;
-                g.normal = random(1.0).normalized();
-                g.overlap = 2e-5 * (u(rng) + 0.2);
-                g.lever_1 = 0.003;
-                g.velocity_1 = random(0.5);
-                g.omega_1 = random(30.0);
-                g.velocity_2 = random(0.5);
-                g.omega_2 = Vec3(0, 0, 4.0);
-                WallContactHistory h;
-                if (k % 3 != 0) { // an open contact with some history
-                    h.tangential = random(1e-6);
-                    h.normal = random(1.0).normalized();
-                    h.fn_elastic = 0.5 * (u(rng) + 1.0);
-                    h.fn_damping = 0.1 * u(rng);
-                    h.ft = random(0.1);
-                    h.roll_1 = random(1e-5);
-                    h.roll_2 = random(1e-5);
-                    h.torque_2 = random(1e-4);
-                    h.energy_normal = 1e-9;
-                    h.energy_tangential = 1e-10;
-                    h.active = true;
-                }
-                WallContactHistory h_wall = h;
-                const ContactForce a = shared.evaluate(p, g, h, 7e-6);
-                const ContactForce b = wall.evaluate(p, g, h_wall, 7e-6);
-                INFO("rolling " << static_cast<int>(rolling) << ", clamp " << clamp << ", k " << k);
-                REQUIRE(a.in_contact == b.in_contact);
-                CHECK(a.opened == b.opened);
-                CHECK(a.closed == b.closed);
-                CHECK(a.sliding == b.sliding);
-                CHECK(h.active == h_wall.active);
-                const auto near = [](const Vec3& x, const Vec3& y, double scale) {
-                    return (x - y).norm() <= 1e-12 * scale + 1e-300;
-                };
-                CHECK(near(a.force, b.force, 1.0));
-                CHECK(near(a.torque_1, b.torque_1, 1e-2));
-                CHECK(near(a.torque_2, b.torque_2, 1e-2));
-                CHECK(near(h.tangential, h_wall.tangential, 1e-6));
-                CHECK(near(h.roll_1, h_wall.roll_1, 1e-2));
-                CHECK(near(h.torque_2, h_wall.torque_2, 1e-2));
-                for (const auto& [x, y] : {std::pair{a.approach_speed, b.approach_speed},
-                                           {a.elastic_energy, b.elastic_energy},
-                                           {a.dissipated_normal, b.dissipated_normal},
-                                           {a.dissipated_tangential, b.dissipated_tangential},
-                                           {a.dissipated_rolling, b.dissipated_rolling},
-                                           {a.elastic_residual, b.elastic_residual},
-                                           {a.work_on_2, b.work_on_2}}) {
-                    CHECK(std::abs(x - y) <= 1e-12);
-                }
-            }
-        }
-    }
 }

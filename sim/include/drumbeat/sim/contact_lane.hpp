@@ -11,8 +11,8 @@
 ///
 /// Both give the same equations. They differ in rounding only: Eigen evaluates a dot product
 /// in SSE packets, GCC fuses other pairs of products into FMA, and a scaled unit vector c·x̂ is
-/// c·(x·(1/|x|)) in ScalarLane and (c·(1/|x|))·x in SimdLane. Each keeps the rounding its path
-/// had before the law was shared, so runs reproduce bit for bit.
+/// c·(x·(1/|x|)) in ScalarLane and (c·(1/|x|))·x in SimdLane. Each path's rounding is part of
+/// what a run reproduces bit for bit: change a lane's algebra and every trajectory moves.
 /// select(c, a, b) is a ? : both lanes can evaluate without a branch (every operand is finite).
 #include "drumbeat/sim/vec3.hpp"
 
