@@ -14,7 +14,7 @@ namespace drumbeat::sim {
 // Two passes: the candidates that touch or were touching are listed first (positions, radii
 // and slots only, all in cache after the spatial sort), then evaluated with their records
 // prefetched a few pairs ahead. The records of this range sit in its own table in pair order
-// (simulation_contacts.cpp), so the second pass walks them forwards; a pair that starts to touch
+// (contact_store.hpp), so the second pass walks them forwards; a pair that starts to touch
 // takes a released slot or a new one at the end, and gives it back when it separates.
 DRUMBEAT_HOT_CLONES
 void Simulation::pair_range(std::size_t begin, std::size_t end, ContactTable& table,

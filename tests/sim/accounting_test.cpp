@@ -107,7 +107,7 @@ TEST_CASE("energy ledger: a row from the particles and the sums", "[unit]") {
     CHECK(ledger.dissipated.total() == 0.0);
 }
 
-TEST_CASE("energy ledger: merge adds the threads' sums in order, then rethrows", "[unit]") {
+TEST_CASE("energy ledger: merge adds the threads' sums in order and then rethrows", "[unit]") {
     std::vector<ForceAccount> accounts(2);
     accounts[0].dissipated.tangential = 1.0;
     accounts[0].elastic = 2.0;

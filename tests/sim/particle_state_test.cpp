@@ -77,7 +77,7 @@ TEST_CASE("integrator: velocity Verlet follows a free fall exactly", "[unit]") {
     CHECK(p.v[0].y() == Approx(1.0 + g.y() * t).margin(1e-12)); // 1 − 0.981: absolute
 }
 
-TEST_CASE("integrator: second kick sums the kinetic energy, once", "[unit]") {
+TEST_CASE("integrator: second kick sums the kinetic energy once", "[unit]") {
     ParticleState p;
     const DrumWalls walls(1.0, 1.0);
     const double r = 0.002;

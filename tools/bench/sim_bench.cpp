@@ -343,7 +343,7 @@ int run(const Options& o) {
     // A drumbeat-sim run re-sorts every `--sort-every` rebuilds from its 20th on: any window a
     // user times lies after such a sort. Without this the timed steps began in the file's (or
     // the filler's) order and ran ~1.25x slower on two threads until the first re-sort
-    // (docs/PERFORMANCE.md "Sorted at the start", 2026-12-18).
+    // (docs/PERFORMANCE.md "Sorted at the start").
     const bool sorted_at_start = o.sort_every > 0 && !o.sort;
     if (sorted_at_start) {
         sim.sort_particles();

@@ -31,8 +31,8 @@
 /// h is only used as a bound).
 ///
 /// Cost. Overlap tests use a cell grid of edge d_max + c (one linked list per cell), so each
-/// draw tests only the 27 neighbouring cells: 15,000 / 30,000 paper-size spheres place in
-/// ~0.4 s / ~1.1 s (measured on a heavily loaded 2-vCPU machine; neighbour_bench).
+/// draw tests only the 27 neighbouring cells, and a fill costs about linear time in the number of
+/// spheres (neighbour_bench measures it).
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
