@@ -15,18 +15,7 @@
 
 namespace {
 
-/// One line: newlines inside a message (HDF5, nested errors) become "; ".
-std::string one_line(std::string s) {
-    for (auto& c : s) {
-        if (c == '\n' || c == '\r') {
-            c = ' ';
-        }
-    }
-    while (!s.empty() && s.back() == ' ') {
-        s.pop_back();
-    }
-    return s;
-}
+using drumbeat::one_line;
 
 int fail(int code, const std::string& message) {
     std::cerr << "drumbeat-analyze: error: " << one_line(message) << "\n";

@@ -58,16 +58,4 @@ py::array_t<double> map_array(const analyzer::MapRows& rows, py::array_t<bool>* 
     return a;
 }
 
-std::string one_line(std::string s) {
-    for (auto& c : s) {
-        if (c == '\n' || c == '\r') {
-            c = ' ';
-        }
-    }
-    while (!s.empty() && s.back() == ' ') {
-        s.pop_back();
-    }
-    return s;
-}
-
 } // namespace drumbeat::python

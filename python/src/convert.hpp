@@ -3,6 +3,7 @@
 /// Conversions between the analyzer's results and Python objects for the `drumbeat` module:
 /// JSON trees to dicts/lists, optional values to NaN, map rows to numpy arrays.
 #include "drumbeat/analyzer/rrte.hpp"
+#include "drumbeat/schema/error.hpp"
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -45,7 +46,7 @@ template <class T>
     return a;
 }
 
-/// One line: newlines in a message become spaces (the CLI's error lines).
-[[nodiscard]] std::string one_line(std::string s);
+/// One line: newlines in a message become spaces (the CLI's error lines; error.hpp).
+using drumbeat::one_line;
 
 } // namespace drumbeat::python

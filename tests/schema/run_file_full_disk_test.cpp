@@ -23,7 +23,7 @@ using namespace drumbeat;
 namespace {
 
 enum ChildResult : int {
-    one_line = 10,   ///< IoError on one line, naming the file: what we want
+    clear_line = 10, ///< IoError on one line, naming the file: what we want
     two_lines = 11,  ///< IoError with a line break
     unnamed = 12,    ///< IoError without the file's path
     no_error = 13,   ///< everything fitted (the limit did not bite)
@@ -46,7 +46,7 @@ enum ChildResult : int {
             const char* text = e.what();
             result = std::strpbrk(text, "\n\r") != nullptr        ? two_lines
                      : std::strstr(text, path.c_str()) == nullptr ? unnamed
-                                                                  : one_line;
+                                                                  : clear_line;
         }
     } catch (...) {
         result = other_error;
@@ -66,7 +66,7 @@ TEST_CASE("HDF5 write error (full disk): the IoError is one line naming the file
     int status = 0;
     REQUIRE(::waitpid(pid, &status, 0) == pid);
     REQUIRE(WIFEXITED(status));
-    CHECK(WEXITSTATUS(status) == one_line);
+    CHECK(WEXITSTATUS(status) == clear_line);
 }
 
 namespace {

@@ -46,4 +46,18 @@ public:
         : Error("internal error (a bug — please report it): " + what) {}
 };
 
+/// A message as one line (the programs' "error:" lines, the Python module's exceptions):
+/// newlines inside it (HDF5's error stack, nested errors) become spaces, trailing spaces go.
+[[nodiscard]] inline std::string one_line(std::string message) {
+    for (auto& c : message) {
+        if (c == '\n' || c == '\r') {
+            c = ' ';
+        }
+    }
+    while (!message.empty() && message.back() == ' ') {
+        message.pop_back();
+    }
+    return message;
+}
+
 } // namespace drumbeat
