@@ -72,6 +72,27 @@ std::unique_ptr<sim::Simulation> lattice_drum(const schema::Scene& scene, unsign
     return s;
 }
 
+/// Settles `s`, runs it 2 s into a memory sink and checks the ledger: `ledger_rows` rows, drive
+/// work > 0, closure within 1 % of it, events + open contacts = the dissipation account. The
+/// closure and event figures are reported under `label` + the run's figures.
+void check_closure_over_2s(sim::Simulation& s, std::size_t ledger_rows, const std::string& label) {
+    recorder::MemorySink sink;
+    (void)s.settle(0.3, 1e-3);
+    s.set_sink(&sink);
+    s.run(2.0);
+    REQUIRE(sink.ledger().size() == ledger_rows);
+    const auto c = closure_of(sink.ledger());
+    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << c.drive << " J, closure "
+              << c.defect << " J, events " << s.event_count());
+    const std::string run = label + run_figures(s) + ", 2 s";
+    report_closure(run, c);
+    report_events(run, s);
+    CHECK(c.drive > 0.0);
+    CHECK(std::abs(c.defect) < 0.01 * c.drive);
+    CHECK(s.event_energy() + s.open_contact_energy() ==
+          Approx(s.dissipation().total()).epsilon(1e-9));
+}
+
 } // namespace
 
 TEST_CASE("rotating drum: ledger closes to 1 % of the drive work, events add up", "[validation]") {
@@ -166,53 +187,24 @@ TEST_CASE("ledger closes to 1 % of the drive work over 2 s of a 2,000-particle d
     sim::Simulation s(scene);
     test::fill_lattice(s, scene);
     REQUIRE(s.size() >= 2000);
-    recorder::MemorySink sink;
-    (void)s.settle(0.3, 1e-3);
-    s.set_sink(&sink);
-    s.run(2.0);
-    REQUIRE(sink.ledger().size() == 21);
-    const auto c = closure_of(sink.ledger());
-    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << c.drive << " J, closure "
-              << c.defect << " J, events " << s.event_count());
-    const std::string run =
-        "D = 0.15 m, L = 0.08 m, 40 rpm, G = 5e7 Pa, glass wall, " + run_figures(s) + ", 2 s";
-    report_closure(run, c);
-    report_events(run, s);
-    CHECK(c.drive > 0.0);
-    CHECK(std::abs(c.defect) < 0.01 * c.drive);
-    CHECK(s.event_energy() + s.open_contact_energy() ==
-          Approx(s.dissipation().total()).epsilon(1e-9));
+    check_closure_over_2s(s, 21, "D = 0.15 m, L = 0.08 m, 40 rpm, G = 5e7 Pa, glass wall, ");
 }
 
 TEST_CASE("ledger closes to 1 % of the drive work over 2 s with the acrylic wall", "[validation]") {
     // The scenes' wall material (acrylic, scaled with the stiffness), which the 2,000-particle
     // test above cannot use at G = 5e7 Pa. The 334-particle drum of the first test for 2 s, at
-    // G = 1e8 Pa: at 5e7 it closes too (0.13 %), but the same drum at 40 rpm stops at t = 1.07 s
-    // with a 5.15 % wall overlap, too close to the guard's 5 % for a test (at 1e8 both speeds
-    // run). About 5 s of one core, a sixth of the test above; the 2,000-particle drum with the
-    // acrylic wall at 1e8 Pa closes too (0.10 %), at about twice the cost of the test above.
+    // G = 2e8 Pa: at 1e8 the run on two threads (a different, equally valid trajectory) stopped
+    // at t = 1.11 s with a 5.14 % wall overlap, and at 5e7 the drum at 40 rpm stopped at 1.07 s
+    // (5.15 %) — too close to the guard's 5 % for a test. At 2e8 the overlap is (1/2)^(2/3) of
+    // that and the test passes on one and two threads. About 7 s of one core.
     auto scene = test::small_drum_scene();
-    scene.stiffness.shear_modulus = 1e8;
+    scene.stiffness.shear_modulus = 2e8;
     REQUIRE(scene.drum.material == 1);
     REQUIRE(scene.materials[1].name == "acrylic");
     sim::Simulation s(scene);
     test::fill_lattice(s, scene);
-    recorder::MemorySink sink;
-    (void)s.settle(0.3, 1e-3);
-    s.set_sink(&sink);
-    s.run(2.0);
-    REQUIRE(sink.ledger().size() == 41); // t = 0, 0.05, …, 2
-    const auto c = closure_of(sink.ledger());
-    INFO("N " << s.size() << " dt " << s.time_step() << " drive " << c.drive << " J, closure "
-              << c.defect << " J, events " << s.event_count());
-    const std::string run =
-        "D = 0.1 m, L = 0.03 m, 60 rpm, G = 1e8 Pa, acrylic wall, " + run_figures(s) + ", 2 s";
-    report_closure(run, c);
-    report_events(run, s);
-    CHECK(c.drive > 0.0);
-    CHECK(std::abs(c.defect) < 0.01 * c.drive);
-    CHECK(s.event_energy() + s.open_contact_energy() ==
-          Approx(s.dissipation().total()).epsilon(1e-9));
+    check_closure_over_2s(s, 41, // t = 0, 0.05, …, 2
+                          "D = 0.1 m, L = 0.03 m, 60 rpm, G = 2e8 Pa, acrylic wall, ");
 }
 
 TEST_CASE("fixed seed and thread count: identical results", "[integration]") {
