@@ -43,3 +43,20 @@ drumbeat_add_test_suite(analyzer drumbeat::analyzer cppzmq)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/CMakeLists.txt)
   add_subdirectory(scripts)
 endif()
+
+# The MPI suite (docs/MPI.md), with a build that has MPI: each test runs the one executable on
+# R ranks under mpirun (ranks × threads ≤ 2). OpenMPI refuses to run as root unless told (CI).
+if(DRUMBEAT_WITH_MPI)
+  add_executable(drumbeat_mpi_tests mpi/mpi_main.cpp mpi/mpi_equality_test.cpp)
+  target_link_libraries(drumbeat_mpi_tests PRIVATE Catch2::Catch2 drumbeat::sim_mpi
+                        drumbeat::recorder drumbeat_warnings)
+  target_compile_definitions(drumbeat_mpi_tests PRIVATE DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(ranks 2 3)
+    set(_name "mpi: equal to one process on ${ranks} ranks")
+    add_test(NAME ${_name}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
+                     $<TARGET_FILE:drumbeat_mpi_tests> "[mpi]")
+    set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  endforeach()
+endif()

@@ -10,6 +10,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/schema/scene_loader.hpp"
+#include "rank_group.hpp"
 #include "run_job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -81,7 +82,7 @@ std::string config_line(const drumbeat::ConfigError& e, const std::string& file)
     return fmt::format("drumbeat-sim: error: {}: {}: {}", file, ptr, msg);
 }
 
-int run(const Options& o) {
+int run(const Options& o, drumbeat::sim::app::RankGroup& ranks) {
     std::vector<std::string> overrides = o.overrides;
     if (o.duration) {
         overrides.push_back(fmt::format("time.duration={}", *o.duration));
@@ -103,12 +104,15 @@ int run(const Options& o) {
     run.threads = o.threads;
     run.balance_by_time = o.balance == "time";
     run.allow_remote = o.allow_remote;
+    run.ranks = &ranks;
     return drumbeat::sim::app::run_job(run, scene);
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
+    // Under an MPI launcher every rank runs this main; the others' lines are left to rank 0.
+    drumbeat::sim::app::RankGroup ranks(argc, argv);
     CLI::App app{"drumbeat-sim: DEM rotating drum with an event log of collision energies"};
     Options o;
     app.add_option("scene", o.scene, "scene file (JSON, docs/SCENE_FORMAT.md)")->required();
@@ -152,7 +156,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
-        return run(o);
+        return run(o, ranks);
     } catch (const drumbeat::ConfigError& e) {
         std::cerr << config_line(e, o.scene) << "\n";
         return 2;

@@ -9,6 +9,7 @@
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "phase_rates.hpp"
+#include "rank_group.hpp"
 #include "run_sinks.hpp"
 
 #include <atomic>
@@ -204,32 +205,53 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
 } // namespace
 
 int run_job(const RunOptions& options, const schema::Scene& scene) {
+    RankGroup single;
+    RankGroup& ranks = options.ranks != nullptr ? *options.ranks : single;
+    const bool root = ranks.root();
+    if (ranks.size() > 1 && !options.streams.empty()) {
+        if (root) {
+            fmt::print(stderr, "drumbeat-sim: error: --stream: not available with more than one "
+                               "MPI rank yet; allowed: --out, or one process\n");
+        }
+        return 2;
+    }
     recorder::FanOutSink sinks;
     auto watch_owner = std::make_unique<RunWatch>();
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
-    add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop);
+    if (root) { // the run file is rank 0's (the others' output is funnelled to it)
+        add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop);
+    }
 
     SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = options.sort_every;
     sim_options.threads = options.threads;
+    if (ranks.size() > 1 && sim_options.threads == 0) {
+        sim_options.threads = 1; // one thread per rank unless --threads says otherwise
+    }
     sim_options.balance_by_time = options.balance_by_time;
     Simulation sim(scene, sim_options);
     place_particles(sim, scene);
     for (const auto& w : sim.warnings()) {
-        fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
+        if (root) {
+            fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
+        }
     }
 
     g_stop.store(false);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     sim.set_stop_flag(&g_stop);
+    recorder::EventSink& out = ranks.attach(sim, sinks, g_stop);
+    const std::atomic<bool>& stop = ranks.stop_flag(g_stop);
 
     double settled = 0;
     PhaseRates phases;
     if (scene.particles.empty() && scene.time.settle_time > 0) {
-        fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
-                   scene.time.settle_time);
+        if (root) {
+            fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
+                       scene.time.settle_time);
+        }
         try {
             const std::uint64_t steps = sim.steps();
             const auto start = std::chrono::steady_clock::now();
@@ -240,6 +262,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                 contacts_per_particle(sim));
         } catch (const StabilityError& e) {
             // Nothing was recorded yet (the run starts after settling): no run file is begun.
+            if (!root) {
+                return 3;
+            }
             fmt::print(stderr,
                        "drumbeat-sim: error: stopped by the stability guard while "
                        "settling: {}\n",
@@ -251,17 +276,17 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     // (An unwritable --out was already refused by add_output_sinks.)
     schema::RunMeta meta = sim.run_meta();
     meta.run_id = new_run_id();
-    sinks.begin_run(meta);
-    sim.set_sink(&sinks);
+    out.begin_run(meta);
+    sim.set_sink(&out);
 
     recorder::RunStatus status;
-    ProgressLine progress(options.progress, sim.size());
+    ProgressLine progress(options.progress && root, sim.size());
     const std::uint64_t first_step = sim.steps();
     const auto run_start = std::chrono::steady_clock::now();
     PhaseWatch phase_watch(phases, sim, scene.drum.spin_up);
     int code = 0;
     try {
-        if (!g_stop.load()) {
+        if (!stop.load()) {
             sim.run(scene.time.duration, [&](const RunProgress& p) {
                 progress.update(p, first_step);
                 phase_watch.update(p);
@@ -273,21 +298,27 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         sim.flush_events();
         status.complete = false;
         status.reason = fmt::format("stopped by the stability guard: {}", e.what());
-        fmt::print(stderr, "drumbeat-sim: error: {}\n", status.reason);
+        if (root) {
+            fmt::print(stderr, "drumbeat-sim: error: {}\n", status.reason);
+        }
         code = 3;
     }
-    if (code == 0 && g_stop.load()) {
+    if (code == 0 && stop.load()) {
         status.complete = false;
         status.reason = fmt::format("stopped by signal {} at t = {:.6g} s (step {})",
                                     static_cast<int>(g_signal), sim.time(), sim.steps());
-        fmt::print(stderr, "drumbeat-sim: {}; everything up to there is written\n", status.reason);
+        if (root) {
+            fmt::print(stderr, "drumbeat-sim: {}; everything up to there is written\n",
+                       status.reason);
+        }
         code = 1;
     }
     status.end_time = sim.time();
     status.events = watch.events;
     status.frames = watch.frames;
     status.ledger_rows = watch.ledger_rows;
-    sinks.end_run(status);
+    out.end_run(status);
+    const std::string rank_report = ranks.report(); // collective
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
 
@@ -296,7 +327,10 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     if (watch.first) {
         print_summary(sim, watch, wall, settled, sim.steps() - first_step, phases);
     }
-    if (!options.out.empty()) {
+    if (!rank_report.empty() && root) {
+        fmt::print("{}\n", rank_report);
+    }
+    if (!options.out.empty() && root) {
         fmt::print("run file   {}\n", options.out);
     }
     return code;

@@ -12,6 +12,8 @@
 
 namespace drumbeat::sim::app {
 
+class RankGroup;
+
 struct RunOptions {
     std::string scene_file;
     std::string out;                  ///< HDF5 run file; empty = none
@@ -23,6 +25,8 @@ struct RunOptions {
     int threads = SimulationOptions{}.threads;
     bool balance_by_time = false; ///< SimulationOptions::balance_by_time (--balance time)
     bool allow_remote = false;    ///< --allow-remote: a pub: stream may bind beyond loopback
+    /// The processes of the run (rank_group.hpp); null: one process.
+    RankGroup* ranks = nullptr;
 };
 
 int run_job(const RunOptions& options, const schema::Scene& scene);

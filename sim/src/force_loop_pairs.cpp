@@ -38,12 +38,23 @@ inline void Simulation::pair_loop(std::size_t begin, std::size_t end, ContactTab
     }
     // Branch-free: every candidate is written, the count advances for the listed ones only.
     std::size_t count = 0;
-    for (std::size_t k = begin; k < end; ++k) {
-        const auto [i, j] = pairs[k];
-        const double r_sum = radius[i] + radius[j];
-        todo[count] = static_cast<std::uint32_t>(k);
-        count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
-                                          (slot[k] >= 0));
+    const std::uint8_t* mine = m_domain != nullptr ? m_domain->pair_mask() : nullptr;
+    if (mine == nullptr) {
+        for (std::size_t k = begin; k < end; ++k) {
+            const auto [i, j] = pairs[k];
+            const double r_sum = radius[i] + radius[j];
+            todo[count] = static_cast<std::uint32_t>(k);
+            count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
+                                              (slot[k] >= 0));
+        }
+    } else { // decomposed (domain_hooks.hpp): this rank's pairs only
+        for (std::size_t k = begin; k < end; ++k) {
+            const auto [i, j] = pairs[k];
+            const double r_sum = radius[i] + radius[j];
+            todo[count] = static_cast<std::uint32_t>(k);
+            count += static_cast<std::size_t>(
+                (((x[j] - x[i]).squaredNorm() < r_sum * r_sum) | (slot[k] >= 0)) & (mine[k] != 0));
+        }
     }
     if (!m_options.pair_batches) {
         listed_pairs_one_by_one(count, table, a, dt);

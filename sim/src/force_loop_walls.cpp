@@ -33,6 +33,8 @@ inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccou
     a.torque = m_p.t.data();
     std::vector<std::uint32_t>& todo = a.at_walls;
     todo.clear();
+    // decomposed (domain_hooks.hpp): the walls of this rank's particles only
+    const std::uint8_t* mine = m_domain != nullptr ? m_domain->particle_mask() : nullptr;
     for (std::size_t k = begin; k < end; ++k) {
         const Vec3& x = m_p.x[k];
         const double r = m_p.radius[k];
@@ -43,7 +45,7 @@ inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccou
         const bool low = (open & 2U) != 0 || x.z() < r;
         const bool high = (open & 4U) != 0 || x.z() + r > length;
         const unsigned mask = (cylinder ? 1U : 0U) | (low ? 2U : 0U) | (high ? 4U : 0U);
-        if (mask != 0) {
+        if (mask != 0 && (mine == nullptr || mine[k] != 0)) {
             todo.push_back(static_cast<std::uint32_t>(8 * k + mask));
         }
     }

@@ -182,4 +182,27 @@ std::size_t Simulation::open_contacts() const {
     return m_contacts.open_contacts();
 }
 
+std::vector<schema::EventIds> Simulation::open_contact_ids() const {
+    const std::uint8_t* pair_mask = m_domain != nullptr ? m_domain->pair_mask() : nullptr;
+    const std::uint8_t* particle_mask = m_domain != nullptr ? m_domain->particle_mask() : nullptr;
+    std::vector<schema::EventIds> out;
+    const auto pairs = m_neighbours.pairs();
+    for (std::size_t k = 0; k < m_contacts.slot.size() && k < pairs.size(); ++k) {
+        if (m_contacts.slot[k] >= 0 && (pair_mask == nullptr || pair_mask[k] != 0)) {
+            const std::uint32_t a = m_p.id[pairs[k].i];
+            const std::uint32_t b = m_p.id[pairs[k].j];
+            out.push_back({std::min(a, b), std::max(a, b)});
+        }
+    }
+    for (std::size_t i = 0; i < m_contacts.wall_active.size(); ++i) {
+        for (std::uint32_t w = 0; w < kWallCount; ++w) {
+            if ((m_contacts.wall_active[i] & (1U << w)) != 0 &&
+                (particle_mask == nullptr || particle_mask[i] != 0)) {
+                out.push_back({m_p.id[i], schema::kWallId - w});
+            }
+        }
+    }
+    return out;
+}
+
 } // namespace drumbeat::sim

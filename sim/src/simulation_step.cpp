@@ -70,7 +70,13 @@ void Simulation::prepare_forces() {
 }
 
 bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
+    if (m_domain != nullptr && m_domain->pair_mask() == nullptr) {
+        stale = true; // the domain's masks come with a rebuild
+    }
     if (stale) {
+        if (m_domain != nullptr) {
+            m_domain->before_rebuild(domain_view());
+        }
         // A position made non-finite (or thrown out) by this step's drift would reach the sort
         // and the neighbour build before the end-of-step check: name it here (O(N) per rebuild).
         m_guard.check(m_p, 0.0, clock());
@@ -83,9 +89,40 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
     clear_thread_sums(); // after the sort: it points thread 0 at the (new) force arrays
     if (stale) {
         rebuild_neighbours(); // may close a contact into thread 0's sums
+        if (m_domain != nullptr) {
+            m_domain->after_rebuild(domain_view());
+        }
     }
-    const bool outside = force_region(dt, after);
+    if (m_domain == nullptr) {
+        const bool outside = force_region(dt, after);
+        m_ledger.merge(m_accounts, m_events);
+        return outside;
+    }
+    // Decomposed: the forces of every rank summed before the second half kick.
+    bool outside = force_region(dt, AfterForces::nothing);
+    m_domain->exchange_forces(domain_view());
+    if (after == AfterForces::second_half_kick) {
+        outside = kick_region();
+    }
     m_ledger.merge(m_accounts, m_events);
+    return outside;
+}
+
+DomainView Simulation::domain_view() {
+    return {m_p, m_neighbours, m_contacts, m_partition, m_accounts, m_gravity, clock()};
+}
+
+bool Simulation::kick_region() {
+    const int threads = m_partition.threads();
+    const std::size_t n = m_p.size();
+    bool outside = false;
+#pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : outside)
+    {
+        const int t = threads > 1 ? omp_get_thread_num() : 0;
+        ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
+        const auto [i0, i1] = m_partition.particles(t, n);
+        outside = outside | Integrator::second_kick(m_p, m_walls, i0, i1, m_dt, a.kinetic);
+    }
     return outside;
 }
 
@@ -127,7 +164,8 @@ void Simulation::rebuild_neighbours() {
     const auto old_pairs = m_neighbours.previous_pairs();
     for (std::size_t p = 0; p < left.size(); ++p) {
         TrackedContact* c = left[p];
-        if (c != nullptr && c->history.active) {
+        if (c != nullptr && c->history.active &&
+            (m_domain == nullptr || m_domain->closes_missing_contacts())) {
             const auto [i, j] = old_pairs[p];
             const Vec3 d = m_p.x[j] - m_p.x[i];
             process_pair(i, j, d, d.squaredNorm(), *c, m_dt, m_accounts[0]);

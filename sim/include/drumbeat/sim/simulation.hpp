@@ -33,6 +33,7 @@
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/contact_model.hpp"
 #include "drumbeat/sim/contact_store.hpp"
+#include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/drum_walls.hpp"
 #include "drumbeat/sim/energy_ledger.hpp"
 #include "drumbeat/sim/event_collector.hpp"
@@ -99,6 +100,12 @@ public:
     void add_scene_particles();
 
     void set_sink(recorder::EventSink* sink) noexcept { m_events.set_sink(sink); }
+    /// The work decomposed among processes (domain_hooks.hpp, docs/MPI.md); null (the default):
+    /// one process. Set before the first step; the hooks must outlive the simulation's steps.
+    void set_domain(DomainHooks* domain) noexcept {
+        m_domain = domain;
+        m_forces_ready = false;
+    }
     /// A flag polled once per step by run() and settle(): when it becomes true they return early
     /// (after handing pending events to the sink). Used for SIGINT/SIGTERM.
     void set_stop_flag(const std::atomic<bool>* flag) noexcept { m_stop = flag; }
@@ -192,6 +199,11 @@ public:
     /// Energy accumulated in still-open contacts since their last event (J).
     [[nodiscard]] double open_contact_energy() const;
     [[nodiscard]] std::size_t open_contacts() const;
+    /// The open contacts this process evaluates, by particle id: pairs (smaller id first) and
+    /// walls (second = schema::kWallId − wall index), in no particular order. With a domain
+    /// (set_domain) only this rank's pairs and walls; the others' records it still holds are
+    /// out of date until the next rebuild.
+    [[nodiscard]] std::vector<schema::EventIds> open_contact_ids() const;
 
 private:
     /// What the force region does after the forces (step order in simulation_step.cpp).
@@ -211,6 +223,9 @@ private:
     /// its loops only (the state is then mid-step); it is rethrown by the ledger's merge.
     bool force_region(double dt, AfterForces after);
     void add_thread_forces(std::size_t begin, std::size_t end);
+    /// With a domain: the second half kick of every particle, after the forces were exchanged.
+    bool kick_region();
+    [[nodiscard]] DomainView domain_view();
     void repack_contacts(); ///< the tables after a change of the thread count or shares
     [[nodiscard]] StepClock clock() const noexcept { return {m_time, m_steps, m_dt}; }
 
@@ -295,6 +310,7 @@ private:
     std::uint64_t m_sorts = 0;
     std::vector<std::string> m_warnings;
     const std::atomic<bool>* m_stop = nullptr;
+    DomainHooks* m_domain = nullptr;
 };
 
 } // namespace drumbeat::sim

@@ -1,0 +1,44 @@
+#pragma once
+/// @file rank_group.hpp
+/// RankGroup: the processes of one drumbeat-sim run (docs/MPI.md). Started by an MPI launcher
+/// (mpirun, srun) in a build with MPI, the run's work is divided among them (MpiDomain) and
+/// its output funnelled to rank 0 (MpiFunnelSink); otherwise (no launcher, or a build without
+/// MPI) it is the one process of today, and nothing here touches the step.
+#include "drumbeat/recorder/event_sink.hpp"
+#include "drumbeat/sim/simulation.hpp"
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+namespace drumbeat::sim::app {
+
+class RankGroup {
+public:
+    RankGroup(); ///< one process
+    /// MPI_Init when started by an MPI launcher (and the build has MPI).
+    RankGroup(int& argc, char**& argv);
+    RankGroup(const RankGroup&) = delete;
+    RankGroup& operator=(const RankGroup&) = delete;
+    ~RankGroup(); ///< MPI_Finalize
+
+    [[nodiscard]] int rank() const noexcept;
+    [[nodiscard]] int size() const noexcept;
+    [[nodiscard]] bool root() const noexcept { return rank() == 0; }
+
+    /// With more than one rank: divides sim's work among the ranks and shares the stop
+    /// request `local_stop`; returns the sink sim writes to (a funnel into `downstream` on
+    /// rank 0). With one: returns `downstream`.
+    recorder::EventSink& attach(Simulation& sim, recorder::EventSink& downstream,
+                                const std::atomic<bool>& local_stop);
+    /// The stop request every rank agrees on (after attach), else `local_stop`.
+    [[nodiscard]] const std::atomic<bool>& stop_flag(const std::atomic<bool>& local_stop) const;
+    /// One line on the decomposition (empty with one rank).
+    [[nodiscard]] std::string report() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> m;
+};
+
+} // namespace drumbeat::sim::app

@@ -1,0 +1,93 @@
+// RankGroup in a build with MPI: MPI_Init only under a launcher, so that a plain
+// `drumbeat-sim` run stays the single-process one (no MPI runtime started).
+#include "drumbeat/sim/mpi_domain.hpp"
+#include "drumbeat/sim/mpi_funnel_sink.hpp"
+#include "rank_group.hpp"
+
+#include <cstdlib>
+#include <fmt/format.h>
+#include <mpi.h>
+
+namespace drumbeat::sim::app {
+
+namespace {
+/// Whether an MPI launcher started this process (OpenMPI, MPICH/Hydra, PMIx, SLURM's PMI).
+bool launched_by_mpi() {
+    for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "PMI_RANK"}) {
+        if (std::getenv(name) != nullptr) {
+            return true;
+        }
+    }
+    return false;
+}
+} // namespace
+
+struct RankGroup::Impl {
+    bool initialised = false;
+    int rank = 0;
+    int size = 1;
+    std::unique_ptr<MpiDomain> domain;
+    std::unique_ptr<MpiFunnelSink> funnel;
+};
+
+RankGroup::RankGroup() : m(std::make_unique<Impl>()) {}
+
+RankGroup::RankGroup(int& argc, char**& argv) : m(std::make_unique<Impl>()) {
+    if (!launched_by_mpi()) {
+        return;
+    }
+    MPI_Init(&argc, &argv);
+    m->initialised = true;
+    MPI_Comm_rank(MPI_COMM_WORLD, &m->rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &m->size);
+}
+
+RankGroup::~RankGroup() {
+    if (m->initialised) {
+        m->funnel.reset();
+        m->domain.reset();
+        MPI_Finalize();
+    }
+}
+
+int RankGroup::rank() const noexcept {
+    return m->rank;
+}
+int RankGroup::size() const noexcept {
+    return m->size;
+}
+
+recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& downstream,
+                                       const std::atomic<bool>& local_stop) {
+    if (m->size <= 1) {
+        return downstream;
+    }
+    m->domain = std::make_unique<MpiDomain>(MPI_COMM_WORLD, &local_stop);
+    m->funnel = std::make_unique<MpiFunnelSink>(MPI_COMM_WORLD, &downstream);
+    sim.set_domain(m->domain.get());
+    sim.set_stop_flag(&m->domain->stop_flag());
+    return *m->funnel;
+}
+
+const std::atomic<bool>& RankGroup::stop_flag(const std::atomic<bool>& local_stop) const {
+    return m->domain ? m->domain->stop_flag() : local_stop;
+}
+
+std::string RankGroup::report() const {
+    if (!m->domain) {
+        return {};
+    }
+    const MpiDomainStats& s = m->domain->stats();
+    std::uint64_t local[4] = {s.bytes_sent, s.ghost_particles, s.owned_particles, s.migrations};
+    std::uint64_t total[4] = {};
+    MPI_Reduce(local, total, 4, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+    const double exchanges = static_cast<double>(std::max<std::uint64_t>(s.exchanges, 1));
+    const double owned = static_cast<double>(std::max<std::uint64_t>(total[2], 1));
+    return fmt::format("ranks      {} axial slabs: {:.3g} B sent per force sample (all ranks), "
+                       "ghost fraction {:.3g} (particles a rank's pairs reach beyond its slab, "
+                       "per owned particle), {} owner changes in {} rebuilds",
+                       m->size, static_cast<double>(total[0]) / exchanges,
+                       static_cast<double>(total[1]) / owned, total[3], s.rebuilds);
+}
+
+} // namespace drumbeat::sim::app

@@ -1,0 +1,31 @@
+// RankGroup in a build without MPI: always one process.
+#include "rank_group.hpp"
+
+namespace drumbeat::sim::app {
+
+struct RankGroup::Impl {};
+
+RankGroup::RankGroup() = default;
+RankGroup::RankGroup(int&, char**&) {}
+RankGroup::~RankGroup() = default;
+int RankGroup::rank() const noexcept {
+    return 0;
+}
+int RankGroup::size() const noexcept {
+    return 1;
+}
+
+recorder::EventSink& RankGroup::attach(Simulation&, recorder::EventSink& downstream,
+                                       const std::atomic<bool>&) {
+    return downstream;
+}
+
+const std::atomic<bool>& RankGroup::stop_flag(const std::atomic<bool>& local_stop) const {
+    return local_stop;
+}
+
+std::string RankGroup::report() const {
+    return {};
+}
+
+} // namespace drumbeat::sim::app

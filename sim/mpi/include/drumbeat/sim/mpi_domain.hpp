@@ -1,0 +1,98 @@
+#pragma once
+/// @file mpi_domain.hpp
+/// MpiDomain: the work of one Simulation divided among the ranks of an MPI communicator in
+/// axial slabs (docs/MPI.md, docs/DECISIONS.md "MPI decomposition").
+///
+/// Every rank holds the whole particle state and runs the same step (replicated data). At each
+/// neighbour rebuild the drum is cut along its axis (+z) into one slab per rank, with the
+/// boundaries z_1 < … < z_{R−1} at the particle-count quantiles of z (so each slab holds about
+/// N/R particles; they move with the charge at every rebuild). Rank r owns the particles with
+/// z_r ≤ z < z_{r+1} (z_0 = −∞, z_R = +∞) and evaluates:
+///   - the wall contacts of the particles it owns;
+///   - the pairs whose particle of smaller id it owns: a pair that straddles two slabs is
+///     evaluated by exactly one rank, which holds its one history and open episode, emits its
+///     one event and books its energy once.
+/// Between rebuilds the ownership is fixed. At a rebuild each rank sends the records it
+/// evaluated (open pair contacts keyed by pair, open wall contacts keyed by particle) to every
+/// other rank, so a pair or particle whose owner changes carries its history to the new owner.
+/// After the pair and wall loops, the force and torque of every particle are summed over the
+/// ranks (MPI_Reduce to rank 0, then MPI_Bcast: every rank gets the same bits, so the
+/// replicated states stay identical); rank 0 keeps gravity, the others send only their contact
+/// forces. A rank's failure (an overlap above the limit) and a stop request (SIGINT/SIGTERM on
+/// any rank) ride on the same reduction: every rank then throws the failing rank's message, or
+/// stops after the same step.
+///
+/// Communication per step: 6 N doubles reduced and broadcast (48 N bytes each way), plus the
+/// records at rebuilds. Memory per rank: the whole state. Scaling beyond a few ranks needs
+/// ghost exchange instead (docs/MPI.md "Limits").
+#include "drumbeat/sim/domain_hooks.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <mpi.h>
+#include <vector>
+
+namespace drumbeat::sim {
+
+/// What the decomposition did, summed since construction (this rank's view).
+struct MpiDomainStats {
+    std::uint64_t rebuilds = 0;        ///< neighbour rebuilds seen
+    std::uint64_t exchanges = 0;       ///< force exchanges (one per force sample)
+    std::uint64_t bytes_sent = 0;      ///< B this rank sent (reduce, broadcast, records)
+    std::uint64_t owned_particles = 0; ///< Σ over rebuilds
+    /// Σ over rebuilds: particles this rank does not own but one of its pairs reaches (what
+    /// a ghost exchange would have to copy to this rank)
+    std::uint64_t ghost_particles = 0;
+    std::uint64_t straddling_pairs = 0;   ///< Σ over rebuilds: candidate pairs across two slabs
+    std::uint64_t migrations = 0;         ///< particles whose owner changed at a rebuild
+    std::uint64_t moved_pair_records = 0; ///< open pair records received from another rank
+    std::uint64_t moved_wall_records = 0; ///< particles' wall records received
+};
+
+class MpiDomain final : public DomainHooks {
+public:
+    /// `local_stop`: this rank's stop request (a signal handler's flag), or null.
+    explicit MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop = nullptr);
+
+    void before_rebuild(const DomainView& view) override;
+    void after_rebuild(const DomainView& view) override;
+    void exchange_forces(const DomainView& view) override;
+    [[nodiscard]] const std::uint8_t* pair_mask() const noexcept override {
+        return m_pair_mask.empty() ? nullptr : m_pair_mask.data();
+    }
+    [[nodiscard]] const std::uint8_t* particle_mask() const noexcept override {
+        return m_particle_mask.empty() ? nullptr : m_particle_mask.data();
+    }
+    [[nodiscard]] bool closes_missing_contacts() const noexcept override { return m_rank == 0; }
+
+    /// The stop request of all ranks (set after the exchange of the step that saw one):
+    /// give it to Simulation::set_stop_flag.
+    [[nodiscard]] const std::atomic<bool>& stop_flag() const noexcept { return m_stop_all; }
+    [[nodiscard]] int rank() const noexcept { return m_rank; }
+    [[nodiscard]] int ranks() const noexcept { return m_size; }
+    [[nodiscard]] const MpiDomainStats& stats() const noexcept { return m_stats; }
+    /// The slab boundaries of the last rebuild (m, R − 1 values).
+    [[nodiscard]] const std::vector<double>& boundaries() const noexcept { return m_bounds; }
+    /// For tests: false leaves each rank's records where they are at a rebuild, so a pair or
+    /// particle that changes owner starts from an empty history (a lost contact).
+    void set_move_records(bool on) noexcept { m_move_records = on; }
+
+private:
+    void move_pair_records(const DomainView& view);
+    void move_wall_records(const DomainView& view);
+
+    MPI_Comm m_comm;
+    int m_rank = 0;
+    int m_size = 1;
+    const std::atomic<bool>* m_local_stop;
+    std::atomic<bool> m_stop_all{false};
+    bool m_move_records = true;
+    std::vector<double> m_bounds;
+    std::vector<int> m_owner;                  ///< by particle index
+    std::vector<std::uint8_t> m_pair_mask;     ///< by pair
+    std::vector<std::uint8_t> m_particle_mask; ///< by particle index
+    std::vector<double> m_buffer;
+    MpiDomainStats m_stats;
+};
+
+} // namespace drumbeat::sim

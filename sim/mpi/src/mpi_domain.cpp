@@ -1,0 +1,292 @@
+#include "drumbeat/sim/mpi_domain.hpp"
+
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/stability_error.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <exception>
+#include <string>
+
+namespace drumbeat::sim {
+
+namespace {
+
+/// Every rank's items, concatenated in rank order (every rank gets all of them).
+template <class T>
+std::vector<T> all_gather(MPI_Comm comm, const std::vector<T>& mine, std::vector<int>& counts,
+                          std::uint64_t& bytes_sent) {
+    int size = 1;
+    MPI_Comm_size(comm, &size);
+    const int bytes = static_cast<int>(mine.size() * sizeof(T));
+    counts.assign(static_cast<std::size_t>(size), 0);
+    MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    std::vector<int> displs(counts.size(), 0);
+    for (std::size_t r = 1; r < counts.size(); ++r) {
+        displs[r] = displs[r - 1] + counts[r - 1];
+    }
+    const std::size_t total = static_cast<std::size_t>(displs.back() + counts.back());
+    std::vector<T> all(total / sizeof(T));
+    MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE,
+                   comm);
+    bytes_sent += static_cast<std::uint64_t>(bytes) * static_cast<std::uint64_t>(size - 1);
+    for (int& c : counts) {
+        c /= static_cast<int>(sizeof(T));
+    }
+    return all;
+}
+
+/// The table (thread) that holds pair k's record.
+std::size_t table_of(std::size_t k, const Partition& partition) {
+    std::size_t t = 0;
+    while (k >= partition.pair_end(t)) {
+        ++t;
+    }
+    return t;
+}
+
+struct PairRecord {
+    std::uint64_t pair;
+    TrackedContact record;
+};
+
+struct WallRecord {
+    std::uint64_t particle;
+    std::uint64_t active;
+    std::array<TrackedWallContact, kWallCount> walls;
+};
+
+} // namespace
+
+MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
+    : m_comm(comm), m_local_stop(local_stop) {
+    MPI_Comm_rank(comm, &m_rank);
+    MPI_Comm_size(comm, &m_size);
+}
+
+void MpiDomain::before_rebuild(const DomainView& view) {
+    if (m_pair_mask.empty() || !m_move_records) {
+        return;
+    }
+    move_pair_records(view);
+    move_wall_records(view);
+}
+
+// Each rank's open pair records (those of its pairs) go to every rank; a rank drops the
+// records it holds for pairs it did not evaluate (stale since the last rebuild) and takes the
+// evaluating rank's. Afterwards every rank holds the same open contacts.
+void MpiDomain::move_pair_records(const DomainView& view) {
+    ContactStore& store = view.contacts;
+    const Partition& partition = view.partition;
+    std::vector<PairRecord> mine;
+    for (std::size_t t = 0; t < store.tables.size(); ++t) {
+        for (std::size_t k = partition.pair_begin(t); k < partition.pair_end(t); ++k) {
+            const std::int32_t s = store.slot[k];
+            if (s < 0) {
+                continue;
+            }
+            if (m_pair_mask[k] != 0) {
+                PairRecord r{};
+                r.pair = k;
+                std::memcpy(static_cast<void*>(&r.record),
+                            &store.tables[t].records[static_cast<std::size_t>(s)],
+                            sizeof(TrackedContact));
+                mine.push_back(r);
+            } else {
+                store.tables[t].release(static_cast<std::uint32_t>(s));
+                store.slot[k] = -1;
+            }
+        }
+    }
+    std::vector<int> counts;
+    const auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
+    std::size_t at = 0;
+    for (int r = 0; r < m_size; ++r) {
+        const auto count = static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
+        if (r != m_rank) {
+            for (std::size_t m = at; m < at + count; ++m) {
+                const auto k = static_cast<std::size_t>(all[m].pair);
+                ContactTable& table = store.tables[table_of(k, partition)];
+                const std::uint32_t s = table.acquire();
+                std::memcpy(static_cast<void*>(&table.records[s]), &all[m].record,
+                            sizeof(TrackedContact));
+                store.slot[k] = static_cast<std::int32_t>(s);
+            }
+            m_stats.moved_pair_records += count;
+        }
+        at += count;
+    }
+}
+
+// The same for the wall records of each rank's particles, keyed by particle index (the same on
+// every rank).
+void MpiDomain::move_wall_records(const DomainView& view) {
+    ContactStore& store = view.contacts;
+    std::vector<WallRecord> mine;
+    for (std::size_t i = 0; i < store.wall_active.size(); ++i) {
+        // Every record, open or not: a closed wall record still shapes the next contact
+        // (the equality test fails when only the open ones travel).
+        if (m_particle_mask[i] != 0) {
+            WallRecord r{};
+            r.particle = i;
+            r.active = store.wall_active[i];
+            std::memcpy(static_cast<void*>(r.walls.data()), store.walls[i].data(), sizeof(r.walls));
+            mine.push_back(r);
+        }
+    }
+    std::vector<int> counts;
+    const auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
+    std::size_t at = 0;
+    for (int r = 0; r < m_size; ++r) {
+        const auto count = static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
+        if (r != m_rank) {
+            for (std::size_t m = at; m < at + count; ++m) {
+                const auto i = static_cast<std::size_t>(all[m].particle);
+                store.wall_active[i] = static_cast<std::uint8_t>(all[m].active);
+                std::memcpy(static_cast<void*>(store.walls[i].data()), all[m].walls.data(),
+                            sizeof(all[m].walls));
+            }
+            m_stats.moved_wall_records += count;
+        }
+        at += count;
+    }
+}
+
+// Slabs at the particle-count quantiles of z; a pair goes with its particle of smaller id.
+void MpiDomain::after_rebuild(const DomainView& view) {
+    const ParticleState& p = view.particles;
+    const std::size_t n = p.size();
+    m_bounds.assign(static_cast<std::size_t>(m_size - 1), 0.0);
+    std::vector<double> z(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        z[i] = p.x[i].z();
+    }
+    for (int r = 1; r < m_size && n > 0; ++r) {
+        const std::size_t at =
+            std::min(n - 1, static_cast<std::size_t>(r) * n / static_cast<std::size_t>(m_size));
+        std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(at), z.end());
+        m_bounds[static_cast<std::size_t>(r - 1)] = z[at];
+    }
+    std::sort(m_bounds.begin(), m_bounds.end());
+    std::vector<int> owner_by_id(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+        owner_by_id[p.id[i]] = static_cast<int>(
+            std::upper_bound(m_bounds.begin(), m_bounds.end(), p.x[i].z()) - m_bounds.begin());
+    }
+    if (m_owner.size() == n) { // m_owner: by id since the last rebuild
+        for (std::size_t id = 0; id < n; ++id) {
+            m_stats.migrations += m_owner[id] != owner_by_id[id] ? 1 : 0;
+        }
+    }
+    m_owner = owner_by_id;
+    m_particle_mask.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        m_particle_mask[i] = m_owner[p.id[i]] == m_rank ? 1 : 0;
+        m_stats.owned_particles += m_particle_mask[i];
+    }
+    const auto pairs = view.neighbours.pairs();
+    m_pair_mask.assign(pairs.size(), 0);
+    std::vector<std::uint8_t> ghost(n, 0);
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        const auto [i, j] = pairs[k];
+        const int oi = m_owner[p.id[i]];
+        const int oj = m_owner[p.id[j]];
+        const int o = p.id[i] < p.id[j] ? oi : oj;
+        m_stats.straddling_pairs += (oi != oj && o == m_rank) ? 1 : 0;
+        if (o == m_rank) {
+            m_pair_mask[k] = 1;
+            ghost[i] |= oi != m_rank ? 1 : 0;
+            ghost[j] |= oj != m_rank ? 1 : 0;
+        }
+    }
+    for (const auto g : ghost) {
+        m_stats.ghost_particles += g;
+    }
+    ++m_stats.rebuilds;
+}
+
+void MpiDomain::exchange_forces(const DomainView& view) {
+    ParticleState& p = view.particles;
+    const std::size_t n = p.size();
+    m_buffer.resize(6 * n + 2);
+    double* b = m_buffer.data();
+    for (std::size_t i = 0; i < n; ++i) {
+        Vec3 f = p.f[i];
+        if (m_rank != 0) {
+            f -= p.mass[i] * view.gravity; // gravity once, on rank 0
+        }
+        for (int c = 0; c < 3; ++c) {
+            b[6 * i + static_cast<std::size_t>(c)] = f[c];
+            b[6 * i + 3 + static_cast<std::size_t>(c)] = p.t[i][c];
+        }
+    }
+    std::exception_ptr failure;
+    for (const ForceAccount& a : view.accounts) {
+        if (a.failure && !failure) {
+            failure = a.failure;
+        }
+    }
+    b[6 * n] = failure ? 1.0 : 0.0;
+    b[6 * n + 1] = m_local_stop != nullptr && m_local_stop->load() ? 1.0 : 0.0;
+    const int count = static_cast<int>(m_buffer.size());
+    if (m_rank == 0) {
+        MPI_Reduce(MPI_IN_PLACE, b, count, MPI_DOUBLE, MPI_SUM, 0, m_comm);
+        m_stats.bytes_sent +=
+            8ULL * static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(m_size - 1);
+    } else {
+        MPI_Reduce(b, nullptr, count, MPI_DOUBLE, MPI_SUM, 0, m_comm);
+        m_stats.bytes_sent += 8ULL * static_cast<std::uint64_t>(count);
+    }
+    MPI_Bcast(b, count, MPI_DOUBLE, 0, m_comm);
+    ++m_stats.exchanges;
+    for (std::size_t i = 0; i < n; ++i) {
+        p.f[i] = Vec3(b[6 * i], b[6 * i + 1], b[6 * i + 2]);
+        p.t[i] = Vec3(b[6 * i + 3], b[6 * i + 4], b[6 * i + 5]);
+    }
+    if (b[6 * n + 1] > 0.0) {
+        m_stop_all.store(true);
+    }
+    if (!(b[6 * n] > 0.0)) {
+        return;
+    }
+    // The lowest failing rank's error, thrown on every rank.
+    int first = failure ? m_rank : m_size;
+    MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, m_comm);
+    std::string message;
+    double fields[4] = {static_cast<double>(StabilityFailure::overlap), view.clock.time,
+                        static_cast<double>(view.clock.steps), -1.0};
+    if (m_rank == first) {
+        try {
+            std::rethrow_exception(failure);
+        } catch (const StabilityError& e) {
+            message = e.what();
+            fields[0] = static_cast<double>(e.failure());
+            fields[1] = e.time();
+            fields[2] = static_cast<double>(e.step());
+            fields[3] = static_cast<double>(e.particle_id());
+        } catch (const std::exception& e) {
+            message = e.what();
+            fields[0] = -1.0;
+        }
+    }
+    int length = static_cast<int>(message.size());
+    MPI_Bcast(&length, 1, MPI_INT, first, m_comm);
+    message.resize(static_cast<std::size_t>(length));
+    MPI_Bcast(message.data(), length, MPI_CHAR, first, m_comm);
+    MPI_Bcast(fields, 4, MPI_DOUBLE, first, m_comm);
+    for (std::size_t t = 1; t < view.accounts.size(); ++t) {
+        view.accounts[t].own_force.clear();
+        view.accounts[t].own_torque.clear();
+    }
+    for (ForceAccount& a : view.accounts) {
+        a.failure = nullptr;
+    }
+    if (fields[0] < 0.0) {
+        throw InternalError(message);
+    }
+    throw StabilityError(static_cast<StabilityFailure>(static_cast<int>(fields[0])), fields[1],
+                         static_cast<std::uint64_t>(fields[2]),
+                         static_cast<std::int64_t>(fields[3]), message);
+}
+
+} // namespace drumbeat::sim

@@ -1,0 +1,296 @@
+// The run of R ranks (MpiDomain, MpiFunnelSink) against the same run in one process, from the
+// same settled state (docs/MPI.md "Equal to one process"): positions within 1e-12 m, the same
+// events (time, pair, energy), the same open contacts with none held by two ranks, the same
+// ledger. The particles get an axial velocity so that they cross the slab boundaries, and
+// contact histories have to move between ranks; a run that leaves the histories behind is
+// shown to fail the same comparison. Every rank runs every test (collective).
+#include "drumbeat/recorder/memory_sink.hpp"
+#include "drumbeat/schema/scene_figures.hpp"
+#include "drumbeat/schema/scene_loader.hpp"
+#include "drumbeat/sim/drum_filler.hpp"
+#include "drumbeat/sim/mpi_domain.hpp"
+#include "drumbeat/sim/mpi_funnel_sink.hpp"
+#include "drumbeat/sim/simulation.hpp"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <tuple>
+#include <vector>
+
+namespace {
+
+using drumbeat::schema::CollisionEvent;
+using drumbeat::schema::EventIds;
+using drumbeat::sim::MpiDomain;
+using drumbeat::sim::MpiFunnelSink;
+using drumbeat::sim::Simulation;
+using drumbeat::sim::SimulationOptions;
+using drumbeat::sim::Vec3;
+
+constexpr int kSteps = 400;
+
+drumbeat::schema::Scene test_scene() {
+    return drumbeat::schema::SceneLoader::load_file(
+        DRUMBEAT_SOURCE_DIR "/tests/scenes/tiny-drum.json", {"output.event_ids=true"});
+}
+
+SimulationOptions one_thread() {
+    SimulationOptions o;
+    o.threads = 1;
+    return o;
+}
+
+/// The settled state of the tiny drum (the same on every rank: filled from the seed), with an
+/// axial velocity of ±0.4 m/s by particle so that the charge shears along the axis.
+struct Settled {
+    std::vector<int> species;
+    std::vector<Vec3> x, v, w;
+};
+
+const Settled& settled() {
+    static const Settled s = [] {
+        const auto scene = test_scene();
+        Simulation sim(scene, one_thread());
+        const drumbeat::schema::SceneFigures figures(scene);
+        std::vector<double> diameters;
+        std::vector<std::size_t> counts;
+        for (std::size_t k = 0; k < scene.species.size(); ++k) {
+            diameters.push_back(scene.species[k].diameter);
+            counts.push_back(figures.species()[k].count);
+        }
+        const auto placed = drumbeat::sim::DrumFiller().fill(scene.drum.diameter, scene.drum.length,
+                                                             diameters, counts, scene.seed);
+        for (const auto& p : placed) {
+            sim.add_particle(p.species, p.position);
+        }
+        sim.settle(0.05);
+        Settled out;
+        const std::size_t n = sim.size();
+        out.species.resize(n);
+        out.x.resize(n);
+        out.v.resize(n);
+        out.w.resize(n);
+        const auto meta = sim.run_meta();
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t id = sim.ids()[i];
+            out.species[id] = meta.particles.species[id];
+            out.x[id] = sim.positions()[i];
+            out.v[id] = sim.velocities()[i] + Vec3(0, 0, id % 2 == 0 ? 0.4 : -0.4);
+            out.w[id] = sim.angular_velocities()[i];
+        }
+        return out;
+    }();
+    return s;
+}
+
+void place(Simulation& sim) {
+    const Settled& s = settled();
+    for (std::size_t id = 0; id < s.x.size(); ++id) {
+        sim.add_particle(s.species[id], s.x[id], s.v[id], s.w[id]);
+    }
+}
+
+struct Outcome {
+    std::vector<Vec3> x;                ///< by id
+    std::vector<CollisionEvent> events; ///< rank 0: every rank's, in the sink's order
+    std::vector<EventIds> ids;
+    std::vector<EventIds> open; ///< rank 0: every rank's open contacts
+    drumbeat::schema::LedgerRecord first{}, last{};
+    double event_energy = 0; ///< J, Σ over the ranks
+    std::uint64_t migrations = 0, moved_pairs = 0;
+};
+
+std::vector<Vec3> by_id(const Simulation& sim) {
+    std::vector<Vec3> x(sim.size());
+    for (std::size_t i = 0; i < sim.size(); ++i) {
+        x[sim.ids()[i]] = sim.positions()[i];
+    }
+    return x;
+}
+
+/// kSteps steps in one process (domain == nullptr) or decomposed.
+Outcome run(MpiDomain* domain) {
+    Simulation sim(test_scene(), one_thread());
+    place(sim);
+    drumbeat::recorder::MemorySink memory;
+    MpiFunnelSink funnel(MPI_COMM_WORLD, &memory);
+    drumbeat::recorder::EventSink* sink =
+        domain != nullptr ? static_cast<drumbeat::recorder::EventSink*>(&funnel) : &memory;
+    if (domain != nullptr) {
+        sim.set_domain(domain);
+    }
+    sim.set_sink(sink);
+    sim.step(); // the first force sample (and, decomposed, the first slabs)
+    sink->write_ledger(sim.ledger());
+    for (int s = 1; s < kSteps; ++s) {
+        sim.step();
+    }
+    sim.flush_events();
+    sink->write_ledger(sim.ledger());
+    sink->end_run({});
+    Outcome out;
+    out.x = by_id(sim);
+    out.events = memory.events().events;
+    out.ids = memory.events().ids;
+    if (!memory.ledger().empty()) {
+        out.first = memory.ledger().front();
+        out.last = memory.ledger().back();
+    }
+    out.open = sim.open_contact_ids();
+    out.event_energy = sim.event_energy();
+    if (domain != nullptr) {
+        // every rank's open contacts to rank 0; Σ event energy over the ranks
+        int rank = 0, size = 1;
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        MPI_Comm_size(MPI_COMM_WORLD, &size);
+        const int bytes = static_cast<int>(out.open.size() * sizeof(EventIds));
+        std::vector<int> counts(static_cast<std::size_t>(size)), displs(counts.size(), 0);
+        MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+        for (std::size_t r = 1; r < counts.size(); ++r) {
+            displs[r] = displs[r - 1] + counts[r - 1];
+        }
+        std::vector<EventIds> all(static_cast<std::size_t>(displs.back() + counts.back()) /
+                                  sizeof(EventIds));
+        MPI_Allgatherv(out.open.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(),
+                       MPI_BYTE, MPI_COMM_WORLD);
+        out.open = all;
+        MPI_Allreduce(MPI_IN_PLACE, &out.event_energy, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+        std::uint64_t moved[2] = {domain->stats().migrations, domain->stats().moved_pair_records};
+        MPI_Allreduce(MPI_IN_PLACE, moved, 2, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+        out.migrations = moved[0];
+        out.moved_pairs = moved[1];
+    }
+    return out;
+}
+
+int rank() {
+    int r = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    return r;
+}
+
+double max_distance(const Outcome& a, const Outcome& b) {
+    double d = 0;
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+        d = std::max(d, (a.x[i] - b.x[i]).norm());
+    }
+    return d;
+}
+
+using Key = std::tuple<double, std::uint32_t, std::uint32_t, int, int, float>;
+
+std::vector<std::pair<Key, const CollisionEvent*>> keyed(const Outcome& o) {
+    std::vector<std::pair<Key, const CollisionEvent*>> out;
+    for (std::size_t m = 0; m < o.events.size(); ++m) {
+        out.push_back(
+            {{o.events[m].time, o.ids[m].first, o.ids[m].second, static_cast<int>(o.events[m].kind),
+              static_cast<int>(o.events[m].pair), o.events[m].energy()},
+             &o.events[m]});
+    }
+    std::sort(out.begin(), out.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    return out;
+}
+
+bool same_open(std::vector<EventIds> a, std::vector<EventIds> b) {
+    const auto less = [](const EventIds& p, const EventIds& q) {
+        return std::tie(p.first, p.second) < std::tie(q.first, q.second);
+    };
+    std::sort(a.begin(), a.end(), less);
+    std::sort(b.begin(), b.end(), less);
+    return a.size() == b.size() &&
+           std::equal(a.begin(), a.end(), b.begin(), [](const EventIds& p, const EventIds& q) {
+               return p.first == q.first && p.second == q.second;
+           });
+}
+
+bool close(double a, double b, double rel) {
+    return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), 1e-12});
+}
+
+} // namespace
+
+TEST_CASE("Decomposed run equals the one-process run from the same settled state", "[mpi]") {
+    const Outcome one = run(nullptr);
+    MpiDomain domain(MPI_COMM_WORLD);
+    const Outcome many = run(&domain);
+    int size = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    INFO("ranks " << size);
+    // the test exercises what it guards: particles changed rank, open histories moved
+    REQUIRE(many.migrations > 0);
+    REQUIRE(many.moved_pairs > 0);
+    CHECK(max_distance(one, many) <= 1e-12);
+    // one contact, one history: the ranks' open contacts together are the one process's, and
+    // none is open on two ranks (same_open compares as multisets)
+    CHECK(many.open.size() == one.open.size());
+    CHECK(same_open(one.open, many.open));
+    CHECK(close(one.event_energy, many.event_energy, 1e-9));
+    if (rank() == 0) {
+        const auto a = keyed(one);
+        const auto b = keyed(many);
+        REQUIRE(a.size() > 100);
+        REQUIRE(a.size() == b.size());
+        std::size_t differ = 0;
+        for (std::size_t m = 0; m < a.size(); ++m) {
+            const CollisionEvent& e = *a[m].second;
+            const CollisionEvent& f = *b[m].second;
+            // the record's energies are floats: equal to their rounding (double sums agree to
+            // 1e-9, the total above)
+            const bool same = std::get<0>(a[m].first) == std::get<0>(b[m].first) &&
+                              std::get<1>(a[m].first) == std::get<1>(b[m].first) &&
+                              std::get<2>(a[m].first) == std::get<2>(b[m].first) &&
+                              e.kind == f.kind && e.pair == f.pair &&
+                              close(e.energy(), f.energy(), 1e-6);
+            if (!same && differ < 5) {
+                UNSCOPED_INFO("event " << m << " t " << e.time << " vs " << f.time << " ids "
+                                       << std::get<1>(a[m].first) << "," << std::get<2>(a[m].first)
+                                       << " vs " << std::get<1>(b[m].first) << ","
+                                       << std::get<2>(b[m].first) << " E " << e.energy() << " vs "
+                                       << f.energy());
+            }
+            differ += same ? 0 : 1;
+        }
+        CHECK(differ == 0);
+        // the sink's order: times never decrease
+        for (std::size_t m = 1; m < many.events.size(); ++m) {
+            REQUIRE(many.events[m].time >= many.events[m - 1].time);
+        }
+        // the ledger: the same sums, so the same closure
+        for (const auto& [x, y] :
+             {std::pair{one.last.elastic, many.last.elastic},
+              std::pair{one.last.drive_work, many.last.drive_work},
+              std::pair{one.last.dissipated_normal, many.last.dissipated_normal},
+              std::pair{one.last.dissipated_tangential, many.last.dissipated_tangential},
+              std::pair{one.last.dissipated_rolling, many.last.dissipated_rolling},
+              std::pair{one.last.kinetic, many.last.kinetic},
+              std::pair{one.first.elastic, many.first.elastic}}) {
+            CHECK(close(x, y, 1e-9));
+        }
+        const auto defect = [](const Outcome& o) {
+            const auto& r0 = o.first;
+            const auto& r1 = o.last;
+            return (r1.drive_work - r0.drive_work) -
+                   (r1.kinetic + r1.rotational + r1.gravitational + r1.elastic -
+                    (r0.kinetic + r0.rotational + r0.gravitational + r0.elastic)) -
+                   (r1.dissipated_normal + r1.dissipated_tangential + r1.dissipated_rolling -
+                    r0.dissipated_normal - r0.dissipated_tangential - r0.dissipated_rolling);
+        };
+        CHECK(std::abs(defect(one) - defect(many)) <=
+              1e-9 * std::abs(many.last.dissipated_normal + many.last.dissipated_tangential));
+    }
+}
+
+TEST_CASE("A contact history left behind when a particle changes rank is detected", "[mpi]") {
+    const Outcome one = run(nullptr);
+    MpiDomain domain(MPI_COMM_WORLD);
+    domain.set_move_records(false); // the records stay where they were evaluated
+    const Outcome lost = run(&domain);
+    // the same comparison as above fails: the new owner restarts the contact from nothing
+    const bool equal = max_distance(one, lost) <= 1e-12 && same_open(one.open, lost.open) &&
+                       close(one.event_energy, lost.event_energy, 1e-9);
+    CHECK_FALSE(equal);
+}
