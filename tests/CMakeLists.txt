@@ -58,5 +58,24 @@ if(DRUMBEAT_WITH_MPI)
                      $<TARGET_FILE:drumbeat_mpi_tests> "[mpi]")
     set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+    # drumbeat-sim on R ranks: one run file the analyzer reads, the summary from rank 0 only
+    set(_name "mpi: drumbeat-sim on ${ranks} ranks writes one run file")
+    add_test(NAME ${_name}
+             COMMAND ${CMAKE_COMMAND} -DMPIRUN=${MPIEXEC_EXECUTABLE} -DR=${ranks}
+                     -DSIM=$<TARGET_FILE:drumbeat-sim> -DANALYZE=$<TARGET_FILE:drumbeat-analyze>
+                     -DSCENE=${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/mpi-run-${ranks}.h5
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_run_file.cmake)
+    set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   endforeach()
+  # The stability guard on one rank (a wall overlap of a particle another rank does not own)
+  # stops every rank with the one message and exit code 3.
+  set(_name "mpi: the stability guard stops every rank with exit code 3")
+  add_test(NAME ${_name}
+           COMMAND ${CMAKE_COMMAND} "-DCMD=${MPIEXEC_EXECUTABLE};--oversubscribe;-n;2;$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--set;time.step=4e-4;--set;time.settle_time=0"
+                   -DRC=3 "-DMATCH=drumbeat-sim: error: stopped by the stability guard: simulation unstable at t = [^\n]*overlap of particle [0-9]+ with the drum wall"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect_exit.cmake)
+  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
 endif()
