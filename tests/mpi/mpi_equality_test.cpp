@@ -37,9 +37,10 @@ drumbeat::schema::Scene test_scene() {
         DRUMBEAT_SOURCE_DIR "/tests/scenes/tiny-drum.json", {"output.event_ids=true"});
 }
 
-SimulationOptions one_thread() {
+SimulationOptions one_thread(unsigned sort_every = SimulationOptions{}.sort_every_rebuilds) {
     SimulationOptions o;
     o.threads = 1;
+    o.sort_every_rebuilds = sort_every;
     return o;
 }
 
@@ -112,8 +113,8 @@ std::vector<Vec3> by_id(const Simulation& sim) {
 }
 
 /// kSteps steps in one process (domain == nullptr) or decomposed.
-Outcome run(MpiDomain* domain) {
-    Simulation sim(test_scene(), one_thread());
+Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_every_rebuilds) {
+    Simulation sim(test_scene(), one_thread(sort_every));
     place(sim);
     drumbeat::recorder::MemorySink memory;
     MpiFunnelSink funnel(MPI_COMM_WORLD, &memory);
@@ -211,12 +212,10 @@ bool close(double a, double b, double rel) {
     return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), 1e-12});
 }
 
-} // namespace
-
-TEST_CASE("Decomposed run equals the one-process run from the same settled state", "[mpi]") {
-    const Outcome one = run(nullptr);
+void require_equal(unsigned sort_every) {
+    const Outcome one = run(nullptr, sort_every);
     MpiDomain domain(MPI_COMM_WORLD);
-    const Outcome many = run(&domain);
+    const Outcome many = run(&domain, sort_every);
     int size = 1;
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     INFO("ranks " << size);
@@ -282,6 +281,18 @@ TEST_CASE("Decomposed run equals the one-process run from the same settled state
         CHECK(std::abs(defect(one) - defect(many)) <=
               1e-9 * std::abs(many.last.dissipated_normal + many.last.dissipated_tangential));
     }
+}
+
+} // namespace
+
+TEST_CASE("Decomposed run equals the one-process run from the same settled state", "[mpi]") {
+    require_equal(SimulationOptions{}.sort_every_rebuilds);
+}
+
+// The particles re-sorted in space at every rebuild: the records move before the sort, the
+// slabs and masks are chosen after it.
+TEST_CASE("Decomposed run equals the one-process run with a re-sort at every rebuild", "[mpi]") {
+    require_equal(1);
 }
 
 TEST_CASE("A contact history left behind when a particle changes rank is detected", "[mpi]") {
