@@ -69,6 +69,15 @@ if(DRUMBEAT_WITH_MPI)
     set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
       ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   endforeach()
+  # SIGTERM to mpirun stops every rank cleanly; the run file is marked incomplete.
+  set(_name "mpi: SIGTERM stops every rank and marks the run file incomplete")
+  add_test(NAME ${_name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_signal.sh ${MPIEXEC_EXECUTABLE}
+                   $<TARGET_FILE:drumbeat-sim> $<TARGET_FILE:drumbeat-analyze>
+                   ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-signal.h5)
+  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   # The stability guard on one rank (a wall overlap of a particle another rank does not own)
   # stops every rank with the one message and exit code 3.
   set(_name "mpi: the stability guard stops every rank with exit code 3")
