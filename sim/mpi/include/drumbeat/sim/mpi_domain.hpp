@@ -13,8 +13,10 @@
 ///     evaluated by exactly one rank, which holds its one history and open episode, emits its
 ///     one event and books its energy once.
 /// Between rebuilds the ownership is fixed. At a rebuild each rank sends the records it
-/// evaluated (open pair contacts keyed by pair, open wall contacts keyed by particle) to every
-/// other rank, so a pair or particle whose owner changes carries its history to the new owner.
+/// evaluated (its open pair contacts keyed by pair; the three wall records of each of its
+/// particles, open or not, keyed by particle: a closed wall record still shapes the next contact)
+/// to every other rank, so a pair or particle whose owner changes carries its history to the
+/// new owner.
 /// After the pair and wall loops, the force and torque of every particle are summed over the
 /// ranks (MPI_Reduce to rank 0, then MPI_Bcast: every rank gets the same bits, so the
 /// replicated states stay identical); rank 0 keeps gravity, the others send only their contact
@@ -23,7 +25,7 @@
 /// stops after the same step.
 ///
 /// Communication per step: 6 N doubles reduced and broadcast (48 N bytes each way), plus the
-/// records at rebuilds. Memory per rank: the whole state. Scaling beyond a few ranks needs
+/// records at rebuilds (about 800 B per particle per rebuild for the walls). Memory per rank: the whole state. Scaling beyond a few ranks needs
 /// ghost exchange instead (docs/MPI.md "Limits").
 #include "drumbeat/sim/domain_hooks.hpp"
 
