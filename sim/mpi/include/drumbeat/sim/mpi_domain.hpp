@@ -25,8 +25,9 @@
 /// stops after the same step.
 ///
 /// Communication per step: 6 N doubles reduced and broadcast (48 N bytes each way), plus the
-/// records at rebuilds (about 800 B per particle per rebuild for the walls). Memory per rank: the whole state. Scaling beyond a few ranks needs
-/// ghost exchange instead (docs/MPI.md "Limits").
+/// records at rebuilds (about 800 B per particle per rebuild for the walls). Memory per rank:
+/// the whole state. Scaling beyond a few ranks needs ghost exchange instead (docs/MPI.md
+/// "Limits").
 #include "drumbeat/sim/domain_hooks.hpp"
 
 #include <atomic>
