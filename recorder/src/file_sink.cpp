@@ -1,6 +1,7 @@
 #include "drumbeat/recorder/file_sink.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/xdmf_writer.hpp"
 
 #include <atomic>
@@ -21,11 +22,12 @@ using Clock = std::chrono::steady_clock;
 
 /// One unit of work for the writer thread.
 struct Item {
-    enum class Kind : std::uint8_t { events, frame, ledger, flush };
+    enum class Kind : std::uint8_t { events, frame, ledger, flush, checkpoint };
     Kind kind = Kind::events;
     schema::EventBatch batch;
     schema::Frame frame;
     schema::LedgerRecord row{};
+    schema::Checkpoint checkpoint;
     std::uint64_t flush_ticket = 0;
     std::size_t bytes = 0;
 };
@@ -180,6 +182,11 @@ struct FileSink::Impl {
         case Item::Kind::flush:
             do_flush();
             break;
+        case Item::Kind::checkpoint:
+            writer->write_checkpoint(item.checkpoint); // flushes first
+            dirty = false;
+            last_flush = Clock::now();
+            break;
         }
     }
 
@@ -293,9 +300,43 @@ void FileSink::begin_run(const schema::RunMeta& meta) {
     Impl& s = *m_impl;
     s.require(Impl::State::created, "begin_run");
     s.writer.emplace(schema::RunFileWriter::create(s.path, meta, s.options.writer));
+    for (const auto& [name, value] : s.options.meta_strings) {
+        s.writer->set_meta_string(name, value);
+    }
+    for (const auto& [name, value] : s.options.meta_numbers) {
+        s.writer->set_meta_number(name, value);
+    }
     s.particles = meta.particles.size();
     s.state = Impl::State::running;
     s.thread = std::thread([&s] { s.run(); });
+}
+
+void FileSink::resume_run(const schema::Checkpoint& checkpoint, std::size_t particles) {
+    Impl& s = *m_impl;
+    s.require(Impl::State::created, "resume_run");
+    {
+        // The frames kept, for RUN.xmf (read before the file is opened for writing).
+        const auto reader = schema::RunFileReader::open(s.path);
+        s.frame_times = reader.frame_times();
+        s.frame_times.resize(std::min<std::size_t>(s.frame_times.size(), checkpoint.frame_count));
+    }
+    s.writer.emplace(schema::RunFileWriter::resume(s.path, checkpoint, s.options.writer));
+    s.particles = particles;
+    s.state = Impl::State::running;
+    s.thread = std::thread([&s] { s.run(); });
+}
+
+void FileSink::write_checkpoint(schema::Checkpoint checkpoint) {
+    Impl& s = *m_impl;
+    s.require(Impl::State::running, "write_checkpoint");
+    s.throw_if_failed();
+    Item item;
+    item.kind = Item::Kind::checkpoint;
+    for (const auto& a : checkpoint.arrays) {
+        item.bytes += a.bytes.size();
+    }
+    item.checkpoint = std::move(checkpoint);
+    s.push(std::move(item));
 }
 
 void FileSink::write_events(const schema::EventBatch& batch) {

@@ -168,4 +168,15 @@ void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) con
              m_where);
 }
 
+void H5Column::truncate(hsize_t rows) {
+    if (rows >= m_rows) {
+        return;
+    }
+    std::vector<hsize_t> dims{rows};
+    dims.insert(dims.end(), m_shape.begin(), m_shape.end());
+    h5_check(H5Dset_extent(id(), dims.data()), "H5Dset_extent", m_where);
+    m_rows = rows;
+    m_space.reset();
+}
+
 } // namespace drumbeat::schema

@@ -52,6 +52,8 @@ public:
     void write(hsize_t row0, hsize_t count, hid_t mem_type, const void* data);
     /// Reads `count` rows at `row0` into `data`; throws IoError past the end.
     void read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
+    /// Cuts the dataset back to `rows` rows (H5Dset_extent); no-op when it holds no more.
+    void truncate(hsize_t rows);
 
 private:
     /// The file dataspace of the current extent, reused by every read and write (its selection

@@ -340,6 +340,8 @@ void read_contact_time_output(JsonReader& root, Scene& s) {
         s.output.frame_interval = o->number_or("frame_interval", 0.05, Range::positive(), "s");
         s.output.segment_interval = o->number_or("segment_interval", 0.01, Range::positive(), "s");
         s.output.event_ids = o->boolean_or("event_ids", false);
+        s.output.checkpoint_interval = o->number_or(
+            "checkpoint_interval", OutputSpec{}.checkpoint_interval, Range::non_negative(), "s");
         const std::string compression =
             o->string_or("compression", std::string(compression_name(kDefaultCompression)));
         if (const std::string problem = compression_problem(compression); !problem.empty()) {

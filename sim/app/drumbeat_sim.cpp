@@ -1,5 +1,6 @@
 /// drumbeat-sim SCENE.json [--out RUN.h5] [--stream ENDPOINT] [--duration S] [--set KEY=VALUE]...
-///              [--check]                                                       (docs/DESIGN.md §7)
+///              [--check] [--from RUN.h5 [--at T]]                              (docs/DESIGN.md §7)
+/// drumbeat-sim --resume RUN.h5 [--duration S] [--threads N]       (docs/USER_GUIDE.md, resume)
 /// --check loads the scene (with overrides), prints the derived figures and exits 0.
 /// Without --check it fills and settles the drum, rotates it for the duration and writes the run
 /// to the sinks (run_job.hpp).
@@ -44,6 +45,9 @@ struct Options {
     int threads = drumbeat::sim::SimulationOptions{}.threads;
     std::string balance = "fixed";
     bool allow_remote = false;
+    std::string resume; ///< --resume RUN.h5
+    std::string from;   ///< --from RUN.h5
+    std::optional<double> at;
 };
 
 /// The memory a run may use: physical memory (sysconf), or the cgroup's limit
@@ -82,6 +86,22 @@ std::string config_line(const drumbeat::ConfigError& e, const std::string& file)
 }
 
 int run(const Options& o) {
+    drumbeat::sim::app::RunOptions run;
+    drumbeat::sim::app::RunSource source;
+    run.sort_every = o.sort_every;
+    run.threads = o.threads;
+    run.threads_given = o.threads > 0;
+    run.balance_by_time = o.balance == "time";
+    run.allow_remote = o.allow_remote;
+    if (!o.resume.empty()) {
+        Scene scene;
+        source = drumbeat::sim::app::open_resume(o.resume, o.duration, scene);
+        run.scene_file = o.resume;
+        run.out = o.resume;
+        run.start = drumbeat::sim::app::RunOptions::Start::resume;
+        run.source = &source;
+        return drumbeat::sim::app::run_job(run, scene);
+    }
     std::vector<std::string> overrides = o.overrides;
     if (o.duration) {
         overrides.push_back(fmt::format("time.duration={}", *o.duration));
@@ -95,14 +115,17 @@ int run(const Options& o) {
         drumbeat::sim::app::print_check(o.scene, scene, figures);
         return 0;
     }
-    drumbeat::sim::app::RunOptions run;
     run.scene_file = o.scene;
     run.out = o.out;
     run.streams = o.streams;
-    run.sort_every = o.sort_every;
-    run.threads = o.threads;
-    run.balance_by_time = o.balance == "time";
-    run.allow_remote = o.allow_remote;
+    if (!o.from.empty()) {
+        source = drumbeat::sim::app::open_branch(o.from, o.at, scene);
+        run.start = drumbeat::sim::app::RunOptions::Start::branch;
+        run.source = &source;
+        fmt::print(stderr, "drumbeat-sim: the branch starts from the checkpoint at t = {:.6g} s "
+                           "of {}\n",
+                   source.checkpoint.time, o.from);
+    }
     return drumbeat::sim::app::run_job(run, scene);
 }
 
@@ -111,7 +134,16 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
     CLI::App app{"drumbeat-sim: DEM rotating drum with an event log of collision energies"};
     Options o;
-    app.add_option("scene", o.scene, "scene file (JSON, docs/SCENE_FORMAT.md)")->required();
+    app.add_option("scene", o.scene, "scene file (JSON, docs/SCENE_FORMAT.md); none with --resume");
+    app.add_option("--resume", o.resume,
+                   "continue the run in RUN.h5 from its latest checkpoint, in the same file "
+                   "(what was written after the checkpoint is dropped); with --duration, to "
+                   "that duration");
+    app.add_option("--from", o.from,
+                   "start a new run (the scene's settings) from a checkpoint of RUN.h5 "
+                   "instead of a fill: the same particles, other speed, friction, duration, "
+                   "output");
+    app.add_option("--at", o.at, "with --from: the latest checkpoint at or before T (s)");
     app.add_option("--out", o.out, "HDF5 run file to write");
     app.add_option("--stream", o.streams, "ZeroMQ endpoint to stream events to (repeatable)");
     app.add_flag("--allow-remote", o.allow_remote,
@@ -146,6 +178,23 @@ int main(int argc, char** argv) {
         std::cerr << "drumbeat-sim: error: " << e.what() << "\n";
         return 2;
     }
+    const auto refuse = [](const char* why) {
+        std::cerr << "drumbeat-sim: error: " << why << "\n";
+        return 2;
+    };
+    if (!o.resume.empty()) {
+        if (!o.scene.empty() || !o.out.empty() || !o.streams.empty() || !o.overrides.empty() ||
+            !o.from.empty() || o.check) {
+            return refuse("--resume RUN.h5 takes no scene, --out, --stream, --set, --from or "
+                          "--check: the run goes on in its own file with its own scene "
+                          "(allowed: --duration, --threads)");
+        }
+    } else if (o.scene.empty()) {
+        return refuse("a scene file is required (or --resume RUN.h5)");
+    }
+    if (o.at && o.from.empty()) {
+        return refuse("--at T needs --from RUN.h5");
+    }
     if (app.count("--out") > 0 && o.out.empty()) {
         std::cerr << "drumbeat-sim: error: --out: empty file name; allowed: a path for the HDF5 "
                      "run file (or no --out)\n";
@@ -154,7 +203,7 @@ int main(int argc, char** argv) {
     try {
         return run(o);
     } catch (const drumbeat::ConfigError& e) {
-        std::cerr << config_line(e, o.scene) << "\n";
+        std::cerr << config_line(e, o.resume.empty() ? o.scene : o.resume) << "\n";
         return 2;
     } catch (const drumbeat::IoError& e) {
         // After a failed write, HDF5 1.10.8 keeps the file registered and its exit handler

@@ -6,6 +6,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/sim/drum_filler.hpp"
+#include "drumbeat/sim/simulation_checkpoint.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "phase_rates.hpp"
@@ -13,7 +14,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <fmt/format.h>
 #include <optional>
@@ -201,21 +204,94 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
                std::abs(work) >= dissipated ? "the drive work" : "the dissipated energy");
 }
 
+/// Writes a checkpoint at the first frame at or after each multiple of output.checkpoint_interval
+/// and at a clean stop (none twice for one step). The schedule depends only on the simulated
+/// time, so a resumed run takes the checkpoints the run that was never stopped takes.
+class CheckpointWatch {
+public:
+    CheckpointWatch(recorder::FileSink* file, double interval, double dt, double time,
+                    std::uint64_t last_step)
+        : m_file(interval > 0.0 ? file : nullptr), m_interval(interval), m_dt(dt),
+          m_last_step(last_step) {
+        schedule(time);
+        if (const char* t = std::getenv("DRUMBEAT_TEST_KILL_AT_TIME"); t != nullptr && *t) {
+            m_kill_at = std::strtod(t, nullptr); // test hook: SIGKILL at the first frame there
+        }
+    }
+
+    /// At a frame (the collector was just flushed).
+    void at_frame(Simulation& sim) {
+        if (m_file != nullptr && sim.time() >= m_next - 0.5 * m_dt) {
+            write(sim);
+            schedule(sim.time());
+        }
+        if (m_kill_at && sim.time() >= *m_kill_at - 0.5 * m_dt) {
+            std::raise(SIGKILL);
+        }
+    }
+    /// At a clean stop (the end, or a signal).
+    void at_stop(Simulation& sim) {
+        if (m_file != nullptr && sim.steps() != m_last_step) {
+            write(sim);
+        }
+    }
+
+private:
+    void schedule(double t) { m_next = (std::floor((t + 0.5 * m_dt) / m_interval) + 1) * m_interval; }
+    void write(Simulation& sim) {
+        m_file->write_checkpoint(SimulationCheckpoint::capture(sim));
+        m_last_step = sim.steps();
+    }
+
+    recorder::FileSink* m_file;
+    double m_interval;
+    double m_dt;
+    double m_next = 0;
+    std::uint64_t m_last_step;
+    std::optional<double> m_kill_at;
+};
+
+recorder::FileSinkOptions file_options(const RunOptions& options) {
+    recorder::FileSinkOptions f;
+    if (options.start == RunOptions::Start::branch) {
+        f.meta_strings = {{"parent_run_id", options.source->meta.run_id},
+                          {"parent_path", options.source->path}};
+        f.meta_numbers = {{"branch_time", options.source->checkpoint.time}};
+    }
+    return f;
+}
+
 } // namespace
 
 int run_job(const RunOptions& options, const schema::Scene& scene) {
+    using Start = RunOptions::Start;
+    const schema::Checkpoint* saved =
+        options.start == Start::fill ? nullptr : &options.source->checkpoint;
     recorder::FanOutSink sinks;
     auto watch_owner = std::make_unique<RunWatch>();
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
-    add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop);
+    recorder::FileSink* file =
+        add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop,
+                         file_options(options));
 
     SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = options.sort_every;
     sim_options.threads = options.threads;
     sim_options.balance_by_time = options.balance_by_time;
+    if (options.start == Start::resume) { // the same run: its own settings
+        sim_options.sort_every_rebuilds = SimulationCheckpoint::saved_sort_every(*saved);
+        sim_options.balance_by_time = saved->get_value<std::uint8_t>("balance_by_time") != 0;
+        if (!options.threads_given) {
+            sim_options.threads = SimulationCheckpoint::saved_threads(*saved);
+        }
+    }
     Simulation sim(scene, sim_options);
-    place_particles(sim, scene);
+    if (saved == nullptr) {
+        place_particles(sim, scene);
+    } else {
+        SimulationCheckpoint::add_particles(sim, *saved);
+    }
     for (const auto& w : sim.warnings()) {
         fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
     }
@@ -227,7 +303,23 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
 
     double settled = 0;
     PhaseRates phases;
-    if (scene.particles.empty() && scene.time.settle_time > 0) {
+    if (saved != nullptr) {
+        const int threads = sim.threads();
+        try {
+            if (options.start == Start::resume) {
+                SimulationCheckpoint::restore(sim, *saved, threads);
+            } else {
+                SimulationCheckpoint::restore_as_start(sim, *saved, threads);
+            }
+        } catch (const SchemaMismatch& e) {
+            throw ConfigError("", fmt::format("{}: its checkpoint does not fit this build or "
+                                              "scene: {}",
+                                              options.source->path, e.what()));
+        }
+        fmt::print(stderr, "drumbeat-sim: {} {} at t = {:.6g} s (checkpoint {}, step {})\n",
+                   options.start == Start::resume ? "resuming" : "branching from",
+                   options.source->path, saved->time, saved->sequence, saved->step);
+    } else if (scene.particles.empty() && scene.time.settle_time > 0) {
         fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
                    scene.time.settle_time);
         try {
@@ -249,10 +341,17 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     }
     // The run starts after settling: a receiver's silence timeout then only covers the run.
     // (An unwritable --out was already refused by add_output_sinks.)
-    schema::RunMeta meta = sim.run_meta();
-    meta.run_id = new_run_id();
-    sinks.begin_run(meta);
+    if (options.start == Start::resume) {
+        file->resume_run(*saved, sim.size()); // drops what was written after the checkpoint
+    } else {
+        schema::RunMeta meta = sim.run_meta();
+        meta.run_id = new_run_id();
+        sinks.begin_run(meta);
+    }
     sim.set_sink(&sinks);
+    CheckpointWatch checkpoints(file, scene.output.checkpoint_interval, sim.time_step(),
+                                sim.time(),
+                                options.start == Start::resume ? saved->step : sim.steps());
 
     recorder::RunStatus status;
     ProgressLine progress(options.progress, sim.size());
@@ -262,12 +361,24 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     int code = 0;
     try {
         if (!g_stop.load()) {
-            sim.run(scene.time.duration, [&](const RunProgress& p) {
+            // A resumed run goes on to the scene's duration from the start of rotation.
+            const auto total =
+                static_cast<std::int64_t>(std::llround(scene.time.duration / sim.time_step()));
+            const auto done = static_cast<std::int64_t>(
+                std::llround(sim.time() / sim.time_step())); // steps since t = 0
+            const double duration =
+                options.start != Start::resume
+                    ? scene.time.duration
+                    : static_cast<double>(std::max<std::int64_t>(total - done, 0)) *
+                          sim.time_step();
+            sim.run(duration, [&](const RunProgress& p) {
                 progress.update(p, first_step);
                 phase_watch.update(p);
+                checkpoints.at_frame(sim);
             });
         }
         progress.finish();
+        checkpoints.at_stop(sim); // the end, or a stop by signal
     } catch (const StabilityError& e) {
         progress.finish();
         sim.flush_events();

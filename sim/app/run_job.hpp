@@ -6,7 +6,9 @@
 /// by a signal); bad input throws ConfigError/IoError (exit code 2 in main).
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/simulation.hpp"
+#include "run_source.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,12 @@ struct RunOptions {
     int threads = SimulationOptions{}.threads;
     bool balance_by_time = false; ///< SimulationOptions::balance_by_time (--balance time)
     bool allow_remote = false;    ///< --allow-remote: a pub: stream may bind beyond loopback
+    /// Where the run starts: a fill and settling (none), the same run on in its file
+    /// (--resume: `source` is that file, `out` its path) or a new run from a saved state
+    /// (--from). run_source.hpp made every check.
+    enum class Start : std::uint8_t { fill, resume, branch } start = Start::fill;
+    const RunSource* source = nullptr;
+    bool threads_given = false; ///< --threads was given (a resume keeps the saved count)
 };
 
 int run_job(const RunOptions& options, const schema::Scene& scene);

@@ -43,9 +43,10 @@ void check_writable(const std::filesystem::path& path) {
 
 } // namespace
 
-void add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
-                      const std::vector<std::string>& streams, bool allow_remote,
-                      const std::atomic<bool>* stop) {
+recorder::FileSink* add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
+                                     const std::vector<std::string>& streams, bool allow_remote,
+                                     const std::atomic<bool>* stop,
+                                     recorder::FileSinkOptions file_options) {
     std::vector<recorder::StreamEndpoint> specs;
     for (const auto& spec : streams) {
         specs.push_back(recorder::StreamEndpoint::parse(spec));
@@ -53,9 +54,12 @@ void add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
             recorder::StreamEndpoint::check_bind(specs.back().address, allow_remote, "--stream");
         }
     }
+    recorder::FileSink* file = nullptr;
     if (!out.empty()) {
         check_writable(out);
-        sinks.add(std::make_unique<recorder::FileSink>(out));
+        auto owner = std::make_unique<recorder::FileSink>(out, std::move(file_options));
+        file = owner.get();
+        sinks.add(std::move(owner));
     }
     for (const auto& spec : specs) {
         // Lossless streams block while the receiver is busy (backpressure). A receiver that
@@ -68,6 +72,7 @@ void add_output_sinks(recorder::FanOutSink& sinks, const std::string& out,
         options.allow_remote = allow_remote;
         sinks.add(std::make_unique<recorder::StreamSink>(spec, options));
     }
+    return file;
 }
 
 } // namespace drumbeat::sim::app

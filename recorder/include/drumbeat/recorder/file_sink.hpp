@@ -25,6 +25,7 @@
 /// status.complete; otherwise (signal, guard, error) it flushes everything and closes with
 /// complete = 0 ("stopped early"). The destructor without end_run does the latter, silently.
 #include "drumbeat/recorder/event_sink.hpp"
+#include "drumbeat/schema/checkpoint.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 
 #include <chrono>
@@ -32,6 +33,9 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace drumbeat::recorder {
 
@@ -63,6 +67,10 @@ struct FileSinkOptions {
     /// Called on the writer thread after each flush (progress lines, tests). Must not throw and
     /// must not call back into the sink.
     std::function<void(const FileSinkFlushInfo&)> on_flush;
+    /// String and number attributes added to /meta when the file is created (a branched run's
+    /// parent, docs/HDF5_LAYOUT.md).
+    std::vector<std::pair<std::string, std::string>> meta_strings;
+    std::vector<std::pair<std::string, double>> meta_numbers;
 };
 
 class FileSink final : public EventSink {
@@ -78,6 +86,13 @@ public:
     /// Creates the file (truncating it) with /meta and /particles and starts the writer thread.
     /// IoError naming the path if it cannot be created; InternalError if called twice.
     void begin_run(const schema::RunMeta& meta) override;
+    /// Instead of begin_run: continues the existing file from one of its checkpoints
+    /// (schema::RunFileWriter::resume: everything written after it is dropped) and starts the
+    /// writer thread. `particles`: the run's particle count.
+    void resume_run(const schema::Checkpoint& checkpoint, std::size_t particles);
+    /// Queues a checkpoint (schema::RunFileWriter::write_checkpoint): the writer thread writes
+    /// it after everything queued before it, with the counts of that moment.
+    void write_checkpoint(schema::Checkpoint checkpoint);
     /// Validates (SchemaMismatch: EventBatch::validate, time before the previous batch, ids
     /// present in some batches and not others), then queues a copy. Empty batches are ignored.
     void write_events(const schema::EventBatch& batch) override;

@@ -23,6 +23,7 @@
 /// evictions are off; after a flush a cache past 1 MiB is emptied by reopening the file). After a
 /// failed write (IoError: a full disk) the file is sealed: it keeps what the last flush wrote,
 /// nothing more reaches it, and every later call throws IoError.
+#include "drumbeat/schema/checkpoint.hpp"
 #include "drumbeat/schema/compression.hpp"
 #include "drumbeat/schema/event_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
@@ -63,6 +64,15 @@ public:
     static RunFileWriter create(const std::filesystem::path& path, const RunMeta& meta,
                                 const RunFileWriterOptions& options = {});
 
+    /// Opens the existing run file `path` to continue it from `checkpoint` (one of its own,
+    /// read_checkpoints): every /events, /frames and /ledger dataset is cut back to the rows the
+    /// file held when the checkpoint was taken, /meta says complete = 0 (stop_reason removed)
+    /// and the writer then appends as one made by create() would have. IoError if the file
+    /// cannot be opened for writing (HDF5's file lock: another process has it open),
+    /// SchemaMismatch if it holds fewer rows than the checkpoint counts.
+    static RunFileWriter resume(const std::filesystem::path& path, const Checkpoint& checkpoint,
+                                const RunFileWriterOptions& options = {});
+
     RunFileWriter(RunFileWriter&&) noexcept;
     RunFileWriter& operator=(RunFileWriter&&) noexcept;
     RunFileWriter(const RunFileWriter&) = delete;
@@ -89,6 +99,16 @@ public:
     /// run did not finish (docs/HDF5_LAYOUT.md); it reaches the file with the next flush or
     /// close. Replaces an earlier reason.
     void set_stop_reason(const std::string& reason);
+
+    /// Writes everything (flush()), then `checkpoint` into /checkpoint with the counts of now
+    /// (docs/HDF5_LAYOUT.md "Checkpoints"); a kill at any moment leaves the previous checkpoint
+    /// valid. Sets checkpoint's counts and sequence.
+    void write_checkpoint(Checkpoint& checkpoint);
+    /// Sets (or replaces) a string attribute of /meta (the parent of a branched run); it
+    /// reaches the file with the next flush.
+    void set_meta_string(const std::string& name, const std::string& value);
+    /// Sets (or replaces) a f8 attribute of /meta.
+    void set_meta_number(const std::string& name, double value);
 
     [[nodiscard]] std::uint64_t event_count() const noexcept;
     [[nodiscard]] std::uint64_t frame_count() const noexcept;

@@ -89,6 +89,10 @@ struct OutputSpec {
     double frame_interval = 0.05;   ///< s between frames and ledger rows
     double segment_interval = 0.01; ///< s, long contacts emit a segment event this often
     bool event_ids = false;         ///< store /events/ids
+    /// s of simulated time between checkpoints in the run file (docs/HDF5_LAYOUT.md
+    /// "Checkpoints"), taken at the first frame at or after each multiple, and one at a clean
+    /// stop; 0 = none at all (no /checkpoint group).
+    double checkpoint_interval = 1.0;
     /// Filters of the run file's event columns and frames (compression.hpp).
     Compression compression = kDefaultCompression;
 };

@@ -11,8 +11,11 @@
 
 namespace drumbeat::sim {
 
+class SimulationCheckpoint;
+
 class EventCollector {
 public:
+    friend class SimulationCheckpoint; ///< saves and restores the state (simulation_checkpoint.hpp)
     explicit EventCollector(std::size_t batch_size = 4096, bool with_ids = false);
 
     void set_sink(recorder::EventSink* sink) noexcept { m_sink = sink; }

@@ -34,8 +34,11 @@
 
 namespace drumbeat::sim {
 
+class SimulationCheckpoint;
+
 class NeighbourList {
 public:
+    friend class SimulationCheckpoint; ///< saves and restores the state (simulation_checkpoint.hpp)
     /// skin: m, finite and > 0; throws ConfigError otherwise.
     explicit NeighbourList(double skin);
 

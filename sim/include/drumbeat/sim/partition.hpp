@@ -21,8 +21,11 @@
 
 namespace drumbeat::sim {
 
+class SimulationCheckpoint;
+
 class Partition {
 public:
+    friend class SimulationCheckpoint; ///< saves and restores the state (simulation_checkpoint.hpp)
     static constexpr std::size_t kTouchingWeight = 14;
 
     /// ≥ 1 threads (ConfigError otherwise), equal shares, nothing split yet.

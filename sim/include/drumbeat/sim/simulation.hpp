@@ -53,6 +53,8 @@
 
 namespace drumbeat::sim {
 
+class SimulationCheckpoint;
+
 struct SimulationOptions {
     double overlap_limit = 0.05;         ///< − , of the smaller radius
     double kinetic_energy_factor = 10.0; ///< −, runaway bound over E_ref
@@ -90,6 +92,7 @@ struct RunProgress {
 
 class Simulation {
 public:
+    friend class SimulationCheckpoint; ///< saves and restores the state (simulation_checkpoint.hpp)
     explicit Simulation(const schema::Scene& scene, SimulationOptions options = {});
 
     /// Adds a particle of `species` (index into scene.species); returns its index (= its id).

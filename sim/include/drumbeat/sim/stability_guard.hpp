@@ -17,6 +17,8 @@
 
 namespace drumbeat::sim {
 
+class SimulationCheckpoint;
+
 /// Where a run stands, for the messages.
 struct StepClock {
     double time = 0; ///< s
@@ -26,6 +28,7 @@ struct StepClock {
 
 class StabilityGuard {
 public:
+    friend class SimulationCheckpoint; ///< saves and restores the state (simulation_checkpoint.hpp)
     StabilityGuard() = default;
     /// explicit_step: the scene sets time.step (the advice then names it, not step_fraction).
     StabilityGuard(double overlap_limit, double kinetic_energy_factor, bool explicit_step,

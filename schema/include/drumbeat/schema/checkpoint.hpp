@@ -1,0 +1,114 @@
+#pragma once
+/// @file checkpoint.hpp
+/// A checkpoint: the engine's full state at one step, kept in the run file (/checkpoint,
+/// docs/HDF5_LAYOUT.md "Checkpoints") so that a run can be resumed exactly or branched.
+///
+/// The schema layer does not know what the arrays mean: the engine (sim::SimulationCheckpoint)
+/// fills named arrays of plain numbers and reads them back. Each array has rows × cols values
+/// of one type; the file stores it as a 2-D dataset of that type. Besides the arrays a
+/// checkpoint carries the clock (time, step) and how many rows /events, /frames and /ledger
+/// held when it was taken (filled in by RunFileWriter::write_checkpoint).
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace drumbeat::schema {
+
+enum class CheckpointType : std::uint8_t { f64, u64, i64, u32, i32, u8 };
+
+/// Bytes per value of a type.
+[[nodiscard]] std::size_t checkpoint_type_size(CheckpointType type) noexcept;
+
+template <class T>
+constexpr CheckpointType checkpoint_type_of() {
+    if constexpr (std::is_same_v<T, double>) {
+        return CheckpointType::f64;
+    } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+        return CheckpointType::u64;
+    } else if constexpr (std::is_same_v<T, std::int64_t>) {
+        return CheckpointType::i64;
+    } else if constexpr (std::is_same_v<T, std::uint32_t>) {
+        return CheckpointType::u32;
+    } else if constexpr (std::is_same_v<T, std::int32_t>) {
+        return CheckpointType::i32;
+    } else {
+        static_assert(std::is_same_v<T, std::uint8_t>, "checkpoint arrays hold f8, u8, i8, u4, i4 "
+                                                       "or u1 values");
+        return CheckpointType::u8;
+    }
+}
+
+struct CheckpointArray {
+    std::string name;
+    CheckpointType type = CheckpointType::f64;
+    std::uint64_t cols = 1;
+    std::vector<std::uint8_t> bytes; ///< rows × cols values, native byte order
+
+    [[nodiscard]] std::uint64_t rows() const noexcept {
+        return cols == 0 ? 0 : bytes.size() / (cols * checkpoint_type_size(type));
+    }
+};
+
+struct Checkpoint {
+    double time = 0;              ///< s, the run's clock
+    std::uint64_t step = 0;       ///< steps since the start (settling included)
+    std::uint64_t sequence = 0;   ///< 1, 2, … in the order written to the file
+    std::uint64_t event_count = 0; ///< rows of /events when it was taken
+    std::uint64_t frame_count = 0;
+    std::uint64_t ledger_count = 0;
+    std::vector<CheckpointArray> arrays;
+
+    /// Adds an array of `values.size() / cols` rows (values.size() must be a multiple of cols).
+    template <class T>
+    void put(const std::string& name, std::span<const T> values, std::uint64_t cols = 1) {
+        CheckpointArray a{name, checkpoint_type_of<T>(), cols, {}};
+        a.bytes.resize(values.size_bytes());
+        if (!values.empty()) {
+            std::memcpy(a.bytes.data(), values.data(), values.size_bytes());
+        }
+        arrays.push_back(std::move(a));
+    }
+    template <class T>
+    void put_value(const std::string& name, T value) {
+        put<T>(name, std::span<const T>(&value, 1));
+    }
+
+    /// The array `name`; SchemaMismatch naming it when it is absent, of another type, or not of
+    /// `cols` columns.
+    [[nodiscard]] const CheckpointArray& array(const std::string& name, CheckpointType type,
+                                               std::uint64_t cols) const;
+    template <class T>
+    [[nodiscard]] std::vector<T> get(const std::string& name, std::uint64_t cols = 1) const {
+        const CheckpointArray& a = array(name, checkpoint_type_of<T>(), cols);
+        std::vector<T> out(a.bytes.size() / sizeof(T));
+        if (!out.empty()) {
+            std::memcpy(out.data(), a.bytes.data(), a.bytes.size());
+        }
+        return out;
+    }
+    /// A one-value array; SchemaMismatch unless it holds exactly one value.
+    template <class T>
+    [[nodiscard]] T get_value(const std::string& name) const {
+        const auto v = get<T>(name);
+        if (v.size() != 1) {
+            throw_not_scalar(name, v.size());
+        }
+        return v[0];
+    }
+    [[nodiscard]] bool has(const std::string& name) const noexcept;
+
+private:
+    [[noreturn]] static void throw_not_scalar(const std::string& name, std::size_t size);
+};
+
+/// The valid checkpoints of the run file `path` (at most two: the last committed and the one
+/// before it), oldest first; empty when it has none. Opens the file read-only (IoError when it
+/// cannot be opened, e.g. while another process writes it). `with_arrays`: read the state too.
+[[nodiscard]] std::vector<Checkpoint> read_checkpoints(const std::filesystem::path& path,
+                                                       bool with_arrays = true);
+
+} // namespace drumbeat::schema

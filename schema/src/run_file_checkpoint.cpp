@@ -1,0 +1,283 @@
+#include "run_file_checkpoint.hpp"
+
+#include "drumbeat/schema/error.hpp"
+#include "h5_io.hpp"
+
+#include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <fmt/format.h>
+
+namespace drumbeat::schema {
+
+namespace {
+
+constexpr const char* kGroup = "/checkpoint";
+constexpr const char* kCommitted = "committed";     ///< u8, sequence of the latest checkpoint
+constexpr const char* kFormat = "format_version";   ///< u4
+constexpr std::uint32_t kFormatVersion = 1;
+constexpr const char* kSequence = "sequence";       ///< u8 of a slot; 0 while it is written
+constexpr const char* kTime = "time";               ///< f8, s
+constexpr const char* kStep = "step";               ///< u8
+constexpr const char* kEventCount = "event_count";  ///< u8
+constexpr const char* kFrameCount = "frame_count";  ///< u8
+constexpr const char* kLedgerCount = "ledger_count"; ///< u8
+constexpr hsize_t kChunkBytes = hsize_t{1} << 20;
+
+const char* slot_name(std::uint64_t sequence) {
+    return (sequence - 1) % 2 == 0 ? "slot_0" : "slot_1";
+}
+
+hid_t file_type(CheckpointType t) {
+    switch (t) {
+    case CheckpointType::f64:
+        return H5T_IEEE_F64LE;
+    case CheckpointType::u64:
+        return H5T_STD_U64LE;
+    case CheckpointType::i64:
+        return H5T_STD_I64LE;
+    case CheckpointType::u32:
+        return H5T_STD_U32LE;
+    case CheckpointType::i32:
+        return H5T_STD_I32LE;
+    case CheckpointType::u8:
+        return H5T_STD_U8LE;
+    }
+    return H5T_STD_U8LE;
+}
+
+hid_t memory_type(CheckpointType t) {
+    switch (t) {
+    case CheckpointType::f64:
+        return H5T_NATIVE_DOUBLE;
+    case CheckpointType::u64:
+        return H5T_NATIVE_UINT64;
+    case CheckpointType::i64:
+        return H5T_NATIVE_INT64;
+    case CheckpointType::u32:
+        return H5T_NATIVE_UINT32;
+    case CheckpointType::i32:
+        return H5T_NATIVE_INT32;
+    case CheckpointType::u8:
+        return H5T_NATIVE_UINT8;
+    }
+    return H5T_NATIVE_UINT8;
+}
+
+std::optional<CheckpointType> type_of_file(hid_t type) {
+    const H5T_class_t c = H5Tget_class(type);
+    const std::size_t size = H5Tget_size(type);
+    if (c == H5T_FLOAT && size == 8) {
+        return CheckpointType::f64;
+    }
+    if (c != H5T_INTEGER) {
+        return std::nullopt;
+    }
+    const bool is_signed = H5Tget_sign(type) == H5T_SGN_2;
+    switch (size) {
+    case 8:
+        return is_signed ? CheckpointType::i64 : CheckpointType::u64;
+    case 4:
+        return is_signed ? CheckpointType::i32 : CheckpointType::u32;
+    case 1:
+        return is_signed ? std::nullopt : std::optional(CheckpointType::u8);
+    default:
+        return std::nullopt;
+    }
+}
+
+std::string slot_where(const std::string& path, const char* slot) {
+    return fmt::format("file {}, group {}/{}", path, kGroup, slot);
+}
+
+void flush(hid_t file, const std::string& path) {
+    h5_check(H5Fflush(file, H5F_SCOPE_GLOBAL), "H5Fflush (checkpoint)", "file " + path);
+}
+
+/// Writes one array into `slot`, reusing a dataset of the same type and columns in place (its
+/// chunks are overwritten where they are, so the file does not grow checkpoint by checkpoint).
+void write_array(hid_t slot, const CheckpointArray& a, const std::string& where) {
+    const std::string w = fmt::format("{}, dataset {}", where, a.name);
+    const hsize_t rows = a.rows();
+    const hsize_t cols = std::max<hsize_t>(a.cols, 1);
+    H5Handle dataset;
+    if (h5_has_link(slot, a.name.c_str(), w)) {
+        dataset = H5Handle::dataset(H5Dopen2(slot, a.name.c_str(), H5P_DEFAULT), w);
+        const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
+        const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
+        hsize_t dims[2] = {0, 0};
+        const bool same = type_of_file(type.get()) == a.type &&
+                          H5Sget_simple_extent_ndims(space.get()) == 2 &&
+                          H5Sget_simple_extent_dims(space.get(), dims, nullptr) == 2 &&
+                          dims[1] == cols;
+        if (!same) {
+            dataset.reset();
+            h5_check(H5Ldelete(slot, a.name.c_str(), H5P_DEFAULT), "H5Ldelete", w);
+        }
+    }
+    if (!dataset.valid()) {
+        const hsize_t dims[2] = {0, cols};
+        const hsize_t max_dims[2] = {H5S_UNLIMITED, cols};
+        const hsize_t row_bytes = cols * checkpoint_type_size(a.type);
+        const hsize_t chunk[2] = {std::max<hsize_t>(1, kChunkBytes / row_bytes), cols};
+        const H5Handle space = H5Handle::space(H5Screate_simple(2, dims, max_dims), w);
+        const H5Handle dcpl = H5Handle::plist(H5Pcreate(H5P_DATASET_CREATE), w);
+        h5_check(H5Pset_chunk(dcpl.get(), 2, chunk), "H5Pset_chunk", w);
+        h5_check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time", w);
+        dataset = H5Handle::dataset(H5Dcreate2(slot, a.name.c_str(), file_type(a.type), space.get(),
+                                               H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                                    w);
+    }
+    const hsize_t extent[2] = {rows, cols};
+    h5_check(H5Dset_extent(dataset.get(), extent), "H5Dset_extent", w);
+    if (rows == 0) {
+        return;
+    }
+    const H5Handle memory = H5Handle::space(H5Screate_simple(2, extent, nullptr), w);
+    h5_check(H5Dwrite(dataset.get(), memory_type(a.type), memory.get(), H5S_ALL, H5P_DEFAULT,
+                      a.bytes.data()),
+             "H5Dwrite", w);
+}
+
+herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* out) {
+    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    return 0;
+}
+
+CheckpointArray read_array(hid_t slot, const std::string& name, const std::string& where) {
+    const std::string w = fmt::format("{}, dataset {}", where, name);
+    const H5Handle dataset = H5Handle::dataset(H5Dopen2(slot, name.c_str(), H5P_DEFAULT), w);
+    const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
+    const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
+    const auto t = type_of_file(type.get());
+    hsize_t dims[2] = {0, 0};
+    if (!t || H5Sget_simple_extent_ndims(space.get()) != 2) {
+        throw SchemaMismatch(fmt::format("{}: not a 2-D array of f8, u8, i8, u4, i4 or u1", w));
+    }
+    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    CheckpointArray a{name, *t, dims[1], {}};
+    a.bytes.resize(dims[0] * dims[1] * checkpoint_type_size(*t));
+    if (!a.bytes.empty()) {
+        h5_check(H5Dread(dataset.get(), memory_type(*t), H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                         a.bytes.data()),
+                 "H5Dread", w);
+    }
+    return a;
+}
+
+} // namespace
+
+std::optional<std::uint64_t> h5_checkpoint_kill_sequence() {
+    const char* v = std::getenv("DRUMBEAT_TEST_KILL_IN_CHECKPOINT");
+    if (v == nullptr || *v == '\0') {
+        return std::nullopt;
+    }
+    return std::strtoull(v, nullptr, 10);
+}
+
+void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
+    const std::string where = fmt::format("file {}, group {}", path, kGroup);
+    H5Handle group;
+    std::uint64_t committed = 0;
+    if (h5_has_link(file, kGroup, where)) {
+        group = H5Handle::group(H5Gopen2(file, kGroup, H5P_DEFAULT), where);
+        committed = h5_read_attribute<std::uint64_t>(group.get(), kCommitted, where);
+    } else {
+        group = H5Handle::group(H5Gcreate2(file, kGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                where);
+        h5_write_attribute<std::uint32_t>(group.get(), kFormat, kFormatVersion, where);
+        h5_write_attribute<std::uint64_t>(group.get(), kCommitted, 0, where);
+    }
+    cp.sequence = committed + 1;
+    const char* name = slot_name(cp.sequence);
+    const std::string w = slot_where(path, name);
+    H5Handle slot = h5_has_link(group.get(), name, w)
+                        ? H5Handle::group(H5Gopen2(group.get(), name, H5P_DEFAULT), w)
+                        : H5Handle::group(H5Gcreate2(group.get(), name, H5P_DEFAULT,
+                                                     H5P_DEFAULT, H5P_DEFAULT),
+                                          w);
+    // 1. The slot is invalid on disk before any of its data is overwritten.
+    h5_write_attribute<std::uint64_t>(slot.get(), kSequence, 0, w);
+    flush(file, path);
+    // 2. Its arrays and clock.
+    const auto kill = h5_checkpoint_kill_sequence();
+    for (std::size_t k = 0; k < cp.arrays.size(); ++k) {
+        if (kill && *kill == cp.sequence && k == cp.arrays.size() / 2) {
+            std::raise(SIGKILL);
+        }
+        write_array(slot.get(), cp.arrays[k], w);
+    }
+    h5_write_attribute<double>(slot.get(), kTime, cp.time, w);
+    h5_write_attribute<std::uint64_t>(slot.get(), kStep, cp.step, w);
+    h5_write_attribute<std::uint64_t>(slot.get(), kEventCount, cp.event_count, w);
+    h5_write_attribute<std::uint64_t>(slot.get(), kFrameCount, cp.frame_count, w);
+    h5_write_attribute<std::uint64_t>(slot.get(), kLedgerCount, cp.ledger_count, w);
+    flush(file, path);
+    // 3. The commit: a reader takes the slot of the highest valid sequence <= committed.
+    h5_write_attribute<std::uint64_t>(slot.get(), kSequence, cp.sequence, w);
+    h5_write_attribute<std::uint64_t>(group.get(), kCommitted, cp.sequence, where);
+    flush(file, path);
+}
+
+std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
+                                            bool with_arrays) {
+    const std::string where = fmt::format("file {}, group {}", path, kGroup);
+    std::vector<Checkpoint> out;
+    if (!h5_has_link(file, kGroup, where)) {
+        return out;
+    }
+    const H5Handle group = H5Handle::group(H5Gopen2(file, kGroup, H5P_DEFAULT), where);
+    const auto format = h5_read_attribute<std::uint32_t>(group.get(), kFormat, where);
+    if (format != kFormatVersion) {
+        throw SchemaMismatch(fmt::format("{}: checkpoint format_version {}; this build reads {}",
+                                         where, format, kFormatVersion));
+    }
+    const auto committed = h5_read_attribute<std::uint64_t>(group.get(), kCommitted, where);
+    for (const char* name : {"slot_0", "slot_1"}) {
+        const std::string w = slot_where(path, name);
+        if (!h5_has_link(group.get(), name, w)) {
+            continue;
+        }
+        const H5Handle slot = H5Handle::group(H5Gopen2(group.get(), name, H5P_DEFAULT), w);
+        Checkpoint cp;
+        cp.sequence = h5_read_attribute<std::uint64_t>(slot.get(), kSequence, w);
+        // Valid: committed, and of the last two (the slot of sequence s is (s − 1) mod 2).
+        if (cp.sequence == 0 || cp.sequence > committed || cp.sequence + 2 <= committed ||
+            std::string(slot_name(cp.sequence)) != name) {
+            continue;
+        }
+        cp.time = h5_read_attribute<double>(slot.get(), kTime, w);
+        cp.step = h5_read_attribute<std::uint64_t>(slot.get(), kStep, w);
+        cp.event_count = h5_read_attribute<std::uint64_t>(slot.get(), kEventCount, w);
+        cp.frame_count = h5_read_attribute<std::uint64_t>(slot.get(), kFrameCount, w);
+        cp.ledger_count = h5_read_attribute<std::uint64_t>(slot.get(), kLedgerCount, w);
+        if (with_arrays) {
+            std::vector<std::string> names;
+            hsize_t index = 0;
+            h5_check(H5Literate(slot.get(), H5_INDEX_NAME, H5_ITER_INC, &index, collect_name,
+                                &names),
+                     "H5Literate", w);
+            for (const auto& n : names) {
+                cp.arrays.push_back(read_array(slot.get(), n, w));
+            }
+        }
+        out.push_back(std::move(cp));
+    }
+    std::sort(out.begin(), out.end(),
+              [](const Checkpoint& a, const Checkpoint& b) { return a.sequence < b.sequence; });
+    return out;
+}
+
+} // namespace drumbeat::schema
+
+namespace drumbeat::schema {
+
+std::vector<Checkpoint> read_checkpoints(const std::filesystem::path& path, bool with_arrays) {
+    h5_quiet_errors();
+    const std::string p = path.string();
+    const H5Handle file(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                        "H5Fopen (read checkpoints)", "file " + p);
+    return h5_read_checkpoints(file.get(), p, with_arrays);
+}
+
+} // namespace drumbeat::schema

@@ -1,0 +1,29 @@
+#pragma once
+/// @file run_file_checkpoint.hpp
+/// The /checkpoint group of a run file (docs/HDF5_LAYOUT.md "Checkpoints"): two slots written
+/// in turn and a committed sequence number written last, so that a process killed while it
+/// writes a checkpoint leaves the previous one valid.
+#include "drumbeat/schema/checkpoint.hpp"
+#include "h5_handle.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace drumbeat::schema {
+
+/// Writes `cp` (its counts already set) as the next checkpoint of `file` (open read-write):
+/// its sequence becomes the committed one + 1. Three H5Fflush: the slot marked invalid, then
+/// its arrays and attributes, then its sequence and /checkpoint committed.
+void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path);
+
+/// The valid checkpoints of `file` (at most two), oldest first; empty when there are none.
+/// `with_arrays`: read the arrays too (else only the clock and the counts).
+std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
+                                            bool with_arrays);
+
+/// Test hook: DRUMBEAT_TEST_KILL_IN_CHECKPOINT=N makes the process SIGKILL itself in the middle
+/// of writing checkpoint number N (after half of its arrays, nothing committed).
+std::optional<std::uint64_t> h5_checkpoint_kill_sequence();
+
+} // namespace drumbeat::schema

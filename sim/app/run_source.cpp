@@ -1,0 +1,131 @@
+#include "run_source.hpp"
+
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_reader.hpp"
+#include "drumbeat/schema/scene_figures.hpp"
+#include "drumbeat/schema/scene_loader.hpp"
+#include "drumbeat/schema/version.hpp"
+#include "drumbeat/sim/simulation_checkpoint.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+namespace drumbeat::sim::app {
+
+namespace {
+
+/// The file's meta and checkpoints (with their arrays), every failure as one ConfigError.
+RunSource read_source(const std::string& path, std::vector<schema::Checkpoint>& all) {
+    RunSource source;
+    source.path = path;
+    try {
+        {
+            const auto reader = schema::RunFileReader::open(path);
+            source.meta = reader.meta();
+        }
+        all = schema::read_checkpoints(path, true);
+    } catch (const SchemaMismatch& e) {
+        throw ConfigError("", fmt::format("{}: {}", path, e.what()));
+    } catch (const IoError& e) {
+        throw ConfigError("", fmt::format("{}: cannot open it (missing, not a run file, or "
+                                          "held by another process): {}",
+                                          path, e.what()));
+    }
+    if (all.empty()) {
+        throw ConfigError("", fmt::format("{}: the run file has no checkpoint (it was written "
+                                          "with output.checkpoint_interval = 0, or killed "
+                                          "before its first one)",
+                                          path));
+    }
+    return source;
+}
+
+nlohmann::json parent_scene(const RunSource& source) {
+    try {
+        return nlohmann::json::parse(source.meta.scene_json);
+    } catch (const std::exception& e) {
+        throw ConfigError("", fmt::format("{}: /meta/scene does not parse: {}", source.path,
+                                          e.what()));
+    }
+}
+
+void same_value(const nlohmann::json& parent, const nlohmann::json& child, const char* pointer,
+                const std::string& path) {
+    const nlohmann::json::json_pointer p(pointer);
+    const bool in_parent = parent.contains(p);
+    const bool in_child = child.contains(p);
+    if (in_parent != in_child || (in_parent && parent.at(p) != child.at(p))) {
+        throw ConfigError(pointer, fmt::format("{}: {} where the parent run {} has {}; it cannot "
+                                               "change in a run branched from a saved state",
+                                               pointer, in_child ? child.at(p).dump() : "none",
+                                               path, in_parent ? parent.at(p).dump() : "none"));
+    }
+}
+
+} // namespace
+
+RunSource open_resume(const std::string& path, std::optional<double> duration,
+                      schema::Scene& scene) {
+    std::vector<schema::Checkpoint> all;
+    RunSource source = read_source(path, all);
+    source.checkpoint = std::move(all.back());
+    nlohmann::json doc = parent_scene(source);
+    if (duration) {
+        schema::SceneLoader::apply_override(doc, "time.duration", fmt::format("{}", *duration));
+    }
+    scene = schema::SceneLoader::parse(doc, path + " (/meta/scene)");
+    scene.source_text = source.meta.scene_source;
+    return source;
+}
+
+RunSource open_branch(const std::string& path, std::optional<double> at,
+                      const schema::Scene& scene) {
+    std::vector<schema::Checkpoint> all;
+    RunSource source = read_source(path, all);
+    const schema::Checkpoint* pick = nullptr;
+    for (const auto& cp : all) { // oldest first
+        if (!at || cp.time <= *at) {
+            pick = &cp;
+        }
+    }
+    if (pick == nullptr) {
+        std::string times;
+        for (const auto& cp : all) {
+            times += fmt::format("{}{:.6g} s", times.empty() ? "" : ", ", cp.time);
+        }
+        throw ConfigError("", fmt::format("{}: no checkpoint at or before --at {} s (it keeps "
+                                          "{})",
+                                          path, *at, times));
+    }
+    source.checkpoint = *pick;
+    const nlohmann::json parent = parent_scene(source);
+    const nlohmann::json& child = scene.source;
+    for (const char* key : {"/species", "/materials", "/drum/diameter", "/drum/length",
+                            "/drum/material", "/stiffness", "/gravity", "/particles"}) {
+        same_value(parent, child, key, path);
+    }
+    const auto counts = SimulationCheckpoint::species_counts(source.checkpoint,
+                                                             scene.species.size());
+    std::vector<std::size_t> wanted;
+    if (!scene.particles.empty()) {
+        wanted.assign(scene.species.size(), 0);
+        for (const auto& p : scene.particles) {
+            ++wanted[static_cast<std::size_t>(p.species)];
+        }
+    } else {
+        const schema::SceneFigures figures(scene);
+        for (const auto& s : figures.species()) {
+            wanted.push_back(s.count);
+        }
+    }
+    if (wanted != counts) {
+        throw ConfigError("/composition",
+                          fmt::format("/composition: the scene fills {} particles where the "
+                                      "parent run {} has {}; particle counts cannot change in a "
+                                      "branch",
+                                      fmt::join(wanted, "+"), path, fmt::join(counts, "+")));
+    }
+    return source;
+}
+
+} // namespace drumbeat::sim::app

@@ -1,0 +1,55 @@
+#pragma once
+/// @file simulation_checkpoint.hpp
+/// Saves a Simulation's full state into a schema::Checkpoint and restores it (docs/HDF5_LAYOUT.md
+/// "Checkpoints", docs/ARCHITECTURE.md "Checkpoints").
+///
+/// What is saved is everything a step reads that is not rebuilt from the scene: the particle
+/// arrays in float64 and in their storage order (which the Morton re-sort changes), the ids,
+/// the forces of the last sample; the neighbour list as built (pairs, positions of the build,
+/// build count, whether sorted); the partition of the pair list and particles among the
+/// threads; the contact records (histories and open episodes) in their tables and slots, and
+/// the wall records; the clock, the drum's speed, the output and sort counters; the ledger's
+/// running sums, the event collector's counts and the guard's energy bound. The engine has no
+/// random state after the fill. A run restored with restore() from the checkpoint of a step
+/// goes on exactly as the run that took it: on one thread, or on the saved thread count with
+/// fixed shares, bit for bit.
+///
+/// Contact records are kept field by field as f8 rows (30 values a pair record, 33 a wall
+/// record: history, then episode), so a checkpoint does not depend on the records' layout in
+/// memory.
+#include "drumbeat/schema/checkpoint.hpp"
+#include "drumbeat/sim/simulation.hpp"
+
+namespace drumbeat::sim {
+
+class SimulationCheckpoint {
+public:
+    /// Hands pending events to the sink (so none is left in the collector), then saves the
+    /// state after the last step.
+    [[nodiscard]] static schema::Checkpoint capture(Simulation& sim);
+
+    /// Adds the checkpoint's particles to an empty `sim` in id order, each of its species (at
+    /// the origin: restore() then sets every array). Instead of a fill.
+    static void add_particles(Simulation& sim, const schema::Checkpoint& cp);
+
+    /// Restores the state exactly. `sim` must be built from the scene of the run that saved it
+    /// (the same particles added, the same time step): SchemaMismatch naming the array
+    /// otherwise. The saved thread count is restored first; `threads` > 0 then changes it
+    /// (Simulation::set_threads: the same physics, other rounding).
+    static void restore(Simulation& sim, const schema::Checkpoint& cp, int threads = 0);
+
+    /// restore(), then the clock starts again at t = 0 from that state, as after settling: the
+    /// ledger's sums and the episodes restart, the event counts are zero, the drum speed is
+    /// the scene's (spin-up applied from t = 0) and the forces are sampled again with the
+    /// scene's contact properties. For a branch (drumbeat-sim --from).
+    static void restore_as_start(Simulation& sim, const schema::Checkpoint& cp, int threads = 0);
+
+    /// The saved thread count and spatial-sort period (for a resume on the same settings).
+    [[nodiscard]] static int saved_threads(const schema::Checkpoint& cp);
+    [[nodiscard]] static unsigned saved_sort_every(const schema::Checkpoint& cp);
+    /// Particles of each species in the checkpoint (for a branch's scene check).
+    [[nodiscard]] static std::vector<std::size_t> species_counts(const schema::Checkpoint& cp,
+                                                                 std::size_t species);
+};
+
+} // namespace drumbeat::sim

@@ -1,0 +1,438 @@
+#include "drumbeat/sim/simulation_checkpoint.hpp"
+
+#include "drumbeat/schema/error.hpp"
+
+#include <array>
+#include <cstring>
+#include <fmt/format.h>
+#include <type_traits>
+
+namespace drumbeat::sim {
+
+namespace {
+
+static_assert(sizeof(Vec3) == 3 * sizeof(double));
+static_assert(sizeof(PairIJ) == 2 * sizeof(std::uint32_t));
+
+using WallRecords = std::array<TrackedWallContact, kWallCount>;
+
+void put_vec3(schema::Checkpoint& cp, const std::string& name, const std::vector<Vec3>& v) {
+    std::vector<double> d(3 * v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        d[3 * i] = v[i][0];
+        d[3 * i + 1] = v[i][1];
+        d[3 * i + 2] = v[i][2];
+    }
+    cp.put<double>(name, d, 3);
+}
+
+std::vector<Vec3> get_vec3(const schema::Checkpoint& cp, const std::string& name,
+                           std::size_t n) {
+    const auto d = cp.get<double>(name, 3);
+    if (d.size() != 3 * n) {
+        throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected",
+                                         name, d.size() / 3, n));
+    }
+    std::vector<Vec3> out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        out[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+    }
+    return out;
+}
+
+template <class T>
+std::vector<T> get_rows(const schema::Checkpoint& cp, const std::string& name, std::size_t n) {
+    auto v = cp.get<T>(name);
+    if (v.size() != n) {
+        throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected",
+                                         name, v.size(), n));
+    }
+    return v;
+}
+
+// A contact record as f8 values, field by field: the history (ξ, n̂, F_n elastic and damping,
+// F_t, the rolling torques, U_n, U_t, active), a wall's drum torque, then the episode
+// (segment start, its three energies, Σ|ΔE| x, Σ|ΔE|, impact speed, impact pending).
+constexpr std::size_t kHistoryValues = 20;
+constexpr std::size_t kEpisodeValues = 10;
+constexpr std::size_t kPairValues = kHistoryValues + kEpisodeValues;
+constexpr std::size_t kWallValues = kHistoryValues + 3 + kEpisodeValues;
+
+struct Values {
+    std::vector<double>& out;
+    void vec(const Vec3& v) { out.insert(out.end(), {v[0], v[1], v[2]}); }
+    void num(double x) { out.push_back(x); }
+};
+
+struct Reader {
+    const double* at;
+    Vec3 vec() {
+        const Vec3 v(at[0], at[1], at[2]);
+        at += 3;
+        return v;
+    }
+    double num() { return *at++; }
+};
+
+void put_history(Values& o, const ContactHistory& h) {
+    o.vec(h.tangential);
+    o.vec(h.normal);
+    o.num(h.fn_elastic);
+    o.num(h.fn_damping);
+    o.vec(h.ft);
+    o.vec(h.roll_1);
+    o.vec(h.roll_2);
+    o.num(h.energy_normal);
+    o.num(h.energy_tangential);
+    o.num(h.active ? 1.0 : 0.0);
+}
+
+void get_history(Reader& r, ContactHistory& h) {
+    h.tangential = r.vec();
+    h.normal = r.vec();
+    h.fn_elastic = r.num();
+    h.fn_damping = r.num();
+    h.ft = r.vec();
+    h.roll_1 = r.vec();
+    h.roll_2 = r.vec();
+    h.energy_normal = r.num();
+    h.energy_tangential = r.num();
+    h.active = r.num() != 0.0;
+}
+
+void put_episode(Values& o, const ContactEpisode& e) {
+    o.num(e.segment_start);
+    o.num(e.energy_normal);
+    o.num(e.energy_tangential);
+    o.num(e.energy_rolling);
+    o.vec(e.weighted_point);
+    o.num(e.weight);
+    o.num(static_cast<double>(e.impact_speed)); // a float, exact in a double
+    o.num(e.impact_pending ? 1.0 : 0.0);
+}
+
+void get_episode(Reader& r, ContactEpisode& e) {
+    e.segment_start = r.num();
+    e.energy_normal = r.num();
+    e.energy_tangential = r.num();
+    e.energy_rolling = r.num();
+    e.weighted_point = r.vec();
+    e.weight = r.num();
+    e.impact_speed = static_cast<float>(r.num());
+    e.impact_pending = r.num() != 0.0;
+}
+
+void put_pair_records(schema::Checkpoint& cp, const std::string& name,
+                      const std::vector<TrackedContact>& records) {
+    std::vector<double> values;
+    values.reserve(records.size() * kPairValues);
+    Values o{values};
+    for (const auto& c : records) {
+        put_history(o, c.history);
+        put_episode(o, c.episode);
+    }
+    cp.put<double>(name, values, kPairValues);
+}
+
+std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
+                                             const std::string& name) {
+    const auto values = cp.get<double>(name, kPairValues);
+    std::vector<TrackedContact> out(values.size() / kPairValues);
+    Reader r{values.data()};
+    for (auto& c : out) {
+        get_history(r, c.history);
+        get_episode(r, c.episode);
+    }
+    return out;
+}
+
+void put_wall_records(schema::Checkpoint& cp, const std::string& name,
+                      const std::vector<WallRecords>& walls) {
+    std::vector<double> values;
+    values.reserve(walls.size() * kWallCount * kWallValues);
+    Values o{values};
+    for (const auto& w : walls) {
+        for (const auto& c : w) {
+            put_history(o, c.history);
+            o.vec(c.history.torque_2);
+            put_episode(o, c.episode);
+        }
+    }
+    cp.put<double>(name, values, kWallCount * kWallValues);
+}
+
+std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp,
+                                          const std::string& name) {
+    const auto values = cp.get<double>(name, kWallCount * kWallValues);
+    std::vector<WallRecords> out(values.size() / (kWallCount * kWallValues));
+    Reader r{values.data()};
+    for (auto& w : out) {
+        for (auto& c : w) {
+            get_history(r, c.history);
+            c.history.torque_2 = r.vec();
+            get_episode(r, c.episode);
+        }
+    }
+    return out;
+}
+
+std::vector<std::uint64_t> to_u64(std::span<const std::size_t> v) {
+    return {v.begin(), v.end()};
+}
+
+} // namespace
+
+schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
+    sim.flush_events();
+    schema::Checkpoint cp;
+    cp.time = sim.m_time;
+    cp.step = sim.m_steps;
+    // The clock and the drum.
+    cp.put_value<double>("time", sim.m_time);
+    cp.put_value<double>("time_origin", sim.m_time_origin);
+    cp.put_value<double>("time_step", sim.m_dt);
+    cp.put_value<std::uint64_t>("steps", sim.m_steps);
+    cp.put_value<std::uint64_t>("steps_since_origin", sim.m_steps_since_origin);
+    cp.put_value<std::uint64_t>("frames_written", sim.m_frames_written);
+    cp.put_value<std::uint64_t>("sorts", sim.m_sorts);
+    cp.put_value<std::uint8_t>("forces_ready", sim.m_forces_ready ? 1 : 0);
+    cp.put_value<double>("drum_omega", sim.m_omega);
+    cp.put_value<double>("drum_omega_target", sim.m_omega_target);
+    cp.put_value<std::uint64_t>("sort_every_rebuilds", sim.m_options.sort_every_rebuilds);
+    cp.put_value<std::uint8_t>("balance_by_time", sim.m_options.balance_by_time ? 1 : 0);
+    // The particles, in storage order.
+    const ParticleState& p = sim.m_p;
+    put_vec3(cp, "particle_position", p.x);
+    put_vec3(cp, "particle_velocity", p.v);
+    put_vec3(cp, "particle_angular_velocity", p.w);
+    put_vec3(cp, "particle_force", p.f);
+    put_vec3(cp, "particle_torque", p.t);
+    cp.put<double>("particle_radius", p.radius);
+    cp.put<double>("particle_mass", p.mass);
+    cp.put<double>("particle_inv_mass", p.inv_mass);
+    cp.put<double>("particle_inv_inertia", p.inv_inertia);
+    cp.put<std::uint8_t>("particle_species", p.species);
+    cp.put<std::uint32_t>("particle_id", p.id);
+    // The neighbour list as built.
+    const NeighbourList& nl = sim.m_neighbours;
+    cp.put<std::uint32_t>("neighbour_pairs",
+                          std::span<const std::uint32_t>(
+                              reinterpret_cast<const std::uint32_t*>(nl.m_pairs.data()),
+                              2 * nl.m_pairs.size()),
+                          2);
+    put_vec3(cp, "neighbour_build_position", nl.m_x_at_build);
+    cp.put_value<std::uint64_t>("neighbour_builds", nl.m_builds);
+    cp.put_value<std::uint8_t>("neighbour_built", nl.m_built ? 1 : 0);
+    cp.put_value<std::uint8_t>("neighbour_pairs_sorted", nl.m_pairs_sorted ? 1 : 0);
+    cp.put_value<double>("neighbour_cell_size", nl.m_last_cell_size);
+    // The partition.
+    const Partition& part = sim.m_partition;
+    cp.put_value<std::uint64_t>("threads", static_cast<std::uint64_t>(part.m_threads));
+    cp.put<double>("partition_shares", part.m_shares);
+    cp.put_value<std::uint8_t>("partition_equal_shares", part.m_equal_shares ? 1 : 0);
+    cp.put<std::uint64_t>("partition_pairs", to_u64(part.m_pairs));
+    cp.put<std::uint64_t>("partition_particles", to_u64(part.m_particles));
+    std::vector<std::uint64_t> reach;
+    for (const auto& [a, b] : part.m_reach) {
+        reach.push_back(a);
+        reach.push_back(b);
+    }
+    cp.put<std::uint64_t>("partition_reach", reach, 2);
+    // The contacts.
+    const ContactStore& c = sim.m_contacts;
+    cp.put<std::int32_t>("contact_slot", c.slot);
+    cp.put_value<std::uint64_t>("contact_tables", c.tables.size());
+    for (std::size_t t = 0; t < c.tables.size(); ++t) {
+        put_pair_records(cp, fmt::format("contact_records_{}", t), c.tables[t].records);
+        cp.put<std::uint32_t>(fmt::format("contact_released_{}", t), c.tables[t].released);
+    }
+    put_wall_records(cp, "wall_records", c.walls);
+    cp.put<std::uint8_t>("wall_active", c.wall_active);
+    // The accounts.
+    const EnergyLedger& l = sim.m_ledger;
+    const std::array<double, 7> ledger{l.dissipated.normal, l.dissipated.tangential,
+                                       l.dissipated.rolling, l.drive_work,
+                                       l.residual,        l.elastic,
+                                       l.drum_torque};
+    cp.put<double>("ledger_sums", ledger, ledger.size());
+    cp.put_value<std::uint64_t>("event_count", sim.m_events.m_count);
+    cp.put_value<std::uint64_t>("event_closed_count", sim.m_events.m_closed);
+    cp.put_value<double>("event_energy", sim.m_events.m_energy);
+    cp.put_value<double>("guard_energy_limit", sim.m_guard.m_energy_limit);
+    return cp;
+}
+
+void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp, int threads) {
+    const std::size_t n = sim.m_p.size();
+    const double dt = cp.get_value<double>("time_step");
+    if (dt != sim.m_dt) {
+        throw SchemaMismatch(fmt::format("checkpoint array time_step: {} s where the scene gives "
+                                         "{} s",
+                                         dt, sim.m_dt));
+    }
+    // Read everything first: a checkpoint that does not fit changes nothing.
+    ParticleState p = sim.m_p;
+    p.x = get_vec3(cp, "particle_position", n);
+    p.v = get_vec3(cp, "particle_velocity", n);
+    p.w = get_vec3(cp, "particle_angular_velocity", n);
+    p.f = get_vec3(cp, "particle_force", n);
+    p.t = get_vec3(cp, "particle_torque", n);
+    p.radius = get_rows<double>(cp, "particle_radius", n);
+    p.mass = get_rows<double>(cp, "particle_mass", n);
+    p.inv_mass = get_rows<double>(cp, "particle_inv_mass", n);
+    p.inv_inertia = get_rows<double>(cp, "particle_inv_inertia", n);
+    p.species = get_rows<std::uint8_t>(cp, "particle_species", n);
+    p.id = get_rows<std::uint32_t>(cp, "particle_id", n);
+    const auto pair_values = cp.get<std::uint32_t>("neighbour_pairs", 2);
+    std::vector<PairIJ> pairs(pair_values.size() / 2);
+    std::memcpy(pairs.data(), pair_values.data(), pair_values.size() * sizeof(std::uint32_t));
+    const bool built = cp.get_value<std::uint8_t>("neighbour_built") != 0;
+    auto x_build = get_vec3(cp, "neighbour_build_position", built ? n : 0);
+    const auto saved_threads = static_cast<int>(cp.get_value<std::uint64_t>("threads"));
+    const auto tables = cp.get_value<std::uint64_t>("contact_tables");
+    if (saved_threads < 1 || tables != static_cast<std::uint64_t>(saved_threads)) {
+        throw SchemaMismatch(fmt::format("checkpoint: {} contact tables for {} threads", tables,
+                                         saved_threads));
+    }
+    std::vector<ContactTable> contact_tables(tables);
+    for (std::size_t t = 0; t < tables; ++t) {
+        contact_tables[t].records =
+            get_pair_records(cp, fmt::format("contact_records_{}", t));
+        contact_tables[t].released = cp.get<std::uint32_t>(fmt::format("contact_released_{}", t));
+    }
+    auto walls = get_wall_records(cp, "wall_records");
+    auto wall_active = get_rows<std::uint8_t>(cp, "wall_active", n);
+    if (walls.size() != n) {
+        throw SchemaMismatch(fmt::format("checkpoint array wall_records: {} rows where {} are "
+                                         "expected",
+                                         walls.size(), n));
+    }
+    auto slot = get_rows<std::int32_t>(cp, "contact_slot", pairs.size());
+    const auto ledger = cp.get<double>("ledger_sums", 7);
+    const auto reach = cp.get<std::uint64_t>("partition_reach", 2);
+    const auto part_pairs = cp.get<std::uint64_t>("partition_pairs");
+    const auto part_particles = cp.get<std::uint64_t>("partition_particles");
+    const auto shares = cp.get<double>("partition_shares");
+    if (ledger.size() != 7 || reach.size() != 2 * tables || shares.size() != tables) {
+        throw SchemaMismatch("checkpoint: ledger_sums, partition_reach or partition_shares "
+                             "of the wrong size");
+    }
+
+    sim.m_p = std::move(p);
+    NeighbourList& nl = sim.m_neighbours;
+    nl.set_threads(saved_threads);
+    nl.m_pairs = std::move(pairs);
+    nl.m_x_at_build = std::move(x_build);
+    nl.m_builds = cp.get_value<std::uint64_t>("neighbour_builds");
+    nl.m_built = built;
+    nl.m_pairs_sorted = cp.get_value<std::uint8_t>("neighbour_pairs_sorted") != 0;
+    nl.m_last_cell_size = cp.get_value<double>("neighbour_cell_size");
+    nl.m_previous.clear();
+    nl.m_previous_index.clear();
+
+    Partition& part = sim.m_partition;
+    part.m_threads = saved_threads;
+    part.m_shares = shares;
+    part.m_equal_shares = cp.get_value<std::uint8_t>("partition_equal_shares") != 0;
+    part.m_pairs.assign(part_pairs.begin(), part_pairs.end());
+    part.m_particles.assign(part_particles.begin(), part_particles.end());
+    part.m_reach.clear();
+    for (std::size_t t = 0; t < tables; ++t) {
+        part.m_reach.emplace_back(reach[2 * t], reach[2 * t + 1]);
+    }
+    sim.m_accounts.assign(tables, ForceAccount{});
+
+    ContactStore& c = sim.m_contacts;
+    c.slot = std::move(slot);
+    c.tables = std::move(contact_tables);
+    c.walls = std::move(walls);
+    c.wall_active = std::move(wall_active);
+
+    EnergyLedger& l = sim.m_ledger;
+    l.dissipated = {ledger[0], ledger[1], ledger[2]};
+    l.drive_work = ledger[3];
+    l.residual = ledger[4];
+    l.elastic = ledger[5];
+    l.drum_torque = ledger[6];
+    sim.m_events.m_count = cp.get_value<std::uint64_t>("event_count");
+    sim.m_events.m_closed = cp.get_value<std::uint64_t>("event_closed_count");
+    sim.m_events.m_energy = cp.get_value<double>("event_energy");
+    sim.m_guard.m_energy_limit = cp.get_value<double>("guard_energy_limit");
+
+    sim.m_time = cp.get_value<double>("time");
+    sim.m_time_origin = cp.get_value<double>("time_origin");
+    sim.m_steps = cp.get_value<std::uint64_t>("steps");
+    sim.m_steps_since_origin = cp.get_value<std::uint64_t>("steps_since_origin");
+    sim.m_frames_written = cp.get_value<std::uint64_t>("frames_written");
+    sim.m_sorts = cp.get_value<std::uint64_t>("sorts");
+    sim.m_forces_ready = cp.get_value<std::uint8_t>("forces_ready") != 0;
+    sim.m_omega = cp.get_value<double>("drum_omega");
+    sim.m_omega_target = cp.get_value<double>("drum_omega_target");
+    sim.m_options.sort_every_rebuilds =
+        static_cast<unsigned>(cp.get_value<std::uint64_t>("sort_every_rebuilds"));
+    if (threads > 0 && threads != saved_threads) {
+        sim.set_threads(threads);
+    }
+}
+
+void SimulationCheckpoint::restore_as_start(Simulation& sim, const schema::Checkpoint& cp,
+                                            int threads) {
+    const double dt = sim.m_dt; // a branch may run on another time step
+    schema::Checkpoint same_step = cp;
+    for (auto& a : same_step.arrays) {
+        if (a.name == "time_step") {
+            std::memcpy(a.bytes.data(), &dt, sizeof(dt));
+        }
+    }
+    const double omega = sim.m_omega_target; // the scene's speed
+    restore(sim, same_step, threads);
+    // As at the end of Simulation::settle().
+    sim.m_time = sim.m_time_origin = 0;
+    sim.m_steps_since_origin = 0;
+    sim.m_frames_written = 0;
+    sim.m_ledger.restart();
+    sim.m_contacts.restart_episodes(0.0);
+    auto* sink = sim.m_events.sink();
+    sim.m_events =
+        EventCollector(sim.m_options.event_batch_size, sim.m_scene.output.event_ids);
+    sim.m_events.set_sink(sink);
+    sim.set_drum_omega(omega);
+    sim.m_forces_ready = false;
+}
+
+void SimulationCheckpoint::add_particles(Simulation& sim, const schema::Checkpoint& cp) {
+    const auto species = cp.get<std::uint8_t>("particle_species");
+    const auto ids = get_rows<std::uint32_t>(cp, "particle_id", species.size());
+    std::vector<int> species_of_id(species.size(), -1);
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+        if (ids[k] >= species_of_id.size() || species_of_id[ids[k]] >= 0) {
+            throw SchemaMismatch("checkpoint array particle_id is not a permutation");
+        }
+        species_of_id[ids[k]] = species[k];
+    }
+    for (const int s : species_of_id) {
+        sim.add_particle(s, Vec3::Zero());
+    }
+}
+
+int SimulationCheckpoint::saved_threads(const schema::Checkpoint& cp) {
+    return static_cast<int>(cp.get_value<std::uint64_t>("threads"));
+}
+
+unsigned SimulationCheckpoint::saved_sort_every(const schema::Checkpoint& cp) {
+    return static_cast<unsigned>(cp.get_value<std::uint64_t>("sort_every_rebuilds"));
+}
+
+std::vector<std::size_t> SimulationCheckpoint::species_counts(const schema::Checkpoint& cp,
+                                                              std::size_t species) {
+    std::vector<std::size_t> counts(species, 0);
+    for (const std::uint8_t s : cp.get<std::uint8_t>("particle_species")) {
+        if (s >= counts.size()) {
+            counts.resize(s + 1, 0);
+        }
+        ++counts[s];
+    }
+    return counts;
+}
+
+} // namespace drumbeat::sim
