@@ -199,7 +199,7 @@ struct FileSink::Impl {
                 free_batches.push_back(std::move(item.batch));
             } else if (item.kind == Item::Kind::frame) {
                 free_frames.push_back(std::move(item.frame));
-            } else if (item.kind == Item::Kind::flush) {
+            } else if (item.kind == Item::Kind::flush || item.kind == Item::Kind::checkpoint) {
                 flush_done = std::max(flush_done, item.flush_ticket);
             }
         }
@@ -311,7 +311,8 @@ void FileSink::begin_run(const schema::RunMeta& meta) {
     s.thread = std::thread([&s] { s.run(); });
 }
 
-void FileSink::resume_run(const schema::Checkpoint& checkpoint, std::size_t particles) {
+void FileSink::resume_run(const schema::Checkpoint& checkpoint, std::size_t particles,
+                          const std::string& scene_json) {
     Impl& s = *m_impl;
     s.require(Impl::State::created, "resume_run");
     {
@@ -321,6 +322,9 @@ void FileSink::resume_run(const schema::Checkpoint& checkpoint, std::size_t part
         s.frame_times.resize(std::min<std::size_t>(s.frame_times.size(), checkpoint.frame_count));
     }
     s.writer.emplace(schema::RunFileWriter::resume(s.path, checkpoint, s.options.writer));
+    if (!scene_json.empty()) {
+        s.writer->set_scene_json(scene_json);
+    }
     s.particles = particles;
     s.state = Impl::State::running;
     s.thread = std::thread([&s] { s.run(); });
@@ -336,7 +340,13 @@ void FileSink::write_checkpoint(schema::Checkpoint checkpoint) {
         item.bytes += a.bytes.size();
     }
     item.checkpoint = std::move(checkpoint);
+    item.flush_ticket = ++s.flush_tickets;
     s.push(std::move(item));
+    {
+        std::unique_lock lock(s.mutex);
+        s.cv_space.wait(lock, [&] { return s.flush_done >= s.flush_tickets || s.failed.load(); });
+    }
+    s.throw_if_failed();
 }
 
 void FileSink::write_events(const schema::EventBatch& batch) {

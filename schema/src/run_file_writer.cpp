@@ -512,6 +512,14 @@ void RunFileWriter::set_meta_string(const std::string& name, const std::string& 
     h5_write_string_attribute(s.meta.get(), name.c_str(), value, s.where() + ", group /meta");
 }
 
+void RunFileWriter::set_scene_json(const std::string& scene_json) {
+    Impl& s = *m_impl;
+    s.require_open("set_scene_json");
+    const std::string w = s.where() + ", dataset /meta/scene";
+    h5_check(H5Ldelete(s.meta.get(), L::kScene, H5P_DEFAULT), "H5Ldelete", w);
+    h5_write_string(s.meta.get(), L::kScene, scene_json, w);
+}
+
 void RunFileWriter::set_meta_number(const std::string& name, double value) {
     Impl& s = *m_impl;
     s.require_open("set_meta_number");

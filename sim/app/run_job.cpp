@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <csignal>
 #include <cstdlib>
 #include <cstdio>
@@ -239,8 +240,17 @@ public:
 private:
     void schedule(double t) { m_next = (std::floor((t + 0.5 * m_dt) / m_interval) + 1) * m_interval; }
     void write(Simulation& sim) {
-        m_file->write_checkpoint(SimulationCheckpoint::capture(sim));
+        const auto start = std::chrono::steady_clock::now();
+        schema::Checkpoint cp = SimulationCheckpoint::capture(sim);
+        m_capture += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        m_bytes = 0;
+        for (const auto& a : cp.arrays) {
+            m_bytes += a.bytes.size();
+        }
+        m_file->write_checkpoint(std::move(cp));
         m_last_step = sim.steps();
+        m_last_time = sim.time();
+        ++m_written;
     }
 
     recorder::FileSink* m_file;
@@ -249,13 +259,31 @@ private:
     double m_next = 0;
     std::uint64_t m_last_step;
     std::optional<double> m_kill_at;
+
+public:
+    /// "checkpoints ..." for the summary (empty when none was written).
+    [[nodiscard]] std::string summary() const {
+        if (m_written == 0) {
+            return {};
+        }
+        return fmt::format("checkpoints {} written, the last at t = {:.6g} s ({:.3g} MiB of state, "
+                           "{:.3g} ms each to capture)\n",
+                           m_written, m_last_time, static_cast<double>(m_bytes) / (1 << 20),
+                           1e3 * m_capture / static_cast<double>(m_written));
+    }
+
+private:
+    std::uint64_t m_written = 0;
+    std::size_t m_bytes = 0;
+    double m_capture = 0;
+    double m_last_time = 0;
 };
 
 recorder::FileSinkOptions file_options(const RunOptions& options) {
     recorder::FileSinkOptions f;
     if (options.start == RunOptions::Start::branch) {
         f.meta_strings = {{"parent_run_id", options.source->meta.run_id},
-                          {"parent_path", options.source->path}};
+                          {"parent_path", std::filesystem::absolute(options.source->path).string()}};
         f.meta_numbers = {{"branch_time", options.source->checkpoint.time}};
     }
     return f;
@@ -342,7 +370,10 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     // The run starts after settling: a receiver's silence timeout then only covers the run.
     // (An unwritable --out was already refused by add_output_sinks.)
     if (options.start == Start::resume) {
-        file->resume_run(*saved, sim.size()); // drops what was written after the checkpoint
+        // Drops what was written after the checkpoint; /meta/scene names the duration now run.
+        const std::string scene_json = sim.run_meta().scene_json;
+        file->resume_run(*saved, sim.size(),
+                         scene_json != options.source->meta.scene_json ? scene_json : "");
     } else {
         schema::RunMeta meta = sim.run_meta();
         meta.run_id = new_run_id();
@@ -406,6 +437,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
     if (watch.first) {
         print_summary(sim, watch, wall, settled, sim.steps() - first_step, phases);
+    }
+    if (const std::string line = checkpoints.summary(); !line.empty()) {
+        fmt::print("{}", line);
     }
     if (!options.out.empty()) {
         fmt::print("run file   {}\n", options.out);

@@ -55,9 +55,9 @@ void same_value(const nlohmann::json& parent, const nlohmann::json& child, const
     const bool in_parent = parent.contains(p);
     const bool in_child = child.contains(p);
     if (in_parent != in_child || (in_parent && parent.at(p) != child.at(p))) {
-        throw ConfigError(pointer, fmt::format("{}: {} where the parent run {} has {}; it cannot "
+        throw ConfigError(pointer, fmt::format("{} where the parent run {} has {}; it cannot "
                                                "change in a run branched from a saved state",
-                                               pointer, in_child ? child.at(p).dump() : "none",
+                                               in_child ? child.at(p).dump() : "none",
                                                path, in_parent ? parent.at(p).dump() : "none"));
     }
 }
@@ -120,7 +120,7 @@ RunSource open_branch(const std::string& path, std::optional<double> at,
     }
     if (wanted != counts) {
         throw ConfigError("/composition",
-                          fmt::format("/composition: the scene fills {} particles where the "
+                          fmt::format("the scene fills {} particles where the "
                                       "parent run {} has {}; particle counts cannot change in a "
                                       "branch",
                                       fmt::join(wanted, "+"), path, fmt::join(counts, "+")));

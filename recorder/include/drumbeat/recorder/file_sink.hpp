@@ -88,10 +88,13 @@ public:
     void begin_run(const schema::RunMeta& meta) override;
     /// Instead of begin_run: continues the existing file from one of its checkpoints
     /// (schema::RunFileWriter::resume: everything written after it is dropped) and starts the
-    /// writer thread. `particles`: the run's particle count.
-    void resume_run(const schema::Checkpoint& checkpoint, std::size_t particles);
-    /// Queues a checkpoint (schema::RunFileWriter::write_checkpoint): the writer thread writes
-    /// it after everything queued before it, with the counts of that moment.
+    /// writer thread. `particles`: the run's particle count; `scene_json`, when not empty,
+    /// replaces /meta/scene (a resume to a longer duration).
+    void resume_run(const schema::Checkpoint& checkpoint, std::size_t particles,
+                    const std::string& scene_json = {});
+    /// Queues a checkpoint (schema::RunFileWriter::write_checkpoint) and waits until the writer
+    /// thread has written it, after everything queued before it, with the counts of that
+    /// moment: once this returns, a kill leaves a file that resumes from here or later.
     void write_checkpoint(schema::Checkpoint checkpoint);
     /// Validates (SchemaMismatch: EventBatch::validate, time before the previous batch, ids
     /// present in some batches and not others), then queues a copy. Empty batches are ignored.

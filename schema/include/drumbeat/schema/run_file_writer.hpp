@@ -107,6 +107,8 @@ public:
     /// Sets (or replaces) a string attribute of /meta (the parent of a branched run); it
     /// reaches the file with the next flush.
     void set_meta_string(const std::string& name, const std::string& value);
+    /// Replaces /meta/scene (a resumed run given a longer duration names the scene it now ran).
+    void set_scene_json(const std::string& scene_json);
     /// Sets (or replaces) a f8 attribute of /meta.
     void set_meta_number(const std::string& name, double value);
 

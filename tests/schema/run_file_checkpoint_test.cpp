@@ -1,0 +1,173 @@
+// Checkpoints in the run file (docs/HDF5_LAYOUT.md "Checkpoints"): the arrays read back as
+// written, the file keeps the latest two, and RunFileWriter::resume cuts the file back to a
+// checkpoint's counts so that appending the same rows again gives the file written straight
+// through (the reference: a second writer that was never interrupted).
+#include "drumbeat/schema/checkpoint.hpp"
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_reader.hpp"
+#include "drumbeat/schema/run_file_writer.hpp"
+#include "run_meta_builder.hpp"
+#include "test_paths.hpp"
+
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <vector>
+
+using namespace drumbeat::schema;
+
+namespace {
+
+RunMeta meta() {
+    return drumbeat::test::RunMetaBuilder()
+        .run_id("checkpoint")
+        .species({{"media", "media", "steel", 0.01, 7800.0}})
+        .particles({0, 0}, {0.005f, 0.005f})
+        .build();
+}
+
+RunFileWriterOptions small_chunks() {
+    RunFileWriterOptions o;
+    o.chunk_rows = 16; // partial chunks at every checkpoint
+    o.index_stride = 8;
+    o.compression = Compression::none;
+    return o;
+}
+
+EventBatch events(std::size_t first, std::size_t count) {
+    EventBatch b;
+    for (std::size_t k = first; k < first + count; ++k) {
+        CollisionEvent e{};
+        e.time = 1e-3 * static_cast<double>(k);
+        e.energy_normal = static_cast<float>(k);
+        e.kind = EventKind::closed;
+        b.events.push_back(e);
+    }
+    return b;
+}
+
+Frame frame(double t) {
+    Frame f;
+    f.time = t;
+    f.position = {static_cast<float>(t), 0, 0, 0, static_cast<float>(t), 0};
+    f.velocity = {1, 2, 3, 4, 5, 6};
+    return f;
+}
+
+LedgerRecord row(double t) {
+    LedgerRecord r{};
+    r.time = t;
+    r.kinetic = 2 * t;
+    return r;
+}
+
+Checkpoint state(double t) {
+    Checkpoint cp;
+    cp.time = t;
+    cp.step = static_cast<std::uint64_t>(1000 * t);
+    const std::vector<double> x{t, 1.5, -2.25, 3e-300, 4, 5};
+    cp.put<double>("x", x, 3);
+    cp.put_value<std::uint64_t>("n", 12345678901234ULL);
+    cp.put<std::int32_t>("slot", std::vector<std::int32_t>{-1, 7, -1});
+    cp.put<std::uint8_t>("empty", std::vector<std::uint8_t>{});
+    return cp;
+}
+
+/// Rows [0, 3) then the first half (events 0..40, frames 0..2) up to the checkpoint at t = 0.04.
+void first_half(RunFileWriter& w) {
+    w.append_events(events(0, 41));
+    for (int k = 0; k < 3; ++k) {
+        w.append_frame(frame(0.02 * k));
+        w.append_ledger(row(0.02 * k));
+    }
+}
+
+void second_half(RunFileWriter& w) {
+    w.append_events(events(41, 30));
+    w.append_frame(frame(0.06));
+    w.append_ledger(row(0.06));
+}
+
+} // namespace
+
+TEST_CASE("Checkpoints: arrays read back, the latest two are kept", "[unit]") {
+    const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-slots");
+    const auto path = dir / "run.h5";
+    {
+        auto w = RunFileWriter::create(path, meta(), small_chunks());
+        CHECK(read_checkpoints(path).empty());
+        for (int k = 1; k <= 3; ++k) {
+            w.append_events(events(static_cast<std::size_t>(10 * (k - 1)), 10));
+            Checkpoint cp = state(0.01 * k);
+            w.write_checkpoint(cp);
+            CHECK(cp.sequence == static_cast<std::uint64_t>(k));
+            CHECK(cp.event_count == static_cast<std::uint64_t>(10 * k));
+        }
+        w.close();
+    }
+    const auto all = read_checkpoints(path);
+    REQUIRE(all.size() == 2);
+    CHECK(all[0].sequence == 2);
+    CHECK(all[1].sequence == 3);
+    CHECK(all[1].time == 0.03);
+    CHECK(all[1].event_count == 30);
+    CHECK(all[0].event_count == 20);
+    const auto x = all[1].get<double>("x", 3);
+    CHECK(x == std::vector<double>{0.03, 1.5, -2.25, 3e-300, 4, 5});
+    CHECK(all[1].get_value<std::uint64_t>("n") == 12345678901234ULL);
+    CHECK(all[1].get<std::int32_t>("slot") == std::vector<std::int32_t>{-1, 7, -1});
+    CHECK(all[1].get<std::uint8_t>("empty").empty());
+    CHECK_THROWS_AS(all[1].get<double>("x", 2), drumbeat::SchemaMismatch);
+    CHECK_THROWS_AS(all[1].get<double>("missing"), drumbeat::SchemaMismatch);
+    CHECK(read_checkpoints(path, false).back().arrays.empty());
+}
+
+TEST_CASE("Checkpoints: resume cuts the file back and appends as if never stopped", "[unit]") {
+    const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-resume");
+    const auto straight = dir / "straight.h5";
+    const auto resumed = dir / "resumed.h5";
+    {
+        auto w = RunFileWriter::create(straight, meta(), small_chunks());
+        first_half(w);
+        second_half(w);
+        w.close();
+    }
+    {
+        auto w = RunFileWriter::create(resumed, meta(), small_chunks());
+        first_half(w);
+        Checkpoint cp = state(0.04);
+        w.write_checkpoint(cp);
+        // Written after the checkpoint, then lost to a "kill": other values, more rows.
+        w.append_events(events(100, 50));
+        w.append_frame(frame(0.5));
+        w.append_ledger(row(0.5));
+        w.set_stop_reason("killed");
+        w.flush();
+    } // destroyed without close: complete = 0
+    const auto cps = read_checkpoints(resumed);
+    REQUIRE(cps.size() == 1);
+    CHECK(cps[0].event_count == 41);
+    CHECK(cps[0].frame_count == 3);
+    CHECK(cps[0].ledger_count == 3);
+    {
+        auto w = RunFileWriter::resume(resumed, cps[0], small_chunks());
+        CHECK(w.event_count() == 41);
+        CHECK(w.frame_count() == 3);
+        CHECK(w.ledger_count() == 3);
+        CHECK_FALSE(RunFileReader::open(resumed).complete());
+        second_half(w);
+        w.close();
+    }
+    const auto a = RunFileReader::open(straight);
+    const auto b = RunFileReader::open(resumed);
+    CHECK(b.complete());
+    REQUIRE(b.event_count() == a.event_count());
+    EventBatch ea;
+    EventBatch eb;
+    a.read_events(0, a.event_count(), event_columns::all, ea);
+    b.read_events(0, b.event_count(), event_columns::all, eb);
+    CHECK(std::memcmp(ea.events.data(), eb.events.data(),
+                      ea.events.size() * sizeof(CollisionEvent)) == 0);
+    CHECK(b.frame_times() == a.frame_times());
+    CHECK(b.first_row_at_or_after(0.05) == a.first_row_at_or_after(0.05));
+    CHECK(b.end_time() == a.end_time());
+}

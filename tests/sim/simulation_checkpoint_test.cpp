@@ -1,0 +1,95 @@
+// SimulationCheckpoint (simulation_checkpoint.hpp): a state saved and restored into a new
+// Simulation goes on exactly as the one that saved it; the reference is the saving simulation
+// itself stepped on, compared bit for bit.
+#include "drumbeat/recorder/memory_sink.hpp"
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/simulation_checkpoint.hpp"
+#include "small_drum.hpp"
+
+#include <catch2/catch.hpp>
+#include <cstring>
+
+using namespace drumbeat;
+using namespace drumbeat::sim;
+
+namespace {
+
+bool same_bits(std::span<const Vec3> a, std::span<const Vec3> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+/// The small drum run for `seconds` of rotation on `threads` threads, sorting every 2 rebuilds
+/// (so that the storage order has changed by the time of the checkpoint).
+void start(Simulation& sim, const schema::Scene& scene, double seconds) {
+    test::fill_lattice(sim, scene);
+    sim.run(seconds);
+}
+
+SimulationOptions options(int threads) {
+    SimulationOptions o;
+    o.threads = threads;
+    o.sort_every_rebuilds = 2;
+    return o;
+}
+
+} // namespace
+
+TEST_CASE("SimulationCheckpoint: a restored simulation steps on bit for bit", "[unit]") {
+    const int threads = GENERATE(1, 2);
+    const auto scene = test::small_drum_scene();
+    Simulation a(scene, options(threads));
+    start(a, scene, 0.03);
+    REQUIRE(a.sorts() > 0);
+    REQUIRE(a.open_contacts() > 0);
+    const schema::Checkpoint cp = SimulationCheckpoint::capture(a);
+
+    Simulation b(scene, options(threads));
+    SimulationCheckpoint::add_particles(b, cp);
+    SimulationCheckpoint::restore(b, cp);
+    CHECK(b.time() == a.time());
+    CHECK(b.steps() == a.steps());
+    CHECK(same_bits(b.positions(), a.positions()));
+
+    recorder::MemorySink sink_a;
+    recorder::MemorySink sink_b;
+    a.set_sink(&sink_a);
+    b.set_sink(&sink_b);
+    a.run(0.03);
+    b.run(0.03);
+    CHECK(b.time() == a.time());
+    CHECK(same_bits(b.positions(), a.positions()));
+    CHECK(same_bits(b.velocities(), a.velocities()));
+    CHECK(same_bits(b.angular_velocities(), a.angular_velocities()));
+    CHECK(b.event_count() == a.event_count());
+    CHECK(b.drive_work() == a.drive_work());
+    CHECK(b.dissipation().total() == a.dissipation().total());
+    CHECK(b.neighbour_builds() == a.neighbour_builds());
+    REQUIRE(sink_a.events().size() > 0);
+    REQUIRE(sink_b.events().size() == sink_a.events().size());
+    CHECK(std::memcmp(sink_b.events().events.data(), sink_a.events().events.data(),
+                      sink_a.events().size() * sizeof(schema::CollisionEvent)) == 0);
+}
+
+TEST_CASE("SimulationCheckpoint: restore refuses a checkpoint of another particle count or step",
+          "[unit]") {
+    const auto scene = test::small_drum_scene();
+    Simulation a(scene, options(1));
+    start(a, scene, 0.005);
+    const schema::Checkpoint cp = SimulationCheckpoint::capture(a);
+
+    Simulation fewer(scene, options(1));
+    fewer.add_particle(0, Vec3(0, -0.04, 0.015));
+    CHECK_THROWS_AS(SimulationCheckpoint::restore(fewer, cp), SchemaMismatch);
+    CHECK(fewer.size() == 1);
+
+    auto other = scene;
+    other.time.step = 0.5 * a.time_step();
+    Simulation finer(other, options(1));
+    SimulationCheckpoint::add_particles(finer, cp);
+    CHECK_THROWS_AS(SimulationCheckpoint::restore(finer, cp), SchemaMismatch);
+    // A branch may change the step: the state is taken, the clock starts at 0.
+    SimulationCheckpoint::restore_as_start(finer, cp);
+    CHECK(finer.time() == 0.0);
+    CHECK(same_bits(finer.positions(), a.positions()));
+    CHECK(finer.drive_work() == 0.0);
+}
