@@ -247,7 +247,9 @@ private:
         for (const auto& a : cp.arrays) {
             m_bytes += a.bytes.size();
         }
-        m_file->write_checkpoint(std::move(cp));
+        const auto written = std::chrono::steady_clock::now();
+        m_file->write_checkpoint(std::move(cp)); // returns once it is in the file
+        m_write += std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
         m_last_step = sim.steps();
         m_last_time = sim.time();
         ++m_written;
@@ -266,16 +268,18 @@ public:
         if (m_written == 0) {
             return {};
         }
-        return fmt::format("checkpoints {} written, the last at t = {:.6g} s ({:.3g} MiB of state, "
-                           "{:.3g} ms each to capture)\n",
+        const double n = static_cast<double>(m_written);
+        return fmt::format("checkpoints {} written, the last at t = {:.6g} s ({:.3g} MiB of state; "
+                           "each {:.3g} ms to capture, {:.3g} ms to write)\n",
                            m_written, m_last_time, static_cast<double>(m_bytes) / (1 << 20),
-                           1e3 * m_capture / static_cast<double>(m_written));
+                           1e3 * m_capture / n, 1e3 * m_write / n);
     }
 
 private:
     std::uint64_t m_written = 0;
     std::size_t m_bytes = 0;
-    double m_capture = 0;
+    double m_capture = 0; ///< s, Σ
+    double m_write = 0;   ///< s, Σ (the wait for the writer thread, which flushes first)
     double m_last_time = 0;
 };
 

@@ -14,3 +14,11 @@ foreach(_part kill1 kill2 in_checkpoint stop branch bad)
   set_tests_properties(${_name} PROPERTIES LABELS "integration;sim" TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "checkpoint_resume [a-z0-9_]+: 0 bad")
 endforeach()
+
+# The MPI contract (checkpoint_mpi.sh): skipped until drumbeat-sim is an MPI build.
+add_test(NAME scripts:integration:checkpoint_mpi
+         COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/checkpoint_mpi.sh $<TARGET_FILE:drumbeat-sim>
+                 ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
+                 ${CMAKE_CURRENT_BINARY_DIR}/checkpoint_resume/mpi ${DRUMBEAT_PYTHON})
+set_tests_properties(scripts:integration:checkpoint_mpi PROPERTIES LABELS "integration;sim"
+                     TIMEOUT 300 SKIP_RETURN_CODE 77)
