@@ -119,7 +119,11 @@ void write_array(hid_t slot, const CheckpointArray& a, const std::string& where)
         const hsize_t dims[2] = {0, cols};
         const hsize_t max_dims[2] = {H5S_UNLIMITED, cols};
         const hsize_t row_bytes = cols * checkpoint_type_size(a.type);
-        const hsize_t chunk[2] = {std::max<hsize_t>(1, kChunkBytes / row_bytes), cols};
+        // At most 1 MiB a chunk, and no more rows than the array has (a one-value array is one
+        // 8-byte chunk): every chunk is allocated whole.
+        const hsize_t chunk_rows =
+            std::clamp<hsize_t>(rows, 1, std::max<hsize_t>(1, kChunkBytes / row_bytes));
+        const hsize_t chunk[2] = {chunk_rows, cols};
         const H5Handle space = H5Handle::space(H5Screate_simple(2, dims, max_dims), w);
         const H5Handle dcpl = H5Handle::plist(H5Pcreate(H5P_DATASET_CREATE), w);
         h5_check(H5Pset_chunk(dcpl.get(), 2, chunk), "H5Pset_chunk", w);
