@@ -47,8 +47,8 @@ bool Checkpoint::has(const std::string& name) const noexcept {
 }
 
 void Checkpoint::throw_not_scalar(const std::string& name, std::size_t size) {
-    throw SchemaMismatch(fmt::format("checkpoint array {} holds {} values where 1 is expected",
-                                     name, size));
+    throw SchemaMismatch(
+        fmt::format("checkpoint array {} holds {} values where 1 is expected", name, size));
 }
 
 } // namespace drumbeat::schema

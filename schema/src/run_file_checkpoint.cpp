@@ -13,14 +13,14 @@ namespace drumbeat::schema {
 namespace {
 
 constexpr const char* kGroup = "/checkpoint";
-constexpr const char* kCommitted = "committed";     ///< u8, sequence of the latest checkpoint
-constexpr const char* kFormat = "format_version";   ///< u4
+constexpr const char* kCommitted = "committed";   ///< u8, sequence of the latest checkpoint
+constexpr const char* kFormat = "format_version"; ///< u4
 constexpr std::uint32_t kFormatVersion = 1;
-constexpr const char* kSequence = "sequence";       ///< u8 of a slot; 0 while it is written
-constexpr const char* kTime = "time";               ///< f8, s
-constexpr const char* kStep = "step";               ///< u8
-constexpr const char* kEventCount = "event_count";  ///< u8
-constexpr const char* kFrameCount = "frame_count";  ///< u8
+constexpr const char* kSequence = "sequence";        ///< u8 of a slot; 0 while it is written
+constexpr const char* kTime = "time";                ///< f8, s
+constexpr const char* kStep = "step";                ///< u8
+constexpr const char* kEventCount = "event_count";   ///< u8
+constexpr const char* kFrameCount = "frame_count";   ///< u8
 constexpr const char* kLedgerCount = "ledger_count"; ///< u8
 constexpr hsize_t kChunkBytes = hsize_t{1} << 20;
 
@@ -106,10 +106,9 @@ void write_array(hid_t slot, const CheckpointArray& a, const std::string& where)
         const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
         const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
         hsize_t dims[2] = {0, 0};
-        const bool same = type_of_file(type.get()) == a.type &&
-                          H5Sget_simple_extent_ndims(space.get()) == 2 &&
-                          H5Sget_simple_extent_dims(space.get(), dims, nullptr) == 2 &&
-                          dims[1] == cols;
+        const bool same =
+            type_of_file(type.get()) == a.type && H5Sget_simple_extent_ndims(space.get()) == 2 &&
+            H5Sget_simple_extent_dims(space.get(), dims, nullptr) == 2 && dims[1] == cols;
         if (!same) {
             dataset.reset();
             h5_check(H5Ldelete(slot, a.name.c_str(), H5P_DEFAULT), "H5Ldelete", w);
@@ -162,9 +161,9 @@ CheckpointArray read_array(hid_t slot, const std::string& name, const std::strin
     CheckpointArray a{name, *t, dims[1], {}};
     a.bytes.resize(dims[0] * dims[1] * checkpoint_type_size(*t));
     if (!a.bytes.empty()) {
-        h5_check(H5Dread(dataset.get(), memory_type(*t), H5S_ALL, H5S_ALL, H5P_DEFAULT,
-                         a.bytes.data()),
-                 "H5Dread", w);
+        h5_check(
+            H5Dread(dataset.get(), memory_type(*t), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.bytes.data()),
+            "H5Dread", w);
     }
     return a;
 }
@@ -187,19 +186,19 @@ void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
         group = H5Handle::group(H5Gopen2(file, kGroup, H5P_DEFAULT), where);
         committed = h5_read_attribute<std::uint64_t>(group.get(), kCommitted, where);
     } else {
-        group = H5Handle::group(H5Gcreate2(file, kGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                                where);
+        group =
+            H5Handle::group(H5Gcreate2(file, kGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where);
         h5_write_attribute<std::uint32_t>(group.get(), kFormat, kFormatVersion, where);
         h5_write_attribute<std::uint64_t>(group.get(), kCommitted, 0, where);
     }
     cp.sequence = committed + 1;
     const char* name = slot_name(cp.sequence);
     const std::string w = slot_where(path, name);
-    H5Handle slot = h5_has_link(group.get(), name, w)
-                        ? H5Handle::group(H5Gopen2(group.get(), name, H5P_DEFAULT), w)
-                        : H5Handle::group(H5Gcreate2(group.get(), name, H5P_DEFAULT,
-                                                     H5P_DEFAULT, H5P_DEFAULT),
-                                          w);
+    H5Handle slot =
+        h5_has_link(group.get(), name, w)
+            ? H5Handle::group(H5Gopen2(group.get(), name, H5P_DEFAULT), w)
+            : H5Handle::group(H5Gcreate2(group.get(), name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                              w);
     // 1. The slot is invalid on disk before any of its data is overwritten.
     h5_write_attribute<std::uint64_t>(slot.get(), kSequence, 0, w);
     flush(file, path);
@@ -223,8 +222,7 @@ void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
     flush(file, path);
 }
 
-std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
-                                            bool with_arrays) {
+std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path, bool with_arrays) {
     const std::string where = fmt::format("file {}, group {}", path, kGroup);
     std::vector<Checkpoint> out;
     if (!h5_has_link(file, kGroup, where)) {
@@ -258,9 +256,9 @@ std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
         if (with_arrays) {
             std::vector<std::string> names;
             hsize_t index = 0;
-            h5_check(H5Literate(slot.get(), H5_INDEX_NAME, H5_ITER_INC, &index, collect_name,
-                                &names),
-                     "H5Literate", w);
+            h5_check(
+                H5Literate(slot.get(), H5_INDEX_NAME, H5_ITER_INC, &index, collect_name, &names),
+                "H5Literate", w);
             for (const auto& n : names) {
                 cp.arrays.push_back(read_array(slot.get(), n, w));
             }

@@ -19,8 +19,7 @@ void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path);
 
 /// The valid checkpoints of `file` (at most two), oldest first; empty when there are none.
 /// `with_arrays`: read the arrays too (else only the clock and the counts).
-std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
-                                            bool with_arrays);
+std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path, bool with_arrays);
 
 /// Test hook: DRUMBEAT_TEST_KILL_IN_CHECKPOINT=N makes the process SIGKILL itself in the middle
 /// of writing checkpoint number N (after half of its arrays, nothing committed).

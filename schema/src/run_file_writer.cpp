@@ -397,11 +397,10 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
         s.has_ids = h5_has_link(events.get(), L::kIds, s.where());
         s.options.chunk_rows = h5_read_attribute<std::uint64_t>(events.get(), L::kChunkRows,
                                                                 s.where() + ", group /events");
-        s.options.index_stride = h5_read_attribute<std::uint64_t>(
-            events.get(), L::kIndexStride, s.where() + ", group /events");
-        const H5Handle particles =
-            H5Handle::group(H5Gopen2(file.get(), L::kParticles, H5P_DEFAULT),
-                            s.where() + ", group /particles");
+        s.options.index_stride = h5_read_attribute<std::uint64_t>(events.get(), L::kIndexStride,
+                                                                  s.where() + ", group /events");
+        const H5Handle particles = H5Handle::group(H5Gopen2(file.get(), L::kParticles, H5P_DEFAULT),
+                                                   s.where() + ", group /particles");
         s.particles = h5_dataset_length(particles.get(), L::kParticleSpecies, s.where());
         s.compression = scene_compression(h5_read_string(meta.get(), L::kScene, s.where()));
     }
@@ -418,11 +417,12 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
         }
     };
     const std::uint64_t e = cp.event_count;
-    const std::vector<H5Column*> event_columns{
-        &s.time,           &s.position,       &s.pair,         &s.energy, &s.energy_normal,
-        &s.energy_tangential, &s.energy_rolling, &s.impact_speed, &s.kind,   &s.ids};
-    const std::vector<H5Column*> frame_columns{&s.frame_time, &s.frame_position,
-                                               &s.frame_velocity};
+    const std::vector<H5Column*> event_columns{&s.time,           &s.position,
+                                               &s.pair,           &s.energy,
+                                               &s.energy_normal,  &s.energy_tangential,
+                                               &s.energy_rolling, &s.impact_speed,
+                                               &s.kind,           &s.ids};
+    const std::vector<H5Column*> frame_columns{&s.frame_time, &s.frame_position, &s.frame_velocity};
     // Every check before the first change: a refused resume leaves the file as it was.
     for (H5Column* c : event_columns) {
         if (c->valid()) {

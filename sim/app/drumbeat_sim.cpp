@@ -122,8 +122,9 @@ int run(const Options& o) {
         source = drumbeat::sim::app::open_branch(o.from, o.at, scene);
         run.start = drumbeat::sim::app::RunOptions::Start::branch;
         run.source = &source;
-        fmt::print(stderr, "drumbeat-sim: the branch starts from the checkpoint at t = {:.6g} s "
-                           "of {}\n",
+        fmt::print(stderr,
+                   "drumbeat-sim: the branch starts from the checkpoint at t = {:.6g} s "
+                   "of {}\n",
                    source.checkpoint.time, o.from);
     }
     return drumbeat::sim::app::run_job(run, scene);

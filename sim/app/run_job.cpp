@@ -6,8 +6,8 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/sim/drum_filler.hpp"
-#include "drumbeat/sim/simulation_checkpoint.hpp"
 #include "drumbeat/sim/simulation.hpp"
+#include "drumbeat/sim/simulation_checkpoint.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "phase_rates.hpp"
 #include "run_sinks.hpp"
@@ -15,10 +15,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <csignal>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fmt/format.h>
 #include <optional>
 #include <random>
@@ -238,18 +238,22 @@ public:
     }
 
 private:
-    void schedule(double t) { m_next = (std::floor((t + 0.5 * m_dt) / m_interval) + 1) * m_interval; }
+    void schedule(double t) {
+        m_next = (std::floor((t + 0.5 * m_dt) / m_interval) + 1) * m_interval;
+    }
     void write(Simulation& sim) {
         const auto start = std::chrono::steady_clock::now();
         schema::Checkpoint cp = SimulationCheckpoint::capture(sim);
-        m_capture += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        m_capture +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         m_bytes = 0;
         for (const auto& a : cp.arrays) {
             m_bytes += a.bytes.size();
         }
         const auto written = std::chrono::steady_clock::now();
         m_file->write_checkpoint(std::move(cp)); // returns once it is in the file
-        m_write += std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
+        m_write +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
         m_last_step = sim.steps();
         m_last_time = sim.time();
         ++m_written;
@@ -286,8 +290,9 @@ private:
 recorder::FileSinkOptions file_options(const RunOptions& options) {
     recorder::FileSinkOptions f;
     if (options.start == RunOptions::Start::branch) {
-        f.meta_strings = {{"parent_run_id", options.source->meta.run_id},
-                          {"parent_path", std::filesystem::absolute(options.source->path).string()}};
+        f.meta_strings = {
+            {"parent_run_id", options.source->meta.run_id},
+            {"parent_path", std::filesystem::absolute(options.source->path).string()}};
         f.meta_numbers = {{"branch_time", options.source->checkpoint.time}};
     }
     return f;
@@ -303,9 +308,8 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     auto watch_owner = std::make_unique<RunWatch>();
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
-    recorder::FileSink* file =
-        add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop,
-                         file_options(options));
+    recorder::FileSink* file = add_output_sinks(
+        sinks, options.out, options.streams, options.allow_remote, &g_stop, file_options(options));
 
     SimulationOptions sim_options;
     sim_options.sort_every_rebuilds = options.sort_every;
@@ -384,8 +388,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         sinks.begin_run(meta);
     }
     sim.set_sink(&sinks);
-    CheckpointWatch checkpoints(file, scene.output.checkpoint_interval, sim.time_step(),
-                                sim.time(),
+    CheckpointWatch checkpoints(file, scene.output.checkpoint_interval, sim.time_step(), sim.time(),
                                 options.start == Start::resume ? saved->step : sim.steps());
 
     recorder::RunStatus status;

@@ -44,8 +44,8 @@ nlohmann::json parent_scene(const RunSource& source) {
     try {
         return nlohmann::json::parse(source.meta.scene_json);
     } catch (const std::exception& e) {
-        throw ConfigError("", fmt::format("{}: /meta/scene does not parse: {}", source.path,
-                                          e.what()));
+        throw ConfigError("",
+                          fmt::format("{}: /meta/scene does not parse: {}", source.path, e.what()));
     }
 }
 
@@ -57,8 +57,8 @@ void same_value(const nlohmann::json& parent, const nlohmann::json& child, const
     if (in_parent != in_child || (in_parent && parent.at(p) != child.at(p))) {
         throw ConfigError(pointer, fmt::format("{} where the parent run {} has {}; it cannot "
                                                "change in a run branched from a saved state",
-                                               in_child ? child.at(p).dump() : "none",
-                                               path, in_parent ? parent.at(p).dump() : "none"));
+                                               in_child ? child.at(p).dump() : "none", path,
+                                               in_parent ? parent.at(p).dump() : "none"));
     }
 }
 
@@ -104,8 +104,8 @@ RunSource open_branch(const std::string& path, std::optional<double> at,
                             "/drum/material", "/stiffness", "/gravity", "/particles"}) {
         same_value(parent, child, key, path);
     }
-    const auto counts = SimulationCheckpoint::species_counts(source.checkpoint,
-                                                             scene.species.size());
+    const auto counts =
+        SimulationCheckpoint::species_counts(source.checkpoint, scene.species.size());
     std::vector<std::size_t> wanted;
     if (!scene.particles.empty()) {
         wanted.assign(scene.species.size(), 0);

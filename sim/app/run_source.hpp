@@ -14,8 +14,8 @@
 namespace drumbeat::sim::app {
 
 struct RunSource {
-    std::string path;          ///< the run file
-    schema::RunMeta meta;      ///< its /meta
+    std::string path;              ///< the run file
+    schema::RunMeta meta;          ///< its /meta
     schema::Checkpoint checkpoint; ///< the state to start from
 };
 

@@ -26,12 +26,11 @@ void put_vec3(schema::Checkpoint& cp, const std::string& name, const std::vector
     cp.put<double>(name, d, 3);
 }
 
-std::vector<Vec3> get_vec3(const schema::Checkpoint& cp, const std::string& name,
-                           std::size_t n) {
+std::vector<Vec3> get_vec3(const schema::Checkpoint& cp, const std::string& name, std::size_t n) {
     const auto d = cp.get<double>(name, 3);
     if (d.size() != 3 * n) {
-        throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected",
-                                         name, d.size() / 3, n));
+        throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected", name,
+                                         d.size() / 3, n));
     }
     std::vector<Vec3> out(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -44,8 +43,8 @@ template <class T>
 std::vector<T> get_rows(const schema::Checkpoint& cp, const std::string& name, std::size_t n) {
     auto v = cp.get<T>(name);
     if (v.size() != n) {
-        throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected",
-                                         name, v.size(), n));
+        throw SchemaMismatch(
+            fmt::format("checkpoint array {}: {} rows where {} are expected", name, v.size(), n));
     }
     return v;
 }
@@ -161,8 +160,7 @@ void put_wall_records(schema::Checkpoint& cp, const std::string& name,
     cp.put<double>(name, values, kWallCount * kWallValues);
 }
 
-std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp,
-                                          const std::string& name) {
+std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp, const std::string& name) {
     const auto values = cp.get<double>(name, kWallCount * kWallValues);
     std::vector<WallRecords> out(values.size() / (kWallCount * kWallValues));
     Reader r{values.data()};
@@ -215,11 +213,11 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put<std::uint32_t>("particle_id", p.id);
     // The neighbour list as built.
     const NeighbourList& nl = sim.m_neighbours;
-    cp.put<std::uint32_t>("neighbour_pairs",
-                          std::span<const std::uint32_t>(
-                              reinterpret_cast<const std::uint32_t*>(nl.m_pairs.data()),
-                              2 * nl.m_pairs.size()),
-                          2);
+    cp.put<std::uint32_t>(
+        "neighbour_pairs",
+        std::span<const std::uint32_t>(reinterpret_cast<const std::uint32_t*>(nl.m_pairs.data()),
+                                       2 * nl.m_pairs.size()),
+        2);
     put_vec3(cp, "neighbour_build_position", nl.m_x_at_build);
     cp.put_value<std::uint64_t>("neighbour_builds", nl.m_builds);
     cp.put_value<std::uint8_t>("neighbour_built", nl.m_built ? 1 : 0);
@@ -250,9 +248,9 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put<std::uint8_t>("wall_active", c.wall_active);
     // The accounts.
     const EnergyLedger& l = sim.m_ledger;
-    const std::array<double, 7> ledger{l.dissipated.normal, l.dissipated.tangential,
+    const std::array<double, 7> ledger{l.dissipated.normal,  l.dissipated.tangential,
                                        l.dissipated.rolling, l.drive_work,
-                                       l.residual,        l.elastic,
+                                       l.residual,           l.elastic,
                                        l.drum_torque};
     cp.put<double>("ledger_sums", ledger, ledger.size());
     cp.put_value<std::uint64_t>("event_count", sim.m_events.m_count);
@@ -291,13 +289,12 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
     const auto saved_threads = static_cast<int>(cp.get_value<std::uint64_t>("threads"));
     const auto tables = cp.get_value<std::uint64_t>("contact_tables");
     if (saved_threads < 1 || tables != static_cast<std::uint64_t>(saved_threads)) {
-        throw SchemaMismatch(fmt::format("checkpoint: {} contact tables for {} threads", tables,
-                                         saved_threads));
+        throw SchemaMismatch(
+            fmt::format("checkpoint: {} contact tables for {} threads", tables, saved_threads));
     }
     std::vector<ContactTable> contact_tables(tables);
     for (std::size_t t = 0; t < tables; ++t) {
-        contact_tables[t].records =
-            get_pair_records(cp, fmt::format("contact_records_{}", t));
+        contact_tables[t].records = get_pair_records(cp, fmt::format("contact_records_{}", t));
         contact_tables[t].released = cp.get<std::uint32_t>(fmt::format("contact_released_{}", t));
     }
     auto walls = get_wall_records(cp, "wall_records");
@@ -393,8 +390,7 @@ void SimulationCheckpoint::restore_as_start(Simulation& sim, const schema::Check
     sim.m_ledger.restart();
     sim.m_contacts.restart_episodes(0.0);
     auto* sink = sim.m_events.sink();
-    sim.m_events =
-        EventCollector(sim.m_options.event_batch_size, sim.m_scene.output.event_ids);
+    sim.m_events = EventCollector(sim.m_options.event_batch_size, sim.m_scene.output.event_ids);
     sim.m_events.set_sink(sink);
     sim.set_drum_omega(omega);
     sim.m_forces_ready = false;

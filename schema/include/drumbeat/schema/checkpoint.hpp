@@ -54,9 +54,9 @@ struct CheckpointArray {
 };
 
 struct Checkpoint {
-    double time = 0;              ///< s, the run's clock
-    std::uint64_t step = 0;       ///< steps since the start (settling included)
-    std::uint64_t sequence = 0;   ///< 1, 2, … in the order written to the file
+    double time = 0;               ///< s, the run's clock
+    std::uint64_t step = 0;        ///< steps since the start (settling included)
+    std::uint64_t sequence = 0;    ///< 1, 2, … in the order written to the file
     std::uint64_t event_count = 0; ///< rows of /events when it was taken
     std::uint64_t frame_count = 0;
     std::uint64_t ledger_count = 0;
