@@ -1,6 +1,7 @@
 #include "run_job.hpp"
 
 #include "check_report.hpp"
+#include "checkpoint_watch.hpp"
 #include "drumbeat/recorder/fan_out_sink.hpp"
 #include "drumbeat/recorder/null_sink.hpp"
 #include "drumbeat/schema/error.hpp"
@@ -204,88 +205,6 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
     fmt::print("closure    {:.3g} J = {:.3g} % of {}\n", defect, 100.0 * std::abs(defect) / scale,
                std::abs(work) >= dissipated ? "the drive work" : "the dissipated energy");
 }
-
-/// Writes a checkpoint at the first frame at or after each multiple of output.checkpoint_interval
-/// and at a clean stop (none twice for one step). The schedule depends only on the simulated
-/// time, so a resumed run takes the checkpoints the run that was never stopped takes.
-class CheckpointWatch {
-public:
-    CheckpointWatch(recorder::FileSink* file, double interval, double dt, double time,
-                    std::uint64_t last_step)
-        : m_file(interval > 0.0 ? file : nullptr), m_interval(interval), m_dt(dt),
-          m_last_step(last_step) {
-        schedule(time);
-        if (const char* t = std::getenv("DRUMBEAT_TEST_KILL_AT_TIME"); t != nullptr && *t) {
-            m_kill_at = std::strtod(t, nullptr); // test hook: SIGKILL at the first frame there
-        }
-    }
-
-    /// At a frame (the collector was just flushed).
-    void at_frame(Simulation& sim) {
-        if (m_file != nullptr && sim.time() >= m_next - 0.5 * m_dt) {
-            write(sim);
-            schedule(sim.time());
-        }
-        if (m_kill_at && sim.time() >= *m_kill_at - 0.5 * m_dt) {
-            std::raise(SIGKILL);
-        }
-    }
-    /// At a clean stop (the end, or a signal).
-    void at_stop(Simulation& sim) {
-        if (m_file != nullptr && sim.steps() != m_last_step) {
-            write(sim);
-        }
-    }
-
-private:
-    void schedule(double t) {
-        m_next = (std::floor((t + 0.5 * m_dt) / m_interval) + 1) * m_interval;
-    }
-    void write(Simulation& sim) {
-        const auto start = std::chrono::steady_clock::now();
-        schema::Checkpoint cp = SimulationCheckpoint::capture(sim);
-        m_capture +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        m_bytes = 0;
-        for (const auto& a : cp.arrays) {
-            m_bytes += a.bytes.size();
-        }
-        const auto written = std::chrono::steady_clock::now();
-        m_file->write_checkpoint(std::move(cp)); // returns once it is in the file
-        m_write +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count();
-        m_last_step = sim.steps();
-        m_last_time = sim.time();
-        ++m_written;
-    }
-
-    recorder::FileSink* m_file;
-    double m_interval;
-    double m_dt;
-    double m_next = 0;
-    std::uint64_t m_last_step;
-    std::optional<double> m_kill_at;
-
-public:
-    /// "checkpoints ..." for the summary (empty when none was written).
-    [[nodiscard]] std::string summary() const {
-        if (m_written == 0) {
-            return {};
-        }
-        const double n = static_cast<double>(m_written);
-        return fmt::format("checkpoints {} written, the last at t = {:.6g} s ({:.3g} MiB of state; "
-                           "each {:.3g} ms to capture, {:.3g} ms to write)\n",
-                           m_written, m_last_time, static_cast<double>(m_bytes) / (1 << 20),
-                           1e3 * m_capture / n, 1e3 * m_write / n);
-    }
-
-private:
-    std::uint64_t m_written = 0;
-    std::size_t m_bytes = 0;
-    double m_capture = 0; ///< s, Σ
-    double m_write = 0;   ///< s, Σ (the wait for the writer thread, which flushes first)
-    double m_last_time = 0;
-};
 
 recorder::FileSinkOptions file_options(const RunOptions& options) {
     recorder::FileSinkOptions f;

@@ -1,5 +1,6 @@
 #include "drumbeat/sim/simulation_checkpoint.hpp"
 
+#include "checkpoint_records.hpp"
 #include "drumbeat/schema/error.hpp"
 
 #include <array>
@@ -13,8 +14,6 @@ namespace {
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 static_assert(sizeof(PairIJ) == 2 * sizeof(std::uint32_t));
-
-using WallRecords = std::array<TrackedWallContact, kWallCount>;
 
 void put_vec3(schema::Checkpoint& cp, const std::string& name, const std::vector<Vec3>& v) {
     std::vector<double> d(3 * v.size());
@@ -47,131 +46,6 @@ std::vector<T> get_rows(const schema::Checkpoint& cp, const std::string& name, s
             fmt::format("checkpoint array {}: {} rows where {} are expected", name, v.size(), n));
     }
     return v;
-}
-
-// A contact record as f8 values, field by field: the history (ξ, n̂, F_n elastic and damping,
-// F_t, the rolling torques, U_n, U_t, active), a wall's drum torque, then the episode
-// (segment start, its three energies, Σ|ΔE| x, Σ|ΔE|, impact speed, impact pending).
-constexpr std::size_t kHistoryValues = 20;
-constexpr std::size_t kEpisodeValues = 10;
-constexpr std::size_t kPairValues = kHistoryValues + kEpisodeValues;
-constexpr std::size_t kWallValues = kHistoryValues + 3 + kEpisodeValues;
-
-struct Values {
-    std::vector<double>& out;
-    void vec(const Vec3& v) { out.insert(out.end(), {v[0], v[1], v[2]}); }
-    void num(double x) { out.push_back(x); }
-};
-
-struct Reader {
-    const double* at;
-    Vec3 vec() {
-        const Vec3 v(at[0], at[1], at[2]);
-        at += 3;
-        return v;
-    }
-    double num() { return *at++; }
-};
-
-void put_history(Values& o, const ContactHistory& h) {
-    o.vec(h.tangential);
-    o.vec(h.normal);
-    o.num(h.fn_elastic);
-    o.num(h.fn_damping);
-    o.vec(h.ft);
-    o.vec(h.roll_1);
-    o.vec(h.roll_2);
-    o.num(h.energy_normal);
-    o.num(h.energy_tangential);
-    o.num(h.active ? 1.0 : 0.0);
-}
-
-void get_history(Reader& r, ContactHistory& h) {
-    h.tangential = r.vec();
-    h.normal = r.vec();
-    h.fn_elastic = r.num();
-    h.fn_damping = r.num();
-    h.ft = r.vec();
-    h.roll_1 = r.vec();
-    h.roll_2 = r.vec();
-    h.energy_normal = r.num();
-    h.energy_tangential = r.num();
-    h.active = r.num() != 0.0;
-}
-
-void put_episode(Values& o, const ContactEpisode& e) {
-    o.num(e.segment_start);
-    o.num(e.energy_normal);
-    o.num(e.energy_tangential);
-    o.num(e.energy_rolling);
-    o.vec(e.weighted_point);
-    o.num(e.weight);
-    o.num(static_cast<double>(e.impact_speed)); // a float, exact in a double
-    o.num(e.impact_pending ? 1.0 : 0.0);
-}
-
-void get_episode(Reader& r, ContactEpisode& e) {
-    e.segment_start = r.num();
-    e.energy_normal = r.num();
-    e.energy_tangential = r.num();
-    e.energy_rolling = r.num();
-    e.weighted_point = r.vec();
-    e.weight = r.num();
-    e.impact_speed = static_cast<float>(r.num());
-    e.impact_pending = r.num() != 0.0;
-}
-
-void put_pair_records(schema::Checkpoint& cp, const std::string& name,
-                      const std::vector<TrackedContact>& records) {
-    std::vector<double> values;
-    values.reserve(records.size() * kPairValues);
-    Values o{values};
-    for (const auto& c : records) {
-        put_history(o, c.history);
-        put_episode(o, c.episode);
-    }
-    cp.put<double>(name, values, kPairValues);
-}
-
-std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
-                                             const std::string& name) {
-    const auto values = cp.get<double>(name, kPairValues);
-    std::vector<TrackedContact> out(values.size() / kPairValues);
-    Reader r{values.data()};
-    for (auto& c : out) {
-        get_history(r, c.history);
-        get_episode(r, c.episode);
-    }
-    return out;
-}
-
-void put_wall_records(schema::Checkpoint& cp, const std::string& name,
-                      const std::vector<WallRecords>& walls) {
-    std::vector<double> values;
-    values.reserve(walls.size() * kWallCount * kWallValues);
-    Values o{values};
-    for (const auto& w : walls) {
-        for (const auto& c : w) {
-            put_history(o, c.history);
-            o.vec(c.history.torque_2);
-            put_episode(o, c.episode);
-        }
-    }
-    cp.put<double>(name, values, kWallCount * kWallValues);
-}
-
-std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp, const std::string& name) {
-    const auto values = cp.get<double>(name, kWallCount * kWallValues);
-    std::vector<WallRecords> out(values.size() / (kWallCount * kWallValues));
-    Reader r{values.data()};
-    for (auto& w : out) {
-        for (auto& c : w) {
-            get_history(r, c.history);
-            c.history.torque_2 = r.vec();
-            get_episode(r, c.episode);
-        }
-    }
-    return out;
 }
 
 std::vector<std::uint64_t> to_u64(std::span<const std::size_t> v) {

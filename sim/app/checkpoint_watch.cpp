@@ -1,0 +1,81 @@
+#include "checkpoint_watch.hpp"
+
+#include "drumbeat/sim/simulation_checkpoint.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <fmt/format.h>
+
+namespace drumbeat::sim::app {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+} // namespace
+
+CheckpointWatch::CheckpointWatch(recorder::FileSink* file, double interval, double dt, double time,
+                                 std::uint64_t last_step)
+    : m_file(interval > 0.0 ? file : nullptr), m_interval(interval), m_dt(dt),
+      m_last_step(last_step) {
+    if (m_file != nullptr) {
+        schedule(time);
+    }
+    if (const char* t = std::getenv("DRUMBEAT_TEST_KILL_AT_TIME"); t != nullptr && *t != '\0') {
+        m_kill_at = std::strtod(t, nullptr);
+    }
+}
+
+void CheckpointWatch::at_frame(Simulation& sim) {
+    if (m_file != nullptr && sim.time() >= m_next - 0.5 * m_dt) {
+        write(sim);
+        schedule(sim.time());
+    }
+    if (m_kill_at && sim.time() >= *m_kill_at - 0.5 * m_dt) {
+        std::raise(SIGKILL);
+    }
+}
+
+void CheckpointWatch::at_stop(Simulation& sim) {
+    if (m_file != nullptr && sim.steps() != m_last_step) {
+        write(sim);
+    }
+}
+
+// The next multiple of the interval after t (half a step of slack: t is a sum of steps).
+void CheckpointWatch::schedule(double t) {
+    m_next = (std::floor((t + 0.5 * m_dt) / m_interval) + 1) * m_interval;
+}
+
+void CheckpointWatch::write(Simulation& sim) {
+    auto start = std::chrono::steady_clock::now();
+    schema::Checkpoint cp = SimulationCheckpoint::capture(sim);
+    m_capture += seconds_since(start);
+    m_bytes = 0;
+    for (const auto& a : cp.arrays) {
+        m_bytes += a.bytes.size();
+    }
+    start = std::chrono::steady_clock::now();
+    m_file->write_checkpoint(std::move(cp)); // returns once it is in the file
+    m_write += seconds_since(start);
+    m_last_step = sim.steps();
+    m_last_time = sim.time();
+    ++m_written;
+}
+
+std::string CheckpointWatch::summary() const {
+    if (m_written == 0) {
+        return {};
+    }
+    const double n = static_cast<double>(m_written);
+    return fmt::format("checkpoints {} written, the last at t = {:.6g} s ({:.3g} MiB of state; "
+                       "each {:.3g} ms to capture, {:.3g} ms to write)\n",
+                       m_written, m_last_time, static_cast<double>(m_bytes) / (1 << 20),
+                       1e3 * m_capture / n, 1e3 * m_write / n);
+}
+
+} // namespace drumbeat::sim::app

@@ -1,0 +1,51 @@
+#pragma once
+/// @file checkpoint_watch.hpp
+/// When drumbeat-sim writes checkpoints (docs/HDF5_LAYOUT.md "Checkpoints"): at the first frame
+/// at or after each multiple of output.checkpoint_interval and at a clean stop (the end, or a
+/// signal; none twice for one step). The schedule depends only on the simulated time, so a
+/// resumed run takes the checkpoints the run that was never stopped takes. Each checkpoint is in
+/// the file when at_frame()/at_stop() returns.
+///
+/// Test hook: DRUMBEAT_TEST_KILL_AT_TIME=T makes the process SIGKILL itself at the first frame at
+/// or after T s (after that frame's checkpoint, if any).
+#include "drumbeat/recorder/file_sink.hpp"
+#include "drumbeat/sim/simulation.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace drumbeat::sim::app {
+
+class CheckpointWatch {
+public:
+    /// `file` null or `interval` <= 0: no checkpoints. `time`: the run's clock now; `last_step`:
+    /// the step of a checkpoint the state comes from (a resume), else the current step.
+    CheckpointWatch(recorder::FileSink* file, double interval, double dt, double time,
+                    std::uint64_t last_step);
+
+    /// At a frame (the collector was just flushed).
+    void at_frame(Simulation& sim);
+    /// At a clean stop.
+    void at_stop(Simulation& sim);
+    /// "checkpoints …" for the run summary (empty when none was written).
+    [[nodiscard]] std::string summary() const;
+
+private:
+    void schedule(double t);
+    void write(Simulation& sim);
+
+    recorder::FileSink* m_file;
+    double m_interval;
+    double m_dt;
+    double m_next = 0;
+    std::uint64_t m_last_step;
+    std::optional<double> m_kill_at;
+    std::uint64_t m_written = 0;
+    std::size_t m_bytes = 0; ///< of the last checkpoint's arrays
+    double m_capture = 0;    ///< s, Σ
+    double m_write = 0;      ///< s, Σ (the wait for the writer thread, which flushes first)
+    double m_last_time = 0;  ///< s
+};
+
+} // namespace drumbeat::sim::app

@@ -1,0 +1,25 @@
+#pragma once
+// The contact records of a checkpoint (simulation_checkpoint.hpp): each pair record as one row of
+// 30 f8 values, each particle's three wall records as one row of 99, field by field, so that a
+// checkpoint does not depend on the records' layout in memory.
+#include "drumbeat/schema/checkpoint.hpp"
+#include "drumbeat/sim/contact_store.hpp"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace drumbeat::sim {
+
+using WallRecords = std::array<TrackedWallContact, kWallCount>;
+
+void put_pair_records(schema::Checkpoint& cp, const std::string& name,
+                      const std::vector<TrackedContact>& records);
+[[nodiscard]] std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
+                                                           const std::string& name);
+void put_wall_records(schema::Checkpoint& cp, const std::string& name,
+                      const std::vector<WallRecords>& walls);
+[[nodiscard]] std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp,
+                                                        const std::string& name);
+
+} // namespace drumbeat::sim
