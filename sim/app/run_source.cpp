@@ -71,6 +71,11 @@ RunSource open_resume(const std::string& path, std::optional<double> duration,
     source.checkpoint = std::move(all.back());
     nlohmann::json doc = parent_scene(source);
     if (duration) {
+        if (*duration < source.checkpoint.time) {
+            throw ConfigError("", fmt::format("{}: --duration {} s ends before the checkpoint the "
+                                              "run resumes from (t = {:.6g} s)",
+                                              path, *duration, source.checkpoint.time));
+        }
         schema::SceneLoader::apply_override(doc, "time.duration", fmt::format("{}", *duration));
     }
     scene = schema::SceneLoader::parse(doc, path + " (/meta/scene)");

@@ -184,6 +184,8 @@ bad)
     [ "$(wc -l <busy.err)" -eq 1 ] || fail "resume of a file being written: $(cat busy.err)"
     echo "refused (held by another process): $(cat busy.err)"
     refused v2.h5 "--resume with a scene" "$sim" "$scene" --resume v2.h5
+    run short.h5 1 0.2 || fail "run"
+    refused short.h5 "--duration before the checkpoint" "$sim" --resume short.h5 --duration 0.1
     ;;
 esac
 echo "checkpoint_resume $part: $bad bad"
