@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
@@ -195,6 +196,13 @@ int main(int argc, char** argv) {
     }
     if (o.at && o.from.empty()) {
         return refuse("--at T needs --from RUN.h5");
+    }
+    if (!o.from.empty() && !o.out.empty()) {
+        std::error_code ec;
+        if (o.out == o.from || std::filesystem::equivalent(o.out, o.from, ec)) {
+            return refuse("--out names the --from run file: a branch is written to a new file "
+                          "(the parent is kept)");
+        }
     }
     if (app.count("--out") > 0 && o.out.empty()) {
         std::cerr << "drumbeat-sim: error: --out: empty file name; allowed: a path for the HDF5 "

@@ -153,6 +153,7 @@ PYEOF
     refused parent.h5 "fill changed" "$sim" "$scene" --from parent.h5 --set composition.fill_fraction=0.25 --out w.h5
     grep -q "/composition" refused.err || fail "the refusal does not name /composition"
     refused parent.h5 "no checkpoint before --at" "$sim" "$scene" --from parent.h5 --at 0.05 --out w.h5
+    refused parent.h5 "--out is the parent" "$sim" "$scene" --from parent.h5 --out parent.h5
     [ ! -e w.h5 ] || fail "a refused branch left w.h5"
     ;;
 bad)
