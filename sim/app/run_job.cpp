@@ -1,12 +1,14 @@
 #include "run_job.hpp"
 
 #include "check_report.hpp"
+#include "checkpoint_watch.hpp"
 #include "drumbeat/recorder/fan_out_sink.hpp"
 #include "drumbeat/recorder/null_sink.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/simulation.hpp"
+#include "drumbeat/sim/simulation_checkpoint.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "phase_rates.hpp"
 #include "rank_group.hpp"
@@ -14,8 +16,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fmt/format.h>
 #include <optional>
 #include <random>
@@ -202,6 +207,17 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
                std::abs(work) >= dissipated ? "the drive work" : "the dissipated energy");
 }
 
+recorder::FileSinkOptions file_options(const RunOptions& options) {
+    recorder::FileSinkOptions f;
+    if (options.start == RunOptions::Start::branch) {
+        f.meta_strings = {
+            {"parent_run_id", options.source->meta.run_id},
+            {"parent_path", std::filesystem::absolute(options.source->path).string()}};
+        f.meta_numbers = {{"branch_time", options.source->checkpoint.time}};
+    }
+    return f;
+}
+
 } // namespace
 
 int run_job(const RunOptions& options, const schema::Scene& scene) {
@@ -215,12 +231,24 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         }
         return 2;
     }
+    if (ranks.size() > 1 && options.start != RunOptions::Start::fill) {
+        if (root) {
+            fmt::print(stderr, "drumbeat-sim: error: --resume, --from: not available with more "
+                               "than one MPI rank yet; allowed: one process\n");
+        }
+        return 2;
+    }
+    using Start = RunOptions::Start;
+    const schema::Checkpoint* saved =
+        options.start == Start::fill ? nullptr : &options.source->checkpoint;
     recorder::FanOutSink sinks;
     auto watch_owner = std::make_unique<RunWatch>();
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
+    recorder::FileSink* file = nullptr;
     if (root) { // the run file is rank 0's (the others' output is funnelled to it)
-        add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop);
+        file = add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop,
+                                file_options(options));
     }
 
     SimulationOptions sim_options;
@@ -230,8 +258,19 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         sim_options.threads = 1; // one thread per rank unless --threads says otherwise
     }
     sim_options.balance_by_time = options.balance_by_time;
+    if (options.start == Start::resume) { // the same run: its own settings
+        sim_options.sort_every_rebuilds = SimulationCheckpoint::saved_sort_every(*saved);
+        sim_options.balance_by_time = saved->get_value<std::uint8_t>("balance_by_time") != 0;
+        if (!options.threads_given) {
+            sim_options.threads = SimulationCheckpoint::saved_threads(*saved);
+        }
+    }
     Simulation sim(scene, sim_options);
-    place_particles(sim, scene);
+    if (saved == nullptr) {
+        place_particles(sim, scene);
+    } else {
+        SimulationCheckpoint::add_particles(sim, *saved);
+    }
     for (const auto& w : sim.warnings()) {
         if (root) {
             fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
@@ -247,7 +286,23 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
 
     double settled = 0;
     PhaseRates phases;
-    if (scene.particles.empty() && scene.time.settle_time > 0) {
+    if (saved != nullptr) {
+        const int threads = sim.threads();
+        try {
+            if (options.start == Start::resume) {
+                SimulationCheckpoint::restore(sim, *saved, threads);
+            } else {
+                SimulationCheckpoint::restore_as_start(sim, *saved, threads);
+            }
+        } catch (const SchemaMismatch& e) {
+            throw ConfigError("", fmt::format("{}: its checkpoint does not fit this build or "
+                                              "scene: {}",
+                                              options.source->path, e.what()));
+        }
+        fmt::print(stderr, "drumbeat-sim: {} {} at t = {:.6g} s (checkpoint {}, step {})\n",
+                   options.start == Start::resume ? "resuming" : "branching from",
+                   options.source->path, saved->time, saved->sequence, saved->step);
+    } else if (scene.particles.empty() && scene.time.settle_time > 0) {
         if (root) {
             fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
                        scene.time.settle_time);
@@ -274,10 +329,23 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     }
     // The run starts after settling: a receiver's silence timeout then only covers the run.
     // (An unwritable --out was already refused by add_output_sinks.)
-    schema::RunMeta meta = sim.run_meta();
-    meta.run_id = new_run_id();
-    out.begin_run(meta);
+    if (options.start == Start::resume) {
+        // Drops what was written after the checkpoint; /meta/scene names the duration now run.
+        const std::string scene_json = sim.run_meta().scene_json;
+        file->resume_run(*saved, sim.size(),
+                         scene_json != options.source->meta.scene_json ? scene_json : "");
+    } else {
+        schema::RunMeta meta = sim.run_meta();
+        meta.run_id = new_run_id();
+        out.begin_run(meta);
+    }
     sim.set_sink(&out);
+    // Under MPI a rank holds only the contact records it evaluates: rank 0's checkpoint would
+    // not be the whole state, so none is written (docs/MPI.md, "Limits").
+    const double checkpoint_interval = ranks.size() > 1 ? 0.0 : scene.output.checkpoint_interval;
+    CheckpointWatch checkpoints(ranks.size() > 1 ? nullptr : file, checkpoint_interval,
+                                sim.time_step(), sim.time(),
+                                options.start == Start::resume ? saved->step : sim.steps());
 
     recorder::RunStatus status;
     ProgressLine progress(options.progress && root, sim.size());
@@ -287,12 +355,24 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     int code = 0;
     try {
         if (!stop.load()) {
-            sim.run(scene.time.duration, [&](const RunProgress& p) {
+            // A resumed run goes on to the scene's duration from the start of rotation.
+            const auto total =
+                static_cast<std::int64_t>(std::llround(scene.time.duration / sim.time_step()));
+            const auto done = static_cast<std::int64_t>(
+                std::llround(sim.time() / sim.time_step())); // steps since t = 0
+            const double duration =
+                options.start != Start::resume
+                    ? scene.time.duration
+                    : static_cast<double>(std::max<std::int64_t>(total - done, 0)) *
+                          sim.time_step();
+            sim.run(duration, [&](const RunProgress& p) {
                 progress.update(p, first_step);
                 phase_watch.update(p);
+                checkpoints.at_frame(sim);
             });
         }
         progress.finish();
+        checkpoints.at_stop(sim); // the end, or a stop by signal
     } catch (const StabilityError& e) {
         progress.finish();
         sim.flush_events();
@@ -329,6 +409,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     }
     if (!rank_report.empty() && root) {
         fmt::print("{}\n", rank_report);
+    }
+    if (const std::string line = checkpoints.summary(); !line.empty()) {
+        fmt::print("{}", line);
     }
     if (!options.out.empty() && root) {
         fmt::print("run file   {}\n", options.out);
