@@ -1,9 +1,11 @@
 #include "drumbeat/analyzer/file_source.hpp"
 
+#include "drumbeat/schema/error.hpp"
+
 #include <algorithm>
 #include <condition_variable>
-#include <deque>
 #include <exception>
+#include <fmt/format.h>
 #include <mutex>
 #include <thread>
 
@@ -84,74 +86,124 @@ FileSource::for_each_frame(const std::vector<TimeWindow>& windows,
 
 namespace {
 
-/// Hands column batches from one reading thread to one binning thread, in order, at most
-/// `depth` ahead; buffers are recycled (swapped), never copied.
-class BatchPipe {
-public:
-    explicit BatchPipe(std::size_t depth) : m_depth(depth) {}
+/// Rows [begin, end) of one batch.
+struct RowRange {
+    std::uint64_t begin;
+    std::uint64_t end;
+};
 
-    /// Reading thread: moves `batch`'s contents into the pipe (gets a recycled buffer back);
-    /// false once the binning side has stopped.
-    bool push(schema::EventColumnBatch& batch) {
-        std::unique_lock lock(m_mutex);
-        m_space.wait(lock, [&] { return m_full.size() < m_depth || m_stopped; });
-        if (m_stopped) {
-            return false;
+/// The batches of the spans: rows [first row at or after t0, first row at or after t1) of each,
+/// cut at multiples of `step` rows (whole chunks when step is a multiple of the chunk rows).
+std::vector<RowRange> batches_of(const schema::RunFileReader& reader,
+                                 const std::vector<TimeWindow>& spans, std::uint64_t step) {
+    std::vector<RowRange> out;
+    for (const auto& w : spans) {
+        const std::uint64_t begin = reader.first_row_at_or_after(w.t0);
+        const std::uint64_t end = std::max(begin, reader.first_row_at_or_after(w.t1));
+        for (std::uint64_t row = begin; row < end;) {
+            const std::uint64_t next = std::min(end, (row / step + 1) * step);
+            out.push_back({row, next});
+            row = next;
         }
-        schema::EventColumnBatch slot;
-        if (!m_free.empty()) {
-            slot = std::move(m_free.back());
-            m_free.pop_back();
-        }
-        std::swap(slot, batch);
-        m_full.push_back(std::move(slot));
-        m_ready.notify_one();
-        return true;
     }
-    /// Reading thread: no more batches (`error` set if reading failed).
-    void finish(std::exception_ptr error) {
-        const std::lock_guard lock(m_mutex);
-        m_done = true;
-        m_error = std::move(error);
-        m_ready.notify_one();
+    return out;
+}
+
+/// The first time of a batch must not precede the last of the batch before it when the two
+/// are consecutive rows (read_column_rows checks the order inside a batch).
+void check_follows(const schema::RunFileReader& reader, const RowRange& previous,
+                   double previous_last, const RowRange& range, double first) {
+    if (previous.end == range.begin && !(first >= previous_last)) {
+        throw SchemaMismatch(fmt::format(
+            "file {}: /events/time row {}: time {} s is before row {} ({} s); allowed: "
+            "non-decreasing times (the file is corrupt)",
+            reader.path().string(), range.begin, first, range.begin - 1, previous_last));
     }
-    /// Binning thread: the next batch into `out` (its old contents recycled); false at the end.
-    /// Rethrows the reading thread's error.
-    bool pop(schema::EventColumnBatch& out) {
-        std::unique_lock lock(m_mutex);
-        m_ready.wait(lock, [&] { return !m_full.empty() || m_done; });
-        if (m_full.empty()) {
-            if (m_error) {
-                std::rethrow_exception(m_error);
+}
+
+/// Batches read by `readers` threads at once (each decodes its own chunks), handed to one
+/// binning thread in row order, at most `depth` batches read ahead.
+class OrderedBatches {
+public:
+    OrderedBatches(const schema::RunFileReader& reader, std::vector<RowRange> ranges,
+                   std::size_t depth)
+        : m_reader(reader), m_ranges(std::move(ranges)), m_slots(depth) {}
+
+    /// One reading thread: claims the next batch, reads it into its slot, until the end.
+    void read_loop() {
+        schema::ColumnReadBuffers buffers;
+        for (;;) {
+            std::size_t k = 0;
+            {
+                std::unique_lock lock(m_mutex);
+                if (m_next >= m_ranges.size() || m_stopped) {
+                    return;
+                }
+                k = m_next++;
+                m_space.wait(lock, [&] { return k < m_consumed + m_slots.size() || m_stopped; });
+                if (m_stopped) {
+                    return;
+                }
             }
-            return false;
+            Slot& slot = m_slots[k % m_slots.size()];
+            try {
+                const RowRange& r = m_ranges[k];
+                m_reader.read_column_rows(r.begin, static_cast<std::size_t>(r.end - r.begin),
+                                          slot.batch, buffers);
+            } catch (...) {
+                slot.error = std::current_exception();
+            }
+            const std::lock_guard lock(m_mutex);
+            slot.ready = k + 1;
+            m_ready.notify_all();
         }
-        m_free.push_back(std::move(out));
-        out = std::move(m_full.front());
-        m_full.pop_front();
-        m_space.notify_one();
-        return true;
     }
-    /// Binning thread: stop the reader (after an error while binning).
+    /// The binning thread: calls bin(batch) for every batch in row order; rethrows a reading
+    /// error when its batch's turn comes.
+    template <class Bin>
+    void bin_all(Bin bin) {
+        double last = 0.0;
+        for (std::size_t k = 0; k < m_ranges.size(); ++k) {
+            Slot& slot = m_slots[k % m_slots.size()];
+            {
+                std::unique_lock lock(m_mutex);
+                m_ready.wait(lock, [&] { return slot.ready == k + 1; });
+            }
+            if (slot.error) {
+                std::rethrow_exception(slot.error);
+            }
+            if (k > 0) {
+                check_follows(m_reader, m_ranges[k - 1], last, m_ranges[k], slot.batch.time[0]);
+            }
+            last = slot.batch.time.back();
+            bin(slot.batch);
+            const std::lock_guard lock(m_mutex);
+            m_consumed = k + 1;
+            m_space.notify_all();
+        }
+    }
+    /// Stops the reading threads (after an error while binning).
     void stop() {
         const std::lock_guard lock(m_mutex);
         m_stopped = true;
-        m_space.notify_one();
+        m_space.notify_all();
     }
 
 private:
-    std::size_t m_depth;
+    struct Slot {
+        schema::EventColumnBatch batch;
+        std::exception_ptr error;
+        std::size_t ready = 0; ///< batch index + 1 once read into this slot
+    };
+    const schema::RunFileReader& m_reader;
+    std::vector<RowRange> m_ranges;
+    std::vector<Slot> m_slots;
     std::mutex m_mutex;
     std::condition_variable m_space, m_ready;
-    std::deque<schema::EventColumnBatch> m_full;
-    std::vector<schema::EventColumnBatch> m_free;
-    bool m_done = false;
+    std::size_t m_next = 0;
+    std::size_t m_consumed = 0;
     bool m_stopped = false;
-    std::exception_ptr m_error;
 };
-
-/// Thrown inside the reading thread's callback to end the read early.
-struct PipeStopped {};
 
 } // namespace
 
@@ -160,51 +212,56 @@ ReplayStats FileSource::replay(RegionAccumulator& accumulator, std::size_t batch
     if (threads == 0) {
         threads = std::max(1u, std::thread::hardware_concurrency());
     }
+    if (batch_rows == 0) {
+        throw ConfigError("", fmt::format("replay of {}: batch_rows must be at least 1",
+                                          m_reader.path().string()));
+    }
     ReplayStats stats;
     const auto& windows = accumulator.windows();
     const auto spans = merge(windows);
     stats.spans = spans.size();
     stats.frames_read =
         for_each_frame(windows, [&](const schema::Frame& frame) { accumulator.add(frame); });
+    const std::uint64_t chunk = std::max<std::uint64_t>(1, m_reader.chunk_rows());
+    const std::uint64_t step = batch_rows >= chunk ? batch_rows / chunk * chunk : batch_rows;
+    auto ranges = batches_of(m_reader, spans, step);
+    for (const auto& r : ranges) {
+        stats.events_read += r.end - r.begin;
+    }
     if (threads < 2) {
-        for (const auto& w : spans) {
-            stats.events_read += m_reader.for_each_column_batch(
-                w.t0, w.t1, batch_rows,
-                [&](const schema::EventColumnBatch& batch) { accumulator.add(batch); });
+        schema::ColumnReadBuffers buffers;
+        schema::EventColumnBatch batch;
+        double last = 0.0;
+        for (std::size_t k = 0; k < ranges.size(); ++k) {
+            m_reader.read_column_rows(ranges[k].begin,
+                                      static_cast<std::size_t>(ranges[k].end - ranges[k].begin),
+                                      batch, buffers);
+            if (k > 0) {
+                check_follows(m_reader, ranges[k - 1], last, ranges[k], batch.time[0]);
+            }
+            last = batch.time.back();
+            accumulator.add(batch);
         }
         return stats;
     }
     accumulator.set_threads(threads);
-    BatchPipe pipe(2);
-    std::thread reader([&] {
-        std::exception_ptr error;
-        try {
-            for (const auto& w : spans) {
-                m_reader.take_column_batches(w.t0, w.t1, batch_rows,
-                                             [&](schema::EventColumnBatch& batch) {
-                                                 if (!pipe.push(batch)) {
-                                                     throw PipeStopped{};
-                                                 }
-                                             });
-            }
-        } catch (const PipeStopped&) { // NOLINT(bugprone-empty-catch): the binning side stopped
-        } catch (...) {
-            error = std::current_exception();
-        }
-        pipe.finish(error);
-    });
+    OrderedBatches pipe(m_reader, std::move(ranges), 2 * static_cast<std::size_t>(threads));
+    std::vector<std::thread> readers;
+    for (unsigned t = 0; t < threads; ++t) {
+        readers.emplace_back([&] { pipe.read_loop(); });
+    }
     try {
-        schema::EventColumnBatch batch;
-        while (pipe.pop(batch)) {
-            accumulator.add(batch);
-            stats.events_read += batch.size();
-        }
+        pipe.bin_all([&](const schema::EventColumnBatch& batch) { accumulator.add(batch); });
     } catch (...) {
         pipe.stop();
-        reader.join();
+        for (auto& r : readers) {
+            r.join();
+        }
         throw;
     }
-    reader.join();
+    for (auto& r : readers) {
+        r.join();
+    }
     return stats;
 }
 

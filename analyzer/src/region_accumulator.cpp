@@ -69,11 +69,12 @@ void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
     }
     std::sort(m_cuts.begin(), m_cuts.end());
     m_cuts.erase(std::unique(m_cuts.begin(), m_cuts.end()), m_cuts.end());
+    select(batch);
     const std::size_t workers = std::min<std::size_t>(m_threads, m_grids.size());
     m_scratch.resize(std::max<std::size_t>(workers, 1));
     if (workers <= 1) {
         for (std::size_t g = 0; g < m_grids.size(); ++g) {
-            add_grid(g, batch, m_scratch[0]);
+            add_grid(g, m_scratch[0]);
         }
         return;
     }
@@ -82,49 +83,61 @@ void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
     for (std::size_t t = 1; t < workers; ++t) {
         pool.emplace_back([&, t] {
             for (std::size_t g = t; g < m_grids.size(); g += workers) {
-                add_grid(g, batch, m_scratch[t]);
+                add_grid(g, m_scratch[t]);
             }
         });
     }
     for (std::size_t g = 0; g < m_grids.size(); g += workers) {
-        add_grid(g, batch, m_scratch[0]);
+        add_grid(g, m_scratch[0]);
     }
     for (auto& th : pool) {
         th.join();
     }
 }
 
-void RegionAccumulator::add_grid(std::size_t g, const schema::EventColumnBatch& batch,
-                                 Scratch& scratch) {
+void RegionAccumulator::select(const schema::EventColumnBatch& batch) {
     const std::size_t n = batch.size();
-    scratch.cut_pos.resize(m_cuts.size());
-    scratch.energy.resize(n);
-    scratch.cell.resize(n);
+    m_sel_position.resize(3 * n);
+    m_sel_energy.resize(n);
+    m_cut_pos.resize(m_cuts.size());
+    // Branch-free compaction of the selected events between consecutive cuts, once for every
+    // grid: position and energy of selected event number `out`.
+    const float* position = batch.position.data();
+    const float* energy_in = batch.energy.data();
+    const std::uint8_t* pair = batch.pair.data();
+    float* positions = m_sel_position.data();
+    float* energies = m_sel_energy.data();
+    std::size_t out = 0;
+    m_cut_pos[0] = 0;
+    for (std::size_t s = 0; s + 1 < m_cuts.size(); ++s) {
+        for (std::size_t k = m_cuts[s]; k < m_cuts[s + 1]; ++k) {
+            positions[3 * out] = position[3 * k];
+            positions[3 * out + 1] = position[3 * k + 1];
+            positions[3 * out + 2] = position[3 * k + 2];
+            energies[out] = energy_in[k];
+            out += m_selected[pair[k]];
+        }
+        m_cut_pos[s + 1] = out;
+    }
+}
+
+void RegionAccumulator::add_grid(std::size_t g, Scratch& scratch) {
     const auto compact_at = [&](std::size_t index) {
-        return scratch.cut_pos[static_cast<std::size_t>(
+        return m_cut_pos[static_cast<std::size_t>(
             std::lower_bound(m_cuts.begin(), m_cuts.end(), index) - m_cuts.begin())];
     };
     const Grid& grid = m_grids[g];
     const std::int32_t outside = grid.cell_count();
-    // Branch-free compaction of the selected events between consecutive cuts: cell and
-    // energy of selected event number `out` (events outside the grid go to slot `outside`).
-    const float* position = batch.position.data();
-    const float* energy_in = batch.energy.data();
-    const std::uint8_t* pair = batch.pair.data();
+    const std::size_t selected = m_cut_pos.back();
+    scratch.cell.resize(selected);
     std::int32_t* cells = scratch.cell.data();
-    float* energies = scratch.energy.data();
-    std::size_t out = 0;
-    scratch.cut_pos[0] = 0;
-    for (std::size_t s = 0; s + 1 < m_cuts.size(); ++s) {
-        for (std::size_t k = m_cuts[s]; k < m_cuts[s + 1]; ++k) {
-            const float* x = position + 3 * k;
-            const std::int32_t c = grid.cell_of(x[0], x[1], x[2]);
-            cells[out] = c < 0 ? outside : c;
-            energies[out] = energy_in[k];
-            out += m_selected[pair[k]];
-        }
-        scratch.cut_pos[s + 1] = out;
+    const float* x = m_sel_position.data();
+    // The cell of every selected event (events outside the grid go to slot `outside`).
+    for (std::size_t k = 0; k < selected; ++k) {
+        const std::int32_t c = grid.cell_of(x[3 * k], x[3 * k + 1], x[3 * k + 2]);
+        cells[k] = c < 0 ? outside : c;
     }
+    const float* energies = m_sel_energy.data();
     for (std::size_t w = 0; w < m_windows.size(); ++w) {
         if (m_lo[w] >= m_hi[w]) {
             continue;

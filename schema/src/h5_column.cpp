@@ -168,4 +168,26 @@ void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) con
              m_where);
 }
 
+void H5Column::read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const {
+    if (count == 0) {
+        return;
+    }
+    if (row0 + count > m_rows) {
+        throw IoError(fmt::format("{}: rows [{}, {}) requested but the dataset holds {} rows",
+                                  m_where, row0, row0 + count, m_rows));
+    }
+    const H5Handle space = H5Handle::space(H5Dget_space(id()), m_where);
+    std::vector<hsize_t> start(m_shape.size() + 1, 0);
+    std::vector<hsize_t> extent{count};
+    extent.insert(extent.end(), m_shape.begin(), m_shape.end());
+    start[0] = row0;
+    h5_check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, extent.data(),
+                                 nullptr),
+             "H5Sselect_hyperslab", m_where);
+    const H5Handle mem_space = H5Handle::space(
+        H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr), m_where);
+    h5_check(H5Dread(id(), mem_type, mem_space.get(), space.get(), H5P_DEFAULT, data), "H5Dread",
+             m_where);
+}
+
 } // namespace drumbeat::schema

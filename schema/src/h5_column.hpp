@@ -52,6 +52,8 @@ public:
     void write(hsize_t row0, hsize_t count, hid_t mem_type, const void* data);
     /// Reads `count` rows at `row0` into `data`; throws IoError past the end.
     void read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
+    /// The same, safe to call from several threads at once (a dataspace of its own per call).
+    void read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
 
 private:
     /// The file dataspace of the current extent, reused by every read and write (its selection

@@ -3,6 +3,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/version.hpp"
 #include "event_row_checks.hpp"
+#include "h5_chunk_reader.hpp"
 #include "h5_column.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
@@ -38,6 +39,8 @@ struct RunFileReader::Impl {
         impact_speed, kind, ids;
     std::uint64_t count = 0;
     std::uint64_t stride = 1;
+    // Chunk-wise readers of the analysis columns (read_column_rows).
+    ChunkReader time_chunks, position_chunks, pair_chunks, energy_chunks;
     std::vector<double> index_time; // time of row index_row[j]
     std::vector<std::uint64_t> index_row;
 
@@ -107,6 +110,10 @@ struct RunFileReader::Impl {
             }
             count = std::min<std::uint64_t>(count, column->rows());
         }
+        time_chunks = ChunkReader(time, H5T_NATIVE_DOUBLE);
+        position_chunks = ChunkReader(position, H5T_NATIVE_FLOAT);
+        pair_chunks = ChunkReader(pair, H5T_NATIVE_UINT8);
+        energy_chunks = ChunkReader(energy, H5T_NATIVE_FLOAT);
         stride = h5_read_attribute<std::uint64_t>(e, L::kIndexStride, w);
         if (stride == 0) {
             throw SchemaMismatch(fmt::format("{}: index_stride is 0", w));
@@ -468,6 +475,25 @@ RunFileReader::take_column_batches(double t0, double t1, std::size_t batch_rows,
             s.checks.check_totals(batch.energy.data(), rows, row, L::kEnergy);
             callback(batch);
         });
+}
+
+void RunFileReader::read_column_rows(std::uint64_t row0, std::size_t count, EventColumnBatch& out,
+                                     ColumnReadBuffers& buffers) const {
+    h5_quiet_errors(); // per thread (HDF5 is built thread-safe)
+    const Impl& s = *m_impl;
+    if (row0 + count > s.count) {
+        throw IoError(fmt::format("file {}: event rows [{}, {}) requested but the run has {} rows",
+                                  s.path, row0, row0 + count, s.count));
+    }
+    out.resize(count);
+    s.time_chunks.read(row0, count, out.time.data(), buffers);
+    s.position_chunks.read(row0, count, out.position.data(), buffers);
+    s.pair_chunks.read(row0, count, out.pair.data(), buffers);
+    s.energy_chunks.read(row0, count, out.energy.data(), buffers);
+    EventRowChecks checks = s.checks; // its own copy: the shared one keeps state
+    checks.check_times(out.time.data(), count, row0);
+    s.checks.check_pairs(out.pair.data(), count, row0);
+    s.checks.check_totals(out.energy.data(), count, row0, L::kEnergy);
 }
 
 std::vector<double> RunFileReader::frame_times() const {

@@ -1,9 +1,11 @@
 // File replay (FileSource) against answers known by construction: the synthetic run of
 // file_test_runs.hpp, analysed through the same RegionAccumulator/compute_rrte code the CLI uses.
+#include "../recorder/synthetic_run.hpp"
 #include "drumbeat/analyzer/file_source.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/rrte.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_writer.hpp"
 #include "file_test_runs.hpp"
 #include "test_paths.hpp"
 
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <numeric>
 
 using namespace drumbeat;
 using namespace drumbeat::analyzer;
@@ -254,6 +257,62 @@ TEST_CASE("File replay on several threads gives the serial sums bit for bit", "[
             CHECK(std::memcmp(&parallel[k].outside_energy, &serial[k].outside_energy,
                               sizeof(double)) == 0);
             CHECK(parallel[k].selected_events == serial[k].selected_events);
+        }
+    }
+}
+
+TEST_CASE("File replay sums equal a per-event loop in file order bit for bit for any batch size",
+          "[integration]") {
+    // Reference: every event of a run with random energies (synthetic_run.hpp, scaled over 12
+    // decades) in file order,
+    // read as records, its cell from Grid::cell_of, added one by one. The replay compacts the
+    // selected events per batch and bins them grid by grid; each cell's sum (about 1000 events
+    // of a 4 x 4 grid) must still be the file-order sum, bit for bit, whatever the batch size
+    // (37 rows: not whole chunks; 256: the chunk; 2^20: one batch) and threads.
+    const auto path = test::fresh_temp_dir("file-source-order") / "random.h5";
+    {
+        schema::RunMeta meta = test::synthetic_meta(5, 40);
+        meta.drum_diameter = 0.2;
+        meta.drum_length = 0.05;
+        auto writer = schema::RunFileWriter::create(path, meta, {256, 64, {}});
+        for (std::uint64_t i = 0; i < 20000; i += 1000) {
+            // Energies over 12 decades: their double sums round, so the order of adding shows.
+            schema::EventBatch b = test::synthetic_batch(5, i, 1000, false, 40);
+            for (std::size_t k = 0; k < b.size(); ++k) {
+                const float scale = std::pow(10.0f, -static_cast<float>((i + k) % 12));
+                b.events[k].energy_normal *= scale;
+                b.events[k].energy_tangential *= scale;
+                b.events[k].energy_rolling *= scale;
+            }
+            writer.append_events(b);
+        }
+        writer.close(0.02);
+    }
+    const auto src = FileSource::open(path);
+    const TimeWindow window{0.001, 0.0095};
+    const PairSelection sel(src.meta().pairs, "all");
+    const ParticleGroups groups(src.meta());
+    const Grid grid(grid_n(4), 0.2, 0.05);
+    std::vector<double> energy(static_cast<std::size_t>(grid.cell_count()), 0.0);
+    std::vector<std::uint64_t> events(energy.size(), 0);
+    src.for_each_event_batch({window}, [&](const schema::EventBatch& b) {
+        for (const auto& e : b.events) {
+            const std::int32_t c = grid.cell_of(e.position[0], e.position[1], e.position[2]);
+            if (c >= 0) {
+                energy[static_cast<std::size_t>(c)] += static_cast<double>(e.energy());
+                ++events[static_cast<std::size_t>(c)];
+            }
+        }
+    });
+    REQUIRE(std::accumulate(events.begin(), events.end(), std::uint64_t{0}) > 10000);
+    for (const std::size_t rows : {std::size_t{37}, std::size_t{256}, std::size_t{1} << 20}) {
+        for (const unsigned threads : {1u, 2u}) {
+            INFO("batch rows " << rows << ", threads " << threads);
+            RegionAccumulator acc({grid}, {window}, sel, groups);
+            src.replay(acc, rows, threads);
+            const RegionTotals t = acc.totals(0, 0);
+            CHECK(t.events == events);
+            CHECK(std::memcmp(t.energy.data(), energy.data(), energy.size() * sizeof(double)) == 0);
         }
     }
 }

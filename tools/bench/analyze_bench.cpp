@@ -1,11 +1,12 @@
-// analyze_bench [EVENTS] [FILE] [REPEATS] [THREADS] [T1]: end-to-end throughput of
+// analyze_bench [EVENTS] [FILE] [REPEATS] [THREADS] [T1] [BATCH_ROWS]: end-to-end throughput of
 // `drumbeat-analyze rrte` (file replay through the time index + RegionAccumulator + compute_rrte)
 // on a synthetic run of EVENTS events (default 10,000,000) written to FILE (default
 // $TMPDIR/drumbeat-analyze-bench.h5, removed at the end; an existing FILE with EVENTS events is
 // reused). Prints the median over REPEATS (default 5) runs of wall and CPU events/s for: reading
 // the analysis columns as 40-byte records and as column batches (the replay path), one grid 20, and
 // three grids (10, 20, 37) in one pass, each serially and with THREADS threads (FileSource::replay;
-// default 0: every core), over the run's span or, with T1, over [start, T1). Runs from the page
+// default 0: every core), over the run's span or, with T1 (> 0), over [start, T1), in batches of
+// BATCH_ROWS rows (default FileSource::kDefaultBatchRows). Runs from the page
 // cache (the file was just written or read). With FILE a real run (EVENTS its event count), the
 // grids span its drum (/meta drum_diameter, drum_length).
 #include "drumbeat/analyzer/file_source.hpp"
@@ -117,6 +118,8 @@ void report(const char* what, std::uint64_t n, Timing t) {
                what, t.wall, t.cpu, n / t.wall * 1e-6, n / t.cpu * 1e-6);
 }
 
+std::size_t g_batch_rows = analyzer::FileSource::kDefaultBatchRows;
+
 void rrte_pass(const analyzer::FileSource& src, const std::vector<int>& ns, unsigned threads,
                analyzer::TimeWindow span) {
     std::vector<analyzer::Grid> grids;
@@ -130,7 +133,7 @@ void rrte_pass(const analyzer::FileSource& src, const std::vector<int>& ns, unsi
     const analyzer::PairSelection pairs(src.meta().pairs, "abrasive-media");
     const analyzer::ParticleGroups groups(src.meta());
     analyzer::RegionAccumulator acc(grids, {span}, pairs, groups);
-    src.replay(acc, analyzer::FileSource::kDefaultBatchRows, threads);
+    src.replay(acc, g_batch_rows, threads);
     double total = 0.0;
     for (std::size_t g = 0; g < grids.size(); ++g) {
         const auto r = analyzer::compute_rrte(acc.totals(g, 0), acc.grids()[g], pairs.names(),
@@ -162,8 +165,11 @@ int main(int argc, char** argv) {
                        static_cast<double>(events));
         const auto src = analyzer::FileSource::open(path);
         analyzer::TimeWindow span = src.span();
-        if (argc > 5) {
+        if (argc > 5 && std::stod(argv[5]) > 0.0) {
             span.t1 = std::stod(argv[5]);
+        }
+        if (argc > 6) {
+            g_batch_rows = std::max<std::size_t>(1, std::stoull(argv[6]));
         }
         const std::uint64_t rows = src.reader().first_row_at_or_after(span.t1) -
                                    src.reader().first_row_at_or_after(span.t0);

@@ -61,12 +61,14 @@ public:
     std::uint64_t for_each_frame(const std::vector<TimeWindow>& windows,
                                  const std::function<void(const schema::Frame&)>& callback) const;
 
-    /// Feeds the accumulator the events and frames of its windows. With `threads` >= 2 the
-    /// events are read (and decompressed) on a reading thread, up to two batches ahead, while
-    /// this thread bins them, and the accumulator bins its grids on up to `threads` threads
-    /// (RegionAccumulator::set_threads); 0 means every core. The accumulator sees the same
-    /// batches in the same order whatever `threads`, so the sums are bit for bit those of the
-    /// serial replay (threads = 1).
+    /// Feeds the accumulator the events and frames of its windows. The events are read in
+    /// batches of whole chunks (batch_rows rounded down to a multiple of the chunk rows). With
+    /// `threads` >= 2, `threads` reading threads read and decode batches at once (each its own
+    /// chunks, outside HDF5's lock: RunFileReader::read_column_rows), up to 2 * threads batches
+    /// ahead, while this thread bins them in row order, and the accumulator bins its grids on up
+    /// to `threads` threads (RegionAccumulator::set_threads); 0 means every core. The
+    /// accumulator sees the same events in the same order whatever `threads` and batch_rows, so
+    /// the sums are bit for bit those of the serial replay (threads = 1).
     ReplayStats replay(RegionAccumulator& accumulator, std::size_t batch_rows = kDefaultBatchRows,
                        unsigned threads = 1) const;
 

@@ -14,10 +14,11 @@
 ///
 /// Feeding: add(EventBatch) with events in time order inside the batch (the schema contract),
 /// add(Frame) once per frame. Replay and live sources call the same two functions, in any
-/// interleaving, so both give identical sums. Per batch, each grid computes the cell of every
-/// event in the union of the windows once and compacts the selected ones branch-free (a tight
-/// loop over the columns); each window then adds the cells of its own sub-range, found by
-/// binary search on time.
+/// interleaving, so both give identical sums. Per batch, the selected events in the union of the
+/// windows are compacted once, branch-free, for every grid (position and energy); each grid then
+/// computes the cell of every selected event, and each window adds the cells of its own
+/// sub-range, found by binary search on time. Every cell's sums are added in event order, so
+/// neither the batch boundaries nor the threads change a bit of them.
 #include "drumbeat/analyzer/grid.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/particle_groups.hpp"
@@ -93,18 +94,22 @@ private:
     std::uint64_t m_frames_seen = 0;
     /// Scratch of one grid's binning of one batch (one per thread).
     struct Scratch {
-        std::vector<float> energy;
         std::vector<std::int32_t> cell;
-        std::vector<std::size_t> cut_pos; ///< compacted position at each cut
     };
-    /// Bins grid g of `batch` (m_lo, m_hi, m_cuts set for it) with `scratch`.
-    void add_grid(std::size_t g, const schema::EventColumnBatch& batch, Scratch& scratch);
+    /// Compacts the selected events of `batch` between the cuts (m_lo, m_hi, m_cuts set for it)
+    /// into m_sel_position, m_sel_energy, m_cut_pos: shared by every grid.
+    void select(const schema::EventColumnBatch& batch);
+    /// Bins grid g of the selected events with `scratch`.
+    void add_grid(std::size_t g, Scratch& scratch);
 
     unsigned m_threads = 1;
     // Scratch of one batch (reused).
     schema::EventColumnBatch m_columns;
-    std::vector<Scratch> m_scratch;   ///< one per thread
-    std::vector<std::int32_t> m_cell; ///< frames
+    std::vector<float> m_sel_position;  ///< selected events, 3 per event
+    std::vector<float> m_sel_energy;    ///< selected events
+    std::vector<std::size_t> m_cut_pos; ///< compacted position at each cut
+    std::vector<Scratch> m_scratch;     ///< one per thread
+    std::vector<std::int32_t> m_cell;   ///< frames
     std::vector<std::size_t> m_lo;
     std::vector<std::size_t> m_hi;
     std::vector<std::size_t> m_cuts; ///< sorted window ends inside the batch

@@ -9,7 +9,7 @@
 ///
 /// A window [t0, t1) starts from the last index entry before t0 (at most K rows early) and stops
 /// at the first row with time >= t1: it never scans the whole file. Not thread-safe: one reader
-/// per thread (it reuses its read buffers).
+/// per thread (it reuses its read buffers), except read_column_rows.
 #include "drumbeat/schema/event_batch.hpp"
 #include "drumbeat/schema/event_column_batch.hpp"
 #include "drumbeat/schema/frame.hpp"
@@ -23,6 +23,12 @@
 #include <vector>
 
 namespace drumbeat::schema {
+
+/// Reusable buffers of RunFileReader::read_column_rows (one set per reading thread).
+struct ColumnReadBuffers {
+    std::vector<unsigned char> stored;  ///< one chunk as stored in the file
+    std::vector<unsigned char> decoded; ///< one decoded chunk (rows of part of a chunk)
+};
 
 /// Which event columns to read (a bitmask); columns not read are zero in the records.
 using ColumnSet = std::uint32_t;
@@ -96,6 +102,15 @@ public:
     /// that hands batches to another without copying them.
     std::uint64_t take_column_batches(double t0, double t1, std::size_t batch_rows,
                                       const std::function<void(EventColumnBatch&)>& callback) const;
+
+    /// Reads the analysis columns (time, position, pair, energy) of rows [row0, row0 + count)
+    /// into `out` (resized to count), checked as take_column_batches checks them, except that the
+    /// order of the first time against the rows before row0 is the caller's to check. Unlike the
+    /// rest of the reader, safe to call from several threads at once: columns stored raw or with
+    /// LZ4 alone are read chunk by chunk and decoded on the calling thread, outside HDF5's
+    /// library lock (other filters go through H5Dread, under it). Throws IoError past the end.
+    void read_column_rows(std::uint64_t row0, std::size_t count, EventColumnBatch& out,
+                          ColumnReadBuffers& buffers) const;
 
     [[nodiscard]] std::uint64_t frame_count() const noexcept;
     [[nodiscard]] std::vector<double> frame_times() const;
