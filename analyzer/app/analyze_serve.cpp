@@ -5,11 +5,16 @@
 #include "drumbeat/analyzer/query_service.hpp"
 
 #include <atomic>
+#include <cctype>
+#include <cmath>
 #include <csignal>
 #include <fmt/format.h>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 namespace drumbeat::analyzer::app {
 
@@ -29,20 +34,49 @@ struct ServeArgs {
     bool allow_remote = false;
     bool allow_shutdown = false;
     double cache_mib = 2048.0;
+    std::string cache_memory; ///< "8GiB" etc.; overrides cache_mib when given
     ServiceLimits limits;
 };
+
+/// Bytes of a size such as "8GiB", "512MiB", "2G" (binary units: K, M, G, T with or without
+/// "iB"; "B" or none: bytes); nullopt when it is not one.
+std::optional<double> parse_bytes(const std::string& text) {
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+        value = std::stod(text, &used);
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+    std::string unit = text.substr(used);
+    for (auto& c : unit) {
+        c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    }
+    static const std::vector<std::pair<std::string, double>> units = {
+        {"", 1.0},       {"B", 1.0},    {"K", 0x1p10},   {"KIB", 0x1p10}, {"M", 0x1p20},
+        {"MIB", 0x1p20}, {"G", 0x1p30}, {"GIB", 0x1p30}, {"T", 0x1p40},   {"TIB", 0x1p40}};
+    for (const auto& [name, scale] : units) {
+        if (unit == name && value > 0.0 && std::isfinite(value)) {
+            return value * scale;
+        }
+    }
+    return std::nullopt;
+}
 
 void run_serve(const ServeArgs& a) {
     QueryServiceOptions o;
     o.data_dir = a.data_dir;
     o.limits = a.limits;
     o.allow_shutdown = a.allow_shutdown;
-    o.cache_bytes = static_cast<std::size_t>(a.cache_mib * 1024.0 * 1024.0);
+    const double cache_bytes =
+        a.cache_memory.empty() ? a.cache_mib * 1024.0 * 1024.0 : *parse_bytes(a.cache_memory);
+    o.cache_bytes = static_cast<std::size_t>(cache_bytes);
     QueryService service(o);
     QueryServer server(service, {a.bind, a.allow_remote, std::chrono::milliseconds(100)});
     std::cerr << fmt::format("drumbeat-analyze serve: {} on {} (cache {} MiB{})\n",
                              service.data_directory().root().string(), server.endpoint(),
-                             a.cache_mib, a.allow_shutdown ? ", shutdown allowed" : "");
+                             cache_bytes / (1024.0 * 1024.0),
+                             a.allow_shutdown ? ", shutdown allowed" : "");
     g_server = &server;
     const auto previous_int = std::signal(SIGINT, on_serve_signal);
     const auto previous_term = std::signal(SIGTERM, on_serve_signal);
@@ -68,6 +102,17 @@ void add_serve_command(CLI::App& app) {
     sub->add_flag("--allow-shutdown", a->allow_shutdown, "accept {\"op\": \"shutdown\"}");
     sub->add_option("--cache-mib", a->cache_mib, "memory for loaded runs, MiB (default 2048)")
         ->check(CLI::PositiveNumber);
+    sub->add_option("--cache-memory", a->cache_memory,
+                    "memory for loaded runs with a unit, e.g. 8GiB, 512MiB (binary units K, M, G, "
+                    "T; overrides --cache-mib); a run that does not fit is refused (too_large)")
+        ->check(CLI::Validator(
+            [](const std::string& v) {
+                return parse_bytes(v) ? std::string()
+                                      : "--cache-memory " + v +
+                                            ": allowed: a positive size such as 8GiB, 512MiB, "
+                                            "2G or 1000000 (bytes)";
+            },
+            "SIZE"));
     // Each limit is a positive count (a negative or zero one would refuse every request or,
     // read as unsigned, none).
     sub->add_option("--max-request-bytes", a->limits.max_request_bytes,

@@ -1,9 +1,11 @@
 #include "drumbeat/analyzer/cached_run.hpp"
 
 #include "drumbeat/analyzer/file_source.hpp"
-#include "drumbeat/schema/event_batch.hpp"
+#include "drumbeat/schema/error.hpp"
 
 #include <algorithm>
+#include <fmt/format.h>
+#include <thread>
 
 namespace drumbeat::analyzer {
 
@@ -21,17 +23,27 @@ CachedRun CachedRun::load(const std::filesystem::path& path) {
     run.m_position.reserve(3 * n);
     run.m_pair.reserve(n);
     run.m_energy.reserve(n);
-    schema::EventBatch batch;
-    constexpr std::size_t kChunk = 1u << 20;
-    for (std::uint64_t row = 0; row < n; row += kChunk) {
-        const auto count = static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, n - row));
-        reader.read_events(row, count, schema::event_columns::analysis, batch);
-        for (const auto& e : batch.events) {
-            run.m_time.push_back(e.time);
-            run.m_position.insert(run.m_position.end(), e.position, e.position + 3);
-            run.m_pair.push_back(e.pair);
-            run.m_energy.push_back(e.energy());
+    run.m_time.resize(n);
+    run.m_position.resize(3 * n);
+    run.m_pair.resize(n);
+    run.m_energy.resize(n);
+    // Whole chunks read straight into the columns, checked as the file replay checks them.
+    schema::ColumnReadBuffers buffers;
+    schema::EventColumnBatch batch;
+    constexpr std::size_t kRows = FileSource::kDefaultBatchRows;
+    for (std::uint64_t row = 0; row < n; row += kRows) {
+        const auto count = static_cast<std::size_t>(std::min<std::uint64_t>(kRows, n - row));
+        reader.read_column_rows(row, count, batch, buffers);
+        if (row > 0 && !(batch.time[0] >= run.m_time[row - 1])) {
+            throw SchemaMismatch(fmt::format(
+                "file {}: /events/time row {}: time {} s is before row {} ({} s); allowed: "
+                "non-decreasing times (the file is corrupt)",
+                path.string(), row, batch.time[0], row - 1, run.m_time[row - 1]));
         }
+        std::copy(batch.time.begin(), batch.time.end(), run.m_time.begin() + row);
+        std::copy(batch.position.begin(), batch.position.end(), run.m_position.begin() + 3 * row);
+        std::copy(batch.pair.begin(), batch.pair.end(), run.m_pair.begin() + row);
+        std::copy(batch.energy.begin(), batch.energy.end(), run.m_energy.begin() + row);
     }
     const std::uint64_t frames = reader.frame_count();
     run.m_frames.reserve(frames);
@@ -39,6 +51,17 @@ CachedRun CachedRun::load(const std::filesystem::path& path) {
         run.m_frames.push_back(reader.read_frame(k));
     }
     return run;
+}
+
+std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {
+    const auto reader = schema::RunFileReader::open(path);
+    const schema::RunMeta& meta = reader.meta();
+    const std::size_t particles = meta.particles.size();
+    return static_cast<std::size_t>(reader.event_count()) *
+               (sizeof(double) + 3 * sizeof(float) + 1 + sizeof(float)) +
+           static_cast<std::size_t>(reader.frame_count()) *
+               (sizeof(schema::Frame) + 6 * particles * sizeof(float)) +
+           meta.scene_json.size() + particles * (1 + sizeof(float)) + sizeof(CachedRun);
 }
 
 std::size_t CachedRun::bytes() const noexcept {
@@ -63,10 +86,14 @@ std::vector<std::size_t> CachedRun::frames_in(const std::vector<TimeWindow>& win
     return out;
 }
 
-std::uint64_t CachedRun::replay(RegionAccumulator& accumulator, std::size_t batch_rows) const {
+std::uint64_t CachedRun::replay(RegionAccumulator& accumulator, std::size_t batch_rows,
+                                unsigned threads) const {
+    if (threads == 0) {
+        threads = std::max(1u, std::thread::hardware_concurrency());
+    }
+    accumulator.set_threads(threads);
+    batch_rows = std::max<std::size_t>(batch_rows, 1);
     std::uint64_t delivered = 0;
-    schema::EventBatch batch;
-    batch.events.reserve(batch_rows);
     for (const TimeWindow& span : FileSource::merge(accumulator.windows())) {
         const auto lo = static_cast<std::size_t>(
             std::lower_bound(m_time.begin(), m_time.end(), span.t0) - m_time.begin());
@@ -76,18 +103,8 @@ std::uint64_t CachedRun::replay(RegionAccumulator& accumulator, std::size_t batc
             m_time.begin());
         for (std::size_t r0 = lo; r0 < hi; r0 += batch_rows) {
             const std::size_t r1 = std::min(hi, r0 + batch_rows);
-            batch.events.resize(r1 - r0);
-            for (std::size_t r = r0; r < r1; ++r) {
-                schema::CollisionEvent& e = batch.events[r - r0];
-                e = schema::CollisionEvent{};
-                e.time = m_time[r];
-                e.position[0] = m_position[3 * r];
-                e.position[1] = m_position[3 * r + 1];
-                e.position[2] = m_position[3 * r + 2];
-                e.pair = m_pair[r];
-                e.energy_normal = m_energy[r]; // energy() == the stored total exactly
-            }
-            accumulator.add(batch);
+            accumulator.add(EventColumnView{&m_time[r0], &m_position[3 * r0], &m_pair[r0],
+                                            &m_energy[r0], r1 - r0});
             delivered += r1 - r0;
         }
     }

@@ -157,6 +157,8 @@ std::shared_ptr<const CachedRun> QueryService::load(const std::string& name, boo
     const auto path = m_data.resolve(name);
     try {
         return m_cache.get(path, hit);
+    } catch (const ServiceError&) {
+        throw; // too_large: the run does not fit the cache
     } catch (const Error& e) {
         throw ServiceError(ServiceErrorCode::bad_run,
                            fmt::format("run '{}' cannot be read: {}", name, e.what()));

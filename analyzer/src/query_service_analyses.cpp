@@ -1,5 +1,6 @@
 // QueryService: the analysis ops (rrte, si) on cached runs.
 #include "drumbeat/analyzer/analysis_request.hpp"
+#include "drumbeat/analyzer/file_source.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 #include "drumbeat/analyzer/particle_groups.hpp"
 #include "drumbeat/analyzer/query_service.hpp"
@@ -82,7 +83,8 @@ json QueryService::op_rrte(const json& request) {
         }
     }
     RegionAccumulator acc(grids, windows, selection, std::move(particles));
-    const std::uint64_t delivered = run->replay(acc);
+    // Grids binned on every core (one thread per grid); the sums are the same for any threads.
+    const std::uint64_t delivered = run->replay(acc, FileSource::kDefaultBatchRows, 0);
     std::vector<RrteResult> results;
     for (std::size_t g = 0; g < grids.size(); ++g) {
         for (std::size_t w = 0; w < windows.size(); ++w) {

@@ -42,8 +42,13 @@ void RegionAccumulator::add(const schema::EventBatch& batch) {
 }
 
 void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
-    const std::vector<double>& time = batch.time;
-    const std::size_t n = batch.size();
+    add(EventColumnView{batch.time.data(), batch.position.data(), batch.pair.data(),
+                        batch.energy.data(), batch.size()});
+}
+
+void RegionAccumulator::add(const EventColumnView& rows) {
+    const double* time = rows.time;
+    const std::size_t n = rows.size;
     m_events_seen += n;
     if (n == 0) {
         return;
@@ -53,12 +58,10 @@ void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
     m_hi.resize(m_windows.size());
     m_cuts.clear();
     for (std::size_t w = 0; w < m_windows.size(); ++w) {
-        m_lo[w] = static_cast<std::size_t>(
-            std::lower_bound(time.begin(), time.end(), m_windows[w].t0) - time.begin());
+        m_lo[w] =
+            static_cast<std::size_t>(std::lower_bound(time, time + n, m_windows[w].t0) - time);
         m_hi[w] = static_cast<std::size_t>(
-            std::lower_bound(time.begin() + static_cast<std::ptrdiff_t>(m_lo[w]), time.end(),
-                             m_windows[w].t1) -
-            time.begin());
+            std::lower_bound(time + m_lo[w], time + n, m_windows[w].t1) - time);
         if (m_lo[w] < m_hi[w]) {
             m_cuts.push_back(m_lo[w]);
             m_cuts.push_back(m_hi[w]);
@@ -69,7 +72,7 @@ void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
     }
     std::sort(m_cuts.begin(), m_cuts.end());
     m_cuts.erase(std::unique(m_cuts.begin(), m_cuts.end()), m_cuts.end());
-    select(batch);
+    select(rows);
     const std::size_t workers = std::min<std::size_t>(m_threads, m_grids.size());
     m_scratch.resize(std::max<std::size_t>(workers, 1));
     if (workers <= 1) {
@@ -95,16 +98,16 @@ void RegionAccumulator::add(const schema::EventColumnBatch& batch) {
     }
 }
 
-void RegionAccumulator::select(const schema::EventColumnBatch& batch) {
-    const std::size_t n = batch.size();
+void RegionAccumulator::select(const EventColumnView& rows) {
+    const std::size_t n = rows.size;
     m_sel_position.resize(3 * n);
     m_sel_energy.resize(n);
     m_cut_pos.resize(m_cuts.size());
     // Branch-free compaction of the selected events between consecutive cuts, once for every
     // grid: position and energy of selected event number `out`.
-    const float* position = batch.position.data();
-    const float* energy_in = batch.energy.data();
-    const std::uint8_t* pair = batch.pair.data();
+    const float* position = rows.position;
+    const float* energy_in = rows.energy;
+    const std::uint8_t* pair = rows.pair;
     float* positions = m_sel_position.data();
     float* energies = m_sel_energy.data();
     std::size_t out = 0;

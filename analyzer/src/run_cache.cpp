@@ -1,5 +1,6 @@
 #include "drumbeat/analyzer/run_cache.hpp"
 
+#include "drumbeat/analyzer/service_error.hpp"
 #include "drumbeat/schema/error.hpp"
 
 #include <fmt/format.h>
@@ -30,7 +31,18 @@ std::shared_ptr<const CachedRun> RunCache::get(const std::filesystem::path& path
         ++m_stats.reloads;
     }
     hit = false;
+    const std::size_t needed = CachedRun::bytes_needed(path);
+    if (needed > m_max_bytes) {
+        throw ServiceError(
+            ServiceErrorCode::too_large,
+            fmt::format("run file '{}' needs {:.1f} MiB in the cache (its event columns, 25 "
+                        "bytes per event, and frames); the cache holds {:.1f} MiB; allowed: runs "
+                        "up to the cache size (drumbeat-analyze serve --cache-memory)",
+                        path.filename().string(), static_cast<double>(needed) / 0x1p20,
+                        static_cast<double>(m_max_bytes) / 0x1p20));
+    }
     ++m_stats.misses;
+    evict_to(m_max_bytes - needed); // room before loading: the budget bounds the peak
     auto run = std::make_shared<const CachedRun>(CachedRun::load(path));
     const std::size_t bytes = run->bytes();
     if (bytes <= m_max_bytes) {

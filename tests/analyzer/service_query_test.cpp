@@ -1,5 +1,6 @@
 // QueryService in-process: answers known by construction (service_test_run.hpp), every kind of
 // malformed request, traversal attempts, limits, and the run cache.
+#include "drumbeat/analyzer/cached_run.hpp"
 #include "drumbeat/analyzer/query_service.hpp"
 #include "service_test_run.hpp"
 #include "test_paths.hpp"
@@ -295,10 +296,31 @@ TEST_CASE("Service cache reloads a run whose file changed", "[integration]") {
     CHECK(r["results"][0]["energy"].get<double>() == Approx(21.0));
     CHECK(s.cache_stats().reloads == 1);
 
-    // A budget smaller than one run: answered, never kept.
+    // A budget smaller than one run: refused before loading (too_large, the message names the
+    // cache), nothing kept, and the service keeps answering.
     o.cache_bytes = 16;
     QueryService tiny(o);
-    CHECK(result_of(tiny, q)["cache"] == "miss");
-    CHECK(result_of(tiny, q)["cache"] == "miss");
+    const json refused = tiny.handle_json(q.dump());
+    CHECK(refused["ok"] == false);
+    CHECK(refused["error"]["code"] == "too_large");
+    CHECK_THAT(refused["error"]["message"].get<std::string>(),
+               Catch::Contains("run.h5") && Catch::Contains("--cache-memory"));
+    CHECK(error_code(tiny, q.dump()) == "too_large");
     CHECK(tiny.cache_stats().entries == 0);
+    CHECK(tiny.cache_stats().misses == 0);
+    CHECK(result_of(tiny, {{"op", "stats"}})["requests"].get<int>() >= 2);
+
+    // A budget of one run and a half: the second run evicts the first (least recently used).
+    test::write_service_run(fx.data / "other.h5", 1.0f);
+    const std::size_t one = CachedRun::bytes_needed(fx.data / "run.h5");
+    o.cache_bytes = one + one / 2;
+    QueryService lru(o);
+    json other = q;
+    other["run"] = "other.h5";
+    CHECK(result_of(lru, q)["cache"] == "miss");
+    CHECK(result_of(lru, q)["cache"] == "hit");
+    CHECK(result_of(lru, other)["cache"] == "miss");
+    CHECK(lru.cache_stats().evictions == 1);
+    CHECK(lru.cache_stats().entries == 1);
+    CHECK(result_of(lru, q)["cache"] == "miss");
 }

@@ -32,13 +32,19 @@ public:
     [[nodiscard]] TimeWindow span() const noexcept { return m_span; }
     [[nodiscard]] std::size_t event_count() const noexcept { return m_time.size(); }
     [[nodiscard]] const std::vector<schema::Frame>& frames() const noexcept { return m_frames; }
+    /// Bytes that load(path) will hold, from the file's counts (IoError / SchemaMismatch as
+    /// load): what the cache checks against its budget before loading.
+    [[nodiscard]] static std::size_t bytes_needed(const std::filesystem::path& path);
     /// Bytes held (columns + frames + particle table).
     [[nodiscard]] std::size_t bytes() const noexcept;
 
     /// Indices of the frames with t0 <= t < t1 for some window, ascending.
     [[nodiscard]] std::vector<std::size_t> frames_in(const std::vector<TimeWindow>& windows) const;
     /// Feeds the accumulator its windows' events and frames; returns the events delivered.
-    std::uint64_t replay(RegionAccumulator& accumulator, std::size_t batch_rows = 65536) const;
+    /// The columns are handed over in place (RegionAccumulator::add(EventColumnView)), the grids
+    /// binned on up to `threads` threads (0: every core); the sums are the same for any.
+    std::uint64_t replay(RegionAccumulator& accumulator, std::size_t batch_rows = 65536,
+                         unsigned threads = 1) const;
 
 private:
     std::filesystem::path m_path;

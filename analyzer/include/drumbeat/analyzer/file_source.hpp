@@ -32,8 +32,9 @@ struct ReplayStats {
 
 class FileSource {
 public:
-    /// Rows per event batch handed to consumers.
-    static constexpr std::size_t kDefaultBatchRows = 262'144;
+    /// Rows per event batch handed to consumers: one chunk of the writer's default, so that a
+    /// batch of the analysis columns (1.6 MiB) stays in cache between reading and binning.
+    static constexpr std::size_t kDefaultBatchRows = 65'536;
 
     /// Opens the run read-only (IoError for a missing or non-HDF5 file, SchemaMismatch for
     /// another schema version — both from schema::RunFileReader).

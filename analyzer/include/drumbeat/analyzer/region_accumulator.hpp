@@ -47,6 +47,16 @@ struct RegionTotals {
     std::uint64_t outside_particles = 0;  ///< particle·frames outside the grid
 };
 
+/// Consecutive events' analysis columns, read in place (the layout of EventColumnBatch: time
+/// s, position m x y z per event, pair index, total energy J; times non-decreasing).
+struct EventColumnView {
+    const double* time = nullptr;
+    const float* position = nullptr;
+    const std::uint8_t* pair = nullptr;
+    const float* energy = nullptr;
+    std::size_t size = 0;
+};
+
 class RegionAccumulator {
 public:
     /// Throws ConfigError for an empty grid or window list or an invalid window.
@@ -57,6 +67,8 @@ public:
     void add(const schema::EventBatch& batch);
     /// Adds the events of a column batch: the file replay's fast path, same result.
     void add(const schema::EventColumnBatch& batch);
+    /// The same for columns held elsewhere (the service's cached runs), without a copy.
+    void add(const EventColumnView& rows);
     /// Throws SchemaMismatch unless the frame holds one position per particle of the table.
     void add(const schema::Frame& frame);
     /// Bins the grids of each column batch on up to `threads` threads (grid g on one thread,
@@ -98,7 +110,7 @@ private:
     };
     /// Compacts the selected events of `batch` between the cuts (m_lo, m_hi, m_cuts set for it)
     /// into m_sel_position, m_sel_energy, m_cut_pos: shared by every grid.
-    void select(const schema::EventColumnBatch& batch);
+    void select(const EventColumnView& rows);
     /// Bins grid g of the selected events with `scratch`.
     void add_grid(std::size_t g, Scratch& scratch);
 

@@ -2,8 +2,9 @@
 /// @file run_cache.hpp
 /// Loaded runs of the query service, least recently used first out, bounded by bytes
 /// (CachedRun::bytes). An entry is reloaded when its file's size or modification time changed
-/// since it was loaded. A run larger than the whole budget is loaded for the request at hand
-/// and not kept. Thread-safe; loading happens under the lock (one load at a time).
+/// since it was loaded. A run that would need more than the whole budget
+/// (CachedRun::bytes_needed) is refused before it is loaded: ServiceError too_large. Thread-safe;
+/// loading happens under the lock (one load at a time).
 #include "drumbeat/analyzer/cached_run.hpp"
 
 #include <cstdint>
