@@ -120,7 +120,7 @@ class Run:
         return self._core.info()
 
     def rrte(self, grid=20, window=None, pairs=None, normalize="region", time_norm="duration",
-             min_particles=1.0, cylindrical=False, grids=None, windows=None):
+             min_particles=1.0, cylindrical=False, grids=None, windows=None, threads=0):
         """RRTE maps (``drumbeat-analyze rrte``): radial and axial sections of the regional
         relative total energy, every grid and window from one pass over the events.
 
@@ -131,6 +131,8 @@ class Run:
                   media with abrasive
         normalize "region" | "run" | "none";  time_norm "duration" | "frames"
         min_particles   region normalisation: cells with fewer particles are undefined
+        threads   threads reading and binning the events (``--threads``); 0 = every core. The
+                  maps are bit for bit the same for any value.
 
         Returns one RrteMap when neither grids nor windows is given, else a list of RrteMap in
         grid-major order (all windows of the first grid, then the next grid).
@@ -139,8 +141,10 @@ class Run:
             raise ValueError("give grid= or grids=, not both")
         grid_list = [_grid_text(g) for g in (grids if grids is not None else [grid])]
         window_list = _windows(window, windows)
+        if not isinstance(threads, int) or isinstance(threads, bool) or not 0 <= threads <= 1024:
+            raise ValueError(f"threads={threads!r}; allowed: an int 0..1024 (0 = every core)")
         results = self._core.rrte(grid_list, window_list, _pairs_text(pairs), normalize,
-                                  time_norm, float(min_particles), bool(cylindrical))
+                                  time_norm, float(min_particles), bool(cylindrical), threads)
         maps = [RrteMap(r) for r in results]
         if grids is None and windows is None:
             return maps[0]

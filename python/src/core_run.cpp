@@ -108,7 +108,7 @@ py::dict CoreRun::meta() const {
 
 py::list CoreRun::rrte(const Strings& grids, const Strings& windows, const std::string& pairs,
                        const std::string& normalize, const std::string& time_norm,
-                       double min_particles, bool cylindrical) const {
+                       double min_particles, bool cylindrical, unsigned threads) const {
     analyzer::AnalysisOptions o;
     o.grids = grids;
     o.windows = windows;
@@ -122,7 +122,7 @@ py::list CoreRun::rrte(const Strings& grids, const Strings& windows, const std::
     std::vector<analyzer::RrteResult> results;
     {
         py::gil_scoped_release release;
-        results = analyzer::rrte_pass(m_src, req);
+        results = analyzer::rrte_pass(m_src, req, nullptr, threads);
     }
     py::list out;
     for (const auto& r : results) {

@@ -27,7 +27,7 @@ public:
     [[nodiscard]] py::list rrte(const Strings& grids, const Strings& windows,
                                 const std::string& pairs, const std::string& normalize,
                                 const std::string& time_norm, double min_particles,
-                                bool cylindrical) const;
+                                bool cylindrical, unsigned threads) const;
     [[nodiscard]] py::dict si(const std::string& grid, const std::string& method,
                               std::optional<int> slabs, int repeats, std::uint64_t seed,
                               const Strings& windows) const;

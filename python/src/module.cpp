@@ -36,7 +36,7 @@ PYBIND11_MODULE(_core, m) {
         .def("meta", &CoreRun::meta)
         .def("rrte", &CoreRun::rrte, py::arg("grids"), py::arg("windows"), py::arg("pairs"),
              py::arg("normalize"), py::arg("time_norm"), py::arg("min_particles"),
-             py::arg("cylindrical"))
+             py::arg("cylindrical"), py::arg("threads") = 0u)
         .def("si", &CoreRun::si, py::arg("grid"), py::arg("method"), py::arg("slabs"),
              py::arg("repeats"), py::arg("seed"), py::arg("windows"))
         .def("lacey", &CoreRun::lacey, py::arg("grid"), py::arg("cylindrical"), py::arg("n_min"),

@@ -3,6 +3,9 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
+#include "h5_handle.hpp"
+#include "h5_io.hpp"
+#include "h5_layout.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -57,6 +60,18 @@ void compare(const RunFileReader& a, const RunFileReader& b, const std::string& 
     }
 }
 
+/// /meta stop_reason of the run at `path`, empty when it has none.
+std::string stop_reason_of(const std::filesystem::path& path) {
+    const std::string where = fmt::format("file {}, group {}", path.string(), h5_layout::kMeta);
+    const H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                        "H5Fopen (read stop_reason)", where);
+    const H5Handle meta =
+        H5Handle::group(H5Gopen2(file.get(), h5_layout::kMeta, H5P_DEFAULT), where);
+    return h5_has_attribute(meta.get(), h5_layout::kStopReason, where)
+               ? h5_read_string_attribute(meta.get(), h5_layout::kStopReason, where)
+               : std::string();
+}
+
 } // namespace
 
 RepackResult repack_run_file(const std::filesystem::path& in, const std::filesystem::path& out,
@@ -104,6 +119,9 @@ RepackResult repack_run_file(const std::filesystem::path& in, const std::filesys
         }
         while (row_k < ledger.size()) {
             writer.append_ledger(ledger[row_k++]);
+        }
+        if (const std::string reason = stop_reason_of(in); !reason.empty()) {
+            writer.set_stop_reason(reason);
         }
         if (reader.complete()) {
             writer.close(reader.end_time());

@@ -12,6 +12,34 @@ namespace {
 
 std::string bytes(double b);
 
+/// Measured on disk, paper-F10-n40 run (docs/PERFORMANCE.md, "Bytes per event"): bytes per
+/// event of the event columns and the frames' compressed / raw size, per output.compression.
+struct DiskRate {
+    double event_bytes;
+    double frame_ratio;
+};
+
+DiskRate disk_rate(schema::Compression c) {
+    using C = schema::Compression;
+    switch (c) {
+    case C::none:
+        return {42.0, 1.0};
+    case C::deflate:
+        return {25.29, 0.847};
+    case C::lz4:
+        return {30.44, 1.0};
+    case C::shuffle_lz4:
+        return {27.72, 0.896};
+    case C::blosc_lz4:
+        return {27.96, 0.906};
+    case C::blosc_bitshuffle_lz4:
+        return {27.06, 0.878};
+    case C::blosc_zstd:
+        return {24.97, 0.839};
+    }
+    return {42.0, 1.0};
+}
+
 } // namespace
 
 std::string si(double v, const char* unit) {
@@ -72,10 +100,19 @@ void print_check(const std::string& file, const Scene& scene, const SceneFigures
     fmt::print("\nestimate   (assumes {} contacts per particle, each emitting one event per "
                "segment interval {} s; impacts add more)\n",
                SceneFigures::kContactsPerParticle, scene.output.segment_interval);
-    fmt::print("  events/s ~ {:.3g}; events ~ {:.3g}; file ~ {} ({} frames every {} s)\n",
-               f.estimated_events_per_second(),
-               f.estimated_events_per_second() * scene.time.duration,
-               bytes(f.estimated_file_bytes()), f.frame_count(), scene.output.frame_interval);
+    // The file at the chosen compression's measured bytes per event (SceneFigures counts the
+    // raw 40-byte records).
+    const double events = f.estimated_events_per_second() * scene.time.duration;
+    const DiskRate rate = disk_rate(scene.output.compression);
+    const double file_bytes = events * rate.event_bytes + static_cast<double>(f.frame_count()) *
+                                                              static_cast<double>(f.total_count()) *
+                                                              SceneFigures::kBytesPerFrameParticle *
+                                                              rate.frame_ratio;
+    fmt::print("  events/s ~ {:.3g}; events ~ {:.3g}; file ~ {} ({} frames every {} s; {}: "
+               "{:.3g} B/event)\n",
+               f.estimated_events_per_second(), events, bytes(file_bytes), f.frame_count(),
+               scene.output.frame_interval, schema::compression_name(scene.output.compression),
+               rate.event_bytes);
     fmt::print("  memory ~ {} for the run ({} B per particle)\n", bytes(f.estimated_run_bytes()),
                SceneFigures::kRunBytesPerParticle);
     fmt::print("\nwarnings   {}\n", f.warnings().size());

@@ -52,6 +52,24 @@ def test_rrte_grids_and_windows_in_one_pass(tiny_run, normalize, pairs):
         assert m.events == c["events"] and m.energy == c["energy"]
 
 
+def test_rrte_threads_equal_the_serial_replay(tiny_run):
+    # threads= reaches the parallel replay: every map is the serial one (threads=1) exactly,
+    # and the serial one is the CLI's --threads 1.
+    cli, _ = run_cli("rrte", tiny_run, "--grid", "8", "--grid", "12", "--window", "0:0.1",
+                     "--window", "0.05:0.2", "--threads", "1")
+    run = drumbeat.open(tiny_run)
+    serial = run.rrte(grids=[8, 12], windows=[(0, 0.1), (0.05, 0.2)], threads=1)
+    assert [m.json for m in serial] == cli
+    for threads in (0, 2, 3):
+        maps = run.rrte(grids=[8, 12], windows=[(0, 0.1), (0.05, 0.2)], threads=threads)
+        assert [m.json for m in maps] == [m.json for m in serial]
+        for m, s in zip(maps, serial):
+            same(m.radial, s.radial)
+            assert m.energy == s.energy and m.events == s.events
+    with pytest.raises(ValueError, match="threads"):
+        run.rrte(threads=-1)
+
+
 def test_rrte_single_and_cylindrical(tiny_run):
     cli, _ = run_cli("rrte", tiny_run, "--grid", "6x24x4", "--cylindrical", "--time-norm",
                      "frames")

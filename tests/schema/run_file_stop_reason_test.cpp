@@ -1,6 +1,7 @@
 // /meta stop_reason (docs/HDF5_LAYOUT.md): why a run did not finish, read back through the raw C
 // API (h5py and h5dump see the same attribute).
 #include "drumbeat/schema/run_file_reader.hpp"
+#include "drumbeat/schema/run_file_repack.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "run_meta_builder.hpp"
 #include "test_paths.hpp"
@@ -69,5 +70,24 @@ TEST_CASE("Run file: set_stop_reason writes /meta stop_reason, a complete run ha
         writer.close();
     }
     CHECK_FALSE(meta_string(dir / "done.h5", "stop_reason").has_value());
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Run file repack keeps /meta stop_reason", "[unit]") {
+    const auto dir = drumbeat::test::fresh_temp_dir("stop-reason-repack");
+    {
+        auto writer = RunFileWriter::create(dir / "stopped.h5", small_meta());
+        writer.set_stop_reason("engine stopped: wall-overlap guard");
+        writer.flush();
+    } // complete = 0
+    {
+        auto writer = RunFileWriter::create(dir / "done.h5", small_meta());
+        writer.close();
+    }
+    repack_run_file(dir / "stopped.h5", dir / "stopped-copy.h5", Compression::none);
+    repack_run_file(dir / "done.h5", dir / "done-copy.h5", Compression::none);
+    CHECK(meta_string(dir / "stopped-copy.h5", "stop_reason") ==
+          "engine stopped: wall-overlap guard");
+    CHECK_FALSE(meta_string(dir / "done-copy.h5", "stop_reason").has_value());
     std::filesystem::remove_all(dir);
 }
