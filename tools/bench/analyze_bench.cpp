@@ -3,7 +3,8 @@
 // on a synthetic run of EVENTS events (default 10,000,000) written to FILE (default
 // $TMPDIR/drumbeat-analyze-bench.h5, removed at the end; an existing FILE with EVENTS events is
 // reused). Prints the median over REPEATS (default 5) runs of wall and CPU events/s for: reading
-// the analysis columns as 40-byte records and as column batches (the replay path), one grid 20, and
+// the analysis columns as 40-byte records, as column batches through H5Dread and as whole chunks
+// decoded outside HDF5 (the replay's read, RunFileReader::read_column_rows), one grid 20, and
 // three grids (10, 20, 37) in one pass, each serially and with THREADS threads (FileSource::replay;
 // default 0: every core), over the run's span or, with T1 (> 0), over [start, T1), in batches of
 // BATCH_ROWS rows (default FileSource::kDefaultBatchRows). Runs from the page
@@ -184,6 +185,20 @@ int main(int argc, char** argv) {
                                                           analyzer::FileSource::kDefaultBatchRows,
                                                           [](const schema::EventColumnBatch&) {});
                }));
+        std::uint64_t c = 0;
+        report("read whole chunks (read_column_rows)", rows, median_of(repeats, [&] {
+                   c = 0;
+                   schema::ColumnReadBuffers buffers;
+                   schema::EventColumnBatch batch;
+                   const std::uint64_t r0 = src.reader().first_row_at_or_after(span.t0);
+                   const std::uint64_t r1 = src.reader().first_row_at_or_after(span.t1);
+                   for (std::uint64_t r = r0; r < r1; r += g_batch_rows) {
+                       const auto k =
+                           static_cast<std::size_t>(std::min<std::uint64_t>(g_batch_rows, r1 - r));
+                       src.reader().read_column_rows(r, k, batch, buffers);
+                       c += k;
+                   }
+               }));
         const unsigned threads = argc > 4 ? static_cast<unsigned>(std::stoul(argv[4])) : 0;
         const unsigned all =
             threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : threads;
@@ -198,7 +213,7 @@ int main(int argc, char** argv) {
         report(three.c_str(), rows, median_of(repeats, [&] {
                    rrte_pass(src, {10, 20, 37}, all, span);
                }));
-        if (n != rows || m != rows) {
+        if (n != rows || m != rows || c != rows) {
             throw std::runtime_error("read " + std::to_string(n) + " / " + std::to_string(m) +
                                      " events");
         }
