@@ -108,8 +108,8 @@ void add_serve_command(CLI::App& app) {
         ->check(CLI::Validator(
             [](const std::string& v) {
                 return parse_bytes(v) ? std::string()
-                                      : "--cache-memory " + v +
-                                            ": allowed: a positive size such as 8GiB, 512MiB, "
+                                      : "'" + v +
+                                            "'; allowed: a positive size such as 8GiB, 512MiB, "
                                             "2G or 1000000 (bytes)";
             },
             "SIZE"));
