@@ -54,6 +54,8 @@ public:
     void read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
     /// Cuts the dataset back to `rows` rows (H5Dset_extent); no-op when it holds no more.
     void truncate(hsize_t rows);
+    /// The same, safe to call from several threads at once (a dataspace of its own per call).
+    void read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
 
 private:
     /// The file dataspace of the current extent, reused by every read and write (its selection
