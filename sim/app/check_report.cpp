@@ -12,8 +12,10 @@ namespace {
 
 std::string bytes(double b);
 
-/// Measured on disk, paper-F10-n40 run (docs/PERFORMANCE.md, "Bytes per event"): bytes per
-/// event of the event columns and the frames' compressed / raw size, per output.compression.
+/// Measured on disk, paper-F10-n40 run repacked into each setting (docs/PERFORMANCE.md, "Bytes
+/// per event"): bytes per event of the event columns and the frames' compressed / raw size, per
+/// output.compression. A compressed file written live is larger (dead space of its flushes,
+/// docs/DECISIONS.md item 8).
 struct DiskRate {
     double event_bytes;
     double frame_ratio;
@@ -113,6 +115,10 @@ void print_check(const std::string& file, const Scene& scene, const SceneFigures
                f.estimated_events_per_second(), events, bytes(file_bytes), f.frame_count(),
                scene.output.frame_interval, schema::compression_name(scene.output.compression),
                rate.event_bytes);
+    if (scene.output.compression != schema::Compression::none) {
+        fmt::print("  (that is the size after `drumbeat-analyze repack`; written live, every flush "
+                   "leaves a dead copy of the last compressed chunk: docs/DECISIONS.md item 8)\n");
+    }
     fmt::print("  memory ~ {} for the run ({} B per particle)\n", bytes(f.estimated_run_bytes()),
                SceneFigures::kRunBytesPerParticle);
     fmt::print("\nwarnings   {}\n", f.warnings().size());

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Compare two drumbeat run files dataset by dataset, bit for bit (h5py).
 
-Usage: compare_runs.py A.h5 B.h5
+Usage: compare_runs.py [--ignore-meta NAME ...] A.h5 B.h5
 Every dataset under /events, /frames, /ledger and /particles, and /meta/scene, must exist in both
-files with the same dtype, shape and bytes; the /meta attributes must be equal. Exit 0 if
+files with the same dtype, shape and bytes; the /meta attributes must be equal, except those named
+by --ignore-meta (e.g. run_id, for two separate runs). Exit 0 if
 identical, 1 with a list of differences otherwise, 2 on a missing or unreadable file.
 """
 import sys
@@ -28,8 +29,12 @@ def datasets(f):
 
 
 def main(argv):
+    ignored = set()
+    while len(argv) > 2 and argv[1] == "--ignore-meta":
+        ignored.add(argv[2])
+        argv = argv[:1] + argv[3:]
     if len(argv) != 3:
-        sys.exit("usage: compare_runs.py A.h5 B.h5")
+        sys.exit("usage: compare_runs.py [--ignore-meta NAME ...] A.h5 B.h5")
     try:
         fa, fb = h5py.File(argv[1], "r"), h5py.File(argv[2], "r")
     except OSError as e:
@@ -48,7 +53,7 @@ def main(argv):
         elif a.tobytes() != b.tobytes():
             problems.append(f"{name}: contents differ")
     ma, mb = dict(fa["meta"].attrs), dict(fb["meta"].attrs)
-    for key in sorted(set(ma) | set(mb)):
+    for key in sorted((set(ma) | set(mb)) - ignored):
         if key not in ma or key not in mb or np.asarray(ma[key]).tobytes() != np.asarray(
                 mb[key]).tobytes():
             problems.append(f"/meta attribute {key}: {ma.get(key)!r} vs {mb.get(key)!r}")

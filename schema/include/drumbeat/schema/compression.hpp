@@ -34,7 +34,7 @@ enum class Compression : std::uint8_t {
 };
 
 /// The default of `output.compression` (docs/DECISIONS.md says why).
-inline constexpr Compression kDefaultCompression = Compression::lz4;
+inline constexpr Compression kDefaultCompression = Compression::none;
 
 /// The setting's name as written in scene files and on the command line ("shuffle-lz4").
 [[nodiscard]] std::string_view compression_name(Compression c);
