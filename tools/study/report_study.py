@@ -256,7 +256,7 @@ def plot(drums, impacts, out):
     for g in sorted({i["G"] for i in impacts}):
         pts = sorted((i["step_fraction"], 100 * i["err_restitution"]) for i in impacts if i["G"] == g and "err_restitution" in i)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=f"G = {g:.3g} Pa")
-    ax.axhline(1.0, color="grey", ls="--", lw=1, label="1 % (issue 3 tolerance)")
+    ax.axhline(1.0, color="grey", ls="--", lw=1, label="1 % tolerance")
     ax.set_xlabel("time step / Rayleigh time")
     ax.set_ylabel("restitution error (%)")
     ax.set_title("binary impact, 6 mm glass, e = 0.727, 1 m/s")

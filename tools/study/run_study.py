@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""run_study.py — the speed/accuracy study of issue 7 (docs/STUDY.md).
+"""run_study.py — the speed/accuracy study (docs/STUDY.md).
 
 Runs drumbeat-sim on scenes/study-small.json (937 particles) for every setting of the study
 (shear-modulus scale, time-step fraction, segment interval, seed), analyses each run with
