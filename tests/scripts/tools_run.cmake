@@ -185,3 +185,10 @@ add_test(NAME tools:integration:plot-scripts-bad-input
                  -P ${CMAKE_CURRENT_LIST_FILE})
 set_tests_properties(tools:integration:plot-scripts-bad-input PROPERTIES
   LABELS "integration;tools" TIMEOUT 120)
+
+# tools/run --resume: a folder's run carried on equals a straight run; analyses redone.
+add_test(NAME tools:integration:run-resume
+         COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/tools_run_resume.sh ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tools_run_resume ${DRUMBEAT_PYTHON})
+set_tests_properties(tools:integration:run-resume PROPERTIES
+  LABELS "integration;tools" TIMEOUT 600 RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "tools_run_resume: ok")
