@@ -78,6 +78,14 @@ if(DRUMBEAT_WITH_MPI)
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi-signal.h5)
   set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  # Bad input: exit code 2 on every rank, the error line from rank 0 only.
+  set(_name "mpi: bad input is refused with one error line and exit code 2")
+  add_test(NAME ${_name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_bad_input.sh ${MPIEXEC_EXECUTABLE}
+                   $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json)
+  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
+    PASS_REGULAR_EXPRESSION "mpi_bad_input: ok"
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   # The stability guard on one rank (a wall overlap of a particle another rank does not own)
   # stops every rank with the one message and exit code 3.
   set(_name "mpi: the stability guard stops every rank with exit code 3")

@@ -140,6 +140,10 @@ int run(const Options& o, drumbeat::sim::app::RankGroup& ranks) {
 int main(int argc, char** argv) {
     // Under an MPI launcher every rank runs this main; the others' lines are left to rank 0.
     drumbeat::sim::app::RankGroup ranks(argc, argv);
+    // Bad input is the same on every rank: rank 0 alone says so (the others write to a stream
+    // without a buffer, which discards).
+    std::ostream discard(nullptr);
+    std::ostream& err = ranks.root() ? std::cerr : discard;
     CLI::App app{"drumbeat-sim: DEM rotating drum with an event log of collision energies"};
     Options o;
     app.add_option("scene", o.scene, "scene file (JSON, docs/SCENE_FORMAT.md); none with --resume");
@@ -183,11 +187,11 @@ int main(int argc, char** argv) {
         if (e.get_exit_code() == 0) {
             return app.exit(e);
         }
-        std::cerr << "drumbeat-sim: error: " << e.what() << "\n";
+        err << "drumbeat-sim: error: " << e.what() << "\n";
         return 2;
     }
-    const auto refuse = [](const char* why) {
-        std::cerr << "drumbeat-sim: error: " << why << "\n";
+    const auto refuse = [&err](const char* why) {
+        err << "drumbeat-sim: error: " << why << "\n";
         return 2;
     };
     if (!o.resume.empty()) {
@@ -211,19 +215,20 @@ int main(int argc, char** argv) {
         }
     }
     if (app.count("--out") > 0 && o.out.empty()) {
-        std::cerr << "drumbeat-sim: error: --out: empty file name; allowed: a path for the HDF5 "
-                     "run file (or no --out)\n";
+        err << "drumbeat-sim: error: --out: empty file name; allowed: a path for the HDF5 "
+               "run file (or no --out)\n";
         return 2;
     }
     try {
         return run(o, ranks);
     } catch (const drumbeat::ConfigError& e) {
-        std::cerr << config_line(e, o.resume.empty() ? o.scene : o.resume) << "\n";
+        err << config_line(e, o.resume.empty() ? o.scene : o.resume) << "\n";
         return 2;
     } catch (const drumbeat::IoError& e) {
         // After a failed write, HDF5 1.10.8 keeps the file registered and its exit handler
-        // crashes (docs/RECORDER.md): leave without running atexit handlers.
-        std::cerr << "drumbeat-sim: error: " << e.what() << "\n";
+        // crashes (docs/RECORDER.md): leave without running atexit handlers. Only rank 0
+        // writes files; the others' input errors are rank 0's too.
+        err << "drumbeat-sim: error: " << e.what() << "\n";
         std::fflush(nullptr);
         std::_Exit(2);
     } catch (const std::exception& e) {
