@@ -3,7 +3,7 @@
 # docs/HDF5_LAYOUT.md "Checkpoints"), against a run that was never interrupted, bit for bit.
 # Usage: checkpoint_resume.sh PART SIM SCENE WORKDIR PYTHON COMPARE_PY
 #   PART kill1, kill2: SIGKILL after a checkpoint at two simulated times, then --resume (1 and
-#                2 threads)
+#                2 threads; on 1 thread also a file with LZ4 columns)
 #   PART in_checkpoint: SIGKILL inside checkpoints 1 to 3 and at a random wall time
 #   PART stop:   SIGINT, then --resume; a finished run extended with --resume --duration
 #   PART branch: --from --at with another speed: the start equals the parent's state, the
@@ -65,6 +65,13 @@ kill1 | kill2)
         resume $f
         same ref.h5 $f
     done
+    if [ "$threads" = 1 ]; then # LZ4 columns: the partial chunk is read back through the filter
+        run ref_lz4.h5 1 0.3 --set output.compression=lz4 || fail "reference run (lz4)"
+        DRUMBEAT_TEST_KILL_AT_TIME=0.25 run kill_lz4.h5 1 0.3 --set output.compression=lz4
+        [ $? -eq 137 ] || fail "kill_lz4.h5: not killed"
+        resume kill_lz4.h5
+        same ref_lz4.h5 kill_lz4.h5
+    fi
     ;;
 in_checkpoint)
     run ref1.h5 1 0.3 || fail "reference run"
