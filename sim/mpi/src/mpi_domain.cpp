@@ -56,6 +56,26 @@ struct WallRecord {
     std::array<TrackedWallContact, kWallCount> walls;
 };
 
+// Calls take(record) for each record that all_gather brought from a rank other than `rank`
+// (counts: the records of each rank, in rank order); returns how many there were.
+template <class T, class Take>
+std::size_t take_others(const std::vector<T>& all, const std::vector<int>& counts, int rank,
+                        Take take) {
+    std::size_t at = 0;
+    std::size_t taken = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+        const auto count = static_cast<std::size_t>(counts[r]);
+        if (static_cast<int>(r) != rank) {
+            for (std::size_t m = at; m < at + count; ++m) {
+                take(all[m]);
+            }
+            taken += count;
+        }
+        at += count;
+    }
+    return taken;
+}
+
 } // namespace
 
 MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
@@ -100,22 +120,13 @@ void MpiDomain::move_pair_records(const DomainView& view) {
     }
     std::vector<int> counts;
     const auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
-    std::size_t at = 0;
-    for (int r = 0; r < m_size; ++r) {
-        const auto count = static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
-        if (r != m_rank) {
-            for (std::size_t m = at; m < at + count; ++m) {
-                const auto k = static_cast<std::size_t>(all[m].pair);
-                ContactTable& table = store.tables[table_of(k, partition)];
-                const std::uint32_t s = table.acquire();
-                std::memcpy(static_cast<void*>(&table.records[s]), &all[m].record,
-                            sizeof(TrackedContact));
-                store.slot[k] = static_cast<std::int32_t>(s);
-            }
-            m_stats.moved_pair_records += count;
-        }
-        at += count;
-    }
+    m_stats.moved_pair_records += take_others(all, counts, m_rank, [&](const auto& rec) {
+        const auto k = static_cast<std::size_t>(rec.pair);
+        ContactTable& table = store.tables[table_of(k, partition)];
+        const std::uint32_t s = table.acquire();
+        std::memcpy(static_cast<void*>(&table.records[s]), &rec.record, sizeof(TrackedContact));
+        store.slot[k] = static_cast<std::int32_t>(s);
+    });
 }
 
 // The same for the wall records of each rank's particles, keyed by particle index (the same on
@@ -136,20 +147,11 @@ void MpiDomain::move_wall_records(const DomainView& view) {
     }
     std::vector<int> counts;
     const auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
-    std::size_t at = 0;
-    for (int r = 0; r < m_size; ++r) {
-        const auto count = static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
-        if (r != m_rank) {
-            for (std::size_t m = at; m < at + count; ++m) {
-                const auto i = static_cast<std::size_t>(all[m].particle);
-                store.wall_active[i] = static_cast<std::uint8_t>(all[m].active);
-                std::memcpy(static_cast<void*>(store.walls[i].data()), all[m].walls.data(),
-                            sizeof(all[m].walls));
-            }
-            m_stats.moved_wall_records += count;
-        }
-        at += count;
-    }
+    m_stats.moved_wall_records += take_others(all, counts, m_rank, [&](const auto& rec) {
+        const auto i = static_cast<std::size_t>(rec.particle);
+        store.wall_active[i] = static_cast<std::uint8_t>(rec.active);
+        std::memcpy(static_cast<void*>(store.walls[i].data()), rec.walls.data(), sizeof(rec.walls));
+    });
 }
 
 // Slabs at the particle-count quantiles of z; a pair goes with its particle of smaller id.
