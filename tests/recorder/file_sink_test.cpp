@@ -151,11 +151,13 @@ TEST_CASE("FileSink: flushes at least every flush_interval while data arrives", 
     constexpr auto kInterval = 100ms;
     std::mutex m;
     std::vector<std::chrono::steady_clock::time_point> at;
+    std::vector<std::uint64_t> rows; // /events rows made durable by each flush
     recorder::FileSinkOptions options;
     options.flush_interval = kInterval;
-    options.on_flush = [&](const recorder::FileSinkFlushInfo&) {
+    options.on_flush = [&](const recorder::FileSinkFlushInfo& info) {
         std::lock_guard lock(m);
         at.push_back(std::chrono::steady_clock::now());
+        rows.push_back(info.events);
     };
     recorder::FileSink sink(dir / "run.h5", options);
     sink.begin_run(test::synthetic_meta(kSeed, kN));
@@ -167,17 +169,20 @@ TEST_CASE("FileSink: flushes at least every flush_interval while data arrives", 
         std::this_thread::sleep_for(8ms);
     }
     const auto stop = std::chrono::steady_clock::now();
-    // Idle with data: the last rows get flushed too, one interval after the last flush. Wait
-    // for that flush on a condition (bounded at 3 s: a loaded machine can delay the writer
-    // thread well past 2 intervals) rather than for a fixed time.
+    // Idle with data: the last rows get flushed too, one interval after the last flush (or by
+    // the flush the last batch itself was due for, which may come before `stop`). Wait for the
+    // flush that holds every row on a condition (bounded at 3 s: a loaded machine can delay the
+    // writer thread well past 2 intervals) rather than for a fixed time.
     std::vector<std::chrono::steady_clock::time_point> seen;
+    std::vector<std::uint64_t> seen_rows;
     const auto idle_deadline = stop + 3s;
     while (true) {
         {
             std::lock_guard lock(m);
             seen = at;
+            seen_rows = rows;
         }
-        if ((!seen.empty() && seen.back() > stop) ||
+        if ((!seen_rows.empty() && seen_rows.back() == next) ||
             std::chrono::steady_clock::now() > idle_deadline) {
             break;
         }
@@ -195,7 +200,7 @@ TEST_CASE("FileSink: flushes at least every flush_interval while data arrives", 
         CHECK(std::chrono::duration<double>(t - previous).count() <= 0.160);
         previous = t;
     }
-    CHECK(seen.back() > stop); // the idle flush after the last batch
+    CHECK(seen_rows.back() == next); // every row flushed before end_run, while idle
     std::filesystem::remove_all(dir);
 }
 
