@@ -1,5 +1,6 @@
 #include "run_job.hpp"
 
+#include "busy_machine.hpp"
 #include "check_report.hpp"
 #include "checkpoint_watch.hpp"
 #include "drumbeat/recorder/fan_out_sink.hpp"
@@ -275,6 +276,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         if (root) {
             fmt::print(stderr, "drumbeat-sim: warning: {}\n", w);
         }
+    }
+    if (const auto busy = busy_machine_warning(sim.threads()); busy && root) {
+        fmt::print(stderr, "drumbeat-sim: warning: {}\n", *busy);
     }
 
     g_stop.store(false);

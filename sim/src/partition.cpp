@@ -1,6 +1,7 @@
 #include "drumbeat/sim/partition.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/omp_team.hpp"
 #include "drumbeat/sim/thread_range.hpp"
 
 #include <algorithm>
@@ -13,6 +14,7 @@ void Partition::set_threads(int threads) {
     if (threads < 1) {
         throw ConfigError("threads", fmt::format("thread count {} is not at least 1", threads));
     }
+    check_thread_limit(threads);
     m_threads = threads;
     m_shares.assign(static_cast<std::size_t>(threads), 1.0 / threads);
     m_equal_shares = true;

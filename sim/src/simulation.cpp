@@ -90,7 +90,9 @@ Simulation::Simulation(const schema::Scene& scene, SimulationOptions options)
     m_warnings = figures.warnings();
     m_guard = StabilityGuard(m_options.overlap_limit, m_options.kinetic_energy_factor,
                              scene.time.step.has_value(), m_walls);
-    set_threads(m_options.threads == 0 ? omp_get_max_threads() : m_options.threads);
+    // The default: OMP_NUM_THREADS or every core, within OMP_THREAD_LIMIT (omp_team.hpp).
+    set_threads(m_options.threads == 0 ? std::min(omp_get_max_threads(), omp_get_thread_limit())
+                                       : m_options.threads);
 }
 
 void Simulation::set_threads(int threads) {

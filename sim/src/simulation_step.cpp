@@ -5,6 +5,7 @@
 // StabilityGuard.
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/integrator.hpp"
+#include "drumbeat/sim/omp_team.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/spatial_order.hpp"
 
@@ -61,6 +62,7 @@ void Simulation::step() {
 }
 
 void Simulation::prepare_forces() {
+    claim_full_teams(m_partition.threads()); // every step: the caller's thread may change
     if (!m_forces_ready) {
         update_energy_reference();
         Integrator::reset_forces(m_p, m_gravity, m_partition.threads());

@@ -13,6 +13,9 @@ foreach(_part kill1 kill2 in_checkpoint stop branch bad)
                    ${CMAKE_CURRENT_LIST_DIR}/compare_resumed.py)
   set_tests_properties(${_name} PROPERTIES LABELS "integration;sim" TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "checkpoint_resume [a-z0-9_]+: 0 bad")
+  if(_part STREQUAL "kill2") # two threads: two of ctest's slots (cli_sim_run.cmake)
+    set_tests_properties(${_name} PROPERTIES PROCESSORS 2)
+  endif()
 endforeach()
 
 # The MPI contract (checkpoint_mpi.sh): skipped in a build without MPI, and while MPI runs write

@@ -29,19 +29,29 @@ set_tests_properties(cli:sim-run:tiny-drum PROPERTIES LABELS "integration;cli" T
 # The step on two threads (force_account.hpp) closes its ledger like one thread.
 add_test(NAME cli:sim-run:tiny-drum-2-threads COMMAND $<TARGET_FILE:drumbeat-sim>
          ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 0.05 --threads 2)
+# Tests of several threads hold two of ctest's slots (PROCESSORS 2): two such runs beside each
+# other on two cores spend their time spinning at each other's barriers (docs/PERFORMANCE.md,
+# "Several runs on the same cores").
 set_tests_properties(cli:sim-run:tiny-drum-2-threads PROPERTIES LABELS "integration;cli"
-  TIMEOUT 120 PASS_REGULAR_EXPRESSION "\\(2 threads\\)[^$]*closure +[^\n]* % of the drive work")
+  PROCESSORS 2 TIMEOUT 120 PASS_REGULAR_EXPRESSION "\\(2 threads\\)[^$]*closure +[^\n]* % of the drive work")
 # Shares balanced by time (--balance time): the ledger still closes, the summary says the run
 # is not bit-for-bit reproducible; an unknown balance is refused.
 add_test(NAME cli:sim-run:tiny-drum-balance-time COMMAND $<TARGET_FILE:drumbeat-sim>
          ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 0.05 --threads 2
          --balance time)
 set_tests_properties(cli:sim-run:tiny-drum-balance-time PROPERTIES LABELS "integration;cli"
-  TIMEOUT 120
+  PROCESSORS 2 TIMEOUT 120
   PASS_REGULAR_EXPRESSION "\\(2 threads, shares balanced by time: not bit-for-bit reproducible\\)[^$]*closure +[^\n]* % of the drive work")
 add_test(NAME cli:sim-run:bad-balance
          COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--balance;even"
                  -DRC=2 "-DMATCH=--balance: even not in {fixed,time}"
+                 -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
+# More threads than OMP_THREAD_LIMIT: OpenMP would start fewer and leave shares of the step
+# undone (omp_team.hpp); refused before the drum is filled.
+add_test(NAME cli:sim-run:threads-over-limit
+         COMMAND ${CMAKE_COMMAND} -E env OMP_THREAD_LIMIT=1 ${CMAKE_COMMAND}
+                 "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--threads;2"
+                 -DRC=2 "-DMATCH=threads: 2 threads asked, but OpenMP allows at most 1 \\(OMP_THREAD_LIMIT\\)"
                  -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
 add_test(NAME cli:sim-run:bad-threads
          COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--threads;0"

@@ -12,7 +12,9 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <omp.h>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -208,4 +210,48 @@ TEST_CASE("the batched pair loop reproduces the one-by-one loop to rounding", "[
         INFO(threads << " threads, rolling model " << static_cast<int>(rolling));
         step_and_compare(a, b);
     }
+}
+
+TEST_CASE("a step of two threads gets two threads even with dynamic adjustment on", "[unit]") {
+    // OMP_DYNAMIC=true lets OpenMP start fewer threads than asked (by the load average): the
+    // second thread's share of the pairs and particles would then go undone. The step switches
+    // dynamic adjustment off for its caller (omp_team.hpp), so the run equals the reference.
+    const auto scene = test::small_drum_scene();
+    const auto run = [&scene](bool dynamic) {
+        sim::Simulation s(scene, on_threads(2));
+        test::fill_lattice(s, scene);
+        omp_set_dynamic(dynamic ? 1 : 0);
+        (void)s.settle(0.02, 1e-3);
+        omp_set_dynamic(0);
+        return std::vector<Vec3>(s.positions().begin(), s.positions().end());
+    };
+    CHECK(run(true) == run(false));
+}
+
+TEST_CASE("a step of two threads inside a parallel region that may not nest is refused", "[unit]") {
+    // Called from an active parallel region with nesting off, the step's regions would run on
+    // one thread and skip the second thread's share: a wrong answer. It throws instead.
+    const auto scene = test::small_drum_scene();
+    sim::Simulation s(scene, on_threads(2));
+    test::fill_lattice(s, scene);
+    const int levels = omp_get_max_active_levels();
+    omp_set_max_active_levels(1);
+    bool threw = false;
+    std::string message;
+#pragma omp parallel num_threads(2)
+    {
+#pragma omp single
+        {
+            try {
+                s.step();
+            } catch (const std::logic_error& e) {
+                threw = true;
+                message = e.what();
+            }
+        }
+    }
+    omp_set_max_active_levels(levels);
+    CHECK(threw);
+    CHECK_THAT(message, Catch::Contains("may not nest"));
+    CHECK_NOTHROW(s.step()); // outside the region the same simulation steps on two threads
 }
