@@ -23,6 +23,8 @@ constexpr const char* kEventCount = "event_count";   ///< u8
 constexpr const char* kFrameCount = "frame_count";   ///< u8
 constexpr const char* kLedgerCount = "ledger_count"; ///< u8
 constexpr hsize_t kChunkBytes = hsize_t{1} << 20;
+constexpr const char* kKept = "kept";        ///< group of the checkpoints kept for good
+constexpr const char* kKeptCopy = "copying"; ///< a copy under way (invalid until renamed)
 
 const char* slot_name(std::uint64_t sequence) {
     return (sequence - 1) % 2 == 0 ? "slot_0" : "slot_1";
@@ -168,6 +170,84 @@ CheckpointArray read_array(hid_t slot, const std::string& name, const std::strin
     return a;
 }
 
+/// Copies the committed slot `name` to kept/<sequence>: first to kept/copying, flushed, then
+/// renamed, so that a kill during the copy leaves no kept checkpoint that is not whole (the
+/// next copy deletes the leftover).
+void keep_copy(hid_t file, hid_t group, const char* name, std::uint64_t sequence,
+               const std::string& path) {
+    const std::string where = fmt::format("file {}, group {}/{}", path, kGroup, kKept);
+    const H5Handle kept =
+        h5_has_link(group, kKept, where)
+            ? H5Handle::group(H5Gopen2(group, kKept, H5P_DEFAULT), where)
+            : H5Handle::group(H5Gcreate2(group, kKept, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                              where);
+    if (h5_has_link(kept.get(), kKeptCopy, where)) {
+        h5_check(H5Ldelete(kept.get(), kKeptCopy, H5P_DEFAULT), "H5Ldelete", where);
+    }
+    const std::string target = fmt::format("{}", sequence);
+    if (h5_has_link(kept.get(), target.c_str(), where)) { // a resume re-took this checkpoint
+        h5_check(H5Ldelete(kept.get(), target.c_str(), H5P_DEFAULT), "H5Ldelete", where);
+    }
+    h5_check(H5Ocopy(group, name, kept.get(), kKeptCopy, H5P_DEFAULT, H5P_DEFAULT), "H5Ocopy",
+             where);
+    flush(file, path);
+    h5_check(H5Lmove(kept.get(), kKeptCopy, kept.get(), target.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+             "H5Lmove", where);
+    flush(file, path);
+}
+
+/// The checkpoint in group `slot` (its clock, counts and, with_arrays, its arrays).
+Checkpoint read_slot(hid_t slot, bool with_arrays, const std::string& w) {
+    Checkpoint cp;
+    cp.sequence = h5_read_attribute<std::uint64_t>(slot, kSequence, w);
+    cp.time = h5_read_attribute<double>(slot, kTime, w);
+    cp.step = h5_read_attribute<std::uint64_t>(slot, kStep, w);
+    cp.event_count = h5_read_attribute<std::uint64_t>(slot, kEventCount, w);
+    cp.frame_count = h5_read_attribute<std::uint64_t>(slot, kFrameCount, w);
+    cp.ledger_count = h5_read_attribute<std::uint64_t>(slot, kLedgerCount, w);
+    if (with_arrays) {
+        std::vector<std::string> names;
+        hsize_t index = 0;
+        h5_check(H5Literate(slot, H5_INDEX_NAME, H5_ITER_INC, &index, collect_name, &names),
+                 "H5Literate", w);
+        for (const auto& n : names) {
+            cp.arrays.push_back(read_array(slot, n, w));
+        }
+    }
+    return cp;
+}
+
+/// The whole kept checkpoints of sequence <= committed not in `out` already.
+void read_kept(hid_t group, std::uint64_t committed, bool with_arrays, const std::string& path,
+               std::vector<Checkpoint>& out) {
+    const std::string where = fmt::format("file {}, group {}/{}", path, kGroup, kKept);
+    if (!h5_has_link(group, kKept, where)) {
+        return;
+    }
+    const H5Handle kept = H5Handle::group(H5Gopen2(group, kKept, H5P_DEFAULT), where);
+    std::vector<std::string> names;
+    hsize_t index = 0;
+    h5_check(H5Literate(kept.get(), H5_INDEX_NAME, H5_ITER_INC, &index, collect_name, &names),
+             "H5Literate", where);
+    for (const auto& n : names) {
+        if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos) {
+            continue; // a copy under way when the writer was killed
+        }
+        const std::uint64_t sequence = std::strtoull(n.c_str(), nullptr, 10);
+        const bool listed = std::any_of(
+            out.begin(), out.end(), [&](const Checkpoint& c) { return c.sequence == sequence; });
+        if (listed || sequence == 0 || sequence > committed) {
+            continue;
+        }
+        const std::string w = where + "/" + n;
+        const H5Handle slot = H5Handle::group(H5Gopen2(kept.get(), n.c_str(), H5P_DEFAULT), w);
+        if (h5_read_attribute<std::uint64_t>(slot.get(), kSequence, w) != sequence) {
+            continue;
+        }
+        out.push_back(read_slot(slot.get(), with_arrays, w));
+    }
+}
+
 } // namespace
 
 std::optional<std::uint64_t> h5_checkpoint_kill_sequence() {
@@ -220,6 +300,9 @@ void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
     h5_write_attribute<std::uint64_t>(slot.get(), kSequence, cp.sequence, w);
     h5_write_attribute<std::uint64_t>(group.get(), kCommitted, cp.sequence, where);
     flush(file, path);
+    if (cp.keep) {
+        keep_copy(file, group.get(), name, cp.sequence, path);
+    }
 }
 
 std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path, bool with_arrays) {
@@ -241,30 +324,15 @@ std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
             continue;
         }
         const H5Handle slot = H5Handle::group(H5Gopen2(group.get(), name, H5P_DEFAULT), w);
-        Checkpoint cp;
-        cp.sequence = h5_read_attribute<std::uint64_t>(slot.get(), kSequence, w);
+        const auto sequence = h5_read_attribute<std::uint64_t>(slot.get(), kSequence, w);
         // Valid: committed, and of the last two (the slot of sequence s is (s − 1) mod 2).
-        if (cp.sequence == 0 || cp.sequence > committed || cp.sequence + 2 <= committed ||
-            std::string(slot_name(cp.sequence)) != name) {
+        if (sequence == 0 || sequence > committed || sequence + 2 <= committed ||
+            std::string(slot_name(sequence)) != name) {
             continue;
         }
-        cp.time = h5_read_attribute<double>(slot.get(), kTime, w);
-        cp.step = h5_read_attribute<std::uint64_t>(slot.get(), kStep, w);
-        cp.event_count = h5_read_attribute<std::uint64_t>(slot.get(), kEventCount, w);
-        cp.frame_count = h5_read_attribute<std::uint64_t>(slot.get(), kFrameCount, w);
-        cp.ledger_count = h5_read_attribute<std::uint64_t>(slot.get(), kLedgerCount, w);
-        if (with_arrays) {
-            std::vector<std::string> names;
-            hsize_t index = 0;
-            h5_check(
-                H5Literate(slot.get(), H5_INDEX_NAME, H5_ITER_INC, &index, collect_name, &names),
-                "H5Literate", w);
-            for (const auto& n : names) {
-                cp.arrays.push_back(read_array(slot.get(), n, w));
-            }
-        }
-        out.push_back(std::move(cp));
+        out.push_back(read_slot(slot.get(), with_arrays, w));
     }
+    read_kept(group.get(), committed, with_arrays, path, out);
     std::sort(out.begin(), out.end(),
               [](const Checkpoint& a, const Checkpoint& b) { return a.sequence < b.sequence; });
     return out;

@@ -342,6 +342,9 @@ void read_contact_time_output(JsonReader& root, Scene& s) {
         s.output.event_ids = o->boolean_or("event_ids", false);
         s.output.checkpoint_interval = o->number_or(
             "checkpoint_interval", OutputSpec{}.checkpoint_interval, Range::non_negative(), "s");
+        s.output.checkpoint_keep_interval =
+            o->number_or("checkpoint_keep_interval", OutputSpec{}.checkpoint_keep_interval,
+                         Range::non_negative(), "s");
         const std::string compression =
             o->string_or("compression", std::string(compression_name(kDefaultCompression)));
         if (const std::string problem = compression_problem(compression); !problem.empty()) {

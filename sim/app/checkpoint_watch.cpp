@@ -18,12 +18,14 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 } // namespace
 
-CheckpointWatch::CheckpointWatch(recorder::FileSink* file, double interval, double dt, double time,
-                                 std::uint64_t last_step)
+CheckpointWatch::CheckpointWatch(recorder::FileSink* file, double interval, double keep_interval,
+                                 double dt, double time, std::uint64_t last_step)
     : m_file(interval > 0.0 ? file : nullptr), m_interval(interval), m_dt(dt),
-      m_last_step(last_step) {
+      m_keep_interval(keep_interval), m_last_step(last_step) {
     if (m_file != nullptr) {
-        schedule(time);
+        m_next = next_after(time, m_interval);
+        // A resumed run's checkpoint at `time` was kept already if it was due.
+        m_next_keep = m_keep_interval > 0.0 ? next_after(time, m_keep_interval) : 0.0;
     }
     if (const char* t = std::getenv("DRUMBEAT_TEST_KILL_AT_TIME"); t != nullptr && *t != '\0') {
         m_kill_at = std::strtod(t, nullptr);
@@ -33,7 +35,7 @@ CheckpointWatch::CheckpointWatch(recorder::FileSink* file, double interval, doub
 void CheckpointWatch::at_frame(Simulation& sim) {
     if (m_file != nullptr && sim.time() >= m_next - 0.5 * m_dt) {
         write(sim);
-        schedule(sim.time());
+        m_next = next_after(sim.time(), m_interval);
     }
     if (m_kill_at && sim.time() >= *m_kill_at - 0.5 * m_dt) {
         std::raise(SIGKILL);
@@ -46,15 +48,20 @@ void CheckpointWatch::at_stop(Simulation& sim) {
     }
 }
 
-// The next multiple of the interval after t (half a step of slack: t is a sum of steps).
-void CheckpointWatch::schedule(double t) {
-    m_next = (std::floor((t + 0.5 * m_dt) / m_interval) + 1) * m_interval;
+// Half a step of slack: t is a sum of steps.
+double CheckpointWatch::next_after(double t, double interval) const {
+    return (std::floor((t + 0.5 * m_dt) / interval) + 1) * interval;
 }
 
 void CheckpointWatch::write(Simulation& sim) {
     auto start = std::chrono::steady_clock::now();
     schema::Checkpoint cp = SimulationCheckpoint::capture(sim);
     m_capture += seconds_since(start);
+    cp.keep = m_keep_interval > 0.0 && sim.time() >= m_next_keep - 0.5 * m_dt;
+    if (cp.keep) {
+        m_next_keep = next_after(sim.time(), m_keep_interval);
+        ++m_kept;
+    }
     m_bytes = 0;
     for (const auto& a : cp.arrays) {
         m_bytes += a.bytes.size();
@@ -72,9 +79,9 @@ std::string CheckpointWatch::summary() const {
         return {};
     }
     const double n = static_cast<double>(m_written);
-    return fmt::format("checkpoints {} written, the last at t = {:.6g} s ({:.3g} MiB of state; "
-                       "each {:.3g} ms to capture, {:.3g} ms to write)\n",
-                       m_written, m_last_time, static_cast<double>(m_bytes) / (1 << 20),
+    return fmt::format("checkpoints {} written, the last at t = {:.6g} s, {} kept for good "
+                       "({:.3g} MiB of state; each {:.3g} ms to capture, {:.3g} ms to write)\n",
+                       m_written, m_last_time, m_kept, static_cast<double>(m_bytes) / (1 << 20),
                        1e3 * m_capture / n, 1e3 * m_write / n);
 }
 

@@ -348,7 +348,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     // not be the whole state, so none is written (docs/MPI.md, "Limits").
     const double checkpoint_interval = ranks.size() > 1 ? 0.0 : scene.output.checkpoint_interval;
     CheckpointWatch checkpoints(ranks.size() > 1 ? nullptr : file, checkpoint_interval,
-                                sim.time_step(), sim.time(),
+                                scene.output.checkpoint_keep_interval, sim.time_step(), sim.time(),
                                 options.start == Start::resume ? saved->step : sim.steps());
 
     recorder::RunStatus status;

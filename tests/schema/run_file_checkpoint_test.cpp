@@ -121,6 +121,44 @@ TEST_CASE("Checkpoints: arrays read back, the latest two are kept", "[unit]") {
     CHECK(read_checkpoints(path, false).back().arrays.empty());
 }
 
+TEST_CASE("Checkpoints: those marked keep stay after the slots moved on", "[unit]") {
+    // Five checkpoints, 2 and 4 marked keep: the file holds 4 and 5 in the slots and 2 and 4 under
+    // /checkpoint/kept; read back once each, oldest first, with their own arrays.
+    const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-kept");
+    const auto path = dir / "run.h5";
+    {
+        auto w = RunFileWriter::create(path, meta(), small_chunks());
+        for (int k = 1; k <= 5; ++k) {
+            w.append_events(events(static_cast<std::size_t>(10 * (k - 1)), 10));
+            Checkpoint cp = state(0.01 * k);
+            cp.keep = k % 2 == 0;
+            w.write_checkpoint(cp);
+        }
+        w.close();
+    }
+    const auto all = read_checkpoints(path);
+    REQUIRE(all.size() == 3);
+    CHECK(all[0].sequence == 2);
+    CHECK(all[1].sequence == 4);
+    CHECK(all[2].sequence == 5);
+    CHECK(all[0].time == 0.02);
+    CHECK(all[0].event_count == 20);
+    CHECK(all[0].get<double>("x", 3) == std::vector<double>{0.02, 1.5, -2.25, 3e-300, 4, 5});
+    CHECK(all[1].get<double>("x", 3)[0] == 0.04);
+    CHECK(all[2].get<double>("x", 3)[0] == 0.05);
+    // Without keep, only the latest two (as above).
+    const auto path2 = dir / "run2.h5";
+    {
+        auto w = RunFileWriter::create(path2, meta(), small_chunks());
+        for (int k = 1; k <= 5; ++k) {
+            Checkpoint cp = state(0.01 * k);
+            w.write_checkpoint(cp);
+        }
+        w.close();
+    }
+    CHECK(read_checkpoints(path2).size() == 2);
+}
+
 TEST_CASE("Checkpoints: resume cuts the file back and appends as if never stopped", "[unit]") {
     const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-resume");
     const auto straight = dir / "straight.h5";

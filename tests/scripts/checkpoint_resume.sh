@@ -153,6 +153,23 @@ print(f"branch ledger: work {work:.4g} J, defect {defect:.3g} J = {100 * abs(def
 need(abs(defect) < 0.01 * scale, "ledger does not close to 1 %")
 sys.exit(0 if ok else 1)
 PYEOF
+    # A kept checkpoint (every 0.2 s) outlives the two slots (0.3 and 0.4 s at the end): --at
+    # 0.25 starts from the one kept at 0.2 s, the parent's state there.
+    run kept.h5 1 0.4 --set output.checkpoint_keep_interval=0.2 || fail "kept run"
+    OMP_NUM_THREADS=1 "$sim" "$scene" --from kept.h5 --at 0.25 --duration 0.05 --threads 1 \
+        --out kept-branch.h5 >kept-branch.log 2>&1 || { fail "kept branch: exit $?"; cat kept-branch.log; }
+    grep -q "kept for good" kept.h5.log || fail "the summary does not count the kept checkpoints"
+    "$py" - <<PYEOF || fail "branch from a kept checkpoint"
+import h5py, numpy as np, sys
+p, b = h5py.File("kept.h5", "r"), h5py.File("kept-branch.h5", "r")
+kept = sorted(int(n) for n in p["checkpoint/kept"])
+t0 = float(b["meta"].attrs["branch_time"])
+k = int(np.argmin(abs(p["frames/time"][:] - t0)))
+ok = len(kept) == 2 and abs(t0 - 0.2) < 1e-3 and abs(p["frames/time"][k] - t0) < 1e-9
+ok = ok and np.array_equal(p["frames/position"][k], b["frames/position"][0])
+print(f"kept {kept}, branch time {t0}")
+sys.exit(0 if ok else 1)
+PYEOF
     cp "$scene" wide.json
     "$py" -c "import json; d=json.load(open('wide.json')); d['drum']['diameter']=0.12; json.dump(d,open('wide.json','w'))"
     refused parent.h5 "drum diameter changed" "$sim" wide.json --from parent.h5 --out w.h5

@@ -60,6 +60,9 @@ struct Checkpoint {
     std::uint64_t event_count = 0; ///< rows of /events when it was taken
     std::uint64_t frame_count = 0;
     std::uint64_t ledger_count = 0;
+    /// Also kept for good under /checkpoint/kept once committed (output.checkpoint_keep_interval);
+    /// set by the writer's caller, not stored.
+    bool keep = false;
     std::vector<CheckpointArray> arrays;
 
     /// Adds an array of `values.size() / cols` rows (values.size() must be a multiple of cols).

@@ -93,6 +93,10 @@ struct OutputSpec {
     /// "Checkpoints"), taken at the first frame at or after each multiple, and one at a clean
     /// stop; 0 = none at all (no /checkpoint group).
     double checkpoint_interval = 1.0;
+    /// s of simulated time between the checkpoints kept for good (the first checkpoint at or
+    /// after each multiple is also copied to /checkpoint/kept, so that a branch may start at
+    /// any of them); 0 = only the latest two.
+    double checkpoint_keep_interval = 5.0;
     /// Filters of the run file's event columns and frames (compression.hpp).
     Compression compression = kDefaultCompression;
 };
