@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Projection of drumbeat-sim's MPI strong and weak scaling from measured per-core rates.
+
+Not a measurement: a model whose inputs are measured here (docs/PERFORMANCE.md, "MPI
+scaling, projected") and whose assumptions are printed with its table. Per step and rank:
+
+    t_step = n_own / r_core                       (the step's work on the rank's particles)
+           + n_ghost * g / r_core                  (the ghosts' share of list builds and loops)
+           + m * latency + n_ghost * B_ghost / bw  (forward positions, reverse forces)
+           + t_rebuild / k                         (replicated state: every rank gathers the
+                                                    whole state at each rebuild, every k steps)
+
+n_ghost: particles within the effective ghost width w_eff of a rank's faces, from the bed's
+number density n = N / (A_bed L) and the faces' area (slabs: 2 faces of the bed's cross-section
+A_bed = F pi D^2 / 4, capped at the neighbouring slabs' content; recursive bisection: the surface
+of a cube of the rank's bed volume). Usage:
+
+    tools/bench/mpi_projection.py [--scene scenes/mill-1m.json] [--rate 16e6] [...]
+"""
+import argparse
+import json
+import math
+
+
+def bed(scene):
+    d, length = scene["drum"]["diameter"], scene["drum"]["length"]
+    comp = scene["composition"]
+    fill, packing = comp["fill_fraction"], comp["packing_fraction"]
+    diameters = [s["diameter"] for s in scene["species"]]
+    ratio = [comp["volume_ratio"][s["name"]] for s in scene["species"]]
+    solid = fill * math.pi * d * d / 4 * length * packing
+    counts = [solid * r / sum(ratio) / (math.pi * dd**3 / 6) for dd, r in zip(diameters, ratio)]
+    return d, length, fill, sum(counts), max(diameters), min(diameters)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--scene", default="scenes/mill-1m.json")
+    p.add_argument("--scale", type=float, default=1.0,
+                   help="particles x this (weak scaling: the mill made longer)")
+    p.add_argument("--rate", type=float, default=16e6,
+                   help="particle-steps/s of one core on a settled bed (measured: one thread)")
+    p.add_argument("--width-factor", type=float, default=0.35,
+                   help="w_eff / (2 r_max + skin): the share of the full reach layer that a "
+                        "settled bed's listed pairs reach (calibration below)")
+    p.add_argument("--ghost-work", type=float, default=0.5,
+                   help="g: a ghost's cost relative to an owned particle")
+    p.add_argument("--latency", type=float, default=2e-6, help="s per message")
+    p.add_argument("--bandwidth", type=float, default=12e9, help="B/s per rank")
+    p.add_argument("--rebuild-every", type=float, default=50, help="k: steps per rebuild")
+    p.add_argument("--state-bytes", type=float, default=80,
+                   help="B per particle gathered at a rebuild (x, v, w, id)")
+    p.add_argument("--ranks", default="1,2,4,8,16,32,64")
+    p.add_argument("--weak", action="store_true",
+                   help="weak scaling: the scene's particles per rank, the mill made longer "
+                        "with the rank count (efficiency against one rank of the same size)")
+    a = p.parse_args()
+    with open(a.scene) as f:
+        scene = json.load(f)
+    d, length, fill, n0, d_max, d_min = bed(scene)
+    skin = 0.3 * d_min / 2
+    w_eff = a.width_factor * (d_max + skin)
+    area = fill * math.pi * d * d / 4
+    print(f"scene {scene['name']}: D = {d} m, L = {length} m, F = {fill}, N = {n0:,.0f} x "
+          f"{a.scale}; w_eff = {a.width_factor} x {1e3 * (d_max + skin):.1f} mm = "
+          f"{1e3 * w_eff:.2f} mm; core {a.rate / 1e6:g} M particle-steps/s; network "
+          f"{1e6 * a.latency:g} us, {a.bandwidth / 1e9:g} GB/s; rebuild every "
+          f"{a.rebuild_every:g} steps")
+    print("| ranks | particles/rank | ghosts/rank slabs (fraction) | ghosts/rank bisection | "
+          "step ms slabs, ghosts only | + replicated gather | efficiency slabs, ghosts only "
+          "| + gather | efficiency bisection | memory/rank replicated |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for r in (int(x) for x in a.ranks.split(",")):
+        grow = a.scale * (r if a.weak else 1)
+        n = n0 * grow
+        t1 = n / a.rate
+        length_r = length * grow
+        density = n / (area * length_r)
+        own = n / r
+        if r == 1:
+            slab = cube = 0.0
+        else:
+            slab_thickness = length_r / r
+            per_face = density * area * min(w_eff, slab_thickness)
+            slab = 2 * per_face if r > 2 else per_face
+            volume = area * length_r / r
+            # bisection cuts the longest side first: as slabs until its boxes are cubes
+            cube = min(slab, density * 6 * volume ** (2 / 3) * w_eff)
+        def step(ghosts, gather):
+            t = (own + a.ghost_work * ghosts) / a.rate
+            if r > 1:
+                t += 4 * a.latency + ghosts * 120 / a.bandwidth
+                if gather:
+                    t += (n * a.state_bytes / a.bandwidth + r * a.latency) / a.rebuild_every
+            return t
+        ts, tg, tb = step(slab, False), step(slab, True), step(cube, False)
+        mem = n * 1.1e3 / 2**30
+        print(f"| {r} | {own:,.0f} | {slab:,.0f} ({slab / own:.3f}) | {cube:,.0f} | "
+              f"{1e3 * ts:.3g} | {1e3 * tg:.3g} | {t1 / (r * ts):.2f} | {t1 / (r * tg):.2f} | "
+              f"{t1 / (r * tb):.2f} | {mem:.2f} GiB |")
+
+
+if __name__ == "__main__":
+    main()
