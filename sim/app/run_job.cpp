@@ -377,6 +377,8 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         }
         progress.finish();
         checkpoints.at_stop(sim); // the end, or a stop by signal
+        // After the checkpoint, so that a resume drops it (docs/HDF5_LAYOUT.md "Frames").
+        sim.write_final_output();
     } catch (const StabilityError& e) {
         progress.finish();
         sim.flush_events();

@@ -83,6 +83,20 @@ double Simulation::settle(double max_time, double speed_threshold) {
     return settled;
 }
 
+void Simulation::write_final_output() {
+    const double interval = m_scene.output.frame_interval;
+    const double last_frame = m_time_origin + static_cast<double>(m_frames_written - 1) * interval;
+    auto* sink = m_events.sink();
+    if (m_frames_written == 0 || !(interval > 0.0) || m_time <= last_frame + 0.5 * m_dt) {
+        return;
+    }
+    m_events.flush();
+    if (sink != nullptr) {
+        sink->write_frame(frame());
+        sink->write_ledger(ledger());
+    }
+}
+
 void Simulation::write_output() {
     auto* sink = m_events.sink();
     ++m_frames_written;

@@ -121,6 +121,22 @@ stop)
     same ref.h5 $f
     resume $f # a finished run resumed again: nothing to add
     same ref.h5 $f
+    # A run that ends between frames (0.205 s, frames every 0.01 s) ends with a frame and a
+    # ledger row of its end state; resumed to 0.3 s, that frame is dropped again.
+    f=offgrid.h5
+    run $f 1 0.205 || fail "0.205 s run"
+    "$py" - <<PYEOF || fail "$f: no last frame and ledger row at the end"
+import h5py, sys
+f = h5py.File("$f", "r")
+end = float(f["meta"].attrs["end_time"])
+ok = abs(f["frames/time"][-1] - end) < 1e-12 and abs(f["ledger/time"][-1] - end) < 1e-12
+ok = ok and abs(f["frames/time"][-2] - 0.2) < 1e-4 and f["events/time"][-1] <= end
+print(f"end {end}, last frames {f['frames/time'][-2:]}")
+sys.exit(0 if ok else 1)
+PYEOF
+    resume $f --duration 0.3
+    # The end at 0.205 s wrote a checkpoint the 0.3-s run did not: /checkpoint differs.
+    same ref.h5 $f --groups events,frames,ledger,particles
     ;;
 branch)
     run parent.h5 1 0.4 || fail "parent run"

@@ -133,6 +133,11 @@ public:
     double settle(double max_time, double speed_threshold = 1e-3);
     /// Hands pending events to the sink.
     void flush_events() { m_events.flush(); }
+    /// At the end of a run whose duration is not a multiple of output.frame_interval: a frame
+    /// and a ledger row of the state now, so that the file's last frame is the end state and
+    /// its ledger covers every event. Nothing when the last frame is of this step. It does not
+    /// move the frame schedule (a later run() writes the frames it would have written).
+    void write_final_output();
 
     [[nodiscard]] schema::LedgerRecord ledger() const;
     [[nodiscard]] schema::Frame frame() const;
