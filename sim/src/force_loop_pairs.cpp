@@ -38,8 +38,7 @@ inline void Simulation::pair_loop(std::size_t begin, std::size_t end, ContactTab
     }
     // Branch-free: every candidate is written, the count advances for the listed ones only.
     std::size_t count = 0;
-    const std::uint8_t* mine = m_domain != nullptr ? m_domain->pair_mask() : nullptr;
-    if (mine == nullptr) {
+    if (m_domain == nullptr || m_domain->pair_mask() == nullptr) {
         for (std::size_t k = begin; k < end; ++k) {
             const auto [i, j] = pairs[k];
             const double r_sum = radius[i] + radius[j];
@@ -47,13 +46,17 @@ inline void Simulation::pair_loop(std::size_t begin, std::size_t end, ContactTab
             count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
                                               (slot[k] >= 0));
         }
-    } else { // decomposed (domain_hooks.hpp): this rank's pairs only
-        for (std::size_t k = begin; k < end; ++k) {
+    } else { // decomposed (domain_hooks.hpp): this rank's pairs of [begin, end) only
+        const auto mine = m_domain->evaluated_pairs();
+        const auto* first = std::lower_bound(mine.data(), mine.data() + mine.size(), begin);
+        const auto* last = std::lower_bound(first, mine.data() + mine.size(), end);
+        for (const auto* at = first; at != last; ++at) {
+            const std::size_t k = *at;
             const auto [i, j] = pairs[k];
             const double r_sum = radius[i] + radius[j];
             todo[count] = static_cast<std::uint32_t>(k);
-            count += static_cast<std::size_t>(
-                (((x[j] - x[i]).squaredNorm() < r_sum * r_sum) | (slot[k] >= 0)) & (mine[k] != 0));
+            count += static_cast<std::size_t>(((x[j] - x[i]).squaredNorm() < r_sum * r_sum) |
+                                              (slot[k] >= 0));
         }
     }
     if (!m_options.pair_batches) {

@@ -70,4 +70,66 @@ bool Integrator::second_kick(ParticleState& p, const DrumWalls& walls_in, std::s
     return bad;
 }
 
+// The same loops over the owned particles only (the same arithmetic, particle by particle).
+DRUMBEAT_HOT_CLONES
+bool Integrator::kick_drift_owned(ParticleState& p, std::size_t begin, std::size_t end, double dt,
+                                  const Vec3& gravity_in, const Vec3* x_build, double limit2,
+                                  const std::uint8_t* own) noexcept {
+    const double h = 0.5 * dt;
+    Vec3* const x = p.x.data();
+    Vec3* const v = p.v.data();
+    Vec3* const w = p.w.data();
+    Vec3* const f = p.f.data();
+    Vec3* const t = p.t.data();
+    const double* const mass = p.mass.data();
+    const double* const inv_mass = p.inv_mass.data();
+    const double* const inv_inertia = p.inv_inertia.data();
+    const Vec3 gravity = gravity_in;
+    const Vec3 zero = Vec3::Zero();
+    bool stale = false;
+    for (std::size_t i = begin; i < end; ++i) {
+        if (own[i] == 0) {
+            continue;
+        }
+        v[i] += (h * inv_mass[i]) * f[i];
+        w[i] += (h * inv_inertia[i]) * t[i];
+        x[i] += dt * v[i];
+        f[i] = mass[i] * gravity;
+        t[i] = zero;
+        stale = stale | ((x[i] - x_build[i]).squaredNorm() > limit2);
+    }
+    return stale;
+}
+
+DRUMBEAT_HOT_CLONES
+bool Integrator::second_kick_owned(ParticleState& p, const DrumWalls& walls_in, std::size_t begin,
+                                   std::size_t end, double dt, double& kinetic,
+                                   const std::uint8_t* own) noexcept {
+    const double h = 0.5 * dt;
+    const Vec3* const x = p.x.data();
+    Vec3* const v = p.v.data();
+    Vec3* const w = p.w.data();
+    const Vec3* const f = p.f.data();
+    const Vec3* const t = p.t.data();
+    const double* const mass = p.mass.data();
+    const double* const inv_mass = p.inv_mass.data();
+    const double* const inv_inertia = p.inv_inertia.data();
+    const double* const radius = p.radius.data();
+    const DrumWalls walls = walls_in;
+    double sum = 0;
+    bool bad = false;
+    for (std::size_t i = begin; i < end; ++i) {
+        if (own[i] == 0) {
+            continue;
+        }
+        v[i] += (h * inv_mass[i]) * f[i];
+        w[i] += (h * inv_inertia[i]) * t[i];
+        const double r2 = radius[i] * radius[i];
+        sum += mass[i] * (v[i].squaredNorm() + 0.4 * r2 * w[i].squaredNorm());
+        bad = bad | !walls.contains(x[i]);
+    }
+    kinetic = 0.5 * sum;
+    return bad;
+}
+
 } // namespace drumbeat::sim

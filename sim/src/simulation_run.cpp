@@ -45,6 +45,7 @@ void Simulation::run(double duration, const std::function<void(const RunProgress
         }
     }
     m_events.flush();
+    gather_state();
     if (progress) {
         progress({m_time, end_time, m_steps, m_events.count()});
     }
@@ -61,6 +62,7 @@ double Simulation::settle(double max_time, double speed_threshold) {
     while (m_time - start < max_time && !stop_requested()) {
         step();
         if (m_steps % check_every == 0 && m_time - start > 0.05) {
+            gather_state();
             double speed = 0;
             for (const auto& v : m_p.v) {
                 speed += v.norm();
@@ -70,6 +72,7 @@ double Simulation::settle(double max_time, double speed_threshold) {
             }
         }
     }
+    gather_state();
     const double settled = m_time - start;
     // Reset the clock and the account: the run starts at t = 0 from the settled state.
     m_time = m_time_origin = 0;
@@ -84,6 +87,7 @@ double Simulation::settle(double max_time, double speed_threshold) {
 }
 
 void Simulation::write_output() {
+    gather_state(); // every rank writes (the funnel's collectives) at the same steps
     auto* sink = m_events.sink();
     ++m_frames_written;
     if (sink == nullptr) {

@@ -35,12 +35,19 @@ void Simulation::step() {
     const double limit2 = m_neighbours.displacement_limit2();
     bool stale = !built; // before a first build the list is stale anyway
     const bool timed = m_options.balance_by_time && threads > 1;
+    const std::uint8_t* own = m_domain != nullptr ? m_domain->particle_mask() : nullptr;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
         const auto [begin, end] = m_partition.particles(thread, n);
         const double start = timed ? omp_get_wtime() : 0.0;
-        stale = stale | Integrator::kick_drift(m_p, begin, end, m_dt, m_gravity, x_build, limit2);
+        if (own == nullptr) {
+            stale =
+                stale | Integrator::kick_drift(m_p, begin, end, m_dt, m_gravity, x_build, limit2);
+        } else {
+            stale = stale | Integrator::kick_drift_owned(m_p, begin, end, m_dt, m_gravity, x_build,
+                                                         limit2, own);
+        }
         if (timed) {
             m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
         }
@@ -49,6 +56,9 @@ void Simulation::step() {
     ++m_steps_since_origin;
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
     m_omega = spun_up_omega();
+    if (m_domain != nullptr) {
+        stale = m_domain->after_drift(domain_view(), stale);
+    }
     const bool outside = sample_forces(m_dt, stale, AfterForces::second_half_kick);
     // Partial sums added in thread order (reproducible for a fixed thread count).
     double kinetic = 0;
@@ -56,7 +66,14 @@ void Simulation::step() {
         kinetic += a.kinetic;
     }
     if (outside || !(kinetic <= m_guard.energy_limit())) {
+        gather_state(); // the same on every rank: outside and kinetic are the run's
         m_guard.check(m_p, kinetic, clock());
+    }
+}
+
+void Simulation::gather_state() {
+    if (m_domain != nullptr) {
+        m_domain->gather(domain_view());
     }
 }
 
@@ -64,6 +81,9 @@ void Simulation::prepare_forces() {
     if (!m_forces_ready) {
         update_energy_reference();
         Integrator::reset_forces(m_p, m_gravity, m_partition.threads());
+        if (m_domain != nullptr) {
+            m_domain->forces_reset(domain_view());
+        }
         sample_forces(0.0, m_neighbours.needs_rebuild(m_p.x), AfterForces::nothing);
         m_forces_ready = true;
     }
@@ -98,11 +118,20 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
         m_ledger.merge(m_accounts, m_events);
         return outside;
     }
-    // Decomposed: the forces of every rank summed before the second half kick.
+    // Decomposed: the forces on ghosts added to their owners' before the second half kick;
+    // the kinetic energy and the guard's test are the run's (in the accounts: thread 0's).
     bool outside = force_region(dt, AfterForces::nothing);
     m_domain->exchange_forces(domain_view());
+    double kinetic = 0;
     if (after == AfterForces::second_half_kick) {
         outside = kick_region();
+        for (const ForceAccount& a : m_accounts) {
+            kinetic += a.kinetic;
+        }
+    }
+    m_domain->agree(domain_view(), outside, kinetic);
+    for (ForceAccount& a : m_accounts) {
+        a.kinetic = &a == &m_accounts.front() ? kinetic : 0.0;
     }
     m_ledger.merge(m_accounts, m_events);
     return outside;
@@ -115,13 +144,15 @@ DomainView Simulation::domain_view() {
 bool Simulation::kick_region() {
     const int threads = m_partition.threads();
     const std::size_t n = m_p.size();
+    const std::uint8_t* own = m_domain->particle_mask();
     bool outside = false;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : outside)
     {
         const int t = threads > 1 ? omp_get_thread_num() : 0;
         ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
         const auto [i0, i1] = m_partition.particles(t, n);
-        outside = outside | Integrator::second_kick(m_p, m_walls, i0, i1, m_dt, a.kinetic);
+        outside =
+            outside | Integrator::second_kick_owned(m_p, m_walls, i0, i1, m_dt, a.kinetic, own);
     }
     return outside;
 }

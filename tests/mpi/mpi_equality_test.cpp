@@ -101,7 +101,7 @@ struct Outcome {
     std::vector<EventIds> open; ///< rank 0: every rank's open contacts
     drumbeat::schema::LedgerRecord first{}, last{};
     double event_energy = 0; ///< J, Σ over the ranks
-    std::uint64_t migrations = 0, moved_pairs = 0;
+    std::uint64_t migrations = 0, moved_pairs = 0, ghosts = 0;
 };
 
 std::vector<Vec3> by_id(const Simulation& sim) {
@@ -124,12 +124,14 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
         sim.set_domain(domain);
     }
     sim.set_sink(sink);
-    sim.step(); // the first force sample (and, decomposed, the first slabs)
+    sim.step();         // the first force sample (and, decomposed, the first slabs)
+    sim.gather_state(); // decomposed: every particle's state from its owner (collective)
     sink->write_ledger(sim.ledger());
     for (int s = 1; s < kSteps; ++s) {
         sim.step();
     }
     sim.flush_events();
+    sim.gather_state();
     sink->write_ledger(sim.ledger());
     sink->end_run({});
     Outcome out;
@@ -159,10 +161,13 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
                        MPI_BYTE, MPI_COMM_WORLD);
         out.open = all;
         MPI_Allreduce(MPI_IN_PLACE, &out.event_energy, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-        std::uint64_t moved[2] = {domain->stats().migrations, domain->stats().moved_pair_records};
-        MPI_Allreduce(MPI_IN_PLACE, moved, 2, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+        const auto stats = domain->stats();
+        std::uint64_t moved[3] = {stats.migrations, stats.moved_pair_records,
+                                  stats.ghost_particles};
+        MPI_Allreduce(MPI_IN_PLACE, moved, 3, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
         out.migrations = moved[0];
         out.moved_pairs = moved[1];
+        out.ghosts = moved[2];
     }
     return out;
 }
@@ -222,6 +227,7 @@ void require_equal(unsigned sort_every) {
     // the test exercises what it guards: particles changed rank, open histories moved
     REQUIRE(many.migrations > 0);
     REQUIRE(many.moved_pairs > 0);
+    REQUIRE(many.ghosts > 0); // pairs reach across the slabs: ghosts travel every step
     CHECK(max_distance(one, many) <= 1e-12);
     // one contact, one history: the ranks' open contacts together are the one process's, and
     // none is open on two ranks (same_open compares as multisets)
@@ -304,4 +310,22 @@ TEST_CASE("A contact history left behind when a particle changes rank is detecte
     const bool equal = max_distance(one, lost) <= 1e-12 && same_open(one.open, lost.open) &&
                        close(one.event_energy, lost.event_energy, 1e-9);
     CHECK_FALSE(equal);
+}
+
+// Between rebuilds a rank advances only its own particles: a ghost whose owner's new state
+// does not arrive (one ghost a rebuild), or whose force does not reach its owner, shows.
+TEST_CASE("A ghost left without its owner's state is detected", "[mpi]") {
+    const Outcome one = run(nullptr);
+    MpiDomain domain(MPI_COMM_WORLD);
+    domain.set_drop_forward(true);
+    const Outcome stale = run(&domain);
+    CHECK(max_distance(one, stale) > 1e-12);
+}
+
+TEST_CASE("A force on a ghost that does not reach its owner is detected", "[mpi]") {
+    const Outcome one = run(nullptr);
+    MpiDomain domain(MPI_COMM_WORLD);
+    domain.set_drop_reverse(true);
+    const Outcome lost = run(&domain);
+    CHECK(max_distance(one, lost) > 1e-12);
 }

@@ -79,13 +79,17 @@ std::size_t take_others(const std::vector<T>& all, const std::vector<int>& count
 } // namespace
 
 MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
-    : m_comm(comm), m_local_stop(local_stop) {
+    : m_comm(comm), m_local_stop(local_stop), m_ghosts(comm) {
     MPI_Comm_rank(comm, &m_rank);
     MPI_Comm_size(comm, &m_size);
 }
 
 void MpiDomain::before_rebuild(const DomainView& view) {
-    if (m_pair_mask.empty() || !m_move_records) {
+    if (m_pair_mask.empty()) {
+        return; // the first build: every rank holds the same state already
+    }
+    m_ghosts.gather(view.particles);
+    if (!m_move_records) {
         return;
     }
     move_pair_records(view);
@@ -156,7 +160,7 @@ void MpiDomain::move_wall_records(const DomainView& view) {
 
 // Slabs at the particle-count quantiles of z; a pair goes with its particle of smaller id.
 void MpiDomain::after_rebuild(const DomainView& view) {
-    const ParticleState& p = view.particles;
+    ParticleState& p = view.particles;
     const std::size_t n = p.size();
     m_bounds.assign(static_cast<std::size_t>(m_size - 1), 0.0);
     std::vector<double> z(n);
@@ -188,70 +192,107 @@ void MpiDomain::after_rebuild(const DomainView& view) {
     }
     const auto pairs = view.neighbours.pairs();
     m_pair_mask.assign(pairs.size(), 0);
-    std::vector<std::uint8_t> ghost(n, 0);
+    m_pairs.clear();
+    std::vector<int> owner(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        owner[i] = m_owner[p.id[i]];
+    }
+    std::vector<int> evaluator(pairs.size());
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         const auto [i, j] = pairs[k];
-        const int oi = m_owner[p.id[i]];
-        const int oj = m_owner[p.id[j]];
-        const int o = p.id[i] < p.id[j] ? oi : oj;
-        m_stats.straddling_pairs += (oi != oj && o == m_rank) ? 1 : 0;
+        const int o = p.id[i] < p.id[j] ? owner[i] : owner[j];
+        evaluator[k] = o;
+        m_stats.straddling_pairs += (owner[i] != owner[j] && o == m_rank) ? 1 : 0;
         if (o == m_rank) {
             m_pair_mask[k] = 1;
-            ghost[i] |= oi != m_rank ? 1 : 0;
-            ghost[j] |= oj != m_rank ? 1 : 0;
+            m_pairs.push_back(static_cast<std::uint32_t>(k));
         }
     }
-    for (const auto g : ghost) {
-        m_stats.ghost_particles += g;
-    }
+    m_ghosts.build(owner, pairs, evaluator);
+    m_stats.ghost_particles += m_ghosts.ghosts();
     ++m_stats.rebuilds;
+    // The step's forces restart: gravity on the owned particles (as Integrator::kick_drift
+    // leaves them), zero on the others (their owner holds gravity; a ghost's sum goes back).
+    const Vec3 zero = Vec3::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+        p.f[i] = m_particle_mask[i] != 0 ? p.mass[i] * view.gravity : zero;
+        p.t[i] = zero;
+    }
+}
+
+void MpiDomain::forces_reset(const DomainView& view) {
+    if (m_particle_mask.empty()) {
+        return;
+    }
+    ParticleState& p = view.particles;
+    const Vec3 zero = Vec3::Zero();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (m_particle_mask[i] == 0) {
+            p.f[i] = zero;
+        }
+    }
+}
+
+bool MpiDomain::after_drift(const DomainView& view, bool stale) {
+    int any = stale ? 1 : 0;
+    MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_MAX, m_comm);
+    m_stats.bytes_sent += 4ULL * static_cast<std::uint64_t>(m_size - 1);
+    if (any == 0 && !m_particle_mask.empty()) {
+        m_ghosts.forward(view.particles);
+    }
+    return any != 0;
 }
 
 void MpiDomain::exchange_forces(const DomainView& view) {
-    ParticleState& p = view.particles;
-    const std::size_t n = p.size();
-    m_buffer.resize(6 * n + 2);
-    double* b = m_buffer.data();
-    for (std::size_t i = 0; i < n; ++i) {
-        Vec3 f = p.f[i];
-        if (m_rank != 0) {
-            f -= p.mass[i] * view.gravity; // gravity once, on rank 0
-        }
-        for (int c = 0; c < 3; ++c) {
-            b[6 * i + static_cast<std::size_t>(c)] = f[c];
-            b[6 * i + 3 + static_cast<std::size_t>(c)] = p.t[i][c];
-        }
+    ++m_stats.exchanges;
+    if (!m_particle_mask.empty()) {
+        m_ghosts.reverse(view.particles);
     }
+}
+
+void MpiDomain::gather(const DomainView& view) {
+    if (!m_particle_mask.empty()) {
+        m_ghosts.gather(view.particles);
+    }
+}
+
+MpiDomainStats MpiDomain::stats() const noexcept {
+    MpiDomainStats s = m_stats;
+    s.bytes_sent += m_ghosts.bytes_sent();
+    return s;
+}
+
+// Every rank's {kinetic, outside, failure, stop}, added in rank order on every rank (the same
+// bits everywhere, whatever MPI's reduction order).
+void MpiDomain::agree(const DomainView& view, bool& outside, double& kinetic) {
     std::exception_ptr failure;
     for (const ForceAccount& a : view.accounts) {
         if (a.failure && !failure) {
             failure = a.failure;
         }
     }
-    b[6 * n] = failure ? 1.0 : 0.0;
-    b[6 * n + 1] = m_local_stop != nullptr && m_local_stop->load() ? 1.0 : 0.0;
-    const int count = static_cast<int>(m_buffer.size());
-    if (m_rank == 0) {
-        MPI_Reduce(MPI_IN_PLACE, b, count, MPI_DOUBLE, MPI_SUM, 0, m_comm);
-        m_stats.bytes_sent +=
-            8ULL * static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(m_size - 1);
-    } else {
-        MPI_Reduce(b, nullptr, count, MPI_DOUBLE, MPI_SUM, 0, m_comm);
-        m_stats.bytes_sent += 8ULL * static_cast<std::uint64_t>(count);
+    const double mine[4] = {kinetic, outside ? 1.0 : 0.0, failure ? 1.0 : 0.0,
+                            m_local_stop != nullptr && m_local_stop->load() ? 1.0 : 0.0};
+    m_agreed.resize(4 * static_cast<std::size_t>(m_size));
+    MPI_Allgather(mine, 4, MPI_DOUBLE, m_agreed.data(), 4, MPI_DOUBLE, m_comm);
+    m_stats.bytes_sent += 32ULL * static_cast<std::uint64_t>(m_size - 1);
+    double sum[4] = {0, 0, 0, 0};
+    for (std::size_t r = 0; r < static_cast<std::size_t>(m_size); ++r) {
+        for (std::size_t c = 0; c < 4; ++c) {
+            sum[c] += m_agreed[4 * r + c];
+        }
     }
-    MPI_Bcast(b, count, MPI_DOUBLE, 0, m_comm);
-    ++m_stats.exchanges;
-    for (std::size_t i = 0; i < n; ++i) {
-        p.f[i] = Vec3(b[6 * i], b[6 * i + 1], b[6 * i + 2]);
-        p.t[i] = Vec3(b[6 * i + 3], b[6 * i + 4], b[6 * i + 5]);
-    }
-    if (b[6 * n + 1] > 0.0) {
+    kinetic = sum[0];
+    outside = sum[1] > 0.0;
+    if (sum[3] > 0.0) {
         m_stop_all.store(true);
     }
-    if (!(b[6 * n] > 0.0)) {
-        return;
+    if (sum[2] > 0.0) {
+        rethrow_failure(view, failure);
     }
-    // The lowest failing rank's error, thrown on every rank.
+}
+
+void MpiDomain::rethrow_failure(const DomainView& view, std::exception_ptr failure) {
     int first = failure ? m_rank : m_size;
     MPI_Allreduce(MPI_IN_PLACE, &first, 1, MPI_INT, MPI_MIN, m_comm);
     std::string message;

@@ -2,16 +2,26 @@
 /// @file domain_hooks.hpp
 /// DomainHooks: where a decomposition of the work among processes (ranks) enters the step of
 /// Simulation (docs/MPI.md). Without hooks (the default) the step is the single-process one,
-/// bit for bit. With hooks, every rank holds the whole particle state and runs the same step;
-/// the hooks decide which pairs and which particles' walls this rank evaluates (the masks) and
-/// make the ranks agree again:
-///   before_rebuild   at a neighbour rebuild, before the re-sort: every rank gets the contact
-///                    records the other ranks evaluated since the last rebuild (the histories
-///                    and open episodes travel to whichever rank evaluates the pair next)
-///   after_rebuild    after the list is rebuilt and packed: the masks of the new list
-///   exchange_forces  after the pair and wall loops, before the second half kick: the forces
-///                    and torques summed over the ranks (every rank gets the same sums), a
-///                    failure on any rank rethrown on every rank, the stop request shared
+/// bit for bit. With hooks, every rank holds the arrays of all particles but advances only
+/// those it owns (particle_mask); the hooks decide which pairs and which particles' walls this
+/// rank evaluates (the masks) and make the ranks agree:
+///   before_rebuild   at a neighbour rebuild, before the re-sort: every rank gets every
+///                    particle's state from its owner, and the contact records the other ranks
+///                    evaluated since the last rebuild (the histories and open episodes travel
+///                    to whichever rank evaluates the pair next)
+///   after_rebuild    after the list is rebuilt and packed: the owners, the masks of the new
+///                    list, and the forces of the step restarted (gravity on owned particles)
+///   forces_reset     after Integrator::reset_forces: the particles this rank does not own
+///                    start from zero (their owner holds gravity)
+///   after_drift      after the first half kick and drift of the owned particles: whether the
+///                    list is stale on any rank; when not, the ghosts' new state from their
+///                    owners
+///   exchange_forces  after the pair and wall loops: the forces on ghosts added to their
+///                    owners' particles
+///   agree            after the second half kick: the kinetic energy and the guard's
+///                    out-of-drum test summed over the ranks, a failure on any rank rethrown on
+///                    every rank, the stop request shared
+///   gather           every particle's state from its owner (before the whole state is read)
 /// A rank's ledger sums and events then cover its own contacts only: the run's totals are
 /// their sums over the ranks (the MPI event funnel adds them up for the run file).
 #include "drumbeat/sim/contact_store.hpp"
@@ -47,11 +57,21 @@ public:
 
     virtual void before_rebuild(const DomainView& view) = 0;
     virtual void after_rebuild(const DomainView& view) = 0;
+    virtual void forces_reset(const DomainView& view) = 0;
+    /// `stale`: this rank's test; returns every rank's.
+    [[nodiscard]] virtual bool after_drift(const DomainView& view, bool stale) = 0;
     virtual void exchange_forces(const DomainView& view) = 0;
+    /// `outside`, `kinetic`: this rank's, replaced by the run's (the same on every rank).
+    virtual void agree(const DomainView& view, bool& outside, double& kinetic) = 0;
+    virtual void gather(const DomainView& view) = 0;
+    /// The pairs this rank evaluates, ascending (those pair_mask() marks); empty before the
+    /// first rebuild.
+    [[nodiscard]] virtual std::span<const std::uint32_t> evaluated_pairs() const noexcept = 0;
     /// By pair of the neighbour list: 1 where this rank evaluates the pair; null before the
     /// first rebuild (then every pair).
     [[nodiscard]] virtual const std::uint8_t* pair_mask() const noexcept = 0;
-    /// By particle index: 1 where this rank evaluates the particle's wall contacts.
+    /// By particle index: 1 where this rank owns the particle (advances it, evaluates its wall
+    /// contacts); null before the first rebuild (then every particle).
     [[nodiscard]] virtual const std::uint8_t* particle_mask() const noexcept = 0;
     /// Whether this rank closes an open contact missing from a rebuilt list (exactly one rank
     /// does: the state is the same on every rank at that point).

@@ -109,6 +109,12 @@ public:
         m_domain = domain;
         m_forces_ready = false;
     }
+    /// With a domain, each rank advances only its own particles between neighbour rebuilds:
+    /// this gives every rank every particle's current state from its owner (collective: every
+    /// rank calls it at the same step). run() and settle() call it before they write or read the
+    /// whole state and before they return; call it before reading positions(), frame() or
+    /// ledger() after step(). Without a domain it does nothing.
+    void gather_state();
     /// A flag polled once per step by run() and settle(): when it becomes true they return early
     /// (after handing pending events to the sink). Used for SIGINT/SIGTERM.
     void set_stop_flag(const std::atomic<bool>* flag) noexcept { m_stop = flag; }
@@ -226,7 +232,8 @@ private:
     /// its loops only (the state is then mid-step); it is rethrown by the ledger's merge.
     bool force_region(double dt, AfterForces after);
     void add_thread_forces(std::size_t begin, std::size_t end);
-    /// With a domain: the second half kick of every particle, after the forces were exchanged.
+    /// With a domain: the second half kick of this rank's particles, after the forces were
+    /// exchanged.
     bool kick_region();
     [[nodiscard]] DomainView domain_view();
     void repack_contacts(); ///< the tables after a change of the thread count or shares

@@ -3,11 +3,13 @@
 /// MpiDomain: the work of one Simulation divided among the ranks of an MPI communicator in
 /// axial slabs (docs/MPI.md, docs/DECISIONS.md "MPI decomposition").
 ///
-/// Every rank holds the whole particle state and runs the same step (replicated data). At each
-/// neighbour rebuild the drum is cut along its axis (+z) into one slab per rank, with the
-/// boundaries z_1 < … < z_{R−1} at the particle-count quantiles of z (so each slab holds about
-/// N/R particles; they move with the charge at every rebuild). Rank r owns the particles with
-/// z_r ≤ z < z_{r+1} (z_0 = −∞, z_R = +∞) and evaluates:
+/// Every rank holds the arrays of all particles (replicated memory) but advances only those it
+/// owns. At each neighbour rebuild every rank first gets every particle's state from its owner
+/// (GhostExchange::gather), so the list is built from the same state everywhere; then the drum
+/// is cut along its axis (+z) into one slab per rank, with the boundaries z_1 < … < z_{R−1} at
+/// the particle-count quantiles of z (so each slab holds about N/R particles; they move with
+/// the charge at every rebuild). Rank r owns the particles with z_r ≤ z < z_{r+1} (z_0 = −∞,
+/// z_R = +∞) and evaluates:
 ///   - the wall contacts of the particles it owns;
 ///   - the pairs whose particle of smaller id it owns: a pair that straddles two slabs is
 ///     evaluated by exactly one rank, which holds its one history and open episode, emits its
@@ -17,22 +19,25 @@
 /// particles, open or not, keyed by particle: a closed wall record still shapes the next contact)
 /// to every other rank, so a pair or particle whose owner changes carries its history to the
 /// new owner.
-/// After the pair and wall loops, the force and torque of every particle are summed over the
-/// ranks (MPI_Reduce to rank 0, then MPI_Bcast: every rank gets the same bits, so the
-/// replicated states stay identical); rank 0 keeps gravity, the others send only their contact
-/// forces. A rank's failure (an overlap above the limit) and a stop request (SIGINT/SIGTERM on
-/// any rank) ride on the same reduction: every rank then throws the failing rank's message, or
-/// stops after the same step.
+/// Per step (GhostExchange): after the drift, one MPI_Allreduce of the stale test (every rank
+/// rebuilds at the same step) and, when not stale, the ghosts' x, v, ω from their owners; after
+/// the pair and wall loops, the forces on ghosts back to their owners; after the second half
+/// kick, one MPI_Allgather of 32 B a rank: the kinetic energy and the out-of-drum test (summed
+/// in rank order, the same bits on every rank), a failure (an overlap above the limit) and a
+/// stop request (SIGINT/SIGTERM on any rank): every rank then throws the failing rank's
+/// message, or stops after the same step.
 ///
-/// Communication per step: 6 N doubles reduced and broadcast (48 N bytes each way), plus the
-/// records at rebuilds (about 800 B per particle per rebuild for the walls). Memory per rank:
-/// the whole state. Scaling beyond a few ranks needs ghost exchange instead (docs/MPI.md
-/// "Limits").
+/// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
+/// the agreements; per rebuild 72 N B gathered by each rank plus the records (about 800 B per
+/// particle for the walls). Memory per rank: the whole state (docs/MPI.md "Limits").
 #include "drumbeat/sim/domain_hooks.hpp"
+#include "drumbeat/sim/ghost_exchange.hpp"
 
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <mpi.h>
+#include <span>
 #include <vector>
 
 namespace drumbeat::sim {
@@ -41,10 +46,10 @@ namespace drumbeat::sim {
 struct MpiDomainStats {
     std::uint64_t rebuilds = 0;        ///< neighbour rebuilds seen
     std::uint64_t exchanges = 0;       ///< force exchanges (one per force sample)
-    std::uint64_t bytes_sent = 0;      ///< B this rank sent (reduce, broadcast, records)
+    std::uint64_t bytes_sent = 0;      ///< B this rank sent (ghosts, gathers, records, agreements)
     std::uint64_t owned_particles = 0; ///< Σ over rebuilds
-    /// Σ over rebuilds: particles this rank does not own but one of its pairs reaches (what
-    /// a ghost exchange would have to copy to this rank)
+    /// Σ over rebuilds: particles this rank does not own but one of its pairs reaches (its
+    /// ghosts)
     std::uint64_t ghost_particles = 0;
     std::uint64_t straddling_pairs = 0;   ///< Σ over rebuilds: candidate pairs across two slabs
     std::uint64_t migrations = 0;         ///< particles whose owner changed at a rebuild
@@ -59,7 +64,14 @@ public:
 
     void before_rebuild(const DomainView& view) override;
     void after_rebuild(const DomainView& view) override;
+    void forces_reset(const DomainView& view) override;
+    [[nodiscard]] bool after_drift(const DomainView& view, bool stale) override;
     void exchange_forces(const DomainView& view) override;
+    void agree(const DomainView& view, bool& outside, double& kinetic) override;
+    void gather(const DomainView& view) override;
+    [[nodiscard]] std::span<const std::uint32_t> evaluated_pairs() const noexcept override {
+        return m_pairs;
+    }
     [[nodiscard]] const std::uint8_t* pair_mask() const noexcept override {
         return m_pair_mask.empty() ? nullptr : m_pair_mask.data();
     }
@@ -73,16 +85,22 @@ public:
     [[nodiscard]] const std::atomic<bool>& stop_flag() const noexcept { return m_stop_all; }
     [[nodiscard]] int rank() const noexcept { return m_rank; }
     [[nodiscard]] int ranks() const noexcept { return m_size; }
-    [[nodiscard]] const MpiDomainStats& stats() const noexcept { return m_stats; }
+    /// (bytes_sent includes the ghost exchange's)
+    [[nodiscard]] MpiDomainStats stats() const noexcept;
     /// The slab boundaries of the last rebuild (m, R − 1 values).
     [[nodiscard]] const std::vector<double>& boundaries() const noexcept { return m_bounds; }
     /// For tests: false leaves each rank's records where they are at a rebuild, so a pair or
     /// particle that changes owner starts from an empty history (a lost contact).
     void set_move_records(bool on) noexcept { m_move_records = on; }
+    /// For tests: GhostExchange::set_drop_forward, set_drop_reverse.
+    void set_drop_forward(bool on) noexcept { m_ghosts.set_drop_forward(on); }
+    void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
 
 private:
     void move_pair_records(const DomainView& view);
     void move_wall_records(const DomainView& view);
+    /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
+    [[noreturn]] void rethrow_failure(const DomainView& view, std::exception_ptr failure);
 
     MPI_Comm m_comm;
     int m_rank = 0;
@@ -91,10 +109,12 @@ private:
     std::atomic<bool> m_stop_all{false};
     bool m_move_records = true;
     std::vector<double> m_bounds;
-    std::vector<int> m_owner;                  ///< by particle index
+    std::vector<int> m_owner;                  ///< by id
     std::vector<std::uint8_t> m_pair_mask;     ///< by pair
     std::vector<std::uint8_t> m_particle_mask; ///< by particle index
-    std::vector<double> m_buffer;
+    std::vector<std::uint32_t> m_pairs;        ///< the pairs this rank evaluates
+    std::vector<double> m_agreed;              ///< agree(): 4 values a rank
+    GhostExchange m_ghosts;
     MpiDomainStats m_stats;
 };
 

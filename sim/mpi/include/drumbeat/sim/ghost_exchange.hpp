@@ -1,0 +1,86 @@
+#pragma once
+/// @file ghost_exchange.hpp
+/// GhostExchange: what the ranks of an MpiDomain send each other between two neighbour
+/// rebuilds (docs/MPI.md "Communication").
+///
+/// Every rank holds the arrays of all N particles, but between rebuilds it advances only the
+/// particles it owns. Its ghosts are the particles owned by another rank that one of the pairs
+/// it evaluates reaches. From the owner of each particle and the evaluating rank of each pair
+/// (both the same on every rank), every rank derives, for each other rank s and in particle
+/// index order:
+///   from[s]  its ghosts that s owns (what it receives from s, and sends forces back for)
+///   to[s]    its own particles that are ghosts on s (what it sends to s)
+/// The lists match: to[s] on rank r is from[r] on rank s, element by element.
+///
+/// Per step:
+///   forward  after the drift, x, v and ω of to[s] go to s (72 B a particle): the pair kernel
+///            reads the partner's position, velocity and spin (its radius, mass and species
+///            never change)
+///   reverse  after the pair loop, the force and torque this rank added to from[s] go back to
+///            s (48 B a particle), which adds them to its own; the ghosts' sums restart from
+///            zero
+/// Per rebuild (and wherever the whole state is read: frames, ledger rows, the guard):
+///   gather   every rank's owned particles' x, v and ω to every rank (MPI_Allgatherv, 72 N B
+///            received by each rank): the replicated arrays are complete again
+#include "drumbeat/sim/pair_ij.hpp"
+#include "drumbeat/sim/particle_state.hpp"
+
+#include <cstdint>
+#include <mpi.h>
+#include <span>
+#include <vector>
+
+namespace drumbeat::sim {
+
+class GhostExchange {
+public:
+    explicit GhostExchange(MPI_Comm comm);
+
+    /// The lists of a rebuilt neighbour list. owner: by particle index, the rank that owns
+    /// it; evaluator: by pair, the rank that evaluates it.
+    void build(std::span<const int> owner, std::span<const PairIJ> pairs,
+               std::span<const int> evaluator);
+    /// Sends x, v, ω of this rank's boundary particles to the ranks that hold them as ghosts,
+    /// and takes its ghosts' from their owners.
+    void forward(ParticleState& p);
+    /// Sends the force and torque on each ghost to its owner, adds those received to this
+    /// rank's particles (in rank order), and zeroes the ghosts' force and torque.
+    void reverse(ParticleState& p);
+    /// Every rank's owned particles' x, v, ω to every rank (the owners of build()).
+    void gather(ParticleState& p);
+
+    /// Ghosts of this rank (particles).
+    [[nodiscard]] std::size_t ghosts() const noexcept { return m_ghosts; }
+    /// B this rank sent since construction.
+    [[nodiscard]] std::uint64_t bytes_sent() const noexcept { return m_bytes_sent; }
+    /// For tests: drop the forward message of one ghost (its owner's new state never arrives),
+    /// or the reverse one (its force never reaches the owner).
+    void set_drop_forward(bool on) noexcept { m_drop_forward = on; }
+    void set_drop_reverse(bool on) noexcept { m_drop_reverse = on; }
+
+private:
+    /// Posts the receives and sends of one exchange of `width` doubles a particle, packed by
+    /// `pack(index, out)` from the `send` lists, and waits; the received values by rank are
+    /// then in m_in[s].
+    template <class Pack>
+    void exchange(const std::vector<std::vector<std::uint32_t>>& send,
+                  const std::vector<std::vector<std::uint32_t>>& receive, std::size_t width,
+                  Pack pack);
+
+    MPI_Comm m_comm;
+    int m_rank = 0;
+    int m_size = 1;
+    std::vector<int> m_owner;                       ///< by particle index, as of build()
+    std::vector<std::vector<std::uint32_t>> m_to;   ///< by rank: own particles it needs
+    std::vector<std::vector<std::uint32_t>> m_from; ///< by rank: its particles this rank needs
+    std::vector<std::vector<double>> m_out, m_in;   ///< by rank: message buffers
+    std::vector<MPI_Request> m_requests;
+    std::vector<int> m_counts, m_displs; ///< gather: doubles by rank
+    std::vector<double> m_mine, m_all;   ///< gather buffers
+    std::size_t m_ghosts = 0;
+    std::uint64_t m_bytes_sent = 0;
+    bool m_drop_forward = false;
+    bool m_drop_reverse = false;
+};
+
+} // namespace drumbeat::sim

@@ -1,0 +1,180 @@
+#include "drumbeat/sim/ghost_exchange.hpp"
+
+#include <algorithm>
+
+namespace drumbeat::sim {
+
+namespace {
+constexpr int kTag = 0x6768; // the ghost messages (forward and reverse; each completes in turn)
+constexpr std::size_t kState = 9; // x, v, ω
+constexpr std::size_t kForce = 6; // f, t
+
+void put(double* out, const Vec3& a) {
+    out[0] = a.x();
+    out[1] = a.y();
+    out[2] = a.z();
+}
+Vec3 get(const double* in) {
+    return {in[0], in[1], in[2]};
+}
+} // namespace
+
+GhostExchange::GhostExchange(MPI_Comm comm) : m_comm(comm) {
+    MPI_Comm_rank(comm, &m_rank);
+    MPI_Comm_size(comm, &m_size);
+    const auto r = static_cast<std::size_t>(m_size);
+    m_to.resize(r);
+    m_from.resize(r);
+    m_out.resize(r);
+    m_in.resize(r);
+    m_counts.assign(r, 0);
+    m_displs.assign(r, 0);
+}
+
+void GhostExchange::build(std::span<const int> owner, std::span<const PairIJ> pairs,
+                          std::span<const int> evaluator) {
+    const std::size_t n = owner.size();
+    m_owner.assign(owner.begin(), owner.end());
+    for (auto& l : m_to) {
+        l.clear();
+    }
+    for (auto& l : m_from) {
+        l.clear();
+    }
+    std::vector<std::uint8_t> ghost(n, 0);
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        const int e = evaluator[k];
+        for (const std::uint32_t q : {pairs[k].i, pairs[k].j}) {
+            if (e == m_rank) {
+                ghost[q] |= owner[q] != m_rank ? 1 : 0;
+            } else if (owner[q] == m_rank) {
+                m_to[static_cast<std::size_t>(e)].push_back(q);
+            }
+        }
+    }
+    m_ghosts = 0;
+    for (std::size_t q = 0; q < n; ++q) {
+        if (ghost[q] != 0) {
+            m_from[static_cast<std::size_t>(owner[q])].push_back(static_cast<std::uint32_t>(q));
+            ++m_ghosts;
+        }
+    }
+    for (auto& l : m_to) {
+        std::sort(l.begin(), l.end());
+        l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+    std::fill(m_counts.begin(), m_counts.end(), 0);
+    for (const int o : m_owner) {
+        m_counts[static_cast<std::size_t>(o)] += static_cast<int>(kState);
+    }
+    for (std::size_t s = 1; s < m_counts.size(); ++s) {
+        m_displs[s] = m_displs[s - 1] + m_counts[s - 1];
+    }
+}
+
+template <class Pack>
+void GhostExchange::exchange(const std::vector<std::vector<std::uint32_t>>& send,
+                             const std::vector<std::vector<std::uint32_t>>& receive,
+                             std::size_t width, Pack pack) {
+    m_requests.clear();
+    for (int s = 0; s < m_size; ++s) {
+        const auto us = static_cast<std::size_t>(s);
+        if (s == m_rank || receive[us].empty()) {
+            continue;
+        }
+        m_in[us].resize(width * receive[us].size());
+        m_requests.emplace_back();
+        MPI_Irecv(m_in[us].data(), static_cast<int>(m_in[us].size()), MPI_DOUBLE, s, kTag, m_comm,
+                  &m_requests.back());
+    }
+    for (int s = 0; s < m_size; ++s) {
+        const auto us = static_cast<std::size_t>(s);
+        if (s == m_rank || send[us].empty()) {
+            continue;
+        }
+        std::vector<double>& out = m_out[us];
+        out.resize(width * send[us].size());
+        for (std::size_t m = 0; m < send[us].size(); ++m) {
+            pack(send[us][m], out.data() + width * m);
+        }
+        m_requests.emplace_back();
+        MPI_Isend(out.data(), static_cast<int>(out.size()), MPI_DOUBLE, s, kTag, m_comm,
+                  &m_requests.back());
+        m_bytes_sent += 8ULL * out.size();
+    }
+    MPI_Waitall(static_cast<int>(m_requests.size()), m_requests.data(), MPI_STATUSES_IGNORE);
+}
+
+void GhostExchange::forward(ParticleState& p) {
+    exchange(m_to, m_from, kState, [&](std::uint32_t i, double* out) {
+        put(out, p.x[i]);
+        put(out + 3, p.v[i]);
+        put(out + 6, p.w[i]);
+    });
+    bool dropped = !m_drop_forward;
+    for (std::size_t s = 0; s < m_from.size(); ++s) {
+        const auto& from = m_from[s];
+        for (std::size_t m = dropped ? 0 : 1; m < from.size(); ++m) {
+            const double* in = m_in[s].data() + kState * m;
+            p.x[from[m]] = get(in);
+            p.v[from[m]] = get(in + 3);
+            p.w[from[m]] = get(in + 6);
+        }
+        dropped = dropped || !from.empty();
+    }
+}
+
+void GhostExchange::reverse(ParticleState& p) {
+    exchange(m_from, m_to, kForce, [&](std::uint32_t i, double* out) {
+        put(out, p.f[i]);
+        put(out + 3, p.t[i]);
+    });
+    bool dropped = !m_drop_reverse;
+    for (std::size_t s = 0; s < m_to.size(); ++s) { // rank order: reproducible sums
+        const auto& to = m_to[s];
+        for (std::size_t m = dropped ? 0 : 1; m < to.size(); ++m) {
+            const double* in = m_in[s].data() + kForce * m;
+            p.f[to[m]] += get(in);
+            p.t[to[m]] += get(in + 3);
+        }
+        dropped = dropped || !to.empty();
+    }
+    const Vec3 zero = Vec3::Zero();
+    for (const auto& from : m_from) {
+        for (const std::uint32_t g : from) {
+            p.f[g] = zero;
+            p.t[g] = zero;
+        }
+    }
+}
+
+void GhostExchange::gather(ParticleState& p) {
+    const std::size_t n = m_owner.size();
+    m_mine.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (m_owner[i] == m_rank) {
+            const std::size_t at = m_mine.size();
+            m_mine.resize(at + kState);
+            put(m_mine.data() + at, p.x[i]);
+            put(m_mine.data() + at + 3, p.v[i]);
+            put(m_mine.data() + at + 6, p.w[i]);
+        }
+    }
+    m_all.resize(static_cast<std::size_t>(m_displs.back() + m_counts.back()));
+    MPI_Allgatherv(m_mine.data(), static_cast<int>(m_mine.size()), MPI_DOUBLE, m_all.data(),
+                   m_counts.data(), m_displs.data(), MPI_DOUBLE, m_comm);
+    m_bytes_sent += 8ULL * m_mine.size() * static_cast<std::uint64_t>(m_size - 1);
+    std::vector<std::size_t> at(m_displs.begin(), m_displs.end());
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto s = static_cast<std::size_t>(m_owner[i]);
+        if (m_owner[i] != m_rank) {
+            const double* in = m_all.data() + at[s];
+            p.x[i] = get(in);
+            p.v[i] = get(in + 3);
+            p.w[i] = get(in + 6);
+        }
+        at[s] += kState;
+    }
+}
+
+} // namespace drumbeat::sim
