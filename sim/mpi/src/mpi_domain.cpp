@@ -93,7 +93,6 @@ void MpiDomain::before_rebuild(const DomainView& view) {
         return;
     }
     move_pair_records(view);
-    move_wall_records(view);
 }
 
 // Each rank's open pair records (those of its pairs) go to every rank; a rank drops the
@@ -133,15 +132,18 @@ void MpiDomain::move_pair_records(const DomainView& view) {
     });
 }
 
-// The same for the wall records of each rank's particles, keyed by particle index (the same on
-// every rank).
-void MpiDomain::move_wall_records(const DomainView& view) {
+// The wall records of the particles whose owner changed at this rebuild, from the old owner to
+// every rank, keyed by particle index (the same on every rank after the re-sort). `old`: the
+// owners by id of the last rebuild.
+void MpiDomain::move_wall_records(const DomainView& view, const std::vector<int>& old) {
     ContactStore& store = view.contacts;
+    const ParticleState& p = view.particles;
     std::vector<WallRecord> mine;
     for (std::size_t i = 0; i < store.wall_active.size(); ++i) {
         // Every record, open or not: a closed wall record still shapes the next contact
         // (the equality test fails when only the open ones travel).
-        if (m_particle_mask[i] != 0) {
+        const std::uint32_t id = p.id[i];
+        if (old[id] == m_rank && m_owner[id] != m_rank) {
             WallRecord r{};
             r.particle = i;
             r.active = store.wall_active[i];
@@ -179,12 +181,16 @@ void MpiDomain::after_rebuild(const DomainView& view) {
         owner_by_id[p.id[i]] = static_cast<int>(
             std::upper_bound(m_bounds.begin(), m_bounds.end(), p.x[i].z()) - m_bounds.begin());
     }
-    if (m_owner.size() == n) { // m_owner: by id since the last rebuild
+    const bool moved = m_owner.size() == n; // m_owner: by id since the last rebuild
+    if (moved) {
         for (std::size_t id = 0; id < n; ++id) {
             m_stats.migrations += m_owner[id] != owner_by_id[id] ? 1 : 0;
         }
     }
-    m_owner = owner_by_id;
+    m_owner.swap(owner_by_id); // owner_by_id: the last rebuild's now
+    if (moved && m_move_records) {
+        move_wall_records(view, owner_by_id);
+    }
     m_particle_mask.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
         m_particle_mask[i] = m_owner[p.id[i]] == m_rank ? 1 : 0;

@@ -15,10 +15,10 @@
 ///     evaluated by exactly one rank, which holds its one history and open episode, emits its
 ///     one event and books its energy once.
 /// Between rebuilds the ownership is fixed. At a rebuild each rank sends the records it
-/// evaluated (its open pair contacts keyed by pair; the three wall records of each of its
-/// particles, open or not, keyed by particle: a closed wall record still shapes the next contact)
-/// to every other rank, so a pair or particle whose owner changes carries its history to the
-/// new owner.
+/// evaluated to every other rank: before the list is built its open pair contacts, keyed by
+/// pair; after the new cut the three wall records (open or not: a closed wall record still
+/// shapes the next contact) of each of its particles that changes owner, keyed by particle. So
+/// a pair or particle whose owner changes carries its history to the new owner.
 /// Per step (GhostExchange): after the drift, one MPI_Allreduce of the stale test (every rank
 /// rebuilds at the same step) and, when not stale, the ghosts' x, v, ω from their owners; after
 /// the pair and wall loops, the forces on ghosts back to their owners; after the second half
@@ -28,8 +28,9 @@
 /// message, or stops after the same step.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
-/// the agreements; per rebuild 72 N B gathered by each rank plus the records (about 800 B per
-/// particle for the walls). Memory per rank: the whole state (docs/MPI.md "Limits").
+/// the agreements; per rebuild 72 N B gathered by each rank plus the records (the open pairs';
+/// about 800 B per particle that changes owner for the walls). Memory per rank: the whole state
+/// (docs/MPI.md "Limits").
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
 
@@ -98,7 +99,7 @@ public:
 
 private:
     void move_pair_records(const DomainView& view);
-    void move_wall_records(const DomainView& view);
+    void move_wall_records(const DomainView& view, const std::vector<int>& old);
     /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
     [[noreturn]] void rethrow_failure(const DomainView& view, std::exception_ptr failure);
 
