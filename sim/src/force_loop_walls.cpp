@@ -33,9 +33,7 @@ inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccou
     a.torque = m_p.t.data();
     std::vector<std::uint32_t>& todo = a.at_walls;
     todo.clear();
-    // decomposed (domain_hooks.hpp): the walls of this rank's particles only
-    const std::uint8_t* mine = m_domain != nullptr ? m_domain->particle_mask() : nullptr;
-    for (std::size_t k = begin; k < end; ++k) {
+    const auto consider = [&](std::size_t k) {
         const Vec3& x = m_p.x[k];
         const double r = m_p.radius[k];
         const double reach = big_r - r;
@@ -45,8 +43,17 @@ inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccou
         const bool low = (open & 2U) != 0 || x.z() < r;
         const bool high = (open & 4U) != 0 || x.z() + r > length;
         const unsigned mask = (cylinder ? 1U : 0U) | (low ? 2U : 0U) | (high ? 4U : 0U);
-        if (mask != 0 && (mine == nullptr || mine[k] != 0)) {
+        if (mask != 0) {
             todo.push_back(static_cast<std::uint32_t>(8 * k + mask));
+        }
+    };
+    if (m_domain == nullptr || m_domain->particle_mask() == nullptr) {
+        for (std::size_t k = begin; k < end; ++k) {
+            consider(k);
+        }
+    } else { // decomposed (domain_hooks.hpp): the walls of this rank's particles only
+        for (const std::size_t k : owned_in(begin, end)) {
+            consider(k);
         }
     }
     constexpr std::size_t kAhead = 4;

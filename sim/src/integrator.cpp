@@ -72,9 +72,9 @@ bool Integrator::second_kick(ParticleState& p, const DrumWalls& walls_in, std::s
 
 // The same loops over the owned particles only (the same arithmetic, particle by particle).
 DRUMBEAT_HOT_CLONES
-bool Integrator::kick_drift_owned(ParticleState& p, std::size_t begin, std::size_t end, double dt,
-                                  const Vec3& gravity_in, const Vec3* x_build, double limit2,
-                                  const std::uint8_t* own) noexcept {
+bool Integrator::kick_drift_owned(ParticleState& p, std::span<const std::uint32_t> owned, double dt,
+                                  const Vec3& gravity_in, const Vec3* x_build,
+                                  double limit2) noexcept {
     const double h = 0.5 * dt;
     Vec3* const x = p.x.data();
     Vec3* const v = p.v.data();
@@ -87,10 +87,7 @@ bool Integrator::kick_drift_owned(ParticleState& p, std::size_t begin, std::size
     const Vec3 gravity = gravity_in;
     const Vec3 zero = Vec3::Zero();
     bool stale = false;
-    for (std::size_t i = begin; i < end; ++i) {
-        if (own[i] == 0) {
-            continue;
-        }
+    for (const std::size_t i : owned) {
         v[i] += (h * inv_mass[i]) * f[i];
         w[i] += (h * inv_inertia[i]) * t[i];
         x[i] += dt * v[i];
@@ -102,9 +99,9 @@ bool Integrator::kick_drift_owned(ParticleState& p, std::size_t begin, std::size
 }
 
 DRUMBEAT_HOT_CLONES
-bool Integrator::second_kick_owned(ParticleState& p, const DrumWalls& walls_in, std::size_t begin,
-                                   std::size_t end, double dt, double& kinetic,
-                                   const std::uint8_t* own) noexcept {
+bool Integrator::second_kick_owned(ParticleState& p, const DrumWalls& walls_in,
+                                   std::span<const std::uint32_t> owned, double dt,
+                                   double& kinetic) noexcept {
     const double h = 0.5 * dt;
     const Vec3* const x = p.x.data();
     Vec3* const v = p.v.data();
@@ -118,10 +115,7 @@ bool Integrator::second_kick_owned(ParticleState& p, const DrumWalls& walls_in, 
     const DrumWalls walls = walls_in;
     double sum = 0;
     bool bad = false;
-    for (std::size_t i = begin; i < end; ++i) {
-        if (own[i] == 0) {
-            continue;
-        }
+    for (const std::size_t i : owned) {
         v[i] += (h * inv_mass[i]) * f[i];
         w[i] += (h * inv_inertia[i]) * t[i];
         const double r2 = radius[i] * radius[i];

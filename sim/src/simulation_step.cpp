@@ -35,18 +35,18 @@ void Simulation::step() {
     const double limit2 = m_neighbours.displacement_limit2();
     bool stale = !built; // before a first build the list is stale anyway
     const bool timed = m_options.balance_by_time && threads > 1;
-    const std::uint8_t* own = m_domain != nullptr ? m_domain->particle_mask() : nullptr;
+    const bool owned = m_domain != nullptr && m_domain->particle_mask() != nullptr;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
         const auto [begin, end] = m_partition.particles(thread, n);
         const double start = timed ? omp_get_wtime() : 0.0;
-        if (own == nullptr) {
+        if (!owned) {
             stale =
                 stale | Integrator::kick_drift(m_p, begin, end, m_dt, m_gravity, x_build, limit2);
         } else {
-            stale = stale | Integrator::kick_drift_owned(m_p, begin, end, m_dt, m_gravity, x_build,
-                                                         limit2, own);
+            stale = stale | Integrator::kick_drift_owned(m_p, owned_in(begin, end), m_dt, m_gravity,
+                                                         x_build, limit2);
         }
         if (timed) {
             m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
@@ -69,6 +69,13 @@ void Simulation::step() {
         gather_state(); // the same on every rank: outside and kinetic are the run's
         m_guard.check(m_p, kinetic, clock());
     }
+}
+
+std::span<const std::uint32_t> Simulation::owned_in(std::size_t begin, std::size_t end) const {
+    const auto all = m_domain->owned_particles();
+    const auto* first = std::lower_bound(all.data(), all.data() + all.size(), begin);
+    const auto* last = std::lower_bound(first, all.data() + all.size(), end);
+    return {first, last};
 }
 
 void Simulation::gather_state() {
@@ -144,15 +151,14 @@ DomainView Simulation::domain_view() {
 bool Simulation::kick_region() {
     const int threads = m_partition.threads();
     const std::size_t n = m_p.size();
-    const std::uint8_t* own = m_domain->particle_mask();
     bool outside = false;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : outside)
     {
         const int t = threads > 1 ? omp_get_thread_num() : 0;
         ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
         const auto [i0, i1] = m_partition.particles(t, n);
-        outside =
-            outside | Integrator::second_kick_owned(m_p, m_walls, i0, i1, m_dt, a.kinetic, own);
+        outside = outside |
+                  Integrator::second_kick_owned(m_p, m_walls, owned_in(i0, i1), m_dt, a.kinetic);
     }
     return outside;
 }

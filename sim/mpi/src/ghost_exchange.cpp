@@ -75,8 +75,9 @@ void GhostExchange::build(std::span<const int> owner, std::span<const PairIJ> pa
 template <class Pack>
 void GhostExchange::exchange(const std::vector<std::vector<std::uint32_t>>& send,
                              const std::vector<std::vector<std::uint32_t>>& receive,
-                             std::size_t width, Pack pack) {
+                             std::size_t width, MPI_Request also, Pack pack) {
     m_requests.clear();
+    m_requests.push_back(also);
     for (int s = 0; s < m_size; ++s) {
         const auto us = static_cast<std::size_t>(s);
         if (s == m_rank || receive[us].empty()) {
@@ -105,8 +106,8 @@ void GhostExchange::exchange(const std::vector<std::vector<std::uint32_t>>& send
     MPI_Waitall(static_cast<int>(m_requests.size()), m_requests.data(), MPI_STATUSES_IGNORE);
 }
 
-void GhostExchange::forward(ParticleState& p) {
-    exchange(m_to, m_from, kState, [&](std::uint32_t i, double* out) {
+void GhostExchange::forward(ParticleState& p, MPI_Request also) {
+    exchange(m_to, m_from, kState, also, [&](std::uint32_t i, double* out) {
         put(out, p.x[i]);
         put(out + 3, p.v[i]);
         put(out + 6, p.w[i]);
@@ -125,7 +126,7 @@ void GhostExchange::forward(ParticleState& p) {
 }
 
 void GhostExchange::reverse(ParticleState& p) {
-    exchange(m_from, m_to, kForce, [&](std::uint32_t i, double* out) {
+    exchange(m_from, m_to, kForce, MPI_REQUEST_NULL, [&](std::uint32_t i, double* out) {
         put(out, p.f[i]);
         put(out + 3, p.t[i]);
     });

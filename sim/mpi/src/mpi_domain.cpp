@@ -192,10 +192,14 @@ void MpiDomain::after_rebuild(const DomainView& view) {
         move_wall_records(view, owner_by_id);
     }
     m_particle_mask.assign(n, 0);
+    m_owned.clear();
     for (std::size_t i = 0; i < n; ++i) {
         m_particle_mask[i] = m_owner[p.id[i]] == m_rank ? 1 : 0;
-        m_stats.owned_particles += m_particle_mask[i];
+        if (m_particle_mask[i] != 0) {
+            m_owned.push_back(static_cast<std::uint32_t>(i));
+        }
     }
+    m_stats.owned_particles += m_owned.size();
     const auto pairs = view.neighbours.pairs();
     m_pair_mask.assign(pairs.size(), 0);
     m_pairs.clear();
@@ -239,12 +243,18 @@ void MpiDomain::forces_reset(const DomainView& view) {
     }
 }
 
+// The stale test's reduction overlaps the ghosts' exchange, which is made at every step: at a
+// stale one the gather of the rebuild brings the same values again.
 bool MpiDomain::after_drift(const DomainView& view, bool stale) {
-    int any = stale ? 1 : 0;
-    MPI_Allreduce(MPI_IN_PLACE, &any, 1, MPI_INT, MPI_MAX, m_comm);
+    int mine = stale ? 1 : 0;
+    int any = 0;
+    MPI_Request request = MPI_REQUEST_NULL;
+    MPI_Iallreduce(&mine, &any, 1, MPI_INT, MPI_MAX, m_comm, &request);
     m_stats.bytes_sent += 4ULL * static_cast<std::uint64_t>(m_size - 1);
-    if (any == 0 && !m_particle_mask.empty()) {
-        m_ghosts.forward(view.particles);
+    if (!m_particle_mask.empty()) {
+        m_ghosts.forward(view.particles, request);
+    } else {
+        MPI_Wait(&request, MPI_STATUS_IGNORE);
     }
     return any != 0;
 }

@@ -14,8 +14,7 @@
 ///   forces_reset     after Integrator::reset_forces: the particles this rank does not own
 ///                    start from zero (their owner holds gravity)
 ///   after_drift      after the first half kick and drift of the owned particles: whether the
-///                    list is stale on any rank; when not, the ghosts' new state from their
-///                    owners
+///                    list is stale on any rank, and the ghosts' new state from their owners
 ///   exchange_forces  after the pair and wall loops: the forces on ghosts added to their
 ///                    owners' particles
 ///   agree            after the second half kick: the kinetic energy and the guard's
@@ -67,6 +66,9 @@ public:
     /// The pairs this rank evaluates, ascending (those pair_mask() marks); empty before the
     /// first rebuild.
     [[nodiscard]] virtual std::span<const std::uint32_t> evaluated_pairs() const noexcept = 0;
+    /// The particles this rank owns, ascending (those particle_mask() marks); empty before the
+    /// first rebuild.
+    [[nodiscard]] virtual std::span<const std::uint32_t> owned_particles() const noexcept = 0;
     /// By pair of the neighbour list: 1 where this rank evaluates the pair; null before the
     /// first rebuild (then every pair).
     [[nodiscard]] virtual const std::uint8_t* pair_mask() const noexcept = 0;

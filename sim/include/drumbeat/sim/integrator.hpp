@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 namespace drumbeat::sim {
 
@@ -33,14 +34,13 @@ struct Integrator {
     /// comparison with NaN is false), a non-finite v or ω makes the kinetic sum non-finite.
     static bool second_kick(ParticleState& p, const DrumWalls& walls, std::size_t begin,
                             std::size_t end, double dt, double& kinetic) noexcept;
-    /// kick_drift and second_kick of the particles i of [begin, end) with own[i] ≠ 0 (those a
-    /// rank owns, domain_hooks.hpp); the others are left as they are.
-    static bool kick_drift_owned(ParticleState& p, std::size_t begin, std::size_t end, double dt,
-                                 const Vec3& gravity, const Vec3* x_build, double limit2,
-                                 const std::uint8_t* own) noexcept;
-    static bool second_kick_owned(ParticleState& p, const DrumWalls& walls, std::size_t begin,
-                                  std::size_t end, double dt, double& kinetic,
-                                  const std::uint8_t* own) noexcept;
+    /// kick_drift and second_kick of the particles `owned` (indices: those a rank owns,
+    /// domain_hooks.hpp); the others are left as they are.
+    static bool kick_drift_owned(ParticleState& p, std::span<const std::uint32_t> owned, double dt,
+                                 const Vec3& gravity, const Vec3* x_build, double limit2) noexcept;
+    static bool second_kick_owned(ParticleState& p, const DrumWalls& walls,
+                                  std::span<const std::uint32_t> owned, double dt,
+                                  double& kinetic) noexcept;
 };
 
 } // namespace drumbeat::sim

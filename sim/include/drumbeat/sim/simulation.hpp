@@ -236,6 +236,8 @@ private:
     /// exchanged.
     bool kick_region();
     [[nodiscard]] DomainView domain_view();
+    /// With a domain: the owned particles of [begin, end).
+    [[nodiscard]] std::span<const std::uint32_t> owned_in(std::size_t begin, std::size_t end) const;
     void repack_contacts(); ///< the tables after a change of the thread count or shares
     [[nodiscard]] StepClock clock() const noexcept { return {m_time, m_steps, m_dt}; }
 

@@ -41,8 +41,9 @@ public:
     void build(std::span<const int> owner, std::span<const PairIJ> pairs,
                std::span<const int> evaluator);
     /// Sends x, v, ω of this rank's boundary particles to the ranks that hold them as ghosts,
-    /// and takes its ghosts' from their owners.
-    void forward(ParticleState& p);
+    /// and takes its ghosts' from their owners; `also`: a request of the caller's to complete
+    /// in the same wait (or MPI_REQUEST_NULL).
+    void forward(ParticleState& p, MPI_Request also);
     /// Sends the force and torque on each ghost to its owner, adds those received to this
     /// rank's particles (in rank order), and zeroes the ghosts' force and torque.
     void reverse(ParticleState& p);
@@ -60,12 +61,12 @@ public:
 
 private:
     /// Posts the receives and sends of one exchange of `width` doubles a particle, packed by
-    /// `pack(index, out)` from the `send` lists, and waits; the received values by rank are
-    /// then in m_in[s].
+    /// `pack(index, out)` from the `send` lists, and waits for them and `also`; the received
+    /// values by rank are then in m_in[s].
     template <class Pack>
     void exchange(const std::vector<std::vector<std::uint32_t>>& send,
                   const std::vector<std::vector<std::uint32_t>>& receive, std::size_t width,
-                  Pack pack);
+                  MPI_Request also, Pack pack);
 
     MPI_Comm m_comm;
     int m_rank = 0;

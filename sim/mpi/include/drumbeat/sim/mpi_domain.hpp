@@ -19,8 +19,8 @@
 /// pair; after the new cut the three wall records (open or not: a closed wall record still
 /// shapes the next contact) of each of its particles that changes owner, keyed by particle. So
 /// a pair or particle whose owner changes carries its history to the new owner.
-/// Per step (GhostExchange): after the drift, one MPI_Allreduce of the stale test (every rank
-/// rebuilds at the same step) and, when not stale, the ghosts' x, v, ω from their owners; after
+/// Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every rank
+/// rebuilds at the same step) overlapping the ghosts' x, v, ω from their owners; after
 /// the pair and wall loops, the forces on ghosts back to their owners; after the second half
 /// kick, one MPI_Allgather of 32 B a rank: the kinetic energy and the out-of-drum test (summed
 /// in rank order, the same bits on every rank), a failure (an overlap above the limit) and a
@@ -73,6 +73,9 @@ public:
     [[nodiscard]] std::span<const std::uint32_t> evaluated_pairs() const noexcept override {
         return m_pairs;
     }
+    [[nodiscard]] std::span<const std::uint32_t> owned_particles() const noexcept override {
+        return m_owned;
+    }
     [[nodiscard]] const std::uint8_t* pair_mask() const noexcept override {
         return m_pair_mask.empty() ? nullptr : m_pair_mask.data();
     }
@@ -114,6 +117,7 @@ private:
     std::vector<std::uint8_t> m_pair_mask;     ///< by pair
     std::vector<std::uint8_t> m_particle_mask; ///< by particle index
     std::vector<std::uint32_t> m_pairs;        ///< the pairs this rank evaluates
+    std::vector<std::uint32_t> m_owned;        ///< the particles this rank owns
     std::vector<double> m_agreed;              ///< agree(): 4 values a rank
     GhostExchange m_ghosts;
     MpiDomainStats m_stats;
