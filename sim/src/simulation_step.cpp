@@ -26,6 +26,11 @@ namespace drumbeat::sim {
 //      the force region, which ends with each thread's second half kick; then the threads'
 //      sums, in thread order, into the ledger and the event collector
 //   8. the stability guard, on the kinetic energy of the second half kick
+// With a domain (domain_hooks.hpp) steps 1 and 7 cover this rank's own particles; after 2 the
+// stale test is combined over the ranks and the ghosts updated (after_drift), the state is
+// gathered before a rebuild (before_rebuild), the forces on ghosts go to their owners before the
+// second half kick (exchange_forces), and the kinetic energy and the guard's test are the run's
+// (agree).
 void Simulation::step() {
     prepare_forces();
     const std::size_t n = m_p.size();
