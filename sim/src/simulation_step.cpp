@@ -27,6 +27,11 @@ namespace drumbeat::sim {
 //      the force region, which ends with each thread's second half kick; then the threads'
 //      sums, in thread order, into the ledger and the event collector
 //   8. the stability guard, on the kinetic energy of the second half kick
+// With a domain (domain_hooks.hpp) steps 1 and 7 cover this rank's own particles; after 2 the
+// stale test is combined over the ranks and the ghosts updated (after_drift), the state is
+// gathered before a rebuild (before_rebuild), the forces on ghosts go to their owners before the
+// second half kick (exchange_forces), and the kinetic energy and the guard's test are the run's
+// (agree).
 void Simulation::step() {
     prepare_forces();
     const std::size_t n = m_p.size();
@@ -36,12 +41,19 @@ void Simulation::step() {
     const double limit2 = m_neighbours.displacement_limit2();
     bool stale = !built; // before a first build the list is stale anyway
     const bool timed = m_options.balance_by_time && threads > 1;
+    const bool owned = m_domain != nullptr && m_domain->particle_mask() != nullptr;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
         const auto [begin, end] = m_partition.particles(thread, n);
         const double start = timed ? omp_get_wtime() : 0.0;
-        stale = stale | Integrator::kick_drift(m_p, begin, end, m_dt, m_gravity, x_build, limit2);
+        if (!owned) {
+            stale =
+                stale | Integrator::kick_drift(m_p, begin, end, m_dt, m_gravity, x_build, limit2);
+        } else {
+            stale = stale | Integrator::kick_drift_owned(m_p, owned_in(begin, end), m_dt, m_gravity,
+                                                         x_build, limit2);
+        }
         if (timed) {
             m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
         }
@@ -50,6 +62,9 @@ void Simulation::step() {
     ++m_steps_since_origin;
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
     m_omega = spun_up_omega();
+    if (m_domain != nullptr) {
+        stale = m_domain->after_drift(domain_view(), stale);
+    }
     const bool outside = sample_forces(m_dt, stale, AfterForces::second_half_kick);
     // Partial sums added in thread order (reproducible for a fixed thread count).
     double kinetic = 0;
@@ -57,7 +72,21 @@ void Simulation::step() {
         kinetic += a.kinetic;
     }
     if (outside || !(kinetic <= m_guard.energy_limit())) {
+        gather_state(); // the same on every rank: outside and kinetic are the run's
         m_guard.check(m_p, kinetic, clock());
+    }
+}
+
+std::span<const std::uint32_t> Simulation::owned_in(std::size_t begin, std::size_t end) const {
+    const auto all = m_domain->owned_particles();
+    const auto* first = std::lower_bound(all.data(), all.data() + all.size(), begin);
+    const auto* last = std::lower_bound(first, all.data() + all.size(), end);
+    return {first, last};
+}
+
+void Simulation::gather_state() {
+    if (m_domain != nullptr) {
+        m_domain->gather(domain_view());
     }
 }
 
@@ -66,6 +95,9 @@ void Simulation::prepare_forces() {
     if (!m_forces_ready) {
         update_energy_reference();
         Integrator::reset_forces(m_p, m_gravity, m_partition.threads());
+        if (m_domain != nullptr) {
+            m_domain->forces_reset(domain_view());
+        }
         sample_forces(0.0, m_neighbours.needs_rebuild(m_p.x), AfterForces::nothing);
         m_forces_ready = true;
     }
@@ -100,11 +132,20 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
         m_ledger.merge(m_accounts, m_events);
         return outside;
     }
-    // Decomposed: the forces of every rank summed before the second half kick.
+    // Decomposed: the forces on ghosts added to their owners' before the second half kick;
+    // the kinetic energy and the guard's test are the run's (in the accounts: thread 0's).
     bool outside = force_region(dt, AfterForces::nothing);
     m_domain->exchange_forces(domain_view());
+    double kinetic = 0;
     if (after == AfterForces::second_half_kick) {
         outside = kick_region();
+        for (const ForceAccount& a : m_accounts) {
+            kinetic += a.kinetic;
+        }
+    }
+    m_domain->agree(domain_view(), outside, kinetic);
+    for (ForceAccount& a : m_accounts) {
+        a.kinetic = &a == &m_accounts.front() ? kinetic : 0.0;
     }
     m_ledger.merge(m_accounts, m_events);
     return outside;
@@ -123,7 +164,8 @@ bool Simulation::kick_region() {
         const int t = threads > 1 ? omp_get_thread_num() : 0;
         ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
         const auto [i0, i1] = m_partition.particles(t, n);
-        outside = outside | Integrator::second_kick(m_p, m_walls, i0, i1, m_dt, a.kinetic);
+        outside = outside |
+                  Integrator::second_kick_owned(m_p, m_walls, owned_in(i0, i1), m_dt, a.kinetic);
     }
     return outside;
 }
