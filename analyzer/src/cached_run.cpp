@@ -45,6 +45,7 @@ CachedRun CachedRun::load(const std::filesystem::path& path) {
         std::copy(batch.pair.begin(), batch.pair.end(), run.m_pair.begin() + row);
         std::copy(batch.energy.begin(), batch.energy.end(), run.m_energy.begin() + row);
     }
+    run.m_buckets = PositionBuckets(run.m_position.data(), run.m_time.size());
     const std::uint64_t frames = reader.frame_count();
     run.m_frames.reserve(frames);
     for (std::uint64_t k = 0; k < frames; ++k) {
@@ -57,8 +58,9 @@ std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {
     const auto reader = schema::RunFileReader::open(path);
     const schema::RunMeta& meta = reader.meta();
     const std::size_t particles = meta.particles.size();
-    return static_cast<std::size_t>(reader.event_count()) *
-               (sizeof(double) + 3 * sizeof(float) + 1 + sizeof(float)) +
+    const auto events = static_cast<std::size_t>(reader.event_count());
+    return events * (sizeof(double) + 3 * sizeof(float) + 1 + sizeof(float)) +
+           PositionBuckets::bytes_for(events) +
            static_cast<std::size_t>(reader.frame_count()) *
                (sizeof(schema::Frame) + 6 * particles * sizeof(float)) +
            meta.scene_json.size() + particles * (1 + sizeof(float)) + sizeof(CachedRun);
@@ -66,7 +68,7 @@ std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {
 
 std::size_t CachedRun::bytes() const noexcept {
     std::size_t b = m_time.size() * sizeof(double) + m_position.size() * sizeof(float) +
-                    m_pair.size() + m_energy.size() * sizeof(float);
+                    m_pair.size() + m_energy.size() * sizeof(float) + m_buckets.bytes();
     for (const auto& f : m_frames) {
         b += sizeof(schema::Frame) + (f.position.size() + f.velocity.size()) * sizeof(float);
     }
@@ -86,10 +88,51 @@ std::vector<std::size_t> CachedRun::frames_in(const std::vector<TimeWindow>& win
     return out;
 }
 
+std::uint64_t CachedRun::replay_cartesian(RegionAccumulator& accumulator, unsigned threads,
+                                          std::size_t block_rows) const {
+    const std::vector<Grid>& grids = accumulator.grids();
+    const std::vector<TimeWindow>& windows = accumulator.windows();
+    const CachedRows rows{m_position.data(), m_buckets.buckets(), m_pair.data(), m_energy.data()};
+    const auto rows_of = [&](const TimeWindow& w) {
+        const auto lo = std::lower_bound(m_time.begin(), m_time.end(), w.t0);
+        const auto hi = std::lower_bound(lo, m_time.end(), w.t1);
+        return std::pair{static_cast<std::size_t>(lo - m_time.begin()),
+                         static_cast<std::size_t>(hi - m_time.begin())};
+    };
+    std::vector<double> energy;
+    std::vector<std::uint64_t> events;
+    for (std::size_t g = 0; g < grids.size(); ++g) {
+        const CachedBinner binner(grids[g], m_buckets.lookup(grids[g]),
+                                  accumulator.selected_pairs());
+        for (std::size_t w = 0; w < windows.size(); ++w) {
+            const auto [lo, hi] = rows_of(windows[w]);
+            binner.bin(rows, lo, hi, threads, block_rows, energy, events);
+            accumulator.add_cell_sums(g, w, energy, events);
+        }
+    }
+    std::uint64_t delivered = 0;
+    for (const TimeWindow& span : FileSource::merge(windows)) {
+        const auto [lo, hi] = rows_of(span);
+        delivered += hi - lo;
+    }
+    accumulator.add_seen(delivered);
+    return delivered;
+}
+
 std::uint64_t CachedRun::replay(RegionAccumulator& accumulator, std::size_t batch_rows,
-                                unsigned threads) const {
+                                unsigned threads, std::size_t block_rows) const {
     if (threads == 0) {
         threads = std::max(1u, std::thread::hardware_concurrency());
+    }
+    const auto& grids = accumulator.grids();
+    if (std::all_of(grids.begin(), grids.end(), [](const Grid& g) {
+            return g.kind() == GridKind::cartesian && g.cell_count() < PositionBuckets::kMaxCells;
+        })) {
+        const std::uint64_t delivered = replay_cartesian(accumulator, threads, block_rows);
+        for (const std::size_t k : frames_in(accumulator.windows())) {
+            accumulator.add(m_frames[k]);
+        }
+        return delivered;
     }
     accumulator.set_threads(threads);
     batch_rows = std::max<std::size_t>(batch_rows, 1);

@@ -193,6 +193,26 @@ void RegionAccumulator::add(const schema::Frame& frame) {
     }
 }
 
+void RegionAccumulator::add_cell_sums(std::size_t grid, std::size_t window,
+                                      const std::vector<double>& energy,
+                                      const std::vector<std::uint64_t>& events) {
+    if (grid >= m_grids.size() || window >= m_windows.size()) {
+        throw InternalError(fmt::format("RegionAccumulator::add_cell_sums({}, {}) of {} grids, {} "
+                                        "windows",
+                                        grid, window, m_grids.size(), m_windows.size()));
+    }
+    Slot& s = slot(grid, window);
+    if (energy.size() != s.energy.size() || events.size() != s.events.size()) {
+        throw InternalError(fmt::format("RegionAccumulator::add_cell_sums: {} / {} sums for {} "
+                                        "slots",
+                                        energy.size(), events.size(), s.energy.size()));
+    }
+    for (std::size_t c = 0; c < energy.size(); ++c) {
+        s.energy[c] += energy[c];
+        s.events[c] += events[c];
+    }
+}
+
 RegionTotals RegionAccumulator::totals(std::size_t grid, std::size_t window) const {
     if (grid >= m_grids.size() || window >= m_windows.size()) {
         throw InternalError(fmt::format("RegionAccumulator::totals({}, {}) of {} grids, {} windows",

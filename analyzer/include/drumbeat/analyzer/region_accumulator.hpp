@@ -75,6 +75,16 @@ public:
     /// its sums in the same order as with one thread: bit for bit the same result). 1 (the
     /// default): all on the calling thread.
     void set_threads(unsigned threads) noexcept { m_threads = threads < 1 ? 1 : threads; }
+    /// Adds per-cell sums made elsewhere (the service's CachedBinner) to grid g, window w:
+    /// `energy` and `events` hold cell_count() + 1 entries, the last the outside ones; `seen`
+    /// is added to events_seen(). A slot still at zero takes the sums bit for bit.
+    void add_cell_sums(std::size_t grid, std::size_t window, const std::vector<double>& energy,
+                       const std::vector<std::uint64_t>& events);
+    void add_seen(std::uint64_t events) noexcept { m_events_seen += events; }
+    /// selected_pairs()[p] is 1 when pair index p is selected, else 0.
+    [[nodiscard]] const std::array<std::uint8_t, 256>& selected_pairs() const noexcept {
+        return m_selected;
+    }
 
     [[nodiscard]] const std::vector<Grid>& grids() const noexcept { return m_grids; }
     [[nodiscard]] const std::vector<TimeWindow>& windows() const noexcept { return m_windows; }

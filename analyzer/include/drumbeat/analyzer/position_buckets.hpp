@@ -1,0 +1,56 @@
+#pragma once
+/// @file position_buckets.hpp
+/// Each cached event's position coarsened per axis into one of kBuckets equal buckets between
+/// the smallest and largest finite coordinate of the run, with the smallest and largest float
+/// coordinate that fell into each bucket (the service's cached runs, CachedBinner).
+///
+/// A Cartesian grid's cell index splits per axis: cell = i·n_j·n_z + j·n_z + k, and each axis
+/// index is a monotone function of that axis's coordinate alone (Grid: i = floor((x + D/2)/h)
+/// clamped, outside beyond the tolerance). So when a bucket's smallest and largest coordinate
+/// give the same axis index, every coordinate in the bucket does: lookup(grid) tabulates, per
+/// bucket, the axis index times its stride, kOutside (the whole bucket lies beyond the grid on
+/// one side) or kAmbiguous (a cell boundary runs through the bucket, or the bucket holds NaN or
+/// ±∞: the bucket kBuckets). The sum of the three axes' entries is the exact cell when it is
+/// below cell_count(), outside when below kAmbiguous, else the caller computes Grid::cell_of
+/// from the float position: the table never changes a cell, it only spares most events the
+/// arithmetic. 6 bytes per event plus 2 × 3 × kBuckets floats.
+#include "drumbeat/analyzer/grid.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace drumbeat::analyzer {
+
+class PositionBuckets {
+public:
+    static constexpr std::uint32_t kBuckets = 32768;      ///< finite buckets per axis
+    static constexpr std::uint32_t kTable = kBuckets + 1; ///< entries per axis (+ non-finite)
+    static constexpr std::uint32_t kOutside = 1u << 28;
+    static constexpr std::uint32_t kAmbiguous = 1u << 30;
+    /// Grids with at least this many cells are not tabulated (the codes would overlap).
+    static constexpr std::int64_t kMaxCells = std::int64_t{1} << 27;
+
+    PositionBuckets() = default;
+    /// Buckets of `n` positions (x y z per event).
+    PositionBuckets(const float* position, std::size_t n);
+
+    /// The bucket of each event, x y z per event.
+    [[nodiscard]] const std::uint16_t* buckets() const noexcept { return m_bucket.data(); }
+    /// 3 × kTable entries (axis a from a·kTable) for a Cartesian grid with fewer than
+    /// kMaxCells cells, as described above.
+    [[nodiscard]] std::vector<std::uint32_t> lookup(const Grid& grid) const;
+
+    [[nodiscard]] std::size_t bytes() const noexcept;
+    /// bytes() of n events.
+    [[nodiscard]] static std::size_t bytes_for(std::size_t n) noexcept;
+
+private:
+    std::array<double, 3> m_lo{};    ///< smallest finite coordinate, m
+    std::array<double, 3> m_scale{}; ///< buckets per m
+    std::vector<std::uint16_t> m_bucket;
+    std::vector<float> m_min; ///< 3 × kBuckets: smallest coordinate in each bucket
+    std::vector<float> m_max; ///< largest
+};
+
+} // namespace drumbeat::analyzer

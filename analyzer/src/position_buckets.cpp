@@ -1,0 +1,89 @@
+#include "drumbeat/analyzer/position_buckets.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace drumbeat::analyzer {
+
+PositionBuckets::PositionBuckets(const float* position, std::size_t n)
+    : m_bucket(3 * n), m_min(3 * kBuckets, std::numeric_limits<float>::infinity()),
+      m_max(3 * kBuckets, -std::numeric_limits<float>::infinity()) {
+    for (std::size_t a = 0; a < 3; ++a) {
+        float lo = std::numeric_limits<float>::infinity();
+        float hi = -lo;
+        for (std::size_t k = 0; k < n; ++k) {
+            const float v = position[3 * k + a];
+            if (std::isfinite(v)) {
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+        }
+        m_lo[a] = lo <= hi ? static_cast<double>(lo) : 0.0;
+        m_scale[a] = lo < hi ? kBuckets / (static_cast<double>(hi) - static_cast<double>(lo)) : 0.0;
+        float* mn = &m_min[a * kBuckets];
+        float* mx = &m_max[a * kBuckets];
+        for (std::size_t k = 0; k < n; ++k) {
+            const float v = position[3 * k + a];
+            std::uint32_t q = kBuckets; // NaN, ±inf
+            if (std::isfinite(v)) {
+                const double u = (static_cast<double>(v) - m_lo[a]) * m_scale[a];
+                q = std::min<std::uint32_t>(static_cast<std::uint32_t>(u), kBuckets - 1);
+                mn[q] = std::min(mn[q], v);
+                mx[q] = std::max(mx[q], v);
+            }
+            m_bucket[3 * k + a] = static_cast<std::uint16_t>(q);
+        }
+    }
+}
+
+std::vector<std::uint32_t> PositionBuckets::lookup(const Grid& grid) const {
+    std::vector<std::uint32_t> table(3 * kTable, kAmbiguous);
+    if (grid.kind() != GridKind::cartesian || grid.cell_count() >= kMaxCells) {
+        return table;
+    }
+    const double centre[3] = {0.0, 0.0, 0.5 * grid.length()}; // inside the grid on every axis
+    const std::uint32_t stride[3] = {static_cast<std::uint32_t>(grid.n_j() * grid.n_z()),
+                                     static_cast<std::uint32_t>(grid.n_z()), 1u};
+    for (std::size_t a = 0; a < 3; ++a) {
+        // The axis index of coordinate v (the other two at the centre), −1 when outside.
+        const auto axis_index = [&](double v) {
+            double p[3] = {centre[0], centre[1], centre[2]};
+            p[a] = v;
+            const std::int32_t c = grid.cell_of(p[0], p[1], p[2]);
+            if (c < 0) {
+                return -1;
+            }
+            return a == 0 ? grid.i_of(c) : (a == 1 ? grid.j_of(c) : grid.k_of(c));
+        };
+        for (std::uint32_t q = 0; q < kBuckets; ++q) {
+            const double lo = m_min[a * kBuckets + q];
+            const double hi = m_max[a * kBuckets + q];
+            if (!(lo <= hi)) {
+                continue; // empty: never looked up
+            }
+            const int i_lo = axis_index(lo);
+            const int i_hi = axis_index(hi);
+            std::uint32_t& entry = table[a * kTable + q];
+            if (i_lo != i_hi) {
+                continue; // a boundary inside the bucket
+            }
+            if (i_lo >= 0) {
+                entry = static_cast<std::uint32_t>(i_lo) * stride[a];
+            } else if ((lo < centre[a]) == (hi < centre[a])) {
+                entry = kOutside; // beyond the grid, both ends on the same side
+            }
+        }
+    }
+    return table;
+}
+
+std::size_t PositionBuckets::bytes() const noexcept {
+    return m_bucket.size() * sizeof(std::uint16_t) + (m_min.size() + m_max.size()) * sizeof(float);
+}
+
+std::size_t PositionBuckets::bytes_for(std::size_t n) noexcept {
+    return 3 * n * sizeof(std::uint16_t) + 6 * std::size_t{kBuckets} * sizeof(float);
+}
+
+} // namespace drumbeat::analyzer
