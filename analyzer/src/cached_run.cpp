@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <fmt/format.h>
+#include <limits>
 #include <thread>
 
 namespace drumbeat::analyzer {
@@ -45,7 +46,7 @@ CachedRun CachedRun::load(const std::filesystem::path& path) {
         std::copy(batch.pair.begin(), batch.pair.end(), run.m_pair.begin() + row);
         std::copy(batch.energy.begin(), batch.energy.end(), run.m_energy.begin() + row);
     }
-    run.m_buckets = PositionBuckets(run.m_position.data(), run.m_time.size());
+    run.group_events();
     const std::uint64_t frames = reader.frame_count();
     run.m_frames.reserve(frames);
     for (std::uint64_t k = 0; k < frames; ++k) {
@@ -54,13 +55,38 @@ CachedRun CachedRun::load(const std::filesystem::path& path) {
     return run;
 }
 
+void CachedRun::group_events() {
+    const std::size_t n = m_time.size();
+    if (n > std::numeric_limits<std::uint32_t>::max()) {
+        return; // replay() takes the RegionAccumulator path
+    }
+    // A stable counting sort by pair type: each group keeps file (time) order.
+    m_group_begin.fill(0);
+    for (const std::uint8_t p : m_pair) {
+        ++m_group_begin[std::size_t{p} + 1];
+    }
+    for (std::size_t p = 1; p < m_group_begin.size(); ++p) {
+        m_group_begin[p] += m_group_begin[p - 1];
+    }
+    std::array<std::size_t, 257> at = m_group_begin;
+    m_group_row.resize(n);
+    m_group_energy.resize(n);
+    for (std::size_t r = 0; r < n; ++r) {
+        const std::size_t k = at[m_pair[r]]++;
+        m_group_row[k] = static_cast<std::uint32_t>(r);
+        m_group_energy[k] = m_energy[r];
+    }
+    m_buckets = PositionBuckets(m_position.data(), m_group_row.data(), n);
+    m_grouped = true;
+}
+
 std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {
     const auto reader = schema::RunFileReader::open(path);
     const schema::RunMeta& meta = reader.meta();
     const std::size_t particles = meta.particles.size();
     const auto events = static_cast<std::size_t>(reader.event_count());
     return events * (sizeof(double) + 3 * sizeof(float) + 1 + sizeof(float)) +
-           PositionBuckets::bytes_for(events) +
+           events * (sizeof(std::uint32_t) + sizeof(float)) + PositionBuckets::bytes_for(events) +
            static_cast<std::size_t>(reader.frame_count()) *
                (sizeof(schema::Frame) + 6 * particles * sizeof(float)) +
            meta.scene_json.size() + particles * (1 + sizeof(float)) + sizeof(CachedRun);
@@ -68,7 +94,9 @@ std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {
 
 std::size_t CachedRun::bytes() const noexcept {
     std::size_t b = m_time.size() * sizeof(double) + m_position.size() * sizeof(float) +
-                    m_pair.size() + m_energy.size() * sizeof(float) + m_buckets.bytes();
+                    m_pair.size() + m_energy.size() * sizeof(float) + m_buckets.bytes() +
+                    m_group_row.size() * sizeof(std::uint32_t) +
+                    m_group_energy.size() * sizeof(float);
     for (const auto& f : m_frames) {
         b += sizeof(schema::Frame) + (f.position.size() + f.velocity.size()) * sizeof(float);
     }
@@ -88,32 +116,62 @@ std::vector<std::size_t> CachedRun::frames_in(const std::vector<TimeWindow>& win
     return out;
 }
 
+std::vector<CachedBinner::Range> CachedRun::pieces(const TimeWindow& w,
+                                                   const std::array<std::uint8_t, 256>& selected,
+                                                   std::size_t cells,
+                                                   std::size_t block_rows) const {
+    std::vector<CachedBinner::Range> out;
+    const bool cut = CachedBinner::cut_blocks(cells, block_rows);
+    const auto time_of = [&](std::size_t k) { return m_time[m_group_row[k]]; };
+    for (std::size_t p = 0; p < 256; ++p) {
+        if (selected[p] == 0 || m_group_begin[p] == m_group_begin[p + 1]) {
+            continue;
+        }
+        // First row of the group at or after t (the group is in time order).
+        const auto first_at = [&](std::size_t lo, double t) {
+            std::size_t hi = m_group_begin[p + 1];
+            while (lo < hi) {
+                const std::size_t mid = lo + (hi - lo) / 2;
+                if (time_of(mid) < t) {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+            return lo;
+        };
+        const std::size_t a = first_at(m_group_begin[p], w.t0);
+        const std::size_t b = first_at(a, w.t1);
+        for (std::size_t x = a; x < b;) {
+            const std::size_t y = cut ? std::min(b, (x / block_rows + 1) * block_rows) : b;
+            out.push_back({x, y});
+            x = y;
+        }
+    }
+    return out;
+}
+
 std::uint64_t CachedRun::replay_cartesian(RegionAccumulator& accumulator, unsigned threads,
                                           std::size_t block_rows) const {
     const std::vector<Grid>& grids = accumulator.grids();
     const std::vector<TimeWindow>& windows = accumulator.windows();
-    const CachedRows rows{m_position.data(), m_buckets.buckets(), m_pair.data(), m_energy.data()};
-    const auto rows_of = [&](const TimeWindow& w) {
-        const auto lo = std::lower_bound(m_time.begin(), m_time.end(), w.t0);
-        const auto hi = std::lower_bound(lo, m_time.end(), w.t1);
-        return std::pair{static_cast<std::size_t>(lo - m_time.begin()),
-                         static_cast<std::size_t>(hi - m_time.begin())};
-    };
+    const CachedRows rows{m_position.data(), m_group_row.data(), m_buckets.buckets(),
+                          m_group_energy.data()};
     std::vector<double> energy;
     std::vector<std::uint64_t> events;
     for (std::size_t g = 0; g < grids.size(); ++g) {
-        const CachedBinner binner(grids[g], m_buckets.lookup(grids[g]),
-                                  accumulator.selected_pairs());
+        const CachedBinner binner(grids[g], m_buckets.lookup(grids[g]));
+        const auto cells = static_cast<std::size_t>(grids[g].cell_count());
         for (std::size_t w = 0; w < windows.size(); ++w) {
-            const auto [lo, hi] = rows_of(windows[w]);
-            binner.bin(rows, lo, hi, threads, block_rows, energy, events);
+            binner.bin(rows, pieces(windows[w], accumulator.selected_pairs(), cells, block_rows),
+                       threads, energy, events);
             accumulator.add_cell_sums(g, w, energy, events);
         }
     }
     std::uint64_t delivered = 0;
     for (const TimeWindow& span : FileSource::merge(windows)) {
-        const auto [lo, hi] = rows_of(span);
-        delivered += hi - lo;
+        const auto lo = std::lower_bound(m_time.begin(), m_time.end(), span.t0);
+        delivered += static_cast<std::uint64_t>(std::lower_bound(lo, m_time.end(), span.t1) - lo);
     }
     accumulator.add_seen(delivered);
     return delivered;
@@ -125,7 +183,7 @@ std::uint64_t CachedRun::replay(RegionAccumulator& accumulator, std::size_t batc
         threads = std::max(1u, std::thread::hardware_concurrency());
     }
     const auto& grids = accumulator.grids();
-    if (std::all_of(grids.begin(), grids.end(), [](const Grid& g) {
+    if (m_grouped && std::all_of(grids.begin(), grids.end(), [](const Grid& g) {
             return g.kind() == GridKind::cartesian && g.cell_count() < PositionBuckets::kMaxCells;
         })) {
         const std::uint64_t delivered = replay_cartesian(accumulator, threads, block_rows);

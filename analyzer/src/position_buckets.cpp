@@ -6,14 +6,14 @@
 
 namespace drumbeat::analyzer {
 
-PositionBuckets::PositionBuckets(const float* position, std::size_t n)
+PositionBuckets::PositionBuckets(const float* position, const std::uint32_t* rows, std::size_t n)
     : m_bucket(3 * n), m_min(3 * kBuckets, std::numeric_limits<float>::infinity()),
       m_max(3 * kBuckets, -std::numeric_limits<float>::infinity()) {
     for (std::size_t a = 0; a < 3; ++a) {
         float lo = std::numeric_limits<float>::infinity();
         float hi = -lo;
         for (std::size_t k = 0; k < n; ++k) {
-            const float v = position[3 * k + a];
+            const float v = position[3 * std::size_t{rows[k]} + a];
             if (std::isfinite(v)) {
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
@@ -24,7 +24,7 @@ PositionBuckets::PositionBuckets(const float* position, std::size_t n)
         float* mn = &m_min[a * kBuckets];
         float* mx = &m_max[a * kBuckets];
         for (std::size_t k = 0; k < n; ++k) {
-            const float v = position[3 * k + a];
+            const float v = position[3 * std::size_t{rows[k]} + a];
             std::uint32_t q = kBuckets; // NaN, ±inf
             if (std::isfinite(v)) {
                 const double u = (static_cast<double>(v) - m_lo[a]) * m_scale[a];

@@ -37,7 +37,8 @@ std::shared_ptr<const CachedRun> RunCache::get(const std::filesystem::path& path
             ServiceErrorCode::too_large,
             fmt::format(
                 "run file '{}' needs {:.1f} MiB in the cache (its event columns and position "
-                "buckets, 31 bytes per event, and frames); the cache holds {:.1f} MiB; allowed: "
+                "buckets, grouped by pair type, 39 bytes per event, and frames); the cache holds "
+                "{:.1f} MiB; allowed: "
                 "runs "
                 "up to the cache size (drumbeat-analyze serve --cache-memory)",
                 path.filename().string(), static_cast<double>(needed) / 0x1p20,

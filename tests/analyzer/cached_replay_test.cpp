@@ -126,14 +126,23 @@ replay_both(const std::filesystem::path& file, const CachedRun& run,
 
 } // namespace
 
-TEST_CASE("Cached replay equals the file replay bit for bit for grids, windows and pairs",
-          "[integration]") {
+/// Both sums within (m - 1) 2^-53 sum(e) of the exact sum of a cell's m positive energies.
+static void check_round_off(const RegionTotals& a, const RegionTotals& b) {
+    CHECK(b.events == a.events);
+    CHECK(b.outside_events == a.outside_events);
+    for (std::size_t c = 0; c < a.energy.size(); ++c) {
+        const double bound = 2.0 * static_cast<double>(a.events[c]) * 0x1p-53 * a.energy[c];
+        CHECK(std::abs(b.energy[c] - a.energy[c]) <= bound);
+    }
+}
+
+TEST_CASE("Cached replay equals the file replay bit for bit for one pair type", "[integration]") {
     const Fixture fx("cached-replay-exact", 60'000);
     const CachedRun run = CachedRun::load(fx.file);
     const std::vector<GridSpec> specs = {cartesian(10), cartesian(20), cartesian(7, 3),
                                          cartesian(37, std::nullopt, 0.001)};
     const std::vector<TimeWindow> windows = {{0.0, 10.0}, {1.3, 4.7}, {4.0, 9.99}};
-    for (const char* pairs : {"all", "abrasive-media", "abrasive-abrasive,media-wall"}) {
+    for (const char* pairs : {"abrasive-media", "media-wall"}) {
         for (const unsigned threads : {1u, 2u}) {
             auto [file_acc, cached_acc] =
                 replay_both(fx.file, run, specs, windows, pairs, threads, CachedBinner::kBlockRows);
@@ -157,48 +166,52 @@ TEST_CASE("Cached replay equals the file replay bit for bit for grids, windows a
     }
 }
 
-TEST_CASE("Cached replay in blocks: the same for any thread count, the file replay to round-off",
+TEST_CASE("Cached replay of several pair types and of blocks: the file replay to round-off, "
+          "the same for any thread count",
           "[integration]") {
     const Fixture fx("cached-replay-blocks", 50'000);
     const CachedRun run = CachedRun::load(fx.file);
-    const std::vector<GridSpec> specs = {cartesian(10), cartesian(6)};
     const std::vector<TimeWindow> windows = {{0.0, 10.0}, {2.05, 7.5}};
-    CHECK(CachedBinner::blocks_of(300, 9973) == 9973); // 10 x 10 x 3 cells: in blocks
-    CHECK(CachedBinner::blocks_of(700, 9973) == 0);
-    auto [file_acc, one] = replay_both(fx.file, run, specs, windows, "abrasive-media", 1, 9973);
-    for (const unsigned threads : {2u, 3u, 8u}) {
-        auto [unused, many] =
-            replay_both(fx.file, run, specs, windows, "abrasive-media", threads, 9973);
-        for (std::size_t g = 0; g < specs.size(); ++g) {
+    CHECK(CachedBinner::cut_blocks(73, 1999)); // 6 x 6 x 2 cells + outside: cut
+    CHECK_FALSE(CachedBinner::cut_blocks(300, 1999));
+    struct Case {
+        std::vector<GridSpec> specs;
+        const char* pairs;
+        std::size_t block_rows;
+    };
+    for (const Case& k : {Case{{cartesian(10), cartesian(20)}, "all", CachedBinner::kBlockRows},
+                          Case{{cartesian(6), cartesian(4)}, "abrasive-media", 1999},
+                          Case{{cartesian(6)}, "abrasive-abrasive,media-wall", 1999}}) {
+        INFO("pairs " << k.pairs << ", block rows " << k.block_rows);
+        auto [file_acc, one] =
+            replay_both(fx.file, run, k.specs, windows, k.pairs, 1, k.block_rows);
+        bool any_differs = false;
+        for (std::size_t g = 0; g < k.specs.size(); ++g) {
             for (std::size_t w = 0; w < windows.size(); ++w) {
-                CHECK(many.totals(g, w).energy == one.totals(g, w).energy);
-                CHECK(many.totals(g, w).events == one.totals(g, w).events);
+                check_round_off(file_acc.totals(g, w), one.totals(g, w));
+                any_differs =
+                    any_differs || one.totals(g, w).energy != file_acc.totals(g, w).energy;
+            }
+        }
+        CHECK(any_differs); // the pieces did change the sum order somewhere
+        for (const unsigned threads : {2u, 3u, 8u}) {
+            auto [unused, many] =
+                replay_both(fx.file, run, k.specs, windows, k.pairs, threads, k.block_rows);
+            for (std::size_t g = 0; g < k.specs.size(); ++g) {
+                for (std::size_t w = 0; w < windows.size(); ++w) {
+                    CHECK(many.totals(g, w).energy == one.totals(g, w).energy);
+                    CHECK(many.totals(g, w).events == one.totals(g, w).events);
+                }
             }
         }
     }
-    bool any_differs = false;
-    for (std::size_t g = 0; g < specs.size(); ++g) {
-        for (std::size_t w = 0; w < windows.size(); ++w) {
-            const RegionTotals a = file_acc.totals(g, w);
-            const RegionTotals b = one.totals(g, w);
-            CHECK(b.events == a.events);
-            CHECK(b.outside_events == a.outside_events);
-            for (std::size_t c = 0; c < a.energy.size(); ++c) {
-                // Both within (m - 1) 2^-53 of the exact sum of the cell's m positive energies.
-                const double bound = 2.0 * static_cast<double>(a.events[c]) * 0x1p-53 * a.energy[c];
-                CHECK(std::abs(b.energy[c] - a.energy[c]) <= bound);
-                any_differs = any_differs || b.energy[c] != a.energy[c];
-            }
-        }
-    }
-    CHECK(any_differs); // the blocks did change the sum order somewhere
 }
 
 TEST_CASE("Cache budget counts the position buckets and refuses a run that does not fit",
           "[integration]") {
     const Fixture fx("cached-replay-budget", 20'000);
     const std::size_t needed = CachedRun::bytes_needed(fx.file);
-    CHECK(needed >= 20'000 * 31);
+    CHECK(needed >= 20'000 * 39);
     CHECK(CachedRun::load(fx.file).bytes() <= needed);
     write_cached_run(fx.file.parent_path() / "small.h5", 100);
     QueryServiceOptions o;

@@ -3,8 +3,10 @@
 // without the service around it. Loads FILE (a run file) once, prints the load time and the
 // cache's bytes per event, then the median over REPEATS (default 5) of wall and CPU time and
 // events/s for grids 20, 10, 37 one at a time, grids 10 + 20 + 37 in one query, and grid 20
-// on the middle fifth of the run, all pairs, on THREADS threads (default 0: every core) with
+// on the middle fifth of the run, the service's default pairs (abrasive-media), and grid 20 over
+// every pair type, on THREADS threads (default 0: every core) with
 // blocks of BLOCK_ROWS rows (default CachedBinner::kBlockRows).
+#include "drumbeat/analyzer/analysis_request.hpp"
 #include "drumbeat/analyzer/cached_run.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
 
@@ -46,12 +48,13 @@ int main(int argc, char** argv) {
                argv[1], run.event_count(), load_s, static_cast<double>(run.bytes()) / n, threads,
                block_rows, repeats);
     const schema::RunMeta& meta = run.meta();
+    const PairSelection media(meta.pairs, default_pairs(meta));
     const PairSelection all(meta.pairs, "all");
     const TimeWindow span = run.span();
     const TimeWindow middle{span.t0 + 0.4 * (span.t1 - span.t0),
                             span.t0 + 0.6 * (span.t1 - span.t0)};
     const auto bench = [&](const std::string& name, const std::vector<int>& ns,
-                           const TimeWindow& window) {
+                           const TimeWindow& window, const PairSelection& pairs) {
         std::vector<std::pair<double, double>> times;
         std::uint64_t events = 0;
         for (int r = 0; r < repeats; ++r) {
@@ -61,7 +64,7 @@ int main(int argc, char** argv) {
                 s.n = g;
                 grids.emplace_back(s, meta.drum_diameter, meta.drum_length);
             }
-            RegionAccumulator acc(grids, {window}, all, ParticleGroups(meta));
+            RegionAccumulator acc(grids, {window}, pairs, ParticleGroups(meta));
             const auto w0 = std::chrono::steady_clock::now();
             const double c0 = cpu_seconds();
             events = run.replay(acc, 65536, threads, block_rows);
@@ -72,14 +75,15 @@ int main(int argc, char** argv) {
         std::sort(times.begin(), times.end());
         const auto [wall, cpu] = times[times.size() / 2];
         fmt::print("  {:28s} {:.4f} s wall ({:.1f} M events/s), {:.4f} s CPU ({:.2f} ns CPU per "
-                   "event and grid)\n",
+                   "event in the window and grid)\n",
                    name, wall, 1e-6 * static_cast<double>(events) / wall, cpu,
                    1e9 * cpu / static_cast<double>(events) / static_cast<double>(ns.size()));
     };
-    bench("grid 20", {20}, span);
-    bench("grid 10", {10}, span);
-    bench("grid 37", {37}, span);
-    bench("grids 10, 20, 37", {10, 20, 37}, span);
-    bench("grid 20, middle fifth", {20}, middle);
+    bench("grid 20", {20}, span, media);
+    bench("grid 10", {10}, span, media);
+    bench("grid 37", {37}, span, media);
+    bench("grids 10, 20, 37", {10, 20, 37}, span, media);
+    bench("grid 20, middle fifth", {20}, middle, media);
+    bench("grid 20, every pair type", {20}, span, all);
     return 0;
 }

@@ -1,18 +1,25 @@
 #pragma once
 /// @file cached_run.hpp
 /// A run file held in memory for the query service: the event columns the RRTE needs (time f8,
-/// position f4×3, pair u1, total energy f4: 25 bytes per event), each position's per-axis
-/// buckets (PositionBuckets, 6 bytes per event) and the frames, so a repeated query on another
-/// grid or window costs one pass over memory instead of a file read: 31 bytes per event.
+/// position f4×3, pair u1, total energy f4: 25 bytes per event), the frames, and the events
+/// grouped by pair type (each group in file order: the row, u4, and the energy, f4) with the
+/// per-axis buckets of their positions (PositionBuckets, 6 bytes): 39 bytes per event. A
+/// repeated query on another grid or window costs one pass over the selected pair types'
+/// events in memory instead of a file read.
 ///
-/// replay(), when every grid is Cartesian, bins each grid and window with a CachedBinner over
-/// the window's rows (found by binary search on the time column): one fused pass per event on
-/// up to `threads` threads, the sums added in fixed blocks of block_rows rows (CachedBinner:
-/// the same result for any thread count; for a window of at most block_rows events bit for bit
-/// the file replay's, beyond it the same to round-off). Otherwise (a cylindrical grid) it feeds
-/// the RegionAccumulator exactly what FileSource::replay would: the events of the disjoint union
-/// of its windows in file order, in batches, bit for bit the file replay. Frames whose time lies
-/// in a window go to the accumulator either way.
+/// replay(), when every grid is Cartesian, bins each grid and window with a CachedBinner: the
+/// rows of each selected pair type inside the window (found by binary search on time), cut at
+/// the multiples of block_rows of the grouped rows (CachedBinner::cut_blocks), are the pieces,
+/// in pair-type order, each summed from zero and added in order, on up to `threads` threads.
+/// The result is the same bit for bit for any thread count. For one selected pair type (the
+/// default, abrasive-media) and a window whose rows lie inside one block it equals the file
+/// replay bit for bit; otherwise each cell's energy is a sum of piece sums, which differs from
+/// the file replay's serial sum by round-off only: both lie within (m − 1)·2⁻⁵³·Σ e of the
+/// exact sum of the cell's m energies (e >= 0), and a double sum of float energies is exact
+/// while they span fewer than about 2²⁹ (53 − 24 bits, less the bits of m). Counts are exact.
+/// Otherwise (a cylindrical grid) it feeds the RegionAccumulator exactly what FileSource::replay
+/// would: the events of the disjoint union of its windows in file order, in batches, bit for bit
+/// the file replay. Frames whose time lies in a window go to the accumulator either way.
 #include "drumbeat/analyzer/cached_binner.hpp"
 #include "drumbeat/analyzer/position_buckets.hpp"
 #include "drumbeat/analyzer/region_accumulator.hpp"
@@ -20,6 +27,7 @@
 #include "drumbeat/schema/frame.hpp"
 #include "drumbeat/schema/run_meta.hpp"
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <vector>
@@ -59,17 +67,27 @@ private:
     /// The Cartesian path of replay() (see above); returns the events of the merged windows.
     std::uint64_t replay_cartesian(RegionAccumulator& accumulator, unsigned threads,
                                    std::size_t block_rows) const;
+    /// The pieces of grid `cells`, window `w` for the selected pair types (see above).
+    [[nodiscard]] std::vector<CachedBinner::Range>
+    pieces(const TimeWindow& w, const std::array<std::uint8_t, 256>& selected, std::size_t cells,
+           std::size_t block_rows) const;
+    /// Groups the events by pair type and buckets their positions (after the columns are read).
+    void group_events();
 
     std::filesystem::path m_path;
     schema::RunMeta m_meta;
     bool m_complete = false;
     double m_end_time = 0.0;
     TimeWindow m_span;
-    std::vector<double> m_time;       ///< s
-    std::vector<float> m_position;    ///< m, x y z per event
-    std::vector<std::uint8_t> m_pair; ///< pair index
-    std::vector<float> m_energy;      ///< J, the stored total
-    PositionBuckets m_buckets;
+    std::vector<double> m_time;                   ///< s
+    std::vector<float> m_position;                ///< m, x y z per event
+    std::vector<std::uint8_t> m_pair;             ///< pair index
+    std::vector<float> m_energy;                  ///< J, the stored total
+    bool m_grouped = false;                       ///< false for more than 2^32 - 1 events
+    std::array<std::size_t, 257> m_group_begin{}; ///< rows of pair type p: [begin[p], begin[p+1])
+    std::vector<std::uint32_t> m_group_row;       ///< the event's row in the columns above
+    std::vector<float> m_group_energy;            ///< J
+    PositionBuckets m_buckets;                    ///< of the grouped events
     std::vector<schema::Frame> m_frames;
 };
 

@@ -32,10 +32,10 @@ public:
     static constexpr std::int64_t kMaxCells = std::int64_t{1} << 27;
 
     PositionBuckets() = default;
-    /// Buckets of `n` positions (x y z per event).
-    PositionBuckets(const float* position, std::size_t n);
+    /// Buckets of the `n` positions position[3·rows[k] …] (x y z per event), k = 0 … n − 1.
+    PositionBuckets(const float* position, const std::uint32_t* rows, std::size_t n);
 
-    /// The bucket of each event, x y z per event.
+    /// The buckets of event k (of rows[k]), x y z per event.
     [[nodiscard]] const std::uint16_t* buckets() const noexcept { return m_bucket.data(); }
     /// 3 × kTable entries (axis a from a·kTable) for a Cartesian grid with fewer than
     /// kMaxCells cells, as described above.
