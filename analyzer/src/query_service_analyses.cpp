@@ -83,7 +83,7 @@ json QueryService::op_rrte(const json& request) {
         }
     }
     RegionAccumulator acc(grids, windows, selection, std::move(particles));
-    // Grids binned on every core (one thread per grid); the sums are the same for any threads.
+    // Binned on every core (CachedRun::replay); the sums are the same for any thread count.
     const std::uint64_t delivered = run->replay(acc, FileSource::kDefaultBatchRows, 0);
     std::vector<RrteResult> results;
     for (std::size_t g = 0; g < grids.size(); ++g) {
