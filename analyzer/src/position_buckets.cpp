@@ -9,28 +9,39 @@ namespace drumbeat::analyzer {
 PositionBuckets::PositionBuckets(const float* position, const std::uint32_t* rows, std::size_t n)
     : m_bucket(3 * n), m_min(3 * kBuckets, std::numeric_limits<float>::infinity()),
       m_max(3 * kBuckets, -std::numeric_limits<float>::infinity()) {
-    for (std::size_t a = 0; a < 3; ++a) {
-        float lo = std::numeric_limits<float>::infinity();
-        float hi = -lo;
-        for (std::size_t k = 0; k < n; ++k) {
-            const float v = position[3 * std::size_t{rows[k]} + a];
+    // The extremes in file order (they do not depend on the order), then the buckets of the
+    // three axes in one pass over the rows.
+    std::array<float, 3> lo{};
+    std::array<float, 3> hi{};
+    lo.fill(std::numeric_limits<float>::infinity());
+    hi.fill(-std::numeric_limits<float>::infinity());
+    for (std::size_t k = 0; k < 3 * n; k += 3) {
+        for (std::size_t a = 0; a < 3; ++a) {
+            const float v = position[k + a];
             if (std::isfinite(v)) {
-                lo = std::min(lo, v);
-                hi = std::max(hi, v);
+                lo[a] = std::min(lo[a], v);
+                hi[a] = std::max(hi[a], v);
             }
         }
-        m_lo[a] = lo <= hi ? static_cast<double>(lo) : 0.0;
-        m_scale[a] = lo < hi ? kBuckets / (static_cast<double>(hi) - static_cast<double>(lo)) : 0.0;
-        float* mn = &m_min[a * kBuckets];
-        float* mx = &m_max[a * kBuckets];
-        for (std::size_t k = 0; k < n; ++k) {
-            const float v = position[3 * std::size_t{rows[k]} + a];
+    }
+    for (std::size_t a = 0; a < 3; ++a) {
+        m_lo[a] = lo[a] <= hi[a] ? static_cast<double>(lo[a]) : 0.0;
+        m_scale[a] = lo[a] < hi[a]
+                         ? kBuckets / (static_cast<double>(hi[a]) - static_cast<double>(lo[a]))
+                         : 0.0;
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+        const float* x = &position[3 * std::size_t{rows[k]}];
+        for (std::size_t a = 0; a < 3; ++a) {
+            const float v = x[a];
             std::uint32_t q = kBuckets; // NaN, ±inf
             if (std::isfinite(v)) {
                 const double u = (static_cast<double>(v) - m_lo[a]) * m_scale[a];
                 q = std::min<std::uint32_t>(static_cast<std::uint32_t>(u), kBuckets - 1);
-                mn[q] = std::min(mn[q], v);
-                mx[q] = std::max(mx[q], v);
+                float& mn = m_min[a * kBuckets + q];
+                float& mx = m_max[a * kBuckets + q];
+                mn = std::min(mn, v);
+                mx = std::max(mx, v);
             }
             m_bucket[3 * k + a] = static_cast<std::uint16_t>(q);
         }
