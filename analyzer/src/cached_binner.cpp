@@ -1,0 +1,120 @@
+#include "drumbeat/analyzer/cached_binner.hpp"
+
+#include "drumbeat/analyzer/position_buckets.hpp"
+
+#include <algorithm>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+namespace drumbeat::analyzer {
+
+CachedBinner::CachedBinner(const Grid& grid, std::vector<std::uint32_t> lookup)
+    : m_grid(&grid), m_lookup(std::move(lookup)) {}
+
+void CachedBinner::bin_streams(const CachedRows& rows, const std::array<Range, kStreams>& ranges,
+                               const std::array<CellSum*, kStreams>& sums) const {
+    const Grid& grid = *m_grid;
+    const auto cells = static_cast<std::uint32_t>(grid.cell_count());
+    const std::uint32_t* lx = m_lookup.data();
+    const std::uint32_t* ly = lx + PositionBuckets::kTable;
+    const std::uint32_t* lz = ly + PositionBuckets::kTable;
+    const std::uint16_t* q = rows.bucket;
+    const float* e = rows.energy;
+    const auto add_row = [&](std::size_t k, CellSum* sum) {
+        std::uint32_t c = lx[q[3 * k]] + ly[q[3 * k + 1]] + lz[q[3 * k + 2]];
+        if (c >= cells) [[unlikely]] {
+            if (c >= PositionBuckets::kAmbiguous) {
+                const float* x = &rows.position[3 * std::size_t{rows.row[k]}];
+                const std::int32_t exact = grid.cell_of(x[0], x[1], x[2]);
+                c = exact < 0 ? cells : static_cast<std::uint32_t>(exact);
+            } else {
+                c = cells; // outside
+            }
+        }
+        sum[c].energy += static_cast<double>(e[k]);
+        ++sum[c].events;
+    };
+    std::size_t common = ranges[0].hi - ranges[0].lo;
+    for (std::size_t s = 1; s < kStreams; ++s) {
+        common = std::min(common, ranges[s].hi - ranges[s].lo);
+    }
+    // The streams interleaved row by row: each stream's sums still in its own row order, the
+    // chains of additions of different streams independent.
+    static_assert(kStreams == 4);
+    std::size_t k0 = ranges[0].lo;
+    std::size_t k1 = ranges[1].lo;
+    std::size_t k2 = ranges[2].lo;
+    std::size_t k3 = ranges[3].lo;
+    CellSum* s0 = sums[0];
+    CellSum* s1 = sums[1];
+    CellSum* s2 = sums[2];
+    CellSum* s3 = sums[3];
+    for (const std::size_t end = k0 + common; k0 < end; ++k0, ++k1, ++k2, ++k3) {
+        add_row(k0, s0);
+        add_row(k1, s1);
+        add_row(k2, s2);
+        add_row(k3, s3);
+    }
+    for (std::size_t s = 0; s < kStreams; ++s) {
+        for (std::size_t k = ranges[s].lo + common; k < ranges[s].hi; ++k) {
+            add_row(k, sums[s]);
+        }
+    }
+}
+
+void CachedBinner::bin(const CachedRows& rows, const std::vector<Range>& pieces, unsigned threads,
+                       std::vector<double>& energy, std::vector<std::uint64_t>& events) const {
+    const auto slots = static_cast<std::size_t>(m_grid->cell_count()) + 1;
+    energy.assign(slots, 0.0);
+    events.assign(slots, 0);
+    const std::size_t n = pieces.size();
+    if (n == 0) {
+        return;
+    }
+    constexpr std::size_t S = kStreams;
+    const std::size_t groups = (n + S - 1) / S;
+    const std::size_t workers = std::clamp<std::size_t>(threads, 1, groups);
+    // Worker t takes groups t, t + workers, … of S consecutive pieces, bins the S pieces
+    // interleaved, each into its own sums from zero, then adds each piece's sums into the
+    // result when its turn comes: the pieces are added in piece order.
+    std::mutex mutex;
+    std::condition_variable turn;
+    std::size_t next = 0; // the piece to add next
+    const auto work = [&](std::size_t t) {
+        std::vector<CellSum> part(S * slots);
+        for (std::size_t g = t; g < groups; g += workers) {
+            if (g != t) {
+                std::fill(part.begin(), part.end(), CellSum{});
+            }
+            std::array<Range, S> ranges{};
+            std::array<CellSum*, S> sums{};
+            for (std::size_t s = 0; s < S; ++s) {
+                ranges[s] = g * S + s < n ? pieces[g * S + s] : Range{};
+                sums[s] = &part[s * slots];
+            }
+            bin_streams(rows, ranges, sums);
+            for (std::size_t s = 0; s < S && g * S + s < n; ++s) {
+                std::unique_lock lock(mutex);
+                turn.wait(lock, [&] { return next == g * S + s; });
+                const CellSum* p = sums[s];
+                for (std::size_t c = 0; c < slots; ++c) {
+                    energy[c] += p[c].energy;
+                    events[c] += p[c].events;
+                }
+                ++next;
+                turn.notify_all();
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < workers; ++t) {
+        pool.emplace_back(work, t);
+    }
+    work(0);
+    for (auto& th : pool) {
+        th.join();
+    }
+}
+
+} // namespace drumbeat::analyzer
