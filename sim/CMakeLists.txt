@@ -8,7 +8,7 @@ target_link_libraries(drumbeat_sim
 target_compile_options(drumbeat_sim PRIVATE -fno-math-errno -fno-trapping-math)
 
 add_executable(drumbeat-sim app/drumbeat_sim.cpp app/check_report.cpp app/run_job.cpp app/run_sinks.cpp app/run_source.cpp app/checkpoint_watch.cpp
-    app/phase_rates.cpp app/busy_machine.cpp)
+    app/phase_rates.cpp app/busy_machine.cpp app/progress_line.cpp)
 target_link_libraries(drumbeat-sim PRIVATE drumbeat::sim drumbeat::recorder CLI11::CLI11 fmt::fmt drumbeat_warnings)
 
 # MPI (docs/MPI.md): optional. Without it (or with -DDRUMBEAT_WITH_MPI=OFF) drumbeat-sim is the

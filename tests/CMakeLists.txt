@@ -36,7 +36,8 @@ drumbeat_add_test_suite(recorder drumbeat::recorder)
 drumbeat_add_test_suite(sim drumbeat::sim drumbeat::recorder)
 # drumbeat-sim's own logic that has a unit test (the rest of sim/app is exercised end to end).
 target_sources(drumbeat_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/app/phase_rates.cpp
-                                          ${PROJECT_SOURCE_DIR}/sim/app/busy_machine.cpp)
+                                          ${PROJECT_SOURCE_DIR}/sim/app/busy_machine.cpp
+                                          ${PROJECT_SOURCE_DIR}/sim/app/progress_line.cpp)
 target_include_directories(drumbeat_sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/app)
 drumbeat_add_test_suite(analyzer drumbeat::analyzer cppzmq)
 

@@ -12,6 +12,7 @@
 #include "drumbeat/sim/simulation_checkpoint.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "phase_rates.hpp"
+#include "progress_line.hpp"
 #include "rank_group.hpp"
 #include "run_sinks.hpp"
 
@@ -88,53 +89,6 @@ void place_particles(Simulation& sim, const schema::Scene& scene) {
         sim.add_particle(p.species, p.position);
     }
 }
-
-class ProgressLine {
-public:
-    explicit ProgressLine(bool enabled, std::size_t particles)
-        : m_enabled(enabled), m_tty(::isatty(STDERR_FILENO) != 0), m_particles(particles),
-          m_start(std::chrono::steady_clock::now()),
-          m_last(m_tty ? std::chrono::steady_clock::time_point{} : m_start) {}
-
-    void update(const RunProgress& p, std::uint64_t first_step) {
-        if (!m_enabled) {
-            return;
-        }
-        // On a terminal the line is redrawn four times a second; in a log file (batch runs)
-        // one full line is written per minute so that a long run's rate and ETA can be read.
-        const auto now = std::chrono::steady_clock::now();
-        const auto period =
-            m_tty ? std::chrono::milliseconds(250) : std::chrono::milliseconds(60000);
-        if (now - m_last < period && (p.time < p.end_time || !m_tty)) {
-            return;
-        }
-        m_last = now;
-        const double wall = std::chrono::duration<double>(now - m_start).count();
-        const double steps = static_cast<double>(p.steps - first_step);
-        const double rate = wall > 0 ? steps / wall : 0.0;
-        const double sim_rate = wall > 0 ? p.time / wall : 0.0;
-        const double eta = sim_rate > 0 ? (p.end_time - p.time) / sim_rate : 0.0;
-        std::fprintf(stderr,
-                     "%st = %.3f / %.3f s  %.0f steps/s  %.2f M particle-steps/s  %.3g "
-                     "events/s  ETA %.0f s   %s",
-                     m_tty ? "\r  " : "progress: ", p.time, p.end_time, rate,
-                     rate * static_cast<double>(m_particles) * 1e-6,
-                     wall > 0 ? static_cast<double>(p.events) / wall : 0.0, eta, m_tty ? "" : "\n");
-        std::fflush(stderr);
-    }
-    void finish() {
-        if (m_enabled && m_tty) {
-            std::fprintf(stderr, "\n");
-        }
-    }
-
-private:
-    bool m_enabled;
-    bool m_tty;
-    std::size_t m_particles;
-    std::chrono::steady_clock::time_point m_start;
-    std::chrono::steady_clock::time_point m_last;
-};
 
 double contacts_per_particle(const Simulation& sim) {
     return sim.size() > 0
@@ -352,8 +306,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                                 options.start == Start::resume ? saved->step : sim.steps());
 
     recorder::RunStatus status;
-    ProgressLine progress(options.progress && root, sim.size());
     const std::uint64_t first_step = sim.steps();
+    ProgressLine progress(options.progress && root, sim.size(),
+                          {sim.time(), sim.time(), first_step, sim.event_count()});
     const auto run_start = std::chrono::steady_clock::now();
     PhaseWatch phase_watch(phases, sim, scene.drum.spin_up);
     int code = 0;
@@ -370,7 +325,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                     : static_cast<double>(std::max<std::int64_t>(total - done, 0)) *
                           sim.time_step();
             sim.run(duration, [&](const RunProgress& p) {
-                progress.update(p, first_step);
+                progress.update(p);
                 phase_watch.update(p);
                 checkpoints.at_frame(sim);
             });
