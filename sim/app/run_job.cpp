@@ -158,6 +158,11 @@ void print_summary(const Simulation& sim, const RunWatch& watch, double wall, do
                work, dissipated, b.dissipated_normal - a.dissipated_normal,
                b.dissipated_tangential - a.dissipated_tangential,
                b.dissipated_rolling - a.dissipated_rolling, mech_b - mech_a);
+    if (scale < 1e-12) { // nothing driven or dissipated yet (a charge still falling): no ratio
+        fmt::print("closure    {:.3g} J (no drive work or dissipation yet to compare with)\n",
+                   defect);
+        return;
+    }
     fmt::print("closure    {:.3g} J = {:.3g} % of {}\n", defect, 100.0 * std::abs(defect) / scale,
                std::abs(work) >= dissipated ? "the drive work" : "the dissipated energy");
 }

@@ -29,6 +29,13 @@ set_tests_properties(cli:sim-run:tiny-drum PROPERTIES LABELS "integration;cli" T
 # The step on two threads (force_account.hpp) closes its ledger like one thread.
 add_test(NAME cli:sim-run:tiny-drum-2-threads COMMAND $<TARGET_FILE:drumbeat-sim>
          ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 0.05 --threads 2)
+# One step of the charge falling from the fill: nothing driven or dissipated yet, so the
+# closure has nothing to be a percentage of (it printed 1.6e+291 % of the drive work).
+add_test(NAME cli:sim-run:closure-before-contact COMMAND $<TARGET_FILE:drumbeat-sim>
+         ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json --duration 1e-5
+         --set time.settle_time=0)
+set_tests_properties(cli:sim-run:closure-before-contact PROPERTIES LABELS "integration;cli"
+  TIMEOUT 120 PASS_REGULAR_EXPRESSION "closure +[^\n]* J \\(no drive work or dissipation yet")
 # Tests of several threads hold two of ctest's slots (PROCESSORS 2): two such runs beside each
 # other on two cores spend their time spinning at each other's barriers (docs/PERFORMANCE.md,
 # "Several runs on the same cores").
