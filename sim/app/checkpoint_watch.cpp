@@ -19,10 +19,12 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 } // namespace
 
 CheckpointWatch::CheckpointWatch(recorder::FileSink* file, double interval, double keep_interval,
-                                 double dt, double time, std::uint64_t last_step)
-    : m_file(interval > 0.0 ? file : nullptr), m_interval(interval), m_dt(dt),
-      m_keep_interval(keep_interval), m_last_step(last_step) {
-    if (m_file != nullptr) {
+                                 double dt, double time, std::uint64_t last_step,
+                                 recorder::EventSink* funnel)
+    : m_file(interval > 0.0 ? file : nullptr), m_funnel(funnel),
+      m_on(interval > 0.0 && (file != nullptr || funnel != nullptr)), m_interval(interval),
+      m_dt(dt), m_keep_interval(keep_interval), m_last_step(last_step) {
+    if (m_on) {
         m_next = next_after(time, m_interval);
         // A resumed run's checkpoint at `time` was kept already if it was due.
         m_next_keep = m_keep_interval > 0.0 ? next_after(time, m_keep_interval) : 0.0;
@@ -33,7 +35,7 @@ CheckpointWatch::CheckpointWatch(recorder::FileSink* file, double interval, doub
 }
 
 void CheckpointWatch::at_frame(Simulation& sim) {
-    if (m_file != nullptr && sim.time() >= m_next - 0.5 * m_dt) {
+    if (m_on && sim.time() >= m_next - 0.5 * m_dt) {
         write(sim);
         m_next = next_after(sim.time(), m_interval);
     }
@@ -43,7 +45,7 @@ void CheckpointWatch::at_frame(Simulation& sim) {
 }
 
 void CheckpointWatch::at_stop(Simulation& sim) {
-    if (m_file != nullptr && sim.steps() != m_last_step) {
+    if (m_on && sim.steps() != m_last_step) {
         write(sim);
     }
 }
@@ -56,7 +58,14 @@ double CheckpointWatch::next_after(double t, double interval) const {
 void CheckpointWatch::write(Simulation& sim) {
     auto start = std::chrono::steady_clock::now();
     schema::Checkpoint cp = SimulationCheckpoint::capture(sim);
+    if (m_funnel != nullptr) {
+        m_funnel->flush(); // every rank's events up to here into the file first
+    }
     m_capture += seconds_since(start);
+    m_last_step = sim.steps();
+    if (m_file == nullptr) {
+        return; // another rank writes it
+    }
     cp.keep = m_keep_interval > 0.0 && sim.time() >= m_next_keep - 0.5 * m_dt;
     if (cp.keep) {
         m_next_keep = next_after(sim.time(), m_keep_interval);
@@ -69,7 +78,6 @@ void CheckpointWatch::write(Simulation& sim) {
     start = std::chrono::steady_clock::now();
     m_file->write_checkpoint(std::move(cp)); // returns once it is in the file
     m_write += seconds_since(start);
-    m_last_step = sim.steps();
     m_last_time = sim.time();
     ++m_written;
 }

@@ -22,9 +22,11 @@ class CheckpointWatch {
 public:
     /// `file` null or `interval` <= 0: no checkpoints; `keep_interval` <= 0: none kept for good.
     /// `time`: the run's clock now; `last_step`: the step of a checkpoint the state comes from
-    /// (a resume), else the current step.
+    /// (a resume), else the current step. `funnel`: under MPI, the rank's sink (MpiFunnelSink);
+    /// then every rank takes the checkpoints (capture is collective) and flushes the funnel
+    /// before each, and the rank with a `file` (rank 0) writes them.
     CheckpointWatch(recorder::FileSink* file, double interval, double keep_interval, double dt,
-                    double time, std::uint64_t last_step);
+                    double time, std::uint64_t last_step, recorder::EventSink* funnel = nullptr);
 
     /// At a frame (the collector was just flushed).
     void at_frame(Simulation& sim);
@@ -39,6 +41,8 @@ private:
     void write(Simulation& sim);
 
     recorder::FileSink* m_file;
+    recorder::EventSink* m_funnel;
+    bool m_on; ///< checkpoints are taken (on this rank)
     double m_interval;
     double m_dt;
     double m_keep_interval;

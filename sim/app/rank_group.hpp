@@ -33,6 +33,8 @@ public:
                                 const std::atomic<bool>& local_stop);
     /// The stop request every rank agrees on (after attach), else `local_stop`.
     [[nodiscard]] const std::atomic<bool>& stop_flag(const std::atomic<bool>& local_stop) const;
+    /// Waits for every rank (nothing with one).
+    void barrier() const;
     /// One line on the decomposition (empty with one rank).
     [[nodiscard]] std::string report() const;
 

@@ -63,6 +63,11 @@ recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& dow
         return downstream;
     }
     m->domain = std::make_unique<MpiDomain>(MPI_COMM_WORLD, &local_stop);
+    // Test hook: DRUMBEAT_TEST_CHECKPOINT_DROP_RANK=R leaves rank R's pair records out of the
+    // checkpoints (tests/scripts/checkpoint_mpi.sh: the resume must then differ).
+    if (const char* r = std::getenv("DRUMBEAT_TEST_CHECKPOINT_DROP_RANK"); r != nullptr && *r) {
+        m->domain->set_drop_collected_pairs(std::atoi(r));
+    }
     m->funnel = std::make_unique<MpiFunnelSink>(MPI_COMM_WORLD, &downstream);
     sim.set_domain(m->domain.get());
     sim.set_stop_flag(&m->domain->stop_flag());
@@ -71,6 +76,12 @@ recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& dow
 
 const std::atomic<bool>& RankGroup::stop_flag(const std::atomic<bool>& local_stop) const {
     return m->domain ? m->domain->stop_flag() : local_stop;
+}
+
+void RankGroup::barrier() const {
+    if (m->initialised) {
+        MPI_Barrier(MPI_COMM_WORLD);
+    }
 }
 
 std::string RankGroup::report() const {

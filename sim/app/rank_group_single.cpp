@@ -24,6 +24,8 @@ const std::atomic<bool>& RankGroup::stop_flag(const std::atomic<bool>& local_sto
     return local_stop;
 }
 
+void RankGroup::barrier() const {}
+
 std::string RankGroup::report() const {
     return {};
 }

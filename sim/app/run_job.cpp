@@ -232,13 +232,6 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         }
         return 2;
     }
-    if (ranks.size() > 1 && options.start != RunOptions::Start::fill) {
-        if (root) {
-            fmt::print(stderr, "drumbeat-sim: error: --resume, --from: not available with more "
-                               "than one MPI rank yet; allowed: one process\n");
-        }
-        return 2;
-    }
     using Start = RunOptions::Start;
     const schema::Checkpoint* saved =
         options.start == Start::fill ? nullptr : &options.source->checkpoint;
@@ -247,6 +240,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
     recorder::FileSink* file = nullptr;
+    if (options.start == Start::resume) {
+        ranks.barrier(); // every rank has read the checkpoint before rank 0 opens the file
+    }
     if (root) { // the run file is rank 0's (the others' output is funnelled to it)
         file = add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop,
                                 file_options(options));
@@ -303,9 +299,11 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                                               "scene: {}",
                                               options.source->path, e.what()));
         }
-        fmt::print(stderr, "drumbeat-sim: {} {} at t = {:.6g} s (checkpoint {}, step {})\n",
-                   options.start == Start::resume ? "resuming" : "branching from",
-                   options.source->path, saved->time, saved->sequence, saved->step);
+        if (root) {
+            fmt::print(stderr, "drumbeat-sim: {} {} at t = {:.6g} s (checkpoint {}, step {})\n",
+                       options.start == Start::resume ? "resuming" : "branching from",
+                       options.source->path, saved->time, saved->sequence, saved->step);
+        }
     } else if (scene.particles.empty() && scene.time.settle_time > 0) {
         if (root) {
             fmt::print(stderr, "drumbeat-sim: settling {} particles (at most {} s)\n", sim.size(),
@@ -336,20 +334,22 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     if (options.start == Start::resume) {
         // Drops what was written after the checkpoint; /meta/scene names the duration now run.
         const std::string scene_json = sim.run_meta().scene_json;
-        file->resume_run(*saved, sim.size(),
-                         scene_json != options.source->meta.scene_json ? scene_json : "");
+        if (file != nullptr) { // rank 0's
+            file->resume_run(*saved, sim.size(),
+                             scene_json != options.source->meta.scene_json ? scene_json : "");
+        }
     } else {
         schema::RunMeta meta = sim.run_meta();
         meta.run_id = new_run_id();
         out.begin_run(meta);
     }
     sim.set_sink(&out);
-    // Under MPI a rank holds only the contact records it evaluates: rank 0's checkpoint would
-    // not be the whole state, so none is written (docs/MPI.md, "Limits").
-    const double checkpoint_interval = ranks.size() > 1 ? 0.0 : scene.output.checkpoint_interval;
-    CheckpointWatch checkpoints(ranks.size() > 1 ? nullptr : file, checkpoint_interval,
+    // Under MPI every rank takes each checkpoint (its records collected onto rank 0, which
+    // writes it: docs/HDF5_LAYOUT.md "With MPI").
+    CheckpointWatch checkpoints(file, scene.output.checkpoint_interval,
                                 scene.output.checkpoint_keep_interval, sim.time_step(), sim.time(),
-                                options.start == Start::resume ? saved->step : sim.steps());
+                                options.start == Start::resume ? saved->step : sim.steps(),
+                                ranks.size() > 1 ? &out : nullptr);
 
     recorder::RunStatus status;
     ProgressLine progress(options.progress && root, sim.size());

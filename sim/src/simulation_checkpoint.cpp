@@ -59,6 +59,13 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     schema::Checkpoint cp;
     cp.time = sim.m_time;
     cp.step = sim.m_steps;
+    // Under a domain: the run's records, forces and sums, from every rank (collective).
+    Whole whole;
+    const bool decomposed = sim.m_domain != nullptr;
+    if (decomposed && !collect_whole(sim, whole)) {
+        return cp; // another rank writes it
+    }
+    const std::vector<double> sums = decomposed ? whole.sums : local_sums(sim);
     // The clock and the drum.
     cp.put_value<double>("time", sim.m_time);
     cp.put_value<double>("time_origin", sim.m_time_origin);
@@ -77,8 +84,8 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     put_vec3(cp, "particle_position", p.x);
     put_vec3(cp, "particle_velocity", p.v);
     put_vec3(cp, "particle_angular_velocity", p.w);
-    put_vec3(cp, "particle_force", p.f);
-    put_vec3(cp, "particle_torque", p.t);
+    put_vec3(cp, "particle_force", decomposed ? whole.force : p.f);
+    put_vec3(cp, "particle_torque", decomposed ? whole.torque : p.t);
     cp.put<double>("particle_radius", p.radius);
     cp.put<double>("particle_mass", p.mass);
     cp.put<double>("particle_inv_mass", p.inv_mass);
@@ -98,7 +105,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put_value<std::uint8_t>("neighbour_pairs_sorted", nl.m_pairs_sorted ? 1 : 0);
     cp.put_value<double>("neighbour_cell_size", nl.m_last_cell_size);
     // The partition.
-    const Partition& part = sim.m_partition;
+    const Partition& part = decomposed ? whole.partition : sim.m_partition;
     cp.put_value<std::uint64_t>("threads", static_cast<std::uint64_t>(part.m_threads));
     cp.put<double>("partition_shares", part.m_shares);
     cp.put_value<std::uint8_t>("partition_equal_shares", part.m_equal_shares ? 1 : 0);
@@ -111,7 +118,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     }
     cp.put<std::uint64_t>("partition_reach", reach, 2);
     // The contacts.
-    const ContactStore& c = sim.m_contacts;
+    const ContactStore& c = decomposed ? whole.contacts : sim.m_contacts;
     cp.put<std::int32_t>("contact_slot", c.slot);
     cp.put_value<std::uint64_t>("contact_tables", c.tables.size());
     for (std::size_t t = 0; t < c.tables.size(); ++t) {
@@ -121,15 +128,10 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     put_wall_records(cp, "wall_records", c.walls);
     cp.put<std::uint8_t>("wall_active", c.wall_active);
     // The accounts.
-    const EnergyLedger& l = sim.m_ledger;
-    const std::array<double, 7> ledger{l.dissipated.normal,  l.dissipated.tangential,
-                                       l.dissipated.rolling, l.drive_work,
-                                       l.residual,           l.elastic,
-                                       l.drum_torque};
-    cp.put<double>("ledger_sums", ledger, ledger.size());
-    cp.put_value<std::uint64_t>("event_count", sim.m_events.m_count);
-    cp.put_value<std::uint64_t>("event_closed_count", sim.m_events.m_closed);
-    cp.put_value<double>("event_energy", sim.m_events.m_energy);
+    cp.put<double>("ledger_sums", std::span<const double>(sums.data(), 7), 7);
+    cp.put_value<std::uint64_t>("event_count", static_cast<std::uint64_t>(sums[7]));
+    cp.put_value<std::uint64_t>("event_closed_count", static_cast<std::uint64_t>(sums[8]));
+    cp.put_value<double>("event_energy", sums[9]);
     cp.put_value<double>("guard_energy_limit", sim.m_guard.m_energy_limit);
     return cp;
 }
@@ -241,6 +243,13 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
     sim.m_omega_target = cp.get_value<double>("drum_omega_target");
     sim.m_options.sort_every_rebuilds =
         static_cast<unsigned>(cp.get_value<std::uint64_t>("sort_every_rebuilds"));
+    if (sim.m_domain != nullptr && !sim.m_domain->holds_run_totals()) {
+        // The run's sums are one rank's; the others add their own from zero.
+        l.dissipated = {};
+        l.drive_work = l.residual = l.elastic = l.drum_torque = 0.0;
+        sim.m_events.m_count = sim.m_events.m_closed = 0;
+        sim.m_events.m_energy = 0.0;
+    }
     if (threads > 0 && threads != saved_threads) {
         sim.set_threads(threads);
     }

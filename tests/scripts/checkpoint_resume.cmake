@@ -18,8 +18,8 @@ foreach(_part kill1 kill2 in_checkpoint stop branch bad)
   endif()
 endforeach()
 
-# The MPI contract (checkpoint_mpi.sh): skipped in a build without MPI, and while MPI runs write
-# no checkpoint.
+# Checkpoints on MPI ranks (checkpoint_mpi.sh): resumed on other rank counts, 1 → 2 → 1 against
+# one process; skipped in a build without MPI.
 add_test(NAME scripts:integration:checkpoint_mpi
          COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/checkpoint_mpi.sh $<TARGET_FILE:drumbeat-sim>
                  ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json

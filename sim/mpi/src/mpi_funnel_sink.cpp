@@ -111,6 +111,7 @@ void MpiFunnelSink::write_ledger(const schema::LedgerRecord& row) {
 }
 
 void MpiFunnelSink::flush() {
+    gather_events();
     if (m_downstream != nullptr) {
         m_downstream->flush();
     }

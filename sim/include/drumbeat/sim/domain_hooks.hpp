@@ -21,6 +21,8 @@
 ///                    out-of-drum test summed over the ranks, a failure on any rank rethrown on
 ///                    every rank, the stop request shared
 ///   gather           every particle's state from its owner (before the whole state is read)
+///   collect          for a checkpoint: every rank's records, forces and running sums onto one
+///                    rank (SimulationCheckpoint::capture assembles the one-process layout)
 /// A rank's ledger sums and events then cover its own contacts only: the run's totals are
 /// their sums over the ranks (the MPI event funnel adds them up for the run file).
 #include "drumbeat/sim/contact_store.hpp"
@@ -31,8 +33,10 @@
 #include "drumbeat/sim/stability_guard.hpp"
 #include "drumbeat/sim/vec3.hpp"
 
+#include <array>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 namespace drumbeat::sim {
 
@@ -45,6 +49,19 @@ struct DomainView {
     std::span<ForceAccount> accounts;
     Vec3 gravity;
     StepClock clock;
+};
+
+/// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
+/// forces of the particles it owns, and its running sums (the ledger's, the event counts).
+struct RankShare {
+    std::vector<std::uint32_t> pairs; ///< by record: its pair in the neighbour list
+    std::vector<TrackedContact> pair_records;
+    std::vector<std::uint32_t> particles; ///< by row of walls, wall_active, force, torque
+    std::vector<std::array<TrackedWallContact, kWallCount>> walls;
+    std::vector<std::uint8_t> wall_active;
+    std::vector<Vec3> force;
+    std::vector<Vec3> torque;
+    std::vector<double> sums; ///< the same length on every rank
 };
 
 class DomainHooks {
@@ -63,6 +80,14 @@ public:
     /// `outside`, `kinetic`: this rank's, replaced by the run's (the same on every rank).
     virtual void agree(const DomainView& view, bool& outside, double& kinetic) = 0;
     virtual void gather(const DomainView& view) = 0;
+    /// Collective: every rank's `share` onto one rank's, concatenated in rank order, the sums
+    /// added in rank order; returns true on that rank (which then holds them), false on the
+    /// others.
+    [[nodiscard]] virtual bool collect(RankShare& share) = 0;
+    /// Whether this rank holds the run's running sums (the ledger's, the event counts) after a
+    /// restore from a checkpoint; exactly one rank does (the others' start from zero, so that
+    /// their sum over the ranks is the checkpoint's).
+    [[nodiscard]] virtual bool holds_run_totals() const noexcept = 0;
     /// The pairs this rank evaluates, ascending (those pair_mask() marks); empty before the
     /// first rebuild.
     [[nodiscard]] virtual std::span<const std::uint32_t> evaluated_pairs() const noexcept = 0;

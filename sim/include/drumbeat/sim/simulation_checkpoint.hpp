@@ -14,6 +14,13 @@
 /// goes on exactly as the run that took it: on one thread, or on the saved thread count with
 /// fixed shares, bit for bit.
 ///
+/// Under a domain (domain_hooks.hpp, docs/MPI.md) capture() is collective: the state is whole on
+/// every rank after the gather, and every rank's contact records, forces and running sums are
+/// collected onto one rank, which gets the checkpoint a single process on one thread with that
+/// state would write (one contact table, the pair records in pair order); the others get one
+/// without arrays. restore() on a rank gives it the whole state; the domain then divides the
+/// records at its first rebuild, and only the rank that holds_run_totals() keeps the sums.
+///
 /// Contact records are kept field by field as f8 rows (30 values a pair record, 33 a wall
 /// record: history, then episode), so a checkpoint does not depend on the records' layout in
 /// memory.
@@ -25,7 +32,8 @@ namespace drumbeat::sim {
 class SimulationCheckpoint {
 public:
     /// Hands pending events to the sink (so none is left in the collector), then saves the
-    /// state after the last step.
+    /// state after the last step. Under a domain: collective; the arrays only on the rank that
+    /// collects (empty elsewhere).
     [[nodiscard]] static schema::Checkpoint capture(Simulation& sim);
 
     /// Adds the checkpoint's particles to an empty `sim` in id order, each of its species (at
@@ -50,6 +58,20 @@ public:
     /// Particles of each species in the checkpoint (for a branch's scene check).
     [[nodiscard]] static std::vector<std::size_t> species_counts(const schema::Checkpoint& cp,
                                                                  std::size_t species);
+
+private:
+    /// The run's contact records, forces and sums in the layout of one thread.
+    struct Whole {
+        ContactStore contacts;
+        Partition partition;
+        std::vector<Vec3> force;
+        std::vector<Vec3> torque;
+        std::vector<double> sums; ///< the 7 ledger sums, then event count, closed, energy
+    };
+    /// Under a domain (collective): true on the rank that collected `whole`.
+    static bool collect_whole(Simulation& sim, Whole& whole);
+    /// This process's sums, in Whole::sums's order.
+    static std::vector<double> local_sums(const Simulation& sim);
 };
 
 } // namespace drumbeat::sim

@@ -70,6 +70,9 @@ public:
     void exchange_forces(const DomainView& view) override;
     void agree(const DomainView& view, bool& outside, double& kinetic) override;
     void gather(const DomainView& view) override;
+    /// Onto rank 0.
+    [[nodiscard]] bool collect(RankShare& share) override;
+    [[nodiscard]] bool holds_run_totals() const noexcept override { return m_rank == 0; }
     [[nodiscard]] std::span<const std::uint32_t> evaluated_pairs() const noexcept override {
         return m_pairs;
     }
@@ -96,6 +99,9 @@ public:
     /// For tests: false leaves each rank's records where they are at a rebuild, so a pair or
     /// particle that changes owner starts from an empty history (a lost contact).
     void set_move_records(bool on) noexcept { m_move_records = on; }
+    /// For tests: collect() leaves out the pair records of rank `rank` (−1: none), so that a
+    /// checkpoint lacks that rank's pair contacts.
+    void set_drop_collected_pairs(int rank) noexcept { m_drop_collected = rank; }
     /// For tests: GhostExchange::set_drop_forward, set_drop_reverse.
     void set_drop_forward(bool on) noexcept { m_ghosts.set_drop_forward(on); }
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
@@ -112,6 +118,7 @@ private:
     const std::atomic<bool>* m_local_stop;
     std::atomic<bool> m_stop_all{false};
     bool m_move_records = true;
+    int m_drop_collected = -1;
     std::vector<double> m_bounds;
     std::vector<int> m_owner;                  ///< by id
     std::vector<std::uint8_t> m_pair_mask;     ///< by pair

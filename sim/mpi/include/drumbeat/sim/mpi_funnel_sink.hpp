@@ -9,10 +9,12 @@
 ///                  frame (the state is the same on every rank: it holds every particle)
 ///   write_ledger   collective: the contact sums (elastic, drive work, dissipation, drum
 ///                  torque) summed over the ranks; the particle energies are rank 0's
+///   flush          collective: every rank's kept events gathered to rank 0 and forwarded, then
+///                  the downstream flush (before a checkpoint: its events are in the file)
 ///   end_run        collective: the last events gathered, then rank 0's end_run, whose event
 ///                  count includes them
-/// The ranks call write_frame, write_ledger and end_run at the same steps (the run loop is the
-/// same on every rank).
+/// The ranks call write_frame, write_ledger, flush and end_run at the same steps (the run loop is
+/// the same on every rank).
 #include "drumbeat/recorder/event_sink.hpp"
 
 #include <cstddef>

@@ -1,0 +1,97 @@
+// SimulationCheckpoint under a domain (simulation_checkpoint.hpp): every rank's share of the
+// contact records, forces and running sums collected into the layout of one process on one
+// thread.
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/simulation_checkpoint.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace drumbeat::sim {
+
+std::vector<double> SimulationCheckpoint::local_sums(const Simulation& sim) {
+    const EnergyLedger& l = sim.m_ledger;
+    return {l.dissipated.normal,
+            l.dissipated.tangential,
+            l.dissipated.rolling,
+            l.drive_work,
+            l.residual,
+            l.elastic,
+            l.drum_torque,
+            static_cast<double>(sim.m_events.m_count),
+            static_cast<double>(sim.m_events.m_closed),
+            sim.m_events.m_energy};
+}
+
+// Before the domain's first rebuild (no masks) every rank holds every record: the rank that
+// holds the run's totals gives them all.
+bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
+    DomainHooks& domain = *sim.m_domain;
+    const std::uint8_t* pair_mask = domain.pair_mask();
+    const std::uint8_t* particle_mask = domain.particle_mask();
+    const bool all = domain.holds_run_totals();
+    const ContactStore& c = sim.m_contacts;
+    const Partition& part = sim.m_partition;
+    const std::size_t n = sim.m_p.size();
+    RankShare share;
+    for (std::size_t t = 0; t < c.tables.size(); ++t) {
+        for (std::size_t k = part.pair_begin(t); k < part.pair_end(t); ++k) {
+            const std::int32_t s = c.slot[k];
+            if (s >= 0 && (pair_mask != nullptr ? pair_mask[k] != 0 : all)) {
+                share.pairs.push_back(static_cast<std::uint32_t>(k));
+                share.pair_records.push_back(c.tables[t].records[static_cast<std::size_t>(s)]);
+            }
+        }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        if (particle_mask != nullptr ? particle_mask[i] != 0 : all) {
+            share.particles.push_back(static_cast<std::uint32_t>(i));
+            share.walls.push_back(c.walls[i]);
+            share.wall_active.push_back(c.wall_active[i]);
+            share.force.push_back(sim.m_p.f[i]);
+            share.torque.push_back(sim.m_p.t[i]);
+        }
+    }
+    share.sums = local_sums(sim);
+    if (!domain.collect(share)) {
+        return false;
+    }
+    const auto pairs = sim.m_neighbours.pairs();
+    if (share.particles.size() != n) {
+        throw InternalError("checkpoint: the ranks' particles do not add up to the run's");
+    }
+    // One table, the records in pair order.
+    std::vector<std::size_t> order(share.pairs.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return share.pairs[a] < share.pairs[b]; });
+    whole.contacts.slot.assign(pairs.size(), -1);
+    whole.contacts.tables.assign(1, ContactTable{});
+    auto& records = whole.contacts.tables[0].records;
+    for (const std::size_t m : order) {
+        const std::uint32_t k = share.pairs[m];
+        if (k >= pairs.size() || whole.contacts.slot[k] >= 0) {
+            throw InternalError("checkpoint: a pair record from two ranks, or out of the list");
+        }
+        whole.contacts.slot[k] = static_cast<std::int32_t>(records.size());
+        records.push_back(share.pair_records[m]);
+    }
+    whole.contacts.walls.resize(n);
+    whole.contacts.wall_active.assign(n, 0);
+    whole.force.assign(n, Vec3::Zero());
+    whole.torque.assign(n, Vec3::Zero());
+    for (std::size_t m = 0; m < share.particles.size(); ++m) {
+        const std::uint32_t i = share.particles[m];
+        whole.contacts.walls[i] = share.walls[m];
+        whole.contacts.wall_active[i] = share.wall_active[m];
+        whole.force[i] = share.force[m];
+        whole.torque[i] = share.torque[m];
+    }
+    whole.partition.set_threads(1);
+    whole.partition.split(whole.contacts.slot, n);
+    whole.partition.find_reach(0, pairs, n);
+    whole.sums = std::move(share.sums);
+    return true;
+}
+
+} // namespace drumbeat::sim
