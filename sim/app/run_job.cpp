@@ -225,13 +225,6 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     RankGroup single;
     RankGroup& ranks = options.ranks != nullptr ? *options.ranks : single;
     const bool root = ranks.root();
-    if (ranks.size() > 1 && !options.streams.empty()) {
-        if (root) {
-            fmt::print(stderr, "drumbeat-sim: error: --stream: not available with more than one "
-                               "MPI rank yet; allowed: --out, or one process\n");
-        }
-        return 2;
-    }
     using Start = RunOptions::Start;
     const schema::Checkpoint* saved =
         options.start == Start::fill ? nullptr : &options.source->checkpoint;
@@ -243,7 +236,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     if (options.start == Start::resume) {
         ranks.barrier(); // every rank has read the checkpoint before rank 0 opens the file
     }
-    if (root) { // the run file is rank 0's (the others' output is funnelled to it)
+    if (root) { // the run file and streams are rank 0's (the others' output is funnelled to it)
         file = add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop,
                                 file_options(options));
     }

@@ -10,7 +10,8 @@
 #      (checkpointed positions within 1e-12 m, ledger within 1e-9, the ledger closes); that
 #      2-rank checkpoint resumed on 1 process equals the 1-process run again (1 → 2 → 1);
 #   3. must fail: the same with rank 1's pair records left out of the 2-rank checkpoint
-#      (DRUMBEAT_TEST_CHECKPOINT_DROP_RANK=1) differs from the 1-process run.
+#      (DRUMBEAT_TEST_CHECKPOINT_DROP_RANK=1) differs from the 1-process run;
+#   4. a branch (--from) on 2 ranks equals the branch on one process.
 # Usage: checkpoint_mpi.sh SIM SCENE WORKDIR PYTHON
 set -u
 sim=$1 scene=$2 work=$3 py=$4
@@ -62,5 +63,9 @@ if "$py" "$compare" one.h5 drop.h5 1e-12; then
     echo "FAIL: a checkpoint without rank 1's pair records resumed as the whole one"
     bad=$((bad + 1))
 fi
+# 4. a branch on 2 ranks from that 1-process state equals the branch on one process.
+"$sim" "$scene" --from one.h5 --duration 0.003 --threads 1 --out br1.h5 >br1.log 2>&1 || { echo "FAIL: 1-process branch"; exit 1; }
+$mpiexec -n 2 "$sim" "$scene" --from one.h5 --duration 0.003 --threads 1 --out br2.h5 >br2.log 2>&1 || { echo "FAIL: branch on 2 ranks"; bad=$((bad + 1)); }
+"$py" "$compare" br1.h5 br2.h5 1e-12 || { echo "FAIL: a branch on 2 ranks"; bad=$((bad + 1)); }
 echo "checkpoint_mpi: $bad bad"
 [ $bad -eq 0 ]

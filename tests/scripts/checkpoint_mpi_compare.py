@@ -2,7 +2,8 @@
 
 Usage: checkpoint_mpi_compare.py A.h5 B.h5 POSITION_TOLERANCE_M
 The latest committed checkpoint of each file (float64, in id order) gives the positions; the
-last /ledger row gives the sums. Exit 0 when both files end at the same time, the positions
+last /ledger row gives the sums. Exit 0 when both files end at the same time with as many
+events (none lost or doubled at a checkpoint taken between frames), the positions
 agree within the tolerance, every ledger column within 1e-9 of its scale, and B's ledger
 closes (drive work = change of mechanical + elastic energy + dissipated, within 1 % of the
 larger of the drive work and the dissipated energy); 1 otherwise. Prints the figures.
@@ -39,6 +40,8 @@ tb, xb = latest(b)
 ok = ta == tb and xa.shape == xb.shape
 dx = float(np.abs(xa - xb).max()) if xa.shape == xb.shape else float("inf")
 ok &= dx <= tol
+na, nb = len(a["events/time"]), len(b["events/time"])
+ok &= na == nb
 worst = 0.0
 for k in a["ledger"]:
     va, vb = a["ledger"][k][-1], b["ledger"][k][-1]
@@ -48,5 +51,6 @@ ok &= worst <= 1e-9
 c = closure(b)
 ok &= c < 0.01
 print(f"{sys.argv[1]} vs {sys.argv[2]}: t = {ta:.6g} / {tb:.6g} s, positions differ by {dx:.3g} m,"
+      f" events {na} / {nb},"
       f" ledger by {worst:.3g} relative, closure of the second {100 * c:.3g} %")
 sys.exit(0 if ok else 1)
