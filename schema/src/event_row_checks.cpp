@@ -119,7 +119,9 @@ void EventRowChecks::check_at_least(const float* v, std::size_t n, std::uint64_t
             throw SchemaMismatch(fmt::format(
                 "{} row {}: {} {}; allowed: a finite number >= {}{} (the file is corrupt)",
                 dataset(name), row0 + k, v[k], unit, floor,
-                floor < 0.0f ? " (energy_floor.hpp: this run's floor)" : ""));
+                floor == kSpeedFloor ? " (event_row_checks.hpp)"
+                : floor < 0.0f       ? " (energy_floor.hpp: this run's floor)"
+                                     : ""));
         }
     }
 }

@@ -29,10 +29,13 @@ public:
     void check_times(const double* t, std::size_t n, std::uint64_t row0);
     /// Pair indices of rows [row0, row0 + n) below pair_count.
     void check_pairs(const std::uint8_t* p, std::size_t n, std::uint64_t row0) const;
-    /// Values of /events/`name` (speeds in m/s: `unit`) finite and >= 0.
+    /// Impact speeds (/events/`name`, m/s: `unit`) finite and >= kSpeedFloor. The engine writes
+    /// speeds >= 0; runs of engines before it clamped a grazing first touch hold tiny negative
+    /// approach speeds (-2.4e-5 m/s seen in a 30-s paper run), which stay readable.
+    static constexpr float kSpeedFloor = -1e-3f;
     void check_non_negative(const float* v, std::size_t n, std::uint64_t row0, const char* name,
                             const char* unit) const {
-        check_at_least(v, n, row0, name, unit, 0.0f);
+        check_at_least(v, n, row0, name, unit, kSpeedFloor);
     }
     /// Totals (/events/energy, J) finite and >= the floor of totals.
     void check_totals(const float* v, std::size_t n, std::uint64_t row0, const char* name) const {

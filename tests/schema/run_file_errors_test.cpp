@@ -342,6 +342,20 @@ TEST_CASE("Run file with energies below 0 within the run's floors reads, below t
     }
 }
 
+TEST_CASE("Run file with a tiny negative impact speed reads, a negative one is refused", "[unit]") {
+    // A 30-s paper run of an engine that did not clamp a grazing first touch holds
+    // -2.4e-5 m/s (event_row_checks.hpp): readable, so that repack and replay take the run;
+    // -0.5 m/s is no approach speed at all.
+    const auto path = write_events_run("impact_speeds", 100);
+    poke(path, "/events/impact_speed", 11, -2.4032113e-05f, H5T_NATIVE_FLOAT);
+    EventBatch b;
+    CHECK_NOTHROW(RunFileReader::open(path).read_events(0, 100, event_columns::all, b));
+    CHECK(b.events[11].impact_speed == -2.4032113e-05f);
+    poke(path, "/events/impact_speed", 12, -0.5f, H5T_NATIVE_FLOAT);
+    CHECK_THROWS_WITH(RunFileReader::open(path).read_events(0, 100, event_columns::all, b),
+                      Contains("/events/impact_speed row 12") && Contains("-0.5"));
+}
+
 TEST_CASE("Run file with a pair index outside /meta/pairs is refused naming the row", "[unit]") {
     const auto path = write_events_run("corrupt_pair", 100);
     poke(path, "/events/pair", 12, std::uint8_t{200}, H5T_NATIVE_UINT8);

@@ -11,10 +11,13 @@
 /// energy-weighted point is bounded by the distance the contact point travels during one step
 /// (|v| Δt, ~1e-5 m) since per-step weights are exact; when no energy was dissipated the last
 /// contact point is used. impact_speed (m/s) is the normal approach speed at first touch, given
-/// to the first event of the episode only (0 for later segments and for their closing event).
+/// to the first event of the episode only (0 for later segments and for their closing event);
+/// a first touch whose normal velocity already recedes (a grazing touch found after the drift)
+/// has impact speed 0, not its small negative approach speed.
 #include "drumbeat/schema/collision_event.hpp"
 #include "drumbeat/sim/vec3.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -33,7 +36,7 @@ struct ContactEpisode {
     void begin(double time, double approach_speed) {
         *this = ContactEpisode{};
         segment_start = time;
-        impact_speed = static_cast<float>(approach_speed);
+        impact_speed = static_cast<float>(std::max(approach_speed, 0.0));
         impact_pending = true;
     }
 
