@@ -9,7 +9,8 @@
 # usage: tools/bench/peers/run_peers.sh BED.data [WORKDIR]
 # env:   STEPS (3000) timed steps, SETTLE (1000) untimed steps first, REPEATS (3),
 #        DT (12.84e-6 s, the scene's step), OMEGA (4.18879 rad/s = 40 rpm), RANKS ("1 2"),
-#        PEERS ("liggghts lammps"), TIMEOUT (180 s per run)
+#        PEERS ("liggghts lammps"), TIMEOUT (180 s per run), EG and EW (Pa: LIGGGHTS' glass and
+#        acrylic Young's moduli, for a scene at another stiffness than G = 1e8 Pa)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -58,6 +59,9 @@ for peer in $PEERS; do
             log="$work/$peer.np$np.r$r.log"
             if [[ $peer == liggghts ]]; then
                 args=(-in "$here/in.liggghts_drum" -var data "$work/bed3.data" -var stl "$work/drum.stl")
+                # Young's moduli for another stiffness (LIGGGHTS only; default G = 1e8 Pa)
+                [[ -n ${EG:-} ]] && args+=(-var Eg "$EG")
+                [[ -n ${EW:-} ]] && args+=(-var Ew "$EW")
             else
                 args=(-in "$here/in.lammps_drum" -var data "$data")
             fi
