@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/stability_error.hpp"
+#include "mpi_gather.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -43,32 +44,6 @@ std::size_t table_of(std::size_t k, const Partition& partition) {
         ++t;
     }
     return t;
-}
-
-/// Every rank's items onto rank 0, concatenated in rank order (empty elsewhere).
-template <class T>
-std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& mine,
-                              std::uint64_t& bytes_sent) {
-    int rank = 0;
-    int size = 1;
-    MPI_Comm_rank(comm, &rank);
-    MPI_Comm_size(comm, &size);
-    const int bytes = static_cast<int>(mine.size() * sizeof(T));
-    std::vector<int> counts(static_cast<std::size_t>(size), 0);
-    MPI_Gather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-    std::vector<int> displs(counts.size(), 0);
-    for (std::size_t r = 1; r < counts.size(); ++r) {
-        displs[r] = displs[r - 1] + counts[r - 1];
-    }
-    std::vector<T> all;
-    if (rank == 0) {
-        all.resize(static_cast<std::size_t>(displs.back() + counts.back()) / sizeof(T));
-    } else {
-        bytes_sent += static_cast<std::uint64_t>(bytes);
-    }
-    MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0,
-                comm);
-    return all;
 }
 
 struct PairRecord {
@@ -304,15 +279,15 @@ bool MpiDomain::collect(RankShare& share) {
         share.pairs.clear();
         share.pair_records.clear();
     }
-    share.pairs = gather_to_root(m_comm, share.pairs, sent);
-    share.pair_records = gather_to_root(m_comm, share.pair_records, sent);
-    share.particles = gather_to_root(m_comm, share.particles, sent);
-    share.walls = gather_to_root(m_comm, share.walls, sent);
-    share.wall_active = gather_to_root(m_comm, share.wall_active, sent);
-    share.force = gather_to_root(m_comm, share.force, sent);
-    share.torque = gather_to_root(m_comm, share.torque, sent);
+    share.pairs = gather_to_root(m_comm, share.pairs, &sent);
+    share.pair_records = gather_to_root(m_comm, share.pair_records, &sent);
+    share.particles = gather_to_root(m_comm, share.particles, &sent);
+    share.walls = gather_to_root(m_comm, share.walls, &sent);
+    share.wall_active = gather_to_root(m_comm, share.wall_active, &sent);
+    share.force = gather_to_root(m_comm, share.force, &sent);
+    share.torque = gather_to_root(m_comm, share.torque, &sent);
     const std::size_t k = share.sums.size();
-    const auto sums = gather_to_root(m_comm, share.sums, sent);
+    const auto sums = gather_to_root(m_comm, share.sums, &sent);
     if (m_rank != 0) {
         return false;
     }

@@ -1,33 +1,12 @@
 #include "drumbeat/sim/mpi_funnel_sink.hpp"
 
+#include "mpi_gather.hpp"
+
 #include <algorithm>
 #include <numeric>
 #include <vector>
 
 namespace drumbeat::sim {
-
-namespace {
-
-/// Every rank's items to rank 0, concatenated in rank order (empty elsewhere).
-template <class T>
-std::vector<T> gather_to_root(MPI_Comm comm, int rank, int size, const std::vector<T>& mine) {
-    const int bytes = static_cast<int>(mine.size() * sizeof(T));
-    std::vector<int> counts(static_cast<std::size_t>(rank == 0 ? size : 0), 0);
-    MPI_Gather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-    std::vector<int> displs(counts.size(), 0);
-    for (std::size_t r = 1; r < counts.size(); ++r) {
-        displs[r] = displs[r - 1] + counts[r - 1];
-    }
-    std::vector<T> all;
-    if (rank == 0) {
-        all.resize(static_cast<std::size_t>(displs.back() + counts.back()) / sizeof(T));
-    }
-    MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0,
-                comm);
-    return all;
-}
-
-} // namespace
 
 MpiFunnelSink::MpiFunnelSink(MPI_Comm comm, recorder::EventSink* downstream, std::size_t batch_size)
     : m_comm(comm), m_downstream(downstream), m_batch_size(std::max<std::size_t>(batch_size, 1)) {
@@ -51,8 +30,8 @@ void MpiFunnelSink::write_events(const schema::EventBatch& batch) {
 }
 
 void MpiFunnelSink::gather_events() {
-    auto events = gather_to_root(m_comm, m_rank, m_size, m_kept.events);
-    auto ids = gather_to_root(m_comm, m_rank, m_size, m_kept.ids);
+    auto events = gather_to_root(m_comm, m_kept.events);
+    auto ids = gather_to_root(m_comm, m_kept.ids);
     m_kept.clear();
     if (m_rank != 0) {
         return;

@@ -1,0 +1,38 @@
+#pragma once
+/// @file mpi_gather.hpp
+/// gather_to_root: every rank's items (plain data, sent as bytes) onto rank 0, concatenated in
+/// rank order (MPI_Gather of the byte counts, then MPI_Gatherv of the bytes); empty on the other
+/// ranks. Collective: every rank of `comm` calls it. `bytes_sent`, when given, adds the bytes a
+/// rank other than 0 sent.
+#include <cstdint>
+#include <mpi.h>
+#include <vector>
+
+namespace drumbeat::sim {
+
+template <class T>
+std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& mine,
+                              std::uint64_t* bytes_sent = nullptr) {
+    int rank = 0;
+    int size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    const int bytes = static_cast<int>(mine.size() * sizeof(T));
+    std::vector<int> counts(static_cast<std::size_t>(size), 0);
+    MPI_Gather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+    std::vector<int> displs(counts.size(), 0);
+    for (std::size_t r = 1; r < counts.size(); ++r) {
+        displs[r] = displs[r - 1] + counts[r - 1];
+    }
+    std::vector<T> all;
+    if (rank == 0) {
+        all.resize(static_cast<std::size_t>(displs.back() + counts.back()) / sizeof(T));
+    } else if (bytes_sent != nullptr) {
+        *bytes_sent += static_cast<std::uint64_t>(bytes);
+    }
+    MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0,
+                comm);
+    return all;
+}
+
+} // namespace drumbeat::sim
