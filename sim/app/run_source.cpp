@@ -88,15 +88,18 @@ RunSource open_branch(const std::string& path, std::optional<double> at,
     std::vector<schema::Checkpoint> all;
     RunSource source = read_source(path, all);
     const schema::Checkpoint* pick = nullptr;
+    // A checkpoint for time T is taken at the first step at or after T, so it lies up to one
+    // time step after T: `--at T` takes it (the one kept at 25 s of a run is at 25.0000027 s).
     for (const auto& cp : all) { // oldest first
-        if (!at || cp.time <= *at) {
+        const double slack = cp.has("time_step") ? cp.get_value<double>("time_step") : 0.0;
+        if (!at || cp.time <= *at + slack) {
             pick = &cp;
         }
     }
     if (pick == nullptr) {
         std::string times;
         for (const auto& cp : all) {
-            times += fmt::format("{}{:.6g} s", times.empty() ? "" : ", ", cp.time);
+            times += fmt::format("{}{:.9g} s", times.empty() ? "" : ", ", cp.time);
         }
         throw ConfigError("", fmt::format("{}: no checkpoint at or before --at {} s (it keeps "
                                           "{})",

@@ -186,6 +186,14 @@ ok = ok and np.array_equal(p["frames/position"][k], b["frames/position"][0])
 print(f"kept {kept}, branch time {t0}")
 sys.exit(0 if ok else 1)
 PYEOF
+    # A checkpoint for 0.2 s is taken at the first step at or after 0.2 s: --at 0.2 takes it.
+    OMP_NUM_THREADS=1 "$sim" "$scene" --from kept.h5 --at 0.2 --duration 0.02 --threads 1 \
+        --out kept-at.h5 >kept-at.log 2>&1 || { fail "--at the kept time: exit $?"; cat kept-at.log; }
+    "$py" -c "
+import h5py, sys
+t0 = float(h5py.File('kept-at.h5', 'r')['meta'].attrs['branch_time'])
+print(f'--at 0.2: branch time {t0!r}')
+sys.exit(0 if 0.2 <= t0 < 0.2 + 1e-4 else 1)" || fail "--at 0.2 did not take the checkpoint kept for 0.2 s"
     cp "$scene" wide.json
     "$py" -c "import json; d=json.load(open('wide.json')); d['drum']['diameter']=0.12; json.dump(d,open('wide.json','w'))"
     refused parent.h5 "drum diameter changed" "$sim" wide.json --from parent.h5 --out w.h5
