@@ -88,6 +88,15 @@ if(DRUMBEAT_WITH_MPI)
   set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
     PASS_REGULAR_EXPRESSION "mpi_bad_input: ok"
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  # The progress line counts every rank's events; --progress-every 0 writes one per frame.
+  set(_name "mpi: the progress line counts the events of every rank")
+  add_test(NAME ${_name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_progress.sh ${MPIEXEC_EXECUTABLE}
+                   $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-progress)
+  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
+    PASS_REGULAR_EXPRESSION "mpi_progress: ok"
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   # The stability guard on one rank (a wall overlap of a particle another rank does not own)
   # stops every rank with the one message and exit code 3.
   set(_name "mpi: the stability guard stops every rank with exit code 3")

@@ -50,6 +50,7 @@ struct Options {
     std::string resume; ///< --resume RUN.h5
     std::string from;   ///< --from RUN.h5
     std::optional<double> at;
+    double progress_every = drumbeat::sim::app::RunOptions{}.progress_every;
 };
 
 /// The memory a run may use: physical memory (sysconf), or the cgroup's limit
@@ -95,6 +96,7 @@ int run(const Options& o, drumbeat::sim::app::RankGroup& ranks) {
     run.threads_given = o.threads > 0;
     run.balance_by_time = o.balance == "time";
     run.allow_remote = o.allow_remote;
+    run.progress_every = o.progress_every;
     run.ranks = &ranks;
     if (!o.resume.empty()) {
         Scene scene;
@@ -175,6 +177,11 @@ int main(int argc, char** argv) {
                    "OpenMP threads of the step (default: OMP_NUM_THREADS, else every core; "
                    "a run is reproducible for a fixed thread count)")
         ->check(CLI::Range(1, 1024));
+    app.add_option("--progress-every", o.progress_every,
+                   "seconds of wall time between progress lines when stderr is not a terminal "
+                   "(a log file, mpirun; default 60; 0 = at every frame); on a terminal the "
+                   "line is redrawn four times a second")
+        ->check(CLI::Range(0.0, 1e9));
     app.add_option("--balance", o.balance,
                    "the threads' shares of the work: fixed (default; a run is reproducible for "
                    "a fixed thread count) or time (follow the threads' measured speeds, "

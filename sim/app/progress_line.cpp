@@ -1,5 +1,6 @@
 #include "progress_line.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fmt/format.h>
 #include <unistd.h>
@@ -19,9 +20,11 @@ std::string progress_text(const RunProgress& from, const RunProgress& now, doubl
                        events, eta);
 }
 
-ProgressLine::ProgressLine(bool enabled, std::size_t particles, const RunProgress& start)
-    : m_enabled(enabled), m_tty(::isatty(STDERR_FILENO) != 0), m_particles(particles),
-      m_from(start), m_start(std::chrono::steady_clock::now()),
+ProgressLine::ProgressLine(bool enabled, double log_every, std::size_t particles,
+                           const RunProgress& start)
+    : m_enabled(enabled), m_tty(::isatty(STDERR_FILENO) != 0),
+      m_period(m_tty ? 0.25 : std::max(log_every, 0.0)), m_particles(particles), m_from(start),
+      m_start(std::chrono::steady_clock::now()),
       m_last(m_tty ? std::chrono::steady_clock::time_point{} : m_start) {}
 
 void ProgressLine::update(const RunProgress& p) {
@@ -29,8 +32,7 @@ void ProgressLine::update(const RunProgress& p) {
         return;
     }
     const auto now = std::chrono::steady_clock::now();
-    const auto period = m_tty ? std::chrono::milliseconds(250) : std::chrono::milliseconds(60000);
-    if (now - m_last < period && (p.time < p.end_time || !m_tty)) {
+    if (now - m_last < m_period && (p.time < p.end_time || !m_tty)) {
         return;
     }
     m_last = now;

@@ -8,6 +8,7 @@
 #include "drumbeat/sim/simulation.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -35,6 +36,10 @@ public:
     [[nodiscard]] const std::atomic<bool>& stop_flag(const std::atomic<bool>& local_stop) const;
     /// Waits for every rank (nothing with one).
     void barrier() const;
+    /// Collective: `local` summed over the ranks, on every rank (`local` with one). For the
+    /// run's event count: each rank counts the events of its own contacts (after a resume rank 0
+    /// also holds the checkpoint's count, the others start from zero).
+    [[nodiscard]] std::uint64_t sum(std::uint64_t local) const;
     /// One line on the decomposition (empty with one rank).
     [[nodiscard]] std::string report() const;
 

@@ -84,6 +84,15 @@ void RankGroup::barrier() const {
     }
 }
 
+std::uint64_t RankGroup::sum(std::uint64_t local) const {
+    if (!m->domain) {
+        return local;
+    }
+    std::uint64_t total = 0;
+    MPI_Allreduce(&local, &total, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+    return total;
+}
+
 std::string RankGroup::report() const {
     if (!m->domain) {
         return {};

@@ -305,8 +305,8 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
 
     recorder::RunStatus status;
     const std::uint64_t first_step = sim.steps();
-    ProgressLine progress(options.progress && root, sim.size(),
-                          {sim.time(), sim.time(), first_step, sim.event_count()});
+    ProgressLine progress(options.progress && root, options.progress_every, sim.size(),
+                          {sim.time(), sim.time(), first_step, ranks.sum(sim.event_count())});
     const auto run_start = std::chrono::steady_clock::now();
     PhaseWatch phase_watch(phases, sim, scene.drum.spin_up);
     int code = 0;
@@ -322,7 +322,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                     ? scene.time.duration
                     : static_cast<double>(std::max<std::int64_t>(total - done, 0)) *
                           sim.time_step();
-            sim.run(duration, [&](const RunProgress& p) {
+            sim.run(duration, [&](const RunProgress& local) {
+                RunProgress p = local; // the events of every rank (collective: every rank calls)
+                p.events = ranks.sum(local.events);
                 progress.update(p);
                 phase_watch.update(p);
                 checkpoints.at_frame(sim);

@@ -20,7 +20,9 @@ struct RunOptions {
     std::string scene_file;
     std::string out;                  ///< HDF5 run file; empty = none
     std::vector<std::string> streams; ///< stream endpoint specs
-    bool progress = true;             ///< progress line on stderr when it is a terminal
+    bool progress = true;             ///< progress line on stderr
+    /// s of wall time between progress lines when stderr is not a terminal (0: every frame)
+    double progress_every = 60.0;
     /// spatial re-sort every N neighbour rebuilds (0 = off); the library's default
     unsigned sort_every = SimulationOptions{}.sort_every_rebuilds;
     /// OpenMP threads of the step; 0 = omp_get_max_threads(); the library's default
