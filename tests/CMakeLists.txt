@@ -97,6 +97,15 @@ if(DRUMBEAT_WITH_MPI)
   set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
     PASS_REGULAR_EXPRESSION "mpi_progress: ok"
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  # A sparse run: no pair in the first list, a rank that owns none; ends and equals one process.
+  set(_name "mpi: a sparse run with a rank that owns no particle equals one process")
+  add_test(NAME ${_name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_sparse.sh ${MPIEXEC_EXECUTABLE}
+                   $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/two-sphere-axial.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-sparse /usr/bin/python3)
+  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 200 PROCESSORS 2
+    PASS_REGULAR_EXPRESSION "mpi_sparse: ok"
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
   # The stability guard on one rank (a wall overlap of a particle another rank does not own)
   # stops every rank with the one message and exit code 3.
   set(_name "mpi: the stability guard stops every rank with exit code 3")

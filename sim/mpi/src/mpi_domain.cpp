@@ -86,7 +86,7 @@ MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
 }
 
 void MpiDomain::before_rebuild(const DomainView& view) {
-    if (m_pair_mask.empty()) {
+    if (!m_divided) {
         return; // the first build: every rank holds the same state already
     }
     m_ghosts.gather(view.particles);
@@ -202,7 +202,9 @@ void MpiDomain::after_rebuild(const DomainView& view) {
     }
     m_stats.owned_particles += m_owned.size();
     const auto pairs = view.neighbours.pairs();
-    m_pair_mask.assign(pairs.size(), 0);
+    // One entry more than pairs: not empty (so not null) when the list has none (a sparse bed).
+    m_pair_mask.assign(pairs.size() + 1, 0);
+    m_divided = true;
     m_pairs.clear();
     std::vector<int> owner(n);
     for (std::size_t i = 0; i < n; ++i) {

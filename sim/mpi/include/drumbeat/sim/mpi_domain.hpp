@@ -80,7 +80,7 @@ public:
         return m_owned;
     }
     [[nodiscard]] const std::uint8_t* pair_mask() const noexcept override {
-        return m_pair_mask.empty() ? nullptr : m_pair_mask.data();
+        return m_divided ? m_pair_mask.data() : nullptr;
     }
     [[nodiscard]] const std::uint8_t* particle_mask() const noexcept override {
         return m_particle_mask.empty() ? nullptr : m_particle_mask.data();
@@ -118,10 +118,12 @@ private:
     const std::atomic<bool>* m_local_stop;
     std::atomic<bool> m_stop_all{false};
     bool m_move_records = true;
+    /// After the first rebuild (the masks exist; the list may have no pair: a sparse bed).
+    bool m_divided = false;
     int m_drop_collected = -1;
     std::vector<double> m_bounds;
     std::vector<int> m_owner;                  ///< by id
-    std::vector<std::uint8_t> m_pair_mask;     ///< by pair
+    std::vector<std::uint8_t> m_pair_mask;     ///< by pair, and one entry more
     std::vector<std::uint8_t> m_particle_mask; ///< by particle index
     std::vector<std::uint32_t> m_pairs;        ///< the pairs this rank evaluates
     std::vector<std::uint32_t> m_owned;        ///< the particles this rank owns
