@@ -117,7 +117,9 @@ int run(const Options& o, drumbeat::sim::app::RankGroup& ranks) {
     const SceneFigures figures(scene, o.impact_speed);
     figures.check_memory(machine_memory_bytes());
     if (o.check) {
-        drumbeat::sim::app::print_check(o.scene, scene, figures);
+        if (ranks.root()) { // under mpirun: one report, not one per rank
+            drumbeat::sim::app::print_check(o.scene, scene, figures);
+        }
         return 0;
     }
     run.scene_file = o.scene;

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Bad input under mpirun: every rank refuses it with exit code 2, and the one line that says why
-# comes from rank 0 only (not once per rank).
+# comes from rank 0 only (not once per rank); so does the report of --check.
 # Usage: mpi_bad_input.sh MPIRUN SIM SCENE
 set -u
 mpirun=$1 sim=$2 scene=$3
@@ -19,4 +19,10 @@ for args in "--set time.step=-1" "--threads 0" "$scene.missing"; do
         exit 1
     fi
 done
+one=$("$sim" "$scene" --check | grep -c "^particles")
+two=$("$mpirun" --oversubscribe -n 2 "$sim" "$scene" --check | grep -c "^particles")
+if [ "$one" -lt 1 ] || [ "$two" -ne "$one" ]; then
+    echo "FAIL: --check on 2 ranks printed $two particle lines, one process $one"
+    exit 1
+fi
 echo "mpi_bad_input: ok"
