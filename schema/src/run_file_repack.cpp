@@ -1,5 +1,6 @@
 #include "drumbeat/schema/run_file_repack.hpp"
 
+#include "drumbeat/schema/checkpoint.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
@@ -57,6 +58,116 @@ void compare(const RunFileReader& a, const RunFileReader& b, const std::string& 
     }
     if (!same_bytes(a.ledger(), b.ledger())) {
         fail("ledger");
+    }
+}
+
+/// The names of the links in `group` (the root: "/"), or of the attributes of `object`.
+std::vector<std::string> link_names(hid_t group, const std::string& where) {
+    std::vector<std::string> names;
+    const auto take = [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+    };
+    h5_check(H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr, take, &names), "H5Literate",
+             where);
+    return names;
+}
+std::vector<std::string> attribute_names(hid_t object, const std::string& where) {
+    std::vector<std::string> names;
+    const auto take = [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+    };
+    h5_check(H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, nullptr, take, &names), "H5Aiterate2",
+             where);
+    return names;
+}
+
+/// Attribute `name` of `from` onto `to`, of the same type, shape and value.
+void copy_attribute(hid_t from, hid_t to, const std::string& name, const std::string& where) {
+    const H5Handle attr =
+        H5Handle::attribute(H5Aopen(from, name.c_str(), H5P_DEFAULT), where + " " + name);
+    const H5Handle type = H5Handle::type(H5Aget_type(attr.get()), where);
+    const H5Handle space = H5Handle::space(H5Aget_space(attr.get()), where);
+    const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+    std::vector<unsigned char> buffer(H5Tget_size(type.get()) *
+                                      static_cast<std::size_t>(std::max<hssize_t>(n, 1)));
+    h5_check(H5Aread(attr.get(), type.get(), buffer.data()), "H5Aread", where);
+    const H5Handle copy = H5Handle::attribute(
+        H5Acreate2(to, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+        where + " " + name);
+    h5_check(H5Awrite(copy.get(), type.get(), buffer.data()), "H5Awrite", where);
+    if (H5Tdetect_class(type.get(), H5T_VLEN) > 0 || H5Tis_variable_str(type.get()) > 0) {
+        H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
+    }
+}
+
+/// What the writer does not write, copied from `in` as it is: the groups at the root it lacks
+/// (/checkpoint: the slots and those kept for good, which --resume and --from need) and the /meta
+/// attributes it lacks (a branch's parent_run_id, parent_path, branch_time).
+void copy_rest(const std::filesystem::path& in, const std::filesystem::path& out) {
+    const std::string where = fmt::format("repack {} -> {}", in.string(), out.string());
+    const H5Handle src(H5Fopen(in.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                       "H5Fopen (repack source)", where);
+    const H5Handle dst(H5Fopen(out.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose,
+                       "H5Fopen (repack target)", where);
+    for (const std::string& name : link_names(src.get(), where)) {
+        if (!h5_has_link(dst.get(), name.c_str(), where)) {
+            h5_check(
+                H5Ocopy(src.get(), name.c_str(), dst.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                "H5Ocopy", where + " /" + name);
+        }
+    }
+    const H5Handle meta_in =
+        H5Handle::group(H5Gopen2(src.get(), h5_layout::kMeta, H5P_DEFAULT), where);
+    const H5Handle meta_out =
+        H5Handle::group(H5Gopen2(dst.get(), h5_layout::kMeta, H5P_DEFAULT), where);
+    for (const std::string& name : attribute_names(meta_in.get(), where)) {
+        if (!h5_has_attribute(meta_out.get(), name.c_str(), where)) {
+            copy_attribute(meta_in.get(), meta_out.get(), name, where + " /meta");
+        }
+    }
+    h5_check(H5Fflush(dst.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where);
+}
+
+/// The names `in` has and `out` lacks: root links and /meta attributes ("/NAME", "/meta NAME").
+std::vector<std::string> missing(const std::filesystem::path& in,
+                                 const std::filesystem::path& out) {
+    const std::string where = fmt::format("repack check {} -> {}", in.string(), out.string());
+    const H5Handle a(H5Fopen(in.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen", where);
+    const H5Handle b(H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen", where);
+    std::vector<std::string> lacking;
+    for (const std::string& name : link_names(a.get(), where)) {
+        if (!h5_has_link(b.get(), name.c_str(), where)) {
+            lacking.push_back("/" + name);
+        }
+    }
+    const H5Handle ma = H5Handle::group(H5Gopen2(a.get(), h5_layout::kMeta, H5P_DEFAULT), where);
+    const H5Handle mb = H5Handle::group(H5Gopen2(b.get(), h5_layout::kMeta, H5P_DEFAULT), where);
+    for (const std::string& name : attribute_names(ma.get(), where)) {
+        if (!h5_has_attribute(mb.get(), name.c_str(), where)) {
+            lacking.push_back("/meta " + name);
+        }
+    }
+    return lacking;
+}
+
+/// The checkpoints of both files (times, counts, every array's bytes) must be the same.
+void compare_checkpoints(const std::filesystem::path& in, const std::filesystem::path& out,
+                         const std::string& what) {
+    const auto a = read_checkpoints(in);
+    const auto b = read_checkpoints(out);
+    bool same = a.size() == b.size();
+    for (std::size_t k = 0; same && k < a.size(); ++k) {
+        same = a[k].time == b[k].time && a[k].step == b[k].step && a[k].sequence == b[k].sequence &&
+               a[k].event_count == b[k].event_count && a[k].arrays.size() == b[k].arrays.size();
+        for (std::size_t m = 0; same && m < a[k].arrays.size(); ++m) {
+            same = a[k].arrays[m].name == b[k].arrays[m].name &&
+                   a[k].arrays[m].bytes == b[k].arrays[m].bytes;
+        }
+    }
+    if (!same) {
+        throw InternalError(fmt::format("repack {}: the new file's checkpoints differ", what));
     }
 }
 
@@ -132,8 +243,15 @@ RepackResult repack_run_file(const std::filesystem::path& in, const std::filesys
         result.frames = writer.frame_count();
         result.ledger_rows = writer.ledger_count();
     }
+    const std::string what = in.string() + " -> " + out.string();
     try {
-        compare(reader, RunFileReader::open(out), in.string() + " -> " + out.string());
+        copy_rest(in, out);
+        compare(reader, RunFileReader::open(out), what);
+        if (const auto lacking = missing(in, out); !lacking.empty()) {
+            throw InternalError(
+                fmt::format("repack {}: the new file lacks {}", what, lacking.front()));
+        }
+        compare_checkpoints(in, out, what);
     } catch (...) {
         std::filesystem::remove(out, ec);
         throw;

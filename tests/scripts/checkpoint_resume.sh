@@ -186,6 +186,23 @@ ok = ok and np.array_equal(p["frames/position"][k], b["frames/position"][0])
 print(f"kept {kept}, branch time {t0}")
 sys.exit(0 if ok else 1)
 PYEOF
+    # A repacked run keeps its checkpoints (those kept for good too) and a repacked branch its
+    # parent: the repack branches as the original does.
+    analyze=$(dirname "$sim")/drumbeat-analyze
+    "$analyze" repack kept.h5 kept-lz4.h5 --compression lz4 >repack.log 2>&1 ||
+        { fail "repack kept.h5: exit $?"; cat repack.log; }
+    OMP_NUM_THREADS=1 "$sim" "$scene" --from kept-lz4.h5 --at 0.25 --duration 0.05 --threads 1 \
+        --out kept-branch2.h5 >kept-branch2.log 2>&1 ||
+        { fail "branch from the repacked run: exit $?"; cat kept-branch2.log; }
+    same kept.h5 kept-lz4.h5 --groups checkpoint
+    same kept-branch.h5 kept-branch2.h5 --except run_id --except parent_path
+    "$analyze" repack branch.h5 branch-lz4.h5 --compression lz4 >repack2.log 2>&1 ||
+        { fail "repack branch.h5: exit $?"; cat repack2.log; }
+    "$py" -c "
+import h5py, sys
+a, b = h5py.File('branch.h5', 'r')['meta'].attrs, h5py.File('branch-lz4.h5', 'r')['meta'].attrs
+keys = ('parent_run_id', 'parent_path', 'branch_time')
+sys.exit(0 if all(k in b and a[k] == b[k] for k in keys) else 1)" || fail "the repacked branch lost its parent"
     # A checkpoint for 0.2 s is taken at the first step at or after 0.2 s: --at 0.2 takes it.
     OMP_NUM_THREADS=1 "$sim" "$scene" --from kept.h5 --at 0.2 --duration 0.02 --threads 1 \
         --out kept-at.h5 >kept-at.log 2>&1 || { fail "--at the kept time: exit $?"; cat kept-at.log; }

@@ -6,8 +6,11 @@
 ///
 ///   const RepackResult r = repack_run_file("run.h5", "run-lz4.h5", Compression::lz4);
 ///
-/// The new file has the old one's meta, particle table, chunking and index stride, and its
-/// complete flag and end time (a file that did not complete stays incomplete). It is built under
+/// The new file has the old one's meta (every /meta attribute: a branch's parent too), particle
+/// table, chunking and index stride, its complete flag and end time (a file that did not
+/// complete stays incomplete), and its checkpoints (/checkpoint copied as it is, the slots and
+/// those kept for good: the new file resumes and branches as the old one did; they are compared
+/// array by array). It is built under
 /// OUT.part and renamed (RunFileWriter::create), and removed again if the comparison fails.
 #include "drumbeat/schema/compression.hpp"
 
