@@ -9,6 +9,7 @@
 #include "h5_layout.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <fmt/format.h>
 
@@ -61,17 +62,7 @@ void compare(const RunFileReader& a, const RunFileReader& b, const std::string& 
     }
 }
 
-/// The names of the links in `group` (the root: "/"), or of the attributes of `object`.
-std::vector<std::string> link_names(hid_t group, const std::string& where) {
-    std::vector<std::string> names;
-    const auto take = [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-        return 0;
-    };
-    h5_check(H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr, take, &names), "H5Literate",
-             where);
-    return names;
-}
+/// The names of the attributes of `object`.
 std::vector<std::string> attribute_names(hid_t object, const std::string& where) {
     std::vector<std::string> names;
     const auto take = [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
@@ -102,8 +93,12 @@ void copy_attribute(hid_t from, hid_t to, const std::string& name, const std::st
     }
 }
 
-/// What the writer does not write, copied from `in` as it is: the groups at the root it lacks
-/// (/checkpoint: the slots and those kept for good, which --resume and --from need) and the /meta
+/// The groups at the root that the writer does not write and a repack copies as they are:
+/// /checkpoint (the slots and those kept for good, which --resume and --from need). Not the
+/// others: an incomplete compressed file's event tail is read into the events and written anew.
+constexpr std::array<const char*, 1> kCopiedGroups = {"checkpoint"};
+
+/// What the writer does not write, copied from `in` as it is: kCopiedGroups and the /meta
 /// attributes it lacks (a branch's parent_run_id, parent_path, branch_time).
 void copy_rest(const std::filesystem::path& in, const std::filesystem::path& out) {
     const std::string where = fmt::format("repack {} -> {}", in.string(), out.string());
@@ -111,11 +106,10 @@ void copy_rest(const std::filesystem::path& in, const std::filesystem::path& out
                        "H5Fopen (repack source)", where);
     const H5Handle dst(H5Fopen(out.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose,
                        "H5Fopen (repack target)", where);
-    for (const std::string& name : link_names(src.get(), where)) {
-        if (!h5_has_link(dst.get(), name.c_str(), where)) {
-            h5_check(
-                H5Ocopy(src.get(), name.c_str(), dst.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
-                "H5Ocopy", where + " /" + name);
+    for (const char* name : kCopiedGroups) {
+        if (h5_has_link(src.get(), name, where) && !h5_has_link(dst.get(), name, where)) {
+            h5_check(H5Ocopy(src.get(), name, dst.get(), name, H5P_DEFAULT, H5P_DEFAULT), "H5Ocopy",
+                     where + " /" + name);
         }
     }
     const H5Handle meta_in =
@@ -130,16 +124,17 @@ void copy_rest(const std::filesystem::path& in, const std::filesystem::path& out
     h5_check(H5Fflush(dst.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where);
 }
 
-/// The names `in` has and `out` lacks: root links and /meta attributes ("/NAME", "/meta NAME").
+/// The names `in` has and `out` lacks: kCopiedGroups and /meta attributes ("/NAME",
+/// "/meta NAME").
 std::vector<std::string> missing(const std::filesystem::path& in,
                                  const std::filesystem::path& out) {
     const std::string where = fmt::format("repack check {} -> {}", in.string(), out.string());
     const H5Handle a(H5Fopen(in.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen", where);
     const H5Handle b(H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen", where);
     std::vector<std::string> lacking;
-    for (const std::string& name : link_names(a.get(), where)) {
-        if (!h5_has_link(b.get(), name.c_str(), where)) {
-            lacking.push_back("/" + name);
+    for (const char* name : kCopiedGroups) {
+        if (h5_has_link(a.get(), name, where) && !h5_has_link(b.get(), name, where)) {
+            lacking.push_back(std::string("/") + name);
         }
     }
     const H5Handle ma = H5Handle::group(H5Gopen2(a.get(), h5_layout::kMeta, H5P_DEFAULT), where);
