@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <fmt/format.h>
 #include <mpi.h>
+#include <string>
+#include <vector>
 
 namespace drumbeat::sim::app {
 
@@ -68,6 +70,10 @@ recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& dow
     if (const char* r = std::getenv("DRUMBEAT_TEST_CHECKPOINT_DROP_RANK"); r != nullptr && *r) {
         m->domain->set_drop_collected_pairs(std::atoi(r));
     }
+    // DRUMBEAT_MPI_TIMES=1: the summary adds where each rank's step time went (report()).
+    if (const char* t = std::getenv("DRUMBEAT_MPI_TIMES"); t != nullptr && *t && *t != '0') {
+        m->domain->set_timed(true);
+    }
     m->funnel = std::make_unique<MpiFunnelSink>(MPI_COMM_WORLD, &downstream);
     sim.set_domain(m->domain.get());
     sim.set_stop_flag(&m->domain->stop_flag());
@@ -94,11 +100,26 @@ std::string RankGroup::report() const {
     MPI_Reduce(local, total, 4, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
     const double exchanges = static_cast<double>(std::max<std::uint64_t>(s.exchanges, 1));
     const double owned = static_cast<double>(std::max<std::uint64_t>(total[2], 1));
+    std::string times;
+    if (DomainTimes* mine = m->domain->times(); mine != nullptr) {
+        const std::size_t k = mine->seconds.size();
+        std::vector<double> all(k * static_cast<std::size_t>(m->size));
+        MPI_Gather(mine->seconds.data(), static_cast<int>(k), MPI_DOUBLE, all.data(),
+                   static_cast<int>(k), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+        for (int r = 0; r < m->size; ++r) {
+            times += fmt::format("\ntimes      rank {} (s):", r);
+            for (std::size_t c = 0; c < k; ++c) {
+                times += fmt::format(" {} {:.3f}", kDomainPhaseNames[c],
+                                     all[static_cast<std::size_t>(r) * k + c]);
+            }
+        }
+    }
     return fmt::format("ranks      {} axial slabs: {:.3g} B sent per force sample (all ranks), "
                        "ghost fraction {:.3g} (particles a rank's pairs reach beyond its slab, "
                        "per owned particle), {} owner changes in {} rebuilds",
                        m->size, static_cast<double>(total[0]) / exchanges,
-                       static_cast<double>(total[1]) / owned, total[3], s.rebuilds);
+                       static_cast<double>(total[1]) / owned, total[3], s.rebuilds) +
+           times;
 }
 
 } // namespace drumbeat::sim::app

@@ -13,8 +13,16 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
+#include <optional>
 
 namespace drumbeat::sim {
+
+namespace {
+/// The decomposition's profile (domain_times.hpp), or null: a single process never times.
+DomainTimes* times_of(DomainHooks* domain) noexcept {
+    return domain != nullptr ? domain->times() : nullptr;
+}
+} // namespace
 
 // One step, in order (velocity Verlet, integrator.hpp):
 //   1. first half kick and drift of each thread's particles; their forces restart from
@@ -42,6 +50,7 @@ void Simulation::step() {
     bool stale = !built; // before a first build the list is stale anyway
     const bool timed = m_options.balance_by_time && threads > 1;
     const bool owned = m_domain != nullptr && m_domain->particle_mask() != nullptr;
+    std::optional<PhaseTimer> drift_timer(std::in_place, times_of(m_domain), DomainPhase::drift);
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
@@ -58,6 +67,7 @@ void Simulation::step() {
             m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
         }
     }
+    drift_timer.reset();
     ++m_steps;
     ++m_steps_since_origin;
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
@@ -113,6 +123,7 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
         }
         // A position made non-finite (or thrown out) by this step's drift would reach the sort
         // and the neighbour build before the end-of-step check: name it here (O(N) per rebuild).
+        const PhaseTimer timer(times_of(m_domain), DomainPhase::guard_sort);
         m_guard.check(m_p, 0.0, clock());
         const unsigned every = m_options.sort_every_rebuilds;
         const auto builds = m_neighbours.builds();
@@ -138,6 +149,7 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
     m_domain->exchange_forces(domain_view());
     double kinetic = 0;
     if (after == AfterForces::second_half_kick) {
+        const PhaseTimer timer(times_of(m_domain), DomainPhase::kick);
         outside = kick_region();
         for (const ForceAccount& a : m_accounts) {
             kinetic += a.kinetic;
@@ -202,8 +214,10 @@ void Simulation::rebuild_neighbours() {
         }
         m_partition.rebalance(busy);
     }
+    std::optional<PhaseTimer> timer(std::in_place, times_of(m_domain), DomainPhase::list_build);
     m_contacts.set_aside(m_partition);
     m_neighbours.build(m_p.x, m_p.radius);
+    timer.emplace(times_of(m_domain), DomainPhase::carry);
     const auto left = m_contacts.carry(m_neighbours.previous_index());
     const auto old_pairs = m_neighbours.previous_pairs();
     for (std::size_t p = 0; p < left.size(); ++p) {
@@ -256,6 +270,7 @@ bool Simulation::force_region(double dt, AfterForces after) {
     const int threads = m_partition.threads();
     const bool timed = m_options.balance_by_time && threads > 1;
     const std::size_t n = m_p.size();
+    DomainTimes* const profile = times_of(m_domain);
     bool outside = false;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : outside)
     {
@@ -263,8 +278,11 @@ bool Simulation::force_region(double dt, AfterForces after) {
         const auto ut = static_cast<std::size_t>(t);
         ForceAccount& a = m_accounts[ut];
         double start = timed ? omp_get_wtime() : 0.0;
+        std::optional<PhaseTimer> phase(std::in_place, t == 0 ? profile : nullptr,
+                                        DomainPhase::pair_loop);
         pair_range(m_partition.pair_begin(ut), m_partition.pair_end(ut), m_contacts.tables[ut], a,
                    dt);
+        phase.reset();
         if (timed) {
             a.busy += omp_get_wtime() - start;
         }
@@ -272,6 +290,7 @@ bool Simulation::force_region(double dt, AfterForces after) {
 #pragma omp barrier
         }
         start = timed ? omp_get_wtime() : 0.0;
+        phase.emplace(t == 0 ? profile : nullptr, DomainPhase::wall_loop);
         const auto [i0, i1] = m_partition.particles(t, n);
         add_thread_forces(i0, i1);
         if (!a.failure) {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 
 namespace drumbeat::sim {
@@ -89,10 +90,14 @@ void MpiDomain::before_rebuild(const DomainView& view) {
     if (m_pair_mask.empty()) {
         return; // the first build: every rank holds the same state already
     }
-    m_ghosts.gather(view.particles);
+    {
+        const PhaseTimer timer(times(), DomainPhase::gather);
+        m_ghosts.gather(view.particles);
+    }
     if (!m_move_records) {
         return;
     }
+    const PhaseTimer timer(times(), DomainPhase::pair_records);
     move_pair_records(view);
 }
 
@@ -163,6 +168,7 @@ void MpiDomain::move_wall_records(const DomainView& view, const std::vector<int>
 
 // Slabs at the particle-count quantiles of z; a pair goes with its particle of smaller id.
 void MpiDomain::after_rebuild(const DomainView& view) {
+    std::optional<PhaseTimer> timer(std::in_place, times(), DomainPhase::slab_cut);
     ParticleState& p = view.particles;
     const std::size_t n = p.size();
     m_bounds.assign(static_cast<std::size_t>(m_size - 1), 0.0);
@@ -190,7 +196,9 @@ void MpiDomain::after_rebuild(const DomainView& view) {
     }
     m_owner.swap(owner_by_id); // owner_by_id: the last rebuild's now
     if (moved && m_move_records) {
+        timer.emplace(times(), DomainPhase::wall_records);
         move_wall_records(view, owner_by_id);
+        timer.emplace(times(), DomainPhase::slab_cut);
     }
     m_particle_mask.assign(n, 0);
     m_owned.clear();
@@ -247,6 +255,7 @@ void MpiDomain::forces_reset(const DomainView& view) {
 // The stale test's reduction overlaps the ghosts' exchange, which is made at every step: at a
 // stale one the gather of the rebuild brings the same values again.
 bool MpiDomain::after_drift(const DomainView& view, bool stale) {
+    const PhaseTimer timer(times(), DomainPhase::ghost_forward);
     int mine = stale ? 1 : 0;
     int any = 0;
     MPI_Request request = MPI_REQUEST_NULL;
@@ -262,6 +271,7 @@ bool MpiDomain::after_drift(const DomainView& view, bool stale) {
 
 void MpiDomain::exchange_forces(const DomainView& view) {
     ++m_stats.exchanges;
+    const PhaseTimer timer(times(), DomainPhase::ghost_reverse);
     if (!m_particle_mask.empty()) {
         m_ghosts.reverse(view.particles);
     }
@@ -269,6 +279,7 @@ void MpiDomain::exchange_forces(const DomainView& view) {
 
 void MpiDomain::gather(const DomainView& view) {
     if (!m_particle_mask.empty()) {
+        const PhaseTimer timer(times(), DomainPhase::gather);
         m_ghosts.gather(view.particles);
     }
 }
@@ -310,6 +321,7 @@ MpiDomainStats MpiDomain::stats() const noexcept {
 // Every rank's {kinetic, outside, failure, stop}, added in rank order on every rank (the same
 // bits everywhere, whatever MPI's reduction order).
 void MpiDomain::agree(const DomainView& view, bool& outside, double& kinetic) {
+    const PhaseTimer timer(times(), DomainPhase::agree);
     std::exception_ptr failure;
     for (const ForceAccount& a : view.accounts) {
         if (a.failure && !failure) {

@@ -26,6 +26,7 @@
 /// A rank's ledger sums and events then cover its own contacts only: the run's totals are
 /// their sums over the ranks (the MPI event funnel adds them up for the run file).
 #include "drumbeat/sim/contact_store.hpp"
+#include "drumbeat/sim/domain_times.hpp"
 #include "drumbeat/sim/force_account.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
 #include "drumbeat/sim/particle_state.hpp"
@@ -103,6 +104,8 @@ public:
     /// Whether this rank closes an open contact missing from a rebuilt list (exactly one rank
     /// does: the state is the same on every rank at that point).
     [[nodiscard]] virtual bool closes_missing_contacts() const noexcept = 0;
+    /// Where this rank's step time goes (domain_times.hpp), or null: not timed.
+    [[nodiscard]] virtual DomainTimes* times() noexcept { return nullptr; }
 };
 
 } // namespace drumbeat::sim

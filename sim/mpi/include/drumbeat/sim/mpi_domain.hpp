@@ -86,6 +86,9 @@ public:
         return m_particle_mask.empty() ? nullptr : m_particle_mask.data();
     }
     [[nodiscard]] bool closes_missing_contacts() const noexcept override { return m_rank == 0; }
+    [[nodiscard]] DomainTimes* times() noexcept override { return m_timed ? &m_times : nullptr; }
+    /// Whether to time the step's phases (times(); off by default).
+    void set_timed(bool on) noexcept { m_timed = on; }
 
     /// The stop request of all ranks (set after the exchange of the step that saw one):
     /// give it to Simulation::set_stop_flag.
@@ -128,6 +131,8 @@ private:
     std::vector<double> m_agreed;              ///< agree(): 4 values a rank
     GhostExchange m_ghosts;
     MpiDomainStats m_stats;
+    bool m_timed = false;
+    DomainTimes m_times;
 };
 
 } // namespace drumbeat::sim
