@@ -83,13 +83,18 @@ bool NeighbourList::needs_rebuild(std::span<const Eigen::Vector3d> x) const {
     return moved;
 }
 
-void NeighbourList::build(std::span<const Eigen::Vector3d> x, std::span<const double> radius) {
+void NeighbourList::build(std::span<const Eigen::Vector3d> x, std::span<const double> radius,
+                          std::span<const std::uint8_t> region) {
     check_inputs(x, radius);
+    if (!region.empty() && region.size() != x.size()) {
+        throw InternalError("neighbour list: a region of " + std::to_string(region.size()) +
+                            " particles for " + std::to_string(x.size()));
+    }
     const bool had_list = m_built;
     const bool previous_sorted = m_pairs_sorted;
     m_previous.swap(m_pairs); // the current list becomes the previous one
     m_x_at_build.resize(x.size());
-    build_pairs(x, radius); // and copies x into m_x_at_build
+    build_pairs(x, radius, region); // and copies x into m_x_at_build
     m_pairs_sorted = true;
     if (had_list) {
         merge_previous(m_previous, previous_sorted);
@@ -110,6 +115,7 @@ struct CellScan {
     const std::uint32_t* cell_start;
     const std::uint32_t* cell_items;
     const std::array<double, 4>* cell_xr;
+    const std::uint8_t* region; ///< null: every particle
     std::array<std::size_t, 3> dims;
     double skin;
 };
@@ -129,6 +135,9 @@ void scan_cells(const CellScan& g, std::size_t i0, std::size_t i1, std::vector<P
         const auto radius = g.radius;
         std::vector<std::uint32_t> kept;
         for (std::size_t i = i0; i < i1; ++i) {
+            if (g.region != nullptr && g.region[i] == 0) {
+                continue;
+            }
             const std::size_t c = g.cell_of[i];
             const std::size_t cz = c / plane;
             const std::size_t cy = (c % plane) / dims[0];
@@ -170,21 +179,29 @@ void scan_cells(const CellScan& g, std::size_t i0, std::size_t i1, std::vector<P
 
 } // namespace
 
-void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
-                                std::span<const double> radius) {
+void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x, std::span<const double> radius,
+                                std::span<const std::uint8_t> region) {
     m_last_cell_size = 0.0;
     const std::size_t n = x.size();
-    if (n < 2) {
+    const std::uint8_t* in = region.empty() ? nullptr : region.data();
+    std::size_t first = 0; // the first particle of the region
+    while (in != nullptr && first < n && in[first] == 0) {
+        ++first;
+    }
+    if (n < 2 || first == n) {
         m_pairs.clear();
         std::copy(x.begin(), x.end(), m_x_at_build.begin());
         return;
     }
-    Eigen::Vector3d lo = x[0];
-    Eigen::Vector3d hi = x[0];
+    // The region's box (the cells cover it alone); r_max over every particle, as without one.
+    Eigen::Vector3d lo = x[first];
+    Eigen::Vector3d hi = x[first];
     double r_max = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-        lo = lo.cwiseMin(x[i]);
-        hi = hi.cwiseMax(x[i]);
+        if (in == nullptr || in[i] != 0) {
+            lo = lo.cwiseMin(x[i]);
+            hi = hi.cwiseMax(x[i]);
+        }
         r_max = std::max(r_max, radius[i]);
     }
     // Cell edge >= the largest possible cutoff, so listed pairs are in adjacent cells.
@@ -225,15 +242,24 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
     m_thread_pairs.resize(n_threads);
     m_part_offset.assign(n_threads + 1, 0);
     std::vector<std::exception_ptr> errors(n_threads + 1);
-    const CellScan grid{
-        x,    radius, m_cell_of.data(), m_cell_start.data(), m_cell_items.data(), m_cell_xr.data(),
-        dims, m_skin};
+    const CellScan grid{x,
+                        radius,
+                        m_cell_of.data(),
+                        m_cell_start.data(),
+                        m_cell_items.data(),
+                        m_cell_xr.data(),
+                        in,
+                        dims,
+                        m_skin};
 #pragma omp parallel num_threads(threads) if (threads > 1)
     {
         const auto t = static_cast<std::size_t>(threads > 1 ? omp_get_thread_num() : 0);
         const auto [i0, i1] = thread_range(n, static_cast<int>(t), threads);
         std::uint32_t* count = m_cell_counts.data() + t * n_cells;
         for (std::size_t i = i0; i < i1; ++i) {
+            if (in != nullptr && in[i] == 0) {
+                continue;
+            }
             const std::size_t c =
                 (coord(x[i].z(), lo.z(), dims[2]) * dims[1] + coord(x[i].y(), lo.y(), dims[1])) *
                     dims[0] +
@@ -261,6 +287,9 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x,
         // streams contiguous memory.
         std::uint32_t* fill = count;
         for (std::size_t i = i0; i < i1; ++i) {
+            if (in != nullptr && in[i] == 0) {
+                continue;
+            }
             const std::uint32_t slot = fill[m_cell_of[i]]++;
             m_cell_items[slot] = static_cast<std::uint32_t>(i);
             m_cell_xr[slot] = {x[i].x(), x[i].y(), x[i].z(), radius[i]};

@@ -93,7 +93,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put<std::uint8_t>("particle_species", p.species);
     cp.put<std::uint32_t>("particle_id", p.id);
     // The neighbour list as built.
-    const NeighbourList& nl = sim.m_neighbours;
+    const NeighbourList& nl = decomposed ? *whole.neighbours : sim.m_neighbours;
     cp.put<std::uint32_t>(
         "neighbour_pairs",
         std::span<const std::uint32_t>(reinterpret_cast<const std::uint32_t*>(nl.m_pairs.data()),

@@ -38,7 +38,8 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
         for (std::size_t k = part.pair_begin(t); k < part.pair_end(t); ++k) {
             const std::int32_t s = c.slot[k];
             if (s >= 0 && (pair_mask != nullptr ? pair_mask[k] != 0 : all)) {
-                share.pairs.push_back(static_cast<std::uint32_t>(k));
+                share.pairs.push_back(sim.m_neighbours.pairs()[k].i);
+                share.pairs.push_back(sim.m_neighbours.pairs()[k].j);
                 share.pair_records.push_back(c.tables[t].records[static_cast<std::size_t>(s)]);
             }
         }
@@ -56,22 +57,41 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     if (!domain.collect(share)) {
         return false;
     }
-    const auto pairs = sim.m_neighbours.pairs();
     if (share.particles.size() != n) {
         throw InternalError("checkpoint: the ranks' particles do not add up to the run's");
     }
+    // The whole list of the build's positions (the same function of the same positions as one
+    // process's build), its count of builds the run's.
+    const NeighbourList& mine = sim.m_neighbours;
+    whole.neighbours.emplace(mine.skin());
+    NeighbourList& list = *whole.neighbours;
+    if (mine.m_built) {
+        list.build(mine.m_x_at_build, sim.m_p.radius);
+        list.m_builds = mine.m_builds;
+    }
+    const auto pairs = list.pairs();
     // One table, the records in pair order.
-    std::vector<std::size_t> order(share.pairs.size());
+    const std::size_t records_in = share.pair_records.size();
+    std::vector<std::size_t> by_pair(records_in);
+    for (std::size_t m = 0; m < records_in; ++m) {
+        const PairIJ q{share.pairs[2 * m], share.pairs[2 * m + 1]};
+        const auto* at = std::lower_bound(pairs.data(), pairs.data() + pairs.size(), q);
+        if (at == pairs.data() + pairs.size() || !(*at == q)) {
+            throw InternalError("checkpoint: a pair record out of the neighbour list");
+        }
+        by_pair[m] = static_cast<std::size_t>(at - pairs.data());
+    }
+    std::vector<std::size_t> order(records_in);
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return share.pairs[a] < share.pairs[b]; });
+              [&](std::size_t a, std::size_t b) { return by_pair[a] < by_pair[b]; });
     whole.contacts.slot.assign(pairs.size(), -1);
     whole.contacts.tables.assign(1, ContactTable{});
     auto& records = whole.contacts.tables[0].records;
     for (const std::size_t m : order) {
-        const std::uint32_t k = share.pairs[m];
-        if (k >= pairs.size() || whole.contacts.slot[k] >= 0) {
-            throw InternalError("checkpoint: a pair record from two ranks, or out of the list");
+        const std::size_t k = by_pair[m];
+        if (whole.contacts.slot[k] >= 0) {
+            throw InternalError("checkpoint: a pair record from two ranks");
         }
         whole.contacts.slot[k] = static_cast<std::int32_t>(records.size());
         records.push_back(share.pair_records[m]);

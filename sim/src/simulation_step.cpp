@@ -205,6 +205,9 @@ void Simulation::clear_thread_sums() {
 // The new list carries each open contact's history by previous_index(); an open contact missing
 // from it (cannot happen while the skin criterion holds) is closed here with its current
 // geometry. With balance_by_time the shares are re-chosen from the threads' busy times first.
+// With a domain the list covers this rank's slab and halo (list_region), and the records of
+// pairs that changed rank are handed over before the pack (hand_over), which names the missing
+// contacts of the pairs this rank evaluates.
 void Simulation::rebuild_neighbours() {
     if (m_options.balance_by_time && m_partition.threads() > 1) {
         std::vector<double> busy(m_accounts.size());
@@ -216,21 +219,36 @@ void Simulation::rebuild_neighbours() {
     }
     std::optional<PhaseTimer> timer(std::in_place, times_of(m_domain), DomainPhase::list_build);
     m_contacts.set_aside(m_partition);
-    m_neighbours.build(m_p.x, m_p.radius);
+    if (m_domain == nullptr) {
+        m_neighbours.build(m_p.x, m_p.radius);
+    } else { // this rank's slab and halo (domain_hooks.hpp)
+        m_neighbours.build(m_p.x, m_p.radius, m_domain->list_region(domain_view()));
+    }
     timer.emplace(times_of(m_domain), DomainPhase::carry);
     const auto left = m_contacts.carry(m_neighbours.previous_index());
     const auto old_pairs = m_neighbours.previous_pairs();
-    for (std::size_t p = 0; p < left.size(); ++p) {
-        TrackedContact* c = left[p];
-        if (c != nullptr && c->history.active &&
-            (m_domain == nullptr || m_domain->closes_missing_contacts())) {
-            const auto [i, j] = old_pairs[p];
-            const Vec3 d = m_p.x[j] - m_p.x[i];
-            process_pair(i, j, d, d.squaredNorm(), *c, m_dt, m_accounts[0]);
-            if (c->history.active) {
-                throw InternalError(fmt::format(
-                    "open contact ({}, {}) is missing from the rebuilt neighbour list", i, j));
+    auto close = [&](PairIJ pair, TrackedContact& c) {
+        const auto [i, j] = pair;
+        const Vec3 d = m_p.x[j] - m_p.x[i];
+        process_pair(i, j, d, d.squaredNorm(), c, m_dt, m_accounts[0]);
+        if (c.history.active) {
+            throw InternalError(fmt::format(
+                "open contact ({}, {}) is missing from the rebuilt neighbour list", i, j));
+        }
+    };
+    if (m_domain == nullptr) {
+        for (std::size_t p = 0; p < left.size(); ++p) {
+            if (left[p] != nullptr && left[p]->history.active) {
+                close(old_pairs[p], *left[p]);
             }
+        }
+    } else {
+        timer.reset(); // hand_over is the domain's to time
+        const auto missing =
+            m_domain->hand_over(domain_view(), m_contacts.source(), left, old_pairs);
+        timer.emplace(times_of(m_domain), DomainPhase::carry);
+        for (const auto& m : missing) {
+            close(m.pair, *m.record);
         }
     }
     m_contacts.pack(m_contacts.source(), m_partition, m_neighbours.pairs(), m_p.size());

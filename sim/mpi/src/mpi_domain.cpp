@@ -5,80 +5,12 @@
 #include "mpi_gather.hpp"
 
 #include <algorithm>
-#include <cstring>
+#include <cmath>
 #include <exception>
 #include <optional>
 #include <string>
 
 namespace drumbeat::sim {
-
-namespace {
-
-/// Every rank's items, concatenated in rank order (every rank gets all of them).
-template <class T>
-std::vector<T> all_gather(MPI_Comm comm, const std::vector<T>& mine, std::vector<int>& counts,
-                          std::uint64_t& bytes_sent) {
-    int size = 1;
-    MPI_Comm_size(comm, &size);
-    const int bytes = static_cast<int>(mine.size() * sizeof(T));
-    counts.assign(static_cast<std::size_t>(size), 0);
-    MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
-    std::vector<int> displs(counts.size(), 0);
-    for (std::size_t r = 1; r < counts.size(); ++r) {
-        displs[r] = displs[r - 1] + counts[r - 1];
-    }
-    const std::size_t total = static_cast<std::size_t>(displs.back() + counts.back());
-    std::vector<T> all(total / sizeof(T));
-    MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE,
-                   comm);
-    bytes_sent += static_cast<std::uint64_t>(bytes) * static_cast<std::uint64_t>(size - 1);
-    for (int& c : counts) {
-        c /= static_cast<int>(sizeof(T));
-    }
-    return all;
-}
-
-/// The table (thread) that holds pair k's record.
-std::size_t table_of(std::size_t k, const Partition& partition) {
-    std::size_t t = 0;
-    while (k >= partition.pair_end(t)) {
-        ++t;
-    }
-    return t;
-}
-
-struct PairRecord {
-    std::uint64_t pair;
-    TrackedContact record;
-};
-
-struct WallRecord {
-    std::uint64_t particle;
-    std::uint64_t active;
-    std::array<TrackedWallContact, kWallCount> walls;
-};
-
-// Calls take(record) for each record that all_gather brought from a rank other than `rank`
-// (counts: the records of each rank, in rank order); returns how many there were.
-template <class T, class Take>
-std::size_t take_others(const std::vector<T>& all, const std::vector<int>& counts, int rank,
-                        Take take) {
-    std::size_t at = 0;
-    std::size_t taken = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-        const auto count = static_cast<std::size_t>(counts[r]);
-        if (static_cast<int>(r) != rank) {
-            for (std::size_t m = at; m < at + count; ++m) {
-                take(all[m]);
-            }
-            taken += count;
-        }
-        at += count;
-    }
-    return taken;
-}
-
-} // namespace
 
 MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
     : m_comm(comm), m_local_stop(local_stop), m_ghosts(comm) {
@@ -90,91 +22,25 @@ void MpiDomain::before_rebuild(const DomainView& view) {
     if (m_pair_mask.empty()) {
         return; // the first build: every rank holds the same state already
     }
-    {
-        const PhaseTimer timer(times(), DomainPhase::gather);
-        m_ghosts.gather(view.particles);
-    }
-    if (!m_move_records) {
-        return;
-    }
-    const PhaseTimer timer(times(), DomainPhase::pair_records);
-    move_pair_records(view);
+    const PhaseTimer timer(times(), DomainPhase::gather);
+    m_ghosts.gather(view.particles);
 }
 
-// Each rank's open pair records (those of its pairs) go to every rank; a rank drops the
-// records it holds for pairs it did not evaluate (stale since the last rebuild) and takes the
-// evaluating rank's. Afterwards every rank holds the same open contacts.
-void MpiDomain::move_pair_records(const DomainView& view) {
-    ContactStore& store = view.contacts;
-    const Partition& partition = view.partition;
-    std::vector<PairRecord> mine;
-    for (std::size_t t = 0; t < store.tables.size(); ++t) {
-        for (std::size_t k = partition.pair_begin(t); k < partition.pair_end(t); ++k) {
-            const std::int32_t s = store.slot[k];
-            if (s < 0) {
-                continue;
-            }
-            if (m_pair_mask[k] != 0) {
-                PairRecord r{};
-                r.pair = k;
-                std::memcpy(static_cast<void*>(&r.record),
-                            &store.tables[t].records[static_cast<std::size_t>(s)],
-                            sizeof(TrackedContact));
-                mine.push_back(r);
-            } else {
-                store.tables[t].release(static_cast<std::uint32_t>(s));
-                store.slot[k] = -1;
-            }
-        }
-    }
-    std::vector<int> counts;
-    const auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
-    m_stats.moved_pair_records += take_others(all, counts, m_rank, [&](const auto& rec) {
-        const auto k = static_cast<std::size_t>(rec.pair);
-        ContactTable& table = store.tables[table_of(k, partition)];
-        const std::uint32_t s = table.acquire();
-        std::memcpy(static_cast<void*>(&table.records[s]), &rec.record, sizeof(TrackedContact));
-        store.slot[k] = static_cast<std::int32_t>(s);
-    });
-}
-
-// The wall records of the particles whose owner changed at this rebuild, from the old owner to
-// every rank, keyed by particle index (the same on every rank after the re-sort). `old`: the
-// owners by id of the last rebuild.
-void MpiDomain::move_wall_records(const DomainView& view, const std::vector<int>& old) {
-    ContactStore& store = view.contacts;
+// Slabs at the particle-count quantiles of z (owners by id: the re-sort does not move them);
+// the list covers the slab and a halo of the largest pair cutoff, 2 r_max + skin, on each
+// side: it then holds every pair this rank evaluates and every pair of another rank that
+// reaches one of its particles (the pairs its ghost lists come from). The halo is widened by
+// 1e-9 of itself against the round-off of |z_i − z_j| against the cutoff.
+std::span<const std::uint8_t> MpiDomain::list_region(const DomainView& view) {
+    const PhaseTimer timer(times(), DomainPhase::slab_cut);
     const ParticleState& p = view.particles;
-    std::vector<WallRecord> mine;
-    for (std::size_t i = 0; i < store.wall_active.size(); ++i) {
-        // Every record, open or not: a closed wall record still shapes the next contact
-        // (the equality test fails when only the open ones travel).
-        const std::uint32_t id = p.id[i];
-        if (old[id] == m_rank && m_owner[id] != m_rank) {
-            WallRecord r{};
-            r.particle = i;
-            r.active = store.wall_active[i];
-            std::memcpy(static_cast<void*>(r.walls.data()), store.walls[i].data(), sizeof(r.walls));
-            mine.push_back(r);
-        }
-    }
-    std::vector<int> counts;
-    const auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
-    m_stats.moved_wall_records += take_others(all, counts, m_rank, [&](const auto& rec) {
-        const auto i = static_cast<std::size_t>(rec.particle);
-        store.wall_active[i] = static_cast<std::uint8_t>(rec.active);
-        std::memcpy(static_cast<void*>(store.walls[i].data()), rec.walls.data(), sizeof(rec.walls));
-    });
-}
-
-// Slabs at the particle-count quantiles of z; a pair goes with its particle of smaller id.
-void MpiDomain::after_rebuild(const DomainView& view) {
-    std::optional<PhaseTimer> timer(std::in_place, times(), DomainPhase::slab_cut);
-    ParticleState& p = view.particles;
     const std::size_t n = p.size();
     m_bounds.assign(static_cast<std::size_t>(m_size - 1), 0.0);
     std::vector<double> z(n);
+    double r_max = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         z[i] = p.x[i].z();
+        r_max = std::max(r_max, p.radius[i]);
     }
     for (int r = 1; r < m_size && n > 0; ++r) {
         const std::size_t at =
@@ -183,21 +49,38 @@ void MpiDomain::after_rebuild(const DomainView& view) {
         m_bounds[static_cast<std::size_t>(r - 1)] = z[at];
     }
     std::sort(m_bounds.begin(), m_bounds.end());
-    std::vector<int> owner_by_id(n, -1);
+    m_old_owner.swap(m_owner); // by id: the last rebuild's
+    m_owner.assign(n, -1);
     for (std::size_t i = 0; i < n; ++i) {
-        owner_by_id[p.id[i]] = static_cast<int>(
+        m_owner[p.id[i]] = static_cast<int>(
             std::upper_bound(m_bounds.begin(), m_bounds.end(), p.x[i].z()) - m_bounds.begin());
     }
-    const bool moved = m_owner.size() == n; // m_owner: by id since the last rebuild
-    if (moved) {
+    if (m_old_owner.size() == n) {
         for (std::size_t id = 0; id < n; ++id) {
-            m_stats.migrations += m_owner[id] != owner_by_id[id] ? 1 : 0;
+            m_stats.migrations += m_old_owner[id] != m_owner[id] ? 1 : 0;
         }
     }
-    m_owner.swap(owner_by_id); // owner_by_id: the last rebuild's now
-    if (moved && m_move_records) {
+    const auto ur = static_cast<std::size_t>(m_rank);
+    const double halo = (2.0 * r_max + view.neighbours.skin()) * (1.0 + 1e-9);
+    const double lo = m_rank > 0 ? m_bounds[ur - 1] - halo : -HUGE_VAL;
+    const double hi = m_rank + 1 < m_size ? m_bounds[ur] + halo : HUGE_VAL;
+    m_region.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double zi = p.x[i].z();
+        m_region[i] = zi >= lo && zi <= hi ? 1 : 0;
+    }
+    return m_region;
+}
+
+// The masks of the new list (a pair goes with its particle of smaller id), the ghost lists,
+// the wall records of the particles that changed owner.
+void MpiDomain::after_rebuild(const DomainView& view) {
+    std::optional<PhaseTimer> timer(std::in_place, times(), DomainPhase::slab_cut);
+    ParticleState& p = view.particles;
+    const std::size_t n = p.size();
+    if (m_old_owner.size() == n && m_move_records) {
         timer.emplace(times(), DomainPhase::wall_records);
-        move_wall_records(view, owner_by_id);
+        move_wall_records(view);
         timer.emplace(times(), DomainPhase::slab_cut);
     }
     m_particle_mask.assign(n, 0);

@@ -4,6 +4,8 @@
 /// rank order (MPI_Gather of the byte counts, then MPI_Gatherv of the bytes); empty on the other
 /// ranks. Collective: every rank of `comm` calls it. `bytes_sent`, when given, adds the bytes a
 /// rank other than 0 sent.
+/// all_gather: the same onto every rank (MPI_Allgather, MPI_Allgatherv); `counts` gets the
+/// items of each rank, `bytes_sent` adds the bytes this rank sent.
 #include <cstdint>
 #include <mpi.h>
 #include <vector>
@@ -32,6 +34,29 @@ std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& mine,
     }
     MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0,
                 comm);
+    return all;
+}
+
+template <class T>
+std::vector<T> all_gather(MPI_Comm comm, const std::vector<T>& mine, std::vector<int>& counts,
+                          std::uint64_t& bytes_sent) {
+    int size = 1;
+    MPI_Comm_size(comm, &size);
+    const int bytes = static_cast<int>(mine.size() * sizeof(T));
+    counts.assign(static_cast<std::size_t>(size), 0);
+    MPI_Allgather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    std::vector<int> displs(counts.size(), 0);
+    for (std::size_t r = 1; r < counts.size(); ++r) {
+        displs[r] = displs[r - 1] + counts[r - 1];
+    }
+    const std::size_t total = static_cast<std::size_t>(displs.back() + counts.back());
+    std::vector<T> all(total / sizeof(T));
+    MPI_Allgatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE,
+                   comm);
+    bytes_sent += static_cast<std::uint64_t>(bytes) * static_cast<std::uint64_t>(size - 1);
+    for (int& c : counts) {
+        c /= static_cast<int>(sizeof(T));
+    }
     return all;
 }
 

@@ -80,6 +80,8 @@ public:
     void set_aside(const Partition& partition);
     std::span<TrackedContact* const> carry(std::span<const std::int32_t> prev);
     [[nodiscard]] std::span<TrackedContact* const> source() const { return m_source; }
+    /// The same, for a decomposition to hand records over (DomainHooks::hand_over) before pack.
+    [[nodiscard]] std::span<TrackedContact*> source() { return m_source; }
 
     /// After the particles moved to new labels (relabel[old] = new): a pair whose labels are
     /// now in the other order (the list keeps i < j) swaps bodies 1 and 2, so the history's

@@ -6,11 +6,15 @@
 /// those it owns (particle_mask); the hooks decide which pairs and which particles' walls this
 /// rank evaluates (the masks) and make the ranks agree:
 ///   before_rebuild   at a neighbour rebuild, before the re-sort: every rank gets every
-///                    particle's state from its owner, and the contact records the other ranks
-///                    evaluated since the last rebuild (the histories and open episodes travel
-///                    to whichever rank evaluates the pair next)
-///   after_rebuild    after the list is rebuilt and packed: the owners, the masks of the new
-///                    list, and the forces of the step restarted (gravity on owned particles)
+///                    particle's state from its owner
+///   list_region      after the re-sort, before the list is built: the new owners, and the
+///                    particles this rank's list covers (its slab and a halo): each rank lists
+///                    the pairs it evaluates and those of other ranks that reach its particles
+///   hand_over        after the new list carried the histories it keeps: the records of pairs
+///                    that another rank evaluates now go to that rank, this rank takes those of
+///                    its own pairs (the histories and open episodes travel with their pairs)
+///   after_rebuild    after the list is rebuilt and packed: the masks of the new list, the
+///                    ghosts, and the forces of the step restarted (gravity on owned particles)
 ///   forces_reset     after Integrator::reset_forces: the particles this rank does not own
 ///                    start from zero (their owner holds gravity)
 ///   after_drift      after the first half kick and drift of the owned particles: whether the
@@ -55,7 +59,7 @@ struct DomainView {
 /// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
 /// forces of the particles it owns, and its running sums (the ledger's, the event counts).
 struct RankShare {
-    std::vector<std::uint32_t> pairs; ///< by record: its pair in the neighbour list
+    std::vector<std::uint32_t> pairs; ///< by record: its pair's particles i, j (two values)
     std::vector<TrackedContact> pair_records;
     std::vector<std::uint32_t> particles; ///< by row of walls, wall_active, force, torque
     std::vector<std::array<TrackedWallContact, kWallCount>> walls;
@@ -72,7 +76,22 @@ public:
     DomainHooks& operator=(const DomainHooks&) = delete;
     virtual ~DomainHooks() = default;
 
+    /// An open pair record whose pair the rebuilt list lacks (for the caller to close).
+    struct Missing {
+        PairIJ pair;
+        TrackedContact* record;
+    };
+
     virtual void before_rebuild(const DomainView& view) = 0;
+    /// By particle index: 1 where this rank's list takes the particle (NeighbourList::build).
+    [[nodiscard]] virtual std::span<const std::uint8_t> list_region(const DomainView& view) = 0;
+    /// `source`: by pair of the new list, the record it carried (or null), updated to this
+    /// rank's records; `left`: by pair of the old list (`old_pairs`), the records nothing
+    /// carried. Returns the open records of the pairs this rank evaluates that no list holds.
+    [[nodiscard]] virtual std::vector<Missing> hand_over(const DomainView& view,
+                                                         std::span<TrackedContact*> source,
+                                                         std::span<TrackedContact* const> left,
+                                                         std::span<const PairIJ> old_pairs) = 0;
     virtual void after_rebuild(const DomainView& view) = 0;
     virtual void forces_reset(const DomainView& view) = 0;
     /// `stale`: this rank's test; returns every rank's.
@@ -101,9 +120,6 @@ public:
     /// By particle index: 1 where this rank owns the particle (advances it, evaluates its wall
     /// contacts); null before the first rebuild (then every particle).
     [[nodiscard]] virtual const std::uint8_t* particle_mask() const noexcept = 0;
-    /// Whether this rank closes an open contact missing from a rebuilt list (exactly one rank
-    /// does: the state is the same on every rank at that point).
-    [[nodiscard]] virtual bool closes_missing_contacts() const noexcept = 0;
     /// Where this rank's step time goes (domain_times.hpp), or null: not timed.
     [[nodiscard]] virtual DomainTimes* times() noexcept { return nullptr; }
 };

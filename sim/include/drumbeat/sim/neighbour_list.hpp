@@ -58,7 +58,12 @@ public:
     /// Rebuilds the list from positions x (m) and radii (m); radius.size() must equal x.size()
     /// (InternalError otherwise, also for non-finite positions or negative radii). Moves the
     /// current list to "previous" and fills previous_index().
-    void build(std::span<const Eigen::Vector3d> x, std::span<const double> radius);
+    /// `region` (by particle, or empty: every particle): only the pairs of two particles with
+    /// region[i] ≠ 0 are listed (a rank's slab and its halo, docs/MPI.md); the list is then the
+    /// whole list's pairs of those particles, in the same (i, j) order. The positions of the
+    /// build are kept for every particle.
+    void build(std::span<const Eigen::Vector3d> x, std::span<const double> radius,
+               std::span<const std::uint8_t> region = {});
 
     /// The pairs of the last build, sorted by (i, j); after apply_permutation() the same pairs
     /// relabelled into the new indices, in the same order (so history arrays stay aligned).
@@ -94,7 +99,8 @@ public:
     [[nodiscard]] bool pairs_sorted() const { return m_pairs_sorted; }
 
 private:
-    void build_pairs(std::span<const Eigen::Vector3d> x, std::span<const double> radius);
+    void build_pairs(std::span<const Eigen::Vector3d> x, std::span<const double> radius,
+                     std::span<const std::uint8_t> region);
     void merge_previous(const std::vector<PairIJ>& previous, bool previous_sorted);
 
     double m_skin;

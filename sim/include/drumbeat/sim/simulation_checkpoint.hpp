@@ -27,6 +27,8 @@
 #include "drumbeat/schema/checkpoint.hpp"
 #include "drumbeat/sim/simulation.hpp"
 
+#include <optional>
+
 namespace drumbeat::sim {
 
 class SimulationCheckpoint {
@@ -62,6 +64,9 @@ public:
 private:
     /// The run's contact records, forces and sums in the layout of one thread.
     struct Whole {
+        /// The list one process would hold: every pair of the build's positions (a rank's list
+        /// covers its slab and halo only).
+        std::optional<NeighbourList> neighbours;
         ContactStore contacts;
         Partition partition;
         std::vector<Vec3> force;

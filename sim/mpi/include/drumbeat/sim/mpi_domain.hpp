@@ -5,20 +5,23 @@
 ///
 /// Every rank holds the arrays of all particles (replicated memory) but advances only those it
 /// owns. At each neighbour rebuild every rank first gets every particle's state from its owner
-/// (GhostExchange::gather), so the list is built from the same state everywhere; then the drum
-/// is cut along its axis (+z) into one slab per rank, with the boundaries z_1 < … < z_{R−1} at
-/// the particle-count quantiles of z (so each slab holds about N/R particles; they move with
-/// the charge at every rebuild). Rank r owns the particles with z_r ≤ z < z_{r+1} (z_0 = −∞,
-/// z_R = +∞) and evaluates:
+/// (GhostExchange::gather); then the drum is cut along its axis (+z) into one slab per rank,
+/// with the boundaries z_1 < … < z_{R−1} at the particle-count quantiles of z (so each slab
+/// holds about N/R particles; they move with the charge at every rebuild). Rank r owns the
+/// particles with z_r ≤ z < z_{r+1} (z_0 = −∞, z_R = +∞) and evaluates:
 ///   - the wall contacts of the particles it owns;
 ///   - the pairs whose particle of smaller id it owns: a pair that straddles two slabs is
 ///     evaluated by exactly one rank, which holds its one history and open episode, emits its
 ///     one event and books its energy once.
-/// Between rebuilds the ownership is fixed. At a rebuild each rank sends the records it
-/// evaluated to every other rank: before the list is built its open pair contacts, keyed by
-/// pair; after the new cut the three wall records (open or not: a closed wall record still
-/// shapes the next contact) of each of its particles that changes owner, keyed by particle. So
-/// a pair or particle whose owner changes carries its history to the new owner.
+/// Each rank builds its own neighbour list, over the particles of its slab and a halo of
+/// 2 r_max + skin on either side (list_region): the whole list's pairs of those particles,
+/// which hold the pairs it evaluates and those of its neighbours that reach its particles (its
+/// ghost lists follow from them without a message). Between rebuilds the ownership is fixed.
+/// At a rebuild (mpi_records.cpp) a rank hands the open pair records of the pairs another rank
+/// evaluates now to that rank, named by the particles' indices (the same on every rank: the
+/// replicated arrays are re-sorted alike), and sends the three wall records (open or not: a
+/// closed wall record still shapes the next contact) of each of its particles that changes
+/// owner. So a pair or particle whose owner changes carries its history to the new owner.
 /// Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every rank
 /// rebuilds at the same step) overlapping the ghosts' x, v, ω from their owners; after
 /// the pair and wall loops, the forces on ghosts back to their owners; after the second half
@@ -28,9 +31,9 @@
 /// message, or stops after the same step.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
-/// the agreements; per rebuild 72 N B gathered by each rank plus the records (the open pairs';
-/// about 800 B per particle that changes owner for the walls). Memory per rank: the whole state
-/// (docs/MPI.md "Limits").
+/// the agreements; per rebuild 72 N B gathered by each rank plus the records (about 260 B per
+/// open pair contact that changes rank, about 800 B per particle that changes owner for the
+/// walls). Memory per rank: the whole state (docs/MPI.md "Limits").
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
 
@@ -64,6 +67,11 @@ public:
     explicit MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop = nullptr);
 
     void before_rebuild(const DomainView& view) override;
+    [[nodiscard]] std::span<const std::uint8_t> list_region(const DomainView& view) override;
+    [[nodiscard]] std::vector<Missing> hand_over(const DomainView& view,
+                                                 std::span<TrackedContact*> source,
+                                                 std::span<TrackedContact* const> left,
+                                                 std::span<const PairIJ> old_pairs) override;
     void after_rebuild(const DomainView& view) override;
     void forces_reset(const DomainView& view) override;
     [[nodiscard]] bool after_drift(const DomainView& view, bool stale) override;
@@ -85,7 +93,6 @@ public:
     [[nodiscard]] const std::uint8_t* particle_mask() const noexcept override {
         return m_particle_mask.empty() ? nullptr : m_particle_mask.data();
     }
-    [[nodiscard]] bool closes_missing_contacts() const noexcept override { return m_rank == 0; }
     [[nodiscard]] DomainTimes* times() noexcept override { return m_timed ? &m_times : nullptr; }
     /// Whether to time the step's phases (times(); off by default).
     void set_timed(bool on) noexcept { m_timed = on; }
@@ -110,8 +117,12 @@ public:
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
 
 private:
-    void move_pair_records(const DomainView& view);
-    void move_wall_records(const DomainView& view, const std::vector<int>& old);
+    /// A pair contact's record named by its particles' indices (mpi_records.cpp).
+    struct PairRecord {
+        PairIJ pair;
+        TrackedContact record;
+    };
+    void move_wall_records(const DomainView& view);
     /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
     [[noreturn]] void rethrow_failure(const DomainView& view, std::exception_ptr failure);
 
@@ -124,6 +135,9 @@ private:
     int m_drop_collected = -1;
     std::vector<double> m_bounds;
     std::vector<int> m_owner;                  ///< by id
+    std::vector<int> m_old_owner;              ///< by id, as of the rebuild before
+    std::vector<std::uint8_t> m_region;        ///< by particle index: list_region()
+    std::vector<PairRecord> m_received;        ///< hand_over(): the records other ranks sent
     std::vector<std::uint8_t> m_pair_mask;     ///< by pair
     std::vector<std::uint8_t> m_particle_mask; ///< by particle index
     std::vector<std::uint32_t> m_pairs;        ///< the pairs this rank evaluates
