@@ -137,6 +137,54 @@ TEST_CASE("NeighbourList equals brute force on varied configurations", "[unit]")
     CHECK(oracle(cases[1].second, skin).size() == 3U * 10U * 11U * 11U);
 }
 
+// A rank's list (docs/MPI.md): only the particles of a region (a slab of z, and a few
+// scattered ones) are listed; the pairs must be the oracle's pairs of two region particles.
+TEST_CASE("NeighbourList over a region lists the whole list's pairs of its particles", "[unit]") {
+    const double skin = 0.0012;
+    std::mt19937_64 g(11);
+    for (const auto& [name, c] : {std::pair{"uniform", uniform(800, 0.1, 0.003, 1)},
+                                  std::pair{"two sizes", two_sizes(900, 3)},
+                                  std::pair{"dense lattice", dense_lattice(11, 0.006, 2)}}) {
+        INFO(name);
+        double z_lo = c.x[0].z();
+        double z_hi = c.x[0].z();
+        for (const auto& x : c.x) {
+            z_lo = std::min(z_lo, x.z());
+            z_hi = std::max(z_hi, x.z());
+        }
+        std::vector<std::uint8_t> region(c.x.size());
+        for (std::size_t i = 0; i < c.x.size(); ++i) {
+            const double f = (c.x[i].z() - z_lo) / (z_hi - z_lo);
+            region[i] = (f > 0.3 && f < 0.6) || u01(g) < 0.05 ? 1 : 0;
+        }
+        std::vector<PairIJ> expected;
+        for (const PairIJ& q : oracle(c, skin)) {
+            if (region[q.i] != 0 && region[q.j] != 0) {
+                expected.push_back(q);
+            }
+        }
+        REQUIRE(!expected.empty());
+        for (const int threads : {1, 2, 3}) {
+            NeighbourList list(skin);
+            list.set_threads(threads);
+            list.build(c.x, c.r, region);
+            CHECK(std::vector<PairIJ>(list.pairs().begin(), list.pairs().end()) == expected);
+            // The positions of the build are every particle's (the displacement test reads
+            // them all).
+            CHECK(!list.needs_rebuild(c.x));
+        }
+        NeighbourList none(skin);
+        none.build(c.x, c.r, std::vector<std::uint8_t>(c.x.size(), 0));
+        CHECK(none.pairs().empty());
+        NeighbourList all(skin);
+        all.build(c.x, c.r, std::vector<std::uint8_t>(c.x.size(), 1));
+        CHECK(std::vector<PairIJ>(all.pairs().begin(), all.pairs().end()) == oracle(c, skin));
+        NeighbourList bad(skin);
+        CHECK_THROWS_AS(bad.build(c.x, c.r, std::vector<std::uint8_t>(3, 1)),
+                        drumbeat::InternalError);
+    }
+}
+
 TEST_CASE("needs_rebuild triggers at a displacement of skin/2", "[unit]") {
     const double skin = 0.001;
     Config c = two_sizes(600, 11);
