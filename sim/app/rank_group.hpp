@@ -8,6 +8,7 @@
 #include "drumbeat/sim/simulation.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -33,6 +34,8 @@ public:
                                 const std::atomic<bool>& local_stop);
     /// The stop request every rank agrees on (after attach), else `local_stop`.
     [[nodiscard]] const std::atomic<bool>& stop_flag(const std::atomic<bool>& local_stop) const;
+    /// Collective: `mine` summed over the ranks (`mine` with one).
+    [[nodiscard]] std::uint64_t sum(std::uint64_t mine) const;
     /// Waits for every rank (nothing with one).
     void barrier() const;
     /// One line on the decomposition (empty with one rank).

@@ -90,6 +90,15 @@ void RankGroup::barrier() const {
     }
 }
 
+std::uint64_t RankGroup::sum(std::uint64_t mine) const {
+    if (!m->initialised || m->size <= 1) {
+        return mine;
+    }
+    std::uint64_t all = 0;
+    MPI_Allreduce(&mine, &all, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+    return all;
+}
+
 std::string RankGroup::report() const {
     if (!m->domain) {
         return {};

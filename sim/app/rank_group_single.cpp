@@ -26,6 +26,10 @@ const std::atomic<bool>& RankGroup::stop_flag(const std::atomic<bool>& local_sto
 
 void RankGroup::barrier() const {}
 
+std::uint64_t RankGroup::sum(std::uint64_t mine) const {
+    return mine;
+}
+
 std::string RankGroup::report() const {
     return {};
 }

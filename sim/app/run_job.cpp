@@ -90,18 +90,18 @@ void place_particles(Simulation& sim, const schema::Scene& scene) {
     }
 }
 
-double contacts_per_particle(const Simulation& sim) {
-    return sim.size() > 0
-               ? static_cast<double>(sim.open_contacts()) / static_cast<double>(sim.size())
-               : 0.0;
+/// Collective on ranks: each rank holds the records of the contacts it evaluates.
+double contacts_per_particle(const Simulation& sim, const RankGroup& ranks) {
+    const std::uint64_t open = ranks.sum(sim.open_contacts());
+    return sim.size() > 0 ? static_cast<double>(open) / static_cast<double>(sim.size()) : 0.0;
 }
 
 /// Feeds PhaseRates from the run loop's progress reports (one per frame interval).
 class PhaseWatch {
 public:
-    PhaseWatch(PhaseRates& rates, const Simulation& sim, double spin_up)
-        : m_rates(rates), m_sim(sim), m_spin_up(spin_up), m_steps(sim.steps()), m_time(sim.time()),
-          m_last(std::chrono::steady_clock::now()) {}
+    PhaseWatch(PhaseRates& rates, const Simulation& sim, const RankGroup& ranks, double spin_up)
+        : m_rates(rates), m_sim(sim), m_ranks(ranks), m_spin_up(spin_up), m_steps(sim.steps()),
+          m_time(sim.time()), m_last(std::chrono::steady_clock::now()) {}
 
     void update(const RunProgress& p) {
         const auto now = std::chrono::steady_clock::now();
@@ -110,7 +110,7 @@ public:
         }
         m_rates.add(PhaseRates::rotation_phase(p.time, m_spin_up), p.steps - m_steps,
                     p.time - m_time, std::chrono::duration<double>(now - m_last).count(),
-                    contacts_per_particle(m_sim));
+                    contacts_per_particle(m_sim, m_ranks));
         m_steps = p.steps;
         m_time = p.time;
         m_last = now;
@@ -119,6 +119,7 @@ public:
 private:
     PhaseRates& m_rates;
     const Simulation& m_sim;
+    const RankGroup& m_ranks;
     double m_spin_up;
     std::uint64_t m_steps;
     double m_time;
@@ -268,7 +269,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
             phases.add(
                 PhaseRates::Phase::settling, sim.steps() - steps, settled,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                contacts_per_particle(sim));
+                contacts_per_particle(sim, ranks));
         } catch (const StabilityError& e) {
             // Nothing was recorded yet (the run starts after settling): no run file is begun.
             if (!root) {
@@ -308,7 +309,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     ProgressLine progress(options.progress && root, sim.size(),
                           {sim.time(), sim.time(), first_step, sim.event_count()});
     const auto run_start = std::chrono::steady_clock::now();
-    PhaseWatch phase_watch(phases, sim, scene.drum.spin_up);
+    PhaseWatch phase_watch(phases, sim, ranks, scene.drum.spin_up);
     int code = 0;
     try {
         if (!stop.load()) {

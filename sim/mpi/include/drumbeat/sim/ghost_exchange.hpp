@@ -6,8 +6,8 @@
 /// Every rank holds the arrays of all N particles, but between rebuilds it advances only the
 /// particles it owns. Its ghosts are the particles owned by another rank that one of the pairs
 /// it evaluates reaches. From the owner of each particle and the evaluating rank of each pair
-/// (both the same on every rank), every rank derives, for each other rank s and in particle
-/// index order:
+/// of its own list (which holds every pair that reaches one of its particles: its slab and
+/// halo, MpiDomain), every rank derives, for each other rank s and in particle index order:
 ///   from[s]  its ghosts that s owns (what it receives from s, and sends forces back for)
 ///   to[s]    its own particles that are ghosts on s (what it sends to s)
 /// The lists match: to[s] on rank r is from[r] on rank s, element by element.
