@@ -31,7 +31,7 @@
 /// message, or stops after the same step.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
-/// the agreements; per rebuild 72 N B gathered by each rank plus the records (about 260 B per
+/// the agreements; per rebuild 72 N B gathered by each rank plus the records (320 B per
 /// open pair contact that changes rank, about 800 B per particle that changes owner for the
 /// walls). Memory per rank: the whole state (docs/MPI.md "Limits").
 #include "drumbeat/sim/domain_hooks.hpp"
