@@ -13,8 +13,16 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
+#include <optional>
 
 namespace drumbeat::sim {
+
+namespace {
+/// The decomposition's profile (domain_times.hpp), or null: a single process never times.
+DomainTimes* times_of(DomainHooks* domain) noexcept {
+    return domain != nullptr ? domain->times() : nullptr;
+}
+} // namespace
 
 // One step, in order (velocity Verlet, integrator.hpp):
 //   1. first half kick and drift of each thread's particles; their forces restart from
@@ -42,6 +50,7 @@ void Simulation::step() {
     bool stale = !built; // before a first build the list is stale anyway
     const bool timed = m_options.balance_by_time && threads > 1;
     const bool owned = m_domain != nullptr && m_domain->particle_mask() != nullptr;
+    std::optional<PhaseTimer> drift_timer(std::in_place, times_of(m_domain), DomainPhase::drift);
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
     {
         const int thread = threads > 1 ? omp_get_thread_num() : 0;
@@ -58,6 +67,7 @@ void Simulation::step() {
             m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
         }
     }
+    drift_timer.reset();
     ++m_steps;
     ++m_steps_since_origin;
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
@@ -113,6 +123,7 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
         }
         // A position made non-finite (or thrown out) by this step's drift would reach the sort
         // and the neighbour build before the end-of-step check: name it here (O(N) per rebuild).
+        const PhaseTimer timer(times_of(m_domain), DomainPhase::guard_sort);
         m_guard.check(m_p, 0.0, clock());
         const unsigned every = m_options.sort_every_rebuilds;
         const auto builds = m_neighbours.builds();
@@ -138,6 +149,7 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
     m_domain->exchange_forces(domain_view());
     double kinetic = 0;
     if (after == AfterForces::second_half_kick) {
+        const PhaseTimer timer(times_of(m_domain), DomainPhase::kick);
         outside = kick_region();
         for (const ForceAccount& a : m_accounts) {
             kinetic += a.kinetic;
@@ -193,6 +205,9 @@ void Simulation::clear_thread_sums() {
 // The new list carries each open contact's history by previous_index(); an open contact missing
 // from it (cannot happen while the skin criterion holds) is closed here with its current
 // geometry. With balance_by_time the shares are re-chosen from the threads' busy times first.
+// With a domain the list covers this rank's slab and halo (list_region), and the records of
+// pairs that changed rank are handed over before the pack (hand_over), which names the missing
+// contacts of the pairs this rank evaluates.
 void Simulation::rebuild_neighbours() {
     if (m_options.balance_by_time && m_partition.threads() > 1) {
         std::vector<double> busy(m_accounts.size());
@@ -202,21 +217,38 @@ void Simulation::rebuild_neighbours() {
         }
         m_partition.rebalance(busy);
     }
+    std::optional<PhaseTimer> timer(std::in_place, times_of(m_domain), DomainPhase::list_build);
     m_contacts.set_aside(m_partition);
-    m_neighbours.build(m_p.x, m_p.radius);
+    if (m_domain == nullptr) {
+        m_neighbours.build(m_p.x, m_p.radius);
+    } else { // this rank's slab and halo (domain_hooks.hpp)
+        m_neighbours.build(m_p.x, m_p.radius, m_domain->list_region(domain_view()));
+    }
+    timer.emplace(times_of(m_domain), DomainPhase::carry);
     const auto left = m_contacts.carry(m_neighbours.previous_index());
     const auto old_pairs = m_neighbours.previous_pairs();
-    for (std::size_t p = 0; p < left.size(); ++p) {
-        TrackedContact* c = left[p];
-        if (c != nullptr && c->history.active &&
-            (m_domain == nullptr || m_domain->closes_missing_contacts())) {
-            const auto [i, j] = old_pairs[p];
-            const Vec3 d = m_p.x[j] - m_p.x[i];
-            process_pair(i, j, d, d.squaredNorm(), *c, m_dt, m_accounts[0]);
-            if (c->history.active) {
-                throw InternalError(fmt::format(
-                    "open contact ({}, {}) is missing from the rebuilt neighbour list", i, j));
+    auto close = [&](PairIJ pair, TrackedContact& c) {
+        const auto [i, j] = pair;
+        const Vec3 d = m_p.x[j] - m_p.x[i];
+        process_pair(i, j, d, d.squaredNorm(), c, m_dt, m_accounts[0]);
+        if (c.history.active) {
+            throw InternalError(fmt::format(
+                "open contact ({}, {}) is missing from the rebuilt neighbour list", i, j));
+        }
+    };
+    if (m_domain == nullptr) {
+        for (std::size_t p = 0; p < left.size(); ++p) {
+            if (left[p] != nullptr && left[p]->history.active) {
+                close(old_pairs[p], *left[p]);
             }
+        }
+    } else {
+        timer.reset(); // hand_over is the domain's to time
+        const auto missing =
+            m_domain->hand_over(domain_view(), m_contacts.source(), left, old_pairs);
+        timer.emplace(times_of(m_domain), DomainPhase::carry);
+        for (const auto& m : missing) {
+            close(m.pair, *m.record);
         }
     }
     m_contacts.pack(m_contacts.source(), m_partition, m_neighbours.pairs(), m_p.size());
@@ -256,6 +288,7 @@ bool Simulation::force_region(double dt, AfterForces after) {
     const int threads = m_partition.threads();
     const bool timed = m_options.balance_by_time && threads > 1;
     const std::size_t n = m_p.size();
+    DomainTimes* const profile = times_of(m_domain);
     bool outside = false;
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : outside)
     {
@@ -263,8 +296,11 @@ bool Simulation::force_region(double dt, AfterForces after) {
         const auto ut = static_cast<std::size_t>(t);
         ForceAccount& a = m_accounts[ut];
         double start = timed ? omp_get_wtime() : 0.0;
+        std::optional<PhaseTimer> phase(std::in_place, t == 0 ? profile : nullptr,
+                                        DomainPhase::pair_loop);
         pair_range(m_partition.pair_begin(ut), m_partition.pair_end(ut), m_contacts.tables[ut], a,
                    dt);
+        phase.reset();
         if (timed) {
             a.busy += omp_get_wtime() - start;
         }
@@ -272,6 +308,7 @@ bool Simulation::force_region(double dt, AfterForces after) {
 #pragma omp barrier
         }
         start = timed ? omp_get_wtime() : 0.0;
+        phase.emplace(t == 0 ? profile : nullptr, DomainPhase::wall_loop);
         const auto [i0, i1] = m_partition.particles(t, n);
         add_thread_forces(i0, i1);
         if (!a.failure) {
