@@ -12,16 +12,35 @@ namespace drumbeat::analyzer {
 CachedBinner::CachedBinner(const Grid& grid, std::vector<std::uint32_t> lookup)
     : m_grid(&grid), m_lookup(std::move(lookup)) {}
 
-void CachedBinner::bin_streams(const CachedRows& rows, const std::array<Range, kStreams>& ranges,
-                               const std::array<CellSum*, kStreams>& sums) const {
-    const Grid& grid = *m_grid;
+namespace {
+
+/// The streams' rows interleaved row by row: each stream's sums still in its own row order, the
+/// chains of additions of different streams independent. With `Filter`, a row k counts only
+/// when row[k] lies in its range's [row_lo, row_hi).
+template <bool Filter, class Sum, std::size_t S>
+void bin_interleaved(const Grid& grid, const std::uint32_t* lookup, const CachedRows& rows,
+                     const std::array<CachedBinner::Range, S>& ranges,
+                     const std::array<Sum*, S>& sums) {
     const auto cells = static_cast<std::uint32_t>(grid.cell_count());
-    const std::uint32_t* lx = m_lookup.data();
+    const std::uint32_t* lx = lookup;
     const std::uint32_t* ly = lx + PositionBuckets::kTable;
     const std::uint32_t* lz = ly + PositionBuckets::kTable;
     const std::uint16_t* q = rows.bucket;
     const float* e = rows.energy;
-    const auto add_row = [&](std::size_t k, CellSum* sum) {
+    // Each stream's current cell's sums are held in registers while its rows stay in that cell
+    // (a block in spatial order has runs of rows in one cell): the same serial sum per cell in
+    // row order, one load and store per run instead of per row.
+    struct Run {
+        std::uint32_t cell;
+        double energy;
+        std::uint64_t events;
+    };
+    const auto add_row = [&](std::size_t k, Sum* sum, Run& run, const CachedBinner::Range& r) {
+        if constexpr (Filter) {
+            if (rows.row[k] < r.row_lo || rows.row[k] >= r.row_hi) {
+                return;
+            }
+        }
         std::uint32_t c = lx[q[3 * k]] + ly[q[3 * k + 1]] + lz[q[3 * k + 2]];
         if (c >= cells) [[unlikely]] {
             if (c >= PositionBuckets::kAmbiguous) {
@@ -32,34 +51,59 @@ void CachedBinner::bin_streams(const CachedRows& rows, const std::array<Range, k
                 c = cells; // outside
             }
         }
-        sum[c].energy += static_cast<double>(e[k]);
-        ++sum[c].events;
+        if (c != run.cell) {
+            sum[run.cell].energy = run.energy;
+            sum[run.cell].events = run.events;
+            run = {c, sum[c].energy, sum[c].events};
+        }
+        run.energy += static_cast<double>(e[k]);
+        ++run.events;
     };
+    std::array<Run, S> runs{};
+    for (std::size_t s = 0; s < S; ++s) {
+        runs[s] = {cells, sums[s][cells].energy, sums[s][cells].events};
+    }
     std::size_t common = ranges[0].hi - ranges[0].lo;
-    for (std::size_t s = 1; s < kStreams; ++s) {
+    for (std::size_t s = 1; s < S; ++s) {
         common = std::min(common, ranges[s].hi - ranges[s].lo);
     }
-    // The streams interleaved row by row: each stream's sums still in its own row order, the
-    // chains of additions of different streams independent.
-    static_assert(kStreams == 4);
+    static_assert(S == 4);
     std::size_t k0 = ranges[0].lo;
     std::size_t k1 = ranges[1].lo;
     std::size_t k2 = ranges[2].lo;
     std::size_t k3 = ranges[3].lo;
-    CellSum* s0 = sums[0];
-    CellSum* s1 = sums[1];
-    CellSum* s2 = sums[2];
-    CellSum* s3 = sums[3];
+    Sum* s0 = sums[0];
+    Sum* s1 = sums[1];
+    Sum* s2 = sums[2];
+    Sum* s3 = sums[3];
+    Run u0 = runs[0];
+    Run u1 = runs[1];
+    Run u2 = runs[2];
+    Run u3 = runs[3];
     for (const std::size_t end = k0 + common; k0 < end; ++k0, ++k1, ++k2, ++k3) {
-        add_row(k0, s0);
-        add_row(k1, s1);
-        add_row(k2, s2);
-        add_row(k3, s3);
+        add_row(k0, s0, u0, ranges[0]);
+        add_row(k1, s1, u1, ranges[1]);
+        add_row(k2, s2, u2, ranges[2]);
+        add_row(k3, s3, u3, ranges[3]);
     }
-    for (std::size_t s = 0; s < kStreams; ++s) {
+    runs = {u0, u1, u2, u3};
+    for (std::size_t s = 0; s < S; ++s) {
         for (std::size_t k = ranges[s].lo + common; k < ranges[s].hi; ++k) {
-            add_row(k, sums[s]);
+            add_row(k, sums[s], runs[s], ranges[s]);
         }
+        sums[s][runs[s].cell].energy = runs[s].energy;
+        sums[s][runs[s].cell].events = runs[s].events;
+    }
+}
+
+} // namespace
+
+void CachedBinner::bin_streams(const CachedRows& rows, const std::array<Range, kStreams>& ranges,
+                               const std::array<CellSum*, kStreams>& sums) const {
+    if (std::any_of(ranges.begin(), ranges.end(), [](const Range& r) { return r.filtered; })) {
+        bin_interleaved<true>(*m_grid, m_lookup.data(), rows, ranges, sums);
+    } else {
+        bin_interleaved<false>(*m_grid, m_lookup.data(), rows, ranges, sums);
     }
 }
 

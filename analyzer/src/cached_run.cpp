@@ -10,7 +10,7 @@
 
 namespace drumbeat::analyzer {
 
-CachedRun CachedRun::load(const std::filesystem::path& path) {
+CachedRun CachedRun::load(const std::filesystem::path& path, std::size_t sort_rows) {
     const FileSource src = FileSource::open(path);
     const schema::RunFileReader& reader = src.reader();
     CachedRun run;
@@ -46,7 +46,7 @@ CachedRun CachedRun::load(const std::filesystem::path& path) {
         std::copy(batch.pair.begin(), batch.pair.end(), run.m_pair.begin() + row);
         std::copy(batch.energy.begin(), batch.energy.end(), run.m_energy.begin() + row);
     }
-    run.group_events();
+    run.group_events(sort_rows);
     const std::uint64_t frames = reader.frame_count();
     run.m_frames.reserve(frames);
     for (std::uint64_t k = 0; k < frames; ++k) {
@@ -55,7 +55,7 @@ CachedRun CachedRun::load(const std::filesystem::path& path) {
     return run;
 }
 
-void CachedRun::group_events() {
+void CachedRun::group_events(std::size_t sort_rows) {
     const std::size_t n = m_time.size();
     if (n > std::numeric_limits<std::uint32_t>::max()) {
         return; // replay() takes the RegionAccumulator path
@@ -78,6 +78,61 @@ void CachedRun::group_events() {
     }
     m_buckets = PositionBuckets(m_position.data(), m_group_row.data(), n);
     m_grouped = true;
+    sort_blocks(sort_rows);
+}
+
+void CachedRun::sort_blocks(std::size_t sort_rows) {
+    const std::size_t n = m_group_row.size();
+    m_sort_rows = sort_rows;
+    m_block_rows.clear();
+    if (sort_rows == 0 || n < sort_rows) {
+        return;
+    }
+    m_block_rows.assign(n / sort_rows, {0u, 0u});
+    // The whole blocks inside one pair type's rows.
+    std::vector<std::size_t> blocks;
+    for (std::size_t b = 0; b < m_block_rows.size(); ++b) {
+        const std::size_t lo = b * sort_rows;
+        const auto group = static_cast<std::size_t>(
+            std::upper_bound(m_group_begin.begin(), m_group_begin.end(), lo) -
+            m_group_begin.begin() - 1);
+        if (lo + sort_rows <= m_group_begin[group + 1]) {
+            blocks.push_back(b);
+        }
+    }
+    const auto sort_one = [&](std::size_t b) {
+        const std::size_t lo = b * sort_rows;
+        // Rows ascend in the block (grouped in file order) until it is reordered.
+        m_block_rows[b] = {m_group_row[lo], m_group_row[lo + sort_rows - 1] + 1};
+        const std::vector<std::uint32_t> order = m_buckets.spatial_order(lo, sort_rows);
+        const std::vector<std::uint32_t> row(m_group_row.begin() + static_cast<std::ptrdiff_t>(lo),
+                                             m_group_row.begin() +
+                                                 static_cast<std::ptrdiff_t>(lo + sort_rows));
+        const std::vector<float> energy(m_group_energy.begin() + static_cast<std::ptrdiff_t>(lo),
+                                        m_group_energy.begin() +
+                                            static_cast<std::ptrdiff_t>(lo + sort_rows));
+        for (std::size_t k = 0; k < sort_rows; ++k) {
+            m_group_row[lo + k] = row[order[k]];
+            m_group_energy[lo + k] = energy[order[k]];
+        }
+        m_buckets.permute(lo, order.data(), sort_rows);
+    };
+    const std::size_t workers =
+        std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, blocks.size());
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < workers; ++t) {
+        pool.emplace_back([&, t] {
+            for (std::size_t i = t; i < blocks.size(); i += workers) {
+                sort_one(blocks[i]);
+            }
+        });
+    }
+    for (std::size_t i = 0; i < blocks.size(); i += workers) {
+        sort_one(blocks[i]);
+    }
+    for (auto& th : pool) {
+        th.join();
+    }
 }
 
 std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {
@@ -87,6 +142,7 @@ std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {
     const auto events = static_cast<std::size_t>(reader.event_count());
     return events * (sizeof(double) + 3 * sizeof(float) + 1 + sizeof(float)) +
            events * (sizeof(std::uint32_t) + sizeof(float)) + PositionBuckets::bytes_for(events) +
+           events / kSortRows * 2 * sizeof(std::uint32_t) +
            static_cast<std::size_t>(reader.frame_count()) *
                (sizeof(schema::Frame) + 6 * particles * sizeof(float)) +
            meta.scene_json.size() + particles * (1 + sizeof(float)) + sizeof(CachedRun);
@@ -96,7 +152,8 @@ std::size_t CachedRun::bytes() const noexcept {
     std::size_t b = m_time.size() * sizeof(double) + m_position.size() * sizeof(float) +
                     m_pair.size() + m_energy.size() * sizeof(float) + m_buckets.bytes() +
                     m_group_row.size() * sizeof(std::uint32_t) +
-                    m_group_energy.size() * sizeof(float);
+                    m_group_energy.size() * sizeof(float) +
+                    m_block_rows.size() * sizeof(m_block_rows[0]);
     for (const auto& f : m_frames) {
         b += sizeof(schema::Frame) + (f.position.size() + f.velocity.size()) * sizeof(float);
     }
@@ -122,29 +179,57 @@ std::vector<CachedBinner::Range> CachedRun::pieces(const TimeWindow& w,
                                                    std::size_t block_rows) const {
     std::vector<CachedBinner::Range> out;
     const bool cut = CachedBinner::cut_blocks(cells, block_rows);
-    const auto time_of = [&](std::size_t k) { return m_time[m_group_row[k]]; };
+    // The window's rows in the columns: [r0, r1).
+    const auto t_lo = std::lower_bound(m_time.begin(), m_time.end(), w.t0);
+    const auto r0 = static_cast<std::uint32_t>(t_lo - m_time.begin());
+    const auto r1 =
+        static_cast<std::uint32_t>(std::lower_bound(t_lo, m_time.end(), w.t1) - m_time.begin());
+    const auto add = [&](CachedBinner::Range r) {
+        // Without the cuts, consecutive whole ranges are one piece, as one group was.
+        if (!cut && !r.filtered && !out.empty() && !out.back().filtered && out.back().hi == r.lo) {
+            out.back().hi = r.hi;
+        } else {
+            out.push_back(r);
+        }
+    };
     for (std::size_t p = 0; p < 256; ++p) {
-        if (selected[p] == 0 || m_group_begin[p] == m_group_begin[p + 1]) {
+        const std::size_t end = m_group_begin[p + 1];
+        if (selected[p] == 0) {
             continue;
         }
-        // First row of the group at or after t (the group is in time order).
-        const auto first_at = [&](std::size_t lo, double t) {
-            std::size_t hi = m_group_begin[p + 1];
-            while (lo < hi) {
-                const std::size_t mid = lo + (hi - lo) / 2;
-                if (time_of(mid) < t) {
-                    lo = mid + 1;
-                } else {
-                    hi = mid;
+        for (std::size_t x = m_group_begin[p]; x < end;) {
+            if (sorted_at(x)) { // a block in spatial order: whole, cut by the window, or neither
+                const auto [first, last] = m_block_rows[x / m_sort_rows];
+                const std::size_t y = x + m_sort_rows;
+                const bool whole = r0 <= first && last <= r1;
+                if (whole || (first < r1 && r0 < last)) {
+                    for (std::size_t u = x; u < y;) {
+                        const std::size_t v =
+                            cut ? std::min(y, (u / block_rows + 1) * block_rows) : y;
+                        add({u, v, !whole, r0, r1});
+                        u = v;
+                    }
                 }
+                x = y;
+                continue;
             }
-            return lo;
-        };
-        const std::size_t a = first_at(m_group_begin[p], w.t0);
-        const std::size_t b = first_at(a, w.t1);
-        for (std::size_t x = a; x < b;) {
-            const std::size_t y = cut ? std::min(b, (x / block_rows + 1) * block_rows) : b;
-            out.push_back({x, y});
+            // Rows in file order up to the next block in spatial order: the window's part of
+            // them by binary search on the row, cut at the multiples of block_rows.
+            std::size_t y = x;
+            while (y < end && (y == x || !sorted_at(y))) {
+                y = m_sort_rows > 0 ? std::min(end, (y / m_sort_rows + 1) * m_sort_rows) : end;
+            }
+            const auto row_lo = m_group_row.begin() + static_cast<std::ptrdiff_t>(x);
+            const auto row_hi = m_group_row.begin() + static_cast<std::ptrdiff_t>(y);
+            const auto a_it = std::lower_bound(row_lo, row_hi, r0);
+            const auto a = static_cast<std::size_t>(a_it - m_group_row.begin());
+            const auto b =
+                static_cast<std::size_t>(std::lower_bound(a_it, row_hi, r1) - m_group_row.begin());
+            for (std::size_t u = a; u < b;) {
+                const std::size_t v = cut ? std::min(b, (u / block_rows + 1) * block_rows) : b;
+                add({u, v});
+                u = v;
+            }
             x = y;
         }
     }

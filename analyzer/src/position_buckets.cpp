@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace drumbeat::analyzer {
 
@@ -87,6 +88,67 @@ std::vector<std::uint32_t> PositionBuckets::lookup(const Grid& grid) const {
         }
     }
     return table;
+}
+
+std::vector<std::uint32_t> PositionBuckets::spatial_order(std::size_t lo, std::size_t n) const {
+    static_assert(kBuckets >> (15 - kOrderBits) == 1u << kOrderBits);
+    // The code's bits: bit b of axis a at 3b + a. Two passes of a stable counting sort (the low
+    // and the high 12 bits of the 24-bit code).
+    const auto spread = [](std::uint32_t v) {
+        std::uint32_t out = 0;
+        for (std::uint32_t b = 0; b < kOrderBits; ++b) {
+            out |= ((v >> b) & 1u) << (3 * b);
+        }
+        return out;
+    };
+    std::array<std::uint32_t, (1u << kOrderBits)> spread_of{};
+    for (std::uint32_t v = 0; v < spread_of.size(); ++v) {
+        spread_of[v] = spread(v);
+    }
+    const std::uint16_t* q = &m_bucket[3 * lo];
+    std::vector<std::uint32_t> code(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        std::uint32_t c = 0;
+        for (std::uint32_t a = 0; a < 3; ++a) {
+            const std::uint32_t top =
+                std::min<std::uint32_t>(q[3 * k + a] >> (15 - kOrderBits), (1u << kOrderBits) - 1);
+            c |= spread_of[top] << a;
+        }
+        code[k] = c;
+    }
+    constexpr std::uint32_t kDigit = 3 * kOrderBits / 2;
+    std::vector<std::uint32_t> order(n);
+    std::vector<std::uint32_t> next(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        order[k] = static_cast<std::uint32_t>(k);
+    }
+    std::vector<std::uint32_t> count(std::size_t{1} << kDigit);
+    for (const std::uint32_t shift : {0u, kDigit}) {
+        std::fill(count.begin(), count.end(), 0u);
+        for (std::size_t k = 0; k < n; ++k) {
+            ++count[(code[k] >> shift) & ((1u << kDigit) - 1)];
+        }
+        std::uint32_t at = 0;
+        for (auto& c : count) {
+            at += std::exchange(c, at);
+        }
+        for (const std::uint32_t k : order) {
+            next[count[(code[k] >> shift) & ((1u << kDigit) - 1)]++] = k;
+        }
+        order.swap(next);
+    }
+    return order;
+}
+
+void PositionBuckets::permute(std::size_t lo, const std::uint32_t* order, std::size_t n) {
+    const std::vector<std::uint16_t> old(m_bucket.begin() + static_cast<std::ptrdiff_t>(3 * lo),
+                                         m_bucket.begin() +
+                                             static_cast<std::ptrdiff_t>(3 * (lo + n)));
+    for (std::size_t k = 0; k < n; ++k) {
+        for (std::size_t a = 0; a < 3; ++a) {
+            m_bucket[3 * (lo + k) + a] = old[3 * std::size_t{order[k]} + a];
+        }
+    }
 }
 
 std::size_t PositionBuckets::bytes() const noexcept {

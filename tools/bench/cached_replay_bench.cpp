@@ -1,11 +1,12 @@
-// cached_replay_bench FILE [REPEATS] [THREADS] [BLOCK_ROWS]: the query service's replay of a
-// cached run (CachedRun::replay: what `drumbeat-analyze serve` does for a repeated rrte query)
+// cached_replay_bench FILE [REPEATS] [THREADS] [BLOCK_ROWS] [SORT_ROWS]: the query service's replay
+// of a cached run (CachedRun::replay: what `drumbeat-analyze serve` does for a repeated rrte query)
 // without the service around it. Loads FILE (a run file) once, prints the load time and the
 // cache's bytes per event, then the median over REPEATS (default 5) of wall and CPU time and
-// events/s for grids 20, 10, 37 one at a time, grids 10 + 20 + 37 in one query, and grid 20
+// events/s for grids 20, 10, 37, 40 one at a time, grids 10 + 20 + 37 in one query, and grid 20
 // on the middle fifth of the run, the service's default pairs (abrasive-media), and grid 20 over
 // every pair type, on THREADS threads (default 0: every core) with
-// blocks of BLOCK_ROWS rows (default CachedBinner::kBlockRows).
+// blocks of BLOCK_ROWS rows (default CachedBinner::kBlockRows), the run loaded with blocks of
+// SORT_ROWS rows in spatial order (default CachedRun::kSortRows; 0: none).
 #include "drumbeat/analyzer/analysis_request.hpp"
 #include "drumbeat/analyzer/cached_run.hpp"
 #include "drumbeat/analyzer/pair_selection.hpp"
@@ -32,21 +33,24 @@ double cpu_seconds() {
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        fmt::print(stderr, "usage: cached_replay_bench FILE [REPEATS] [THREADS] [BLOCK_ROWS]\n");
+        fmt::print(
+            stderr,
+            "usage: cached_replay_bench FILE [REPEATS] [THREADS] [BLOCK_ROWS] [SORT_ROWS]\n");
         return 2;
     }
     const int repeats = argc > 2 ? std::max(1, std::stoi(argv[2])) : 5;
     const auto threads = static_cast<unsigned>(argc > 3 ? std::stoi(argv[3]) : 0);
     const std::size_t block_rows = argc > 4 ? std::stoull(argv[4]) : CachedBinner::kBlockRows;
+    const std::size_t sort_rows = argc > 5 ? std::stoull(argv[5]) : CachedRun::kSortRows;
     const auto t0 = std::chrono::steady_clock::now();
-    const CachedRun run = CachedRun::load(argv[1]);
+    const CachedRun run = CachedRun::load(argv[1], sort_rows);
     const double load_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto n = static_cast<double>(run.event_count());
     fmt::print("{}: {} events, loaded in {:.2f} s, {:.1f} bytes per event in the cache; threads "
-               "{}, block rows {}, median of {}\n",
+               "{}, block rows {}, sort rows {}, median of {}\n",
                argv[1], run.event_count(), load_s, static_cast<double>(run.bytes()) / n, threads,
-               block_rows, repeats);
+               block_rows, sort_rows, repeats);
     const schema::RunMeta& meta = run.meta();
     const PairSelection media(meta.pairs, default_pairs(meta));
     const PairSelection all(meta.pairs, "all");
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
     bench("grid 20", {20}, span, media);
     bench("grid 10", {10}, span, media);
     bench("grid 37", {37}, span, media);
+    bench("grid 40", {40}, span, media);
     bench("grids 10, 20, 37", {10, 20, 37}, span, media);
     bench("grid 20, middle fifth", {20}, middle, media);
     bench("grid 20, every pair type", {20}, span, all);

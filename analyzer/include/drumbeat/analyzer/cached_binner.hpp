@@ -37,9 +37,15 @@ public:
     /// 1 Mi rows: where CachedRun cuts a window's rows into pieces.
     static constexpr std::size_t kBlockRows = std::size_t{1} << 20;
 
+    /// Rows [lo, hi) of the grouped columns; when `filtered`, only those whose row (in the
+    /// run's columns) lies in [row_lo, row_hi) count (a window's edge through a block stored
+    /// in spatial order, CachedRun).
     struct Range {
         std::size_t lo = 0;
         std::size_t hi = 0;
+        bool filtered = false;
+        std::uint32_t row_lo = 0;
+        std::uint32_t row_hi = 0xffffffffu;
     };
 
     /// `lookup` from PositionBuckets::lookup(grid).

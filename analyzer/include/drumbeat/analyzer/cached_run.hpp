@@ -36,8 +36,14 @@ namespace drumbeat::analyzer {
 
 class CachedRun {
 public:
+    /// 4 Mi rows: the blocks stored in spatial order (each binned as four pieces).
+    static constexpr std::size_t kSortRows = std::size_t{4} << 20;
+
     /// Reads `path` whole (IoError / SchemaMismatch from the schema reader).
-    static CachedRun load(const std::filesystem::path& path);
+    /// `sort_rows`: the grouped events of each pair type are stored in spatial order
+    /// (PositionBuckets::spatial_order) in every whole block of sort_rows rows at a multiple of
+    /// sort_rows (0: none); the service uses kSortRows.
+    static CachedRun load(const std::filesystem::path& path, std::size_t sort_rows = kSortRows);
 
     [[nodiscard]] const std::filesystem::path& path() const noexcept { return m_path; }
     [[nodiscard]] const schema::RunMeta& meta() const noexcept { return m_meta; }
@@ -72,7 +78,14 @@ private:
     pieces(const TimeWindow& w, const std::array<std::uint8_t, 256>& selected, std::size_t cells,
            std::size_t block_rows) const;
     /// Groups the events by pair type and buckets their positions (after the columns are read).
-    void group_events();
+    void group_events(std::size_t sort_rows);
+    /// Stores the whole blocks of sort_rows rows in spatial order, on every core.
+    void sort_blocks(std::size_t sort_rows);
+    /// Whether grouped row k begins a block stored in spatial order.
+    [[nodiscard]] bool sorted_at(std::size_t k) const noexcept {
+        return m_sort_rows > 0 && k % m_sort_rows == 0 && k / m_sort_rows < m_block_rows.size() &&
+               m_block_rows[k / m_sort_rows][1] > 0;
+    }
 
     std::filesystem::path m_path;
     schema::RunMeta m_meta;
@@ -88,6 +101,10 @@ private:
     std::vector<std::uint32_t> m_group_row;       ///< the event's row in the columns above
     std::vector<float> m_group_energy;            ///< J
     PositionBuckets m_buckets;                    ///< of the grouped events
+    std::size_t m_sort_rows = 0;                  ///< block of the spatial order (0: none)
+    /// Per block of m_sort_rows grouped rows: the first row and the last row + 1 of its events
+    /// in the columns when the block is stored in spatial order, else {0, 0}.
+    std::vector<std::array<std::uint32_t, 2>> m_block_rows;
     std::vector<schema::Frame> m_frames;
 };
 
