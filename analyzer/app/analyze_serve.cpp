@@ -33,7 +33,7 @@ struct ServeArgs {
     std::string data_dir;
     bool allow_remote = false;
     bool allow_shutdown = false;
-    double cache_mib = 2048.0;
+    double cache_mib = 0.0;   ///< 0: QueryServiceOptions::default_cache_bytes()
     std::string cache_memory; ///< "8GiB" etc.; overrides cache_mib when given
     ServiceLimits limits;
 };
@@ -69,7 +69,10 @@ void run_serve(const ServeArgs& a) {
     o.limits = a.limits;
     o.allow_shutdown = a.allow_shutdown;
     const double cache_bytes =
-        a.cache_memory.empty() ? a.cache_mib * 1024.0 * 1024.0 : *parse_bytes(a.cache_memory);
+        !a.cache_memory.empty()
+            ? *parse_bytes(a.cache_memory)
+            : (a.cache_mib > 0.0 ? a.cache_mib * 1024.0 * 1024.0
+                                 : static_cast<double>(QueryServiceOptions::default_cache_bytes()));
     o.cache_bytes = static_cast<std::size_t>(cache_bytes);
     QueryService service(o);
     QueryServer server(service, {a.bind, a.allow_remote, std::chrono::milliseconds(100)});
@@ -100,7 +103,11 @@ void add_serve_command(CLI::App& app) {
         ->required();
     sub->add_flag("--allow-remote", a->allow_remote, "allow a bind reachable from other hosts");
     sub->add_flag("--allow-shutdown", a->allow_shutdown, "accept {\"op\": \"shutdown\"}");
-    sub->add_option("--cache-mib", a->cache_mib, "memory for loaded runs, MiB (default 2048)")
+    sub->add_option("--cache-mib", a->cache_mib,
+                    fmt::format("memory for loaded runs, MiB (default half the physical "
+                                "memory, here {:.0f})",
+                                static_cast<double>(QueryServiceOptions::default_cache_bytes()) /
+                                    (1024.0 * 1024.0)))
         ->check(CLI::PositiveNumber);
     sub->add_option("--cache-memory", a->cache_memory,
                     "memory for loaded runs with a unit, e.g. 8GiB, 512MiB (binary units K, M, G, "

@@ -8,10 +8,20 @@
 #include <cctype>
 #include <fmt/format.h>
 #include <new>
+#include <unistd.h>
 
 namespace drumbeat::analyzer {
 
 using nlohmann::json;
+
+std::size_t QueryServiceOptions::default_cache_bytes() noexcept {
+    const long pages = sysconf(_SC_PHYS_PAGES);
+    const long page = sysconf(_SC_PAGE_SIZE);
+    if (pages <= 0 || page <= 0) {
+        return std::size_t{2} << 30;
+    }
+    return static_cast<std::size_t>(pages) / 2 * static_cast<std::size_t>(page);
+}
 
 QueryService::QueryService(QueryServiceOptions options)
     : m_options(std::move(options)), m_data(m_options.data_dir), m_cache(m_options.cache_bytes) {}

@@ -35,14 +35,13 @@ std::shared_ptr<const CachedRun> RunCache::get(const std::filesystem::path& path
     if (needed > m_max_bytes) {
         throw ServiceError(
             ServiceErrorCode::too_large,
-            fmt::format(
-                "run file '{}' needs {:.1f} MiB in the cache (its event columns and position "
-                "buckets, grouped by pair type, 39 bytes per event, and frames); the cache holds "
-                "{:.1f} MiB; allowed: "
-                "runs "
-                "up to the cache size (drumbeat-analyze serve --cache-memory)",
-                path.filename().string(), static_cast<double>(needed) / 0x1p20,
-                static_cast<double>(m_max_bytes) / 0x1p20));
+            fmt::format("run file '{}' needs {:.1f} MiB in the cache (its event columns and "
+                        "position buckets, grouped by pair type, 39 bytes per event, and frames); "
+                        "the cache holds {:.1f} MiB; allowed: runs up to the cache size (start "
+                        "drumbeat-analyze serve with --cache-memory {}MiB or more, or --cache-mib)",
+                        path.filename().string(), static_cast<double>(needed) / 0x1p20,
+                        static_cast<double>(m_max_bytes) / 0x1p20,
+                        (needed + (std::size_t{1} << 20) - 1) >> 20));
     }
     ++m_stats.misses;
     evict_to(m_max_bytes - needed); // room before loading: the budget bounds the peak

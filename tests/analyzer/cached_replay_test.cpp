@@ -13,6 +13,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <random>
 
@@ -207,6 +208,63 @@ TEST_CASE("Cached replay of several pair types and of blocks: the file replay to
     }
 }
 
+TEST_CASE("Cached replay of blocks stored in spatial order: the file replay to round-off, "
+          "the same for any thread count",
+          "[integration]") {
+    const Fixture fx("cached-replay-spatial", 50'000);
+    // Blocks of 997 grouped rows in spatial order: about ten per pair type, each type's first and
+    // last rows in file order.
+    const CachedRun run = CachedRun::load(fx.file, 997);
+    const CachedRun plain = CachedRun::load(fx.file, 0);
+    const std::vector<GridSpec> specs = {cartesian(10), cartesian(20), cartesian(7, 3),
+                                         cartesian(37, std::nullopt, 0.001)};
+    // The whole run, a window cutting blocks, and one of 0.2 s (200 rows per type).
+    const std::vector<TimeWindow> windows = {{0.0, 10.0}, {2.05, 7.5}, {3.0, 3.2}};
+    for (const char* pairs : {"abrasive-media", "all"}) {
+        for (const std::size_t block_rows :
+             {CachedBinner::kBlockRows, std::size_t{997}, std::size_t{500}}) {
+            INFO("pairs " << pairs << ", block rows " << block_rows);
+            auto [file_acc, one] = replay_both(fx.file, run, specs, windows, pairs, 1, block_rows);
+            bool any_differs = false;
+            for (std::size_t g = 0; g < specs.size(); ++g) {
+                for (std::size_t w = 0; w < windows.size(); ++w) {
+                    INFO("grid " << g << ", window " << w);
+                    const RegionTotals a = file_acc.totals(g, w);
+                    const RegionTotals b = one.totals(g, w);
+                    CHECK(a.selected_events > 100);
+                    check_round_off(a, b);
+                    CHECK(std::abs(b.outside_energy - a.outside_energy) <=
+                          2.0 * static_cast<double>(a.outside_events) * 0x1p-53 * a.outside_energy);
+                    CHECK(b.occupancy == a.occupancy);
+                    CHECK(b.frames == a.frames);
+                    any_differs = any_differs || b.energy != a.energy;
+                }
+            }
+            CHECK(any_differs); // the spatial order did change the sum order somewhere
+            for (const unsigned threads : {2u, 3u, 8u}) {
+                auto [unused, many] =
+                    replay_both(fx.file, run, specs, windows, pairs, threads, block_rows);
+                for (std::size_t g = 0; g < specs.size(); ++g) {
+                    for (std::size_t w = 0; w < windows.size(); ++w) {
+                        CHECK(many.totals(g, w).energy == one.totals(g, w).energy);
+                        CHECK(many.totals(g, w).events == one.totals(g, w).events);
+                        CHECK(many.totals(g, w).outside_energy == one.totals(g, w).outside_energy);
+                    }
+                }
+            }
+        }
+    }
+    // Without the spatial order one pair type is the file replay bit for bit, as before.
+    auto [file_acc, cached] =
+        replay_both(fx.file, plain, specs, windows, "abrasive-media", 2, CachedBinner::kBlockRows);
+    for (std::size_t g = 0; g < specs.size(); ++g) {
+        for (std::size_t w = 0; w < windows.size(); ++w) {
+            CHECK(cached.totals(g, w).energy == file_acc.totals(g, w).energy);
+            CHECK(cached.totals(g, w).outside_energy == file_acc.totals(g, w).outside_energy);
+        }
+    }
+}
+
 TEST_CASE("Cache budget counts the position buckets and refuses a run that does not fit",
           "[integration]") {
     const Fixture fx("cached-replay-budget", 20'000);
@@ -222,6 +280,10 @@ TEST_CASE("Cache budget counts the position buckets and refuses a run that does 
     const json refused = service.handle_json(q.dump());
     CHECK(refused["ok"] == false);
     CHECK(refused["error"]["code"] == "too_large");
+    const std::size_t mib = (needed + (std::size_t{1} << 20) - 1) / (std::size_t{1} << 20);
+    CHECK_THAT(refused["error"]["message"].get<std::string>(),
+               Catch::Contains("--cache-memory " + std::to_string(mib) + "MiB") &&
+                   Catch::Contains("--cache-mib"));
     json small = q;
     small["run"] = "small.h5";
     const json answered = service.handle_json(small.dump());
@@ -231,4 +293,24 @@ TEST_CASE("Cache budget counts the position buckets and refuses a run that does 
     o.cache_bytes = needed;
     QueryService fits(o);
     CHECK(fits.handle_json(q.dump())["ok"] == true);
+}
+
+TEST_CASE("Default cache budget is half the physical memory", "[unit]") {
+    // MemTotal from /proc/meminfo (kB), where the system has one.
+    std::ifstream meminfo("/proc/meminfo");
+    std::string key;
+    double kib = 0.0;
+    while (meminfo >> key) {
+        if (key == "MemTotal:") {
+            meminfo >> kib;
+            break;
+        }
+    }
+    const std::size_t budget = QueryServiceOptions::default_cache_bytes();
+    CHECK(QueryServiceOptions{}.cache_bytes == budget);
+    if (kib > 0.0) {
+        CHECK(static_cast<double>(budget) == Approx(0.5 * kib * 1024.0).epsilon(1e-3));
+    } else {
+        CHECK(budget == std::size_t{2} << 30);
+    }
 }

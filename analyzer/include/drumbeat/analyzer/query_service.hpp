@@ -29,10 +29,14 @@
 namespace drumbeat::analyzer {
 
 struct QueryServiceOptions {
+    /// The default budget of loaded runs: half the physical memory (sysconf), 2 GiB where the
+    /// system does not say.
+    [[nodiscard]] static std::size_t default_cache_bytes() noexcept;
+
     std::filesystem::path data_dir;
     ServiceLimits limits;
-    std::size_t cache_bytes = std::size_t{2} << 30; ///< 2 GiB of loaded runs
-    bool allow_shutdown = false;                    ///< accept {"op": "shutdown"}
+    std::size_t cache_bytes = default_cache_bytes(); ///< bytes of loaded runs
+    bool allow_shutdown = false;                     ///< accept {"op": "shutdown"}
 };
 
 class QueryService {
