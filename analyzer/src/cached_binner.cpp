@@ -17,7 +17,7 @@ namespace {
 /// The streams' rows interleaved row by row: each stream's sums still in its own row order, the
 /// chains of additions of different streams independent. With `Filter`, a row k counts only
 /// when row[k] lies in its range's [row_lo, row_hi).
-template <bool Filter, class Sum, std::size_t S>
+template <bool Filter, bool Runs, class Sum, std::size_t S>
 void bin_interleaved(const Grid& grid, const std::uint32_t* lookup, const CachedRows& rows,
                      const std::array<CachedBinner::Range, S>& ranges,
                      const std::array<Sum*, S>& sums) {
@@ -51,13 +51,18 @@ void bin_interleaved(const Grid& grid, const std::uint32_t* lookup, const Cached
                 c = cells; // outside
             }
         }
-        if (c != run.cell) {
-            sum[run.cell].energy = run.energy;
-            sum[run.cell].events = run.events;
-            run = {c, sum[c].energy, sum[c].events};
+        if constexpr (Runs) {
+            if (c != run.cell) {
+                sum[run.cell].energy = run.energy;
+                sum[run.cell].events = run.events;
+                run = {c, sum[c].energy, sum[c].events};
+            }
+            run.energy += static_cast<double>(e[k]);
+            ++run.events;
+        } else {
+            sum[c].energy += static_cast<double>(e[k]);
+            ++sum[c].events;
         }
-        run.energy += static_cast<double>(e[k]);
-        ++run.events;
     };
     std::array<Run, S> runs{};
     for (std::size_t s = 0; s < S; ++s) {
@@ -91,8 +96,10 @@ void bin_interleaved(const Grid& grid, const std::uint32_t* lookup, const Cached
         for (std::size_t k = ranges[s].lo + common; k < ranges[s].hi; ++k) {
             add_row(k, sums[s], runs[s], ranges[s]);
         }
-        sums[s][runs[s].cell].energy = runs[s].energy;
-        sums[s][runs[s].cell].events = runs[s].events;
+        if constexpr (Runs) {
+            sums[s][runs[s].cell].energy = runs[s].energy;
+            sums[s][runs[s].cell].events = runs[s].events;
+        }
     }
 }
 
@@ -100,10 +107,17 @@ void bin_interleaved(const Grid& grid, const std::uint32_t* lookup, const Cached
 
 void CachedBinner::bin_streams(const CachedRows& rows, const std::array<Range, kStreams>& ranges,
                                const std::array<CellSum*, kStreams>& sums) const {
-    if (std::any_of(ranges.begin(), ranges.end(), [](const Range& r) { return r.filtered; })) {
-        bin_interleaved<true>(*m_grid, m_lookup.data(), rows, ranges, sums);
+    const auto any = [&](auto flag) { return std::any_of(ranges.begin(), ranges.end(), flag); };
+    const bool filter = any([](const Range& r) { return r.filtered; });
+    const bool runs = any([](const Range& r) { return r.spatial; });
+    const Grid& g = *m_grid;
+    const std::uint32_t* l = m_lookup.data();
+    if (filter) {
+        runs ? bin_interleaved<true, true>(g, l, rows, ranges, sums)
+             : bin_interleaved<true, false>(g, l, rows, ranges, sums);
     } else {
-        bin_interleaved<false>(*m_grid, m_lookup.data(), rows, ranges, sums);
+        runs ? bin_interleaved<false, true>(g, l, rows, ranges, sums)
+             : bin_interleaved<false, false>(g, l, rows, ranges, sums);
     }
 }
 

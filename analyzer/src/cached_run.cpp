@@ -206,7 +206,7 @@ std::vector<CachedBinner::Range> CachedRun::pieces(const TimeWindow& w,
                     for (std::size_t u = x; u < y;) {
                         const std::size_t v =
                             cut ? std::min(y, (u / block_rows + 1) * block_rows) : y;
-                        add({u, v, !whole, r0, r1});
+                        add({u, v, !whole, true, r0, r1});
                         u = v;
                     }
                 }

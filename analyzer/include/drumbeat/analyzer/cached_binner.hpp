@@ -3,18 +3,21 @@
 /// One Cartesian grid's sums over pieces of a cached run's grouped events (the query service's
 /// repeated queries, CachedRun::replay), in one fused pass per event: the cell from the
 /// per-axis bucket tables of PositionBuckets (Grid::cell_of from the float position where a
-/// table cannot tell), then energy[cell] += e_k, events[cell] += 1. No compacted copy, no cell
-/// array, no pair test (the caller hands over only the rows of the selected pair types): 14
-/// bytes read per event (buckets, energy, and the row of the position when a bucket cannot tell).
+/// table cannot tell), then the energy and count added to the cell. No compacted copy, no cell
+/// array, no pair test (the caller hands over only the rows of the selected pair types): 10
+/// bytes read per event (buckets, energy; the row too in a filtered piece or when a bucket
+/// cannot tell). In a piece in spatial order (Range::spatial), while consecutive rows fall into
+/// one cell the cell's two sums stay in registers and are stored when the cell changes: the same
+/// serial sum as adding to memory row by row, one load and store per run of rows (in file order
+/// the cell changes at almost every row, and the sums are added in memory).
 ///
-/// Pieces and the sum order. The caller cuts the rows into pieces (CachedRun: the selected pair
-/// types' rows of each window, cut at the multiples of kBlockRows); each piece's sums start from
-/// zero, in the piece's row order, and the piece sums are added into the result in piece order,
-/// whichever thread made them. A thread bins kStreams pieces at once, interleaved row by row:
-/// their chains of additions are independent (consecutive events of a real run often fall into
-/// the same cell, and one chain costs an addition's latency per event), each still in its own
-/// row order. So the result is the same bit for bit for any thread count, and for one piece it
-/// is the serial sum of those rows in row order.
+/// Pieces and the sum order. The caller cuts the rows into pieces (CachedRun); each piece's
+/// sums start from zero, in the piece's row order (the rows of a filtered piece outside its row
+/// range skipped), and the piece sums are added into the result in piece order, whichever
+/// thread made them. A thread bins kStreams pieces at once, interleaved row by row: their chains
+/// of additions are independent (one chain costs an addition's latency per event), each still
+/// in its own row order. So the result is the same bit for bit for any thread count, and for one
+/// piece it is the serial sum of those rows in row order.
 #include "drumbeat/analyzer/grid.hpp"
 
 #include <array>
@@ -39,11 +42,13 @@ public:
 
     /// Rows [lo, hi) of the grouped columns; when `filtered`, only those whose row (in the
     /// run's columns) lies in [row_lo, row_hi) count (a window's edge through a block stored
-    /// in spatial order, CachedRun).
+    /// in spatial order, CachedRun). `spatial`: the rows are in spatial order (consecutive rows
+    /// mostly in one cell: the cell's sums are kept in registers while it lasts).
     struct Range {
         std::size_t lo = 0;
         std::size_t hi = 0;
         bool filtered = false;
+        bool spatial = false;
         std::uint32_t row_lo = 0;
         std::uint32_t row_hi = 0xffffffffu;
     };

@@ -2,24 +2,34 @@
 /// @file cached_run.hpp
 /// A run file held in memory for the query service: the event columns the RRTE needs (time f8,
 /// position f4×3, pair u1, total energy f4: 25 bytes per event), the frames, and the events
-/// grouped by pair type (each group in file order: the row, u4, and the energy, f4) with the
-/// per-axis buckets of their positions (PositionBuckets, 6 bytes): 39 bytes per event. A
-/// repeated query on another grid or window costs one pass over the selected pair types'
-/// events in memory instead of a file read.
+/// grouped by pair type (the row, u4, and the energy, f4) with the per-axis buckets of their
+/// positions (PositionBuckets, 6 bytes): 39 bytes per event. A repeated query on another grid or
+/// window costs one pass over the selected pair types' events in memory instead of a file read.
 ///
-/// replay(), when every grid is Cartesian, bins each grid and window with a CachedBinner: the
-/// rows of each selected pair type inside the window (found by binary search on time), cut at
-/// the multiples of block_rows of the grouped rows (CachedBinner::cut_blocks), are the pieces,
-/// in pair-type order, each summed from zero and added in order, on up to `threads` threads.
-/// The result is the same bit for bit for any thread count. For one selected pair type (the
-/// default, abrasive-media) and a window whose rows lie inside one block it equals the file
-/// replay bit for bit; otherwise each cell's energy is a sum of piece sums, which differs from
-/// the file replay's serial sum by round-off only: both lie within (m − 1)·2⁻⁵³·Σ e of the
-/// exact sum of the cell's m energies (e >= 0), and a double sum of float energies is exact
-/// while they span fewer than about 2²⁹ (53 − 24 bits, less the bits of m). Counts are exact.
-/// Otherwise (a cylindrical grid) it feeds the RegionAccumulator exactly what FileSource::replay
-/// would: the events of the disjoint union of its windows in file order, in batches, bit for bit
-/// the file replay. Frames whose time lies in a window go to the accumulator either way.
+/// Order of the grouped rows. Each pair type's rows are in file order, except that every whole
+/// block of sort_rows grouped rows (kSortRows, 1 Mi, at a multiple of it, inside one pair type)
+/// is stored in spatial order (PositionBuckets::spatial_order: Z-order of the buckets, ties in
+/// file order), so that binning it touches the cells a few at a time; per such block the first
+/// and last row + 1 of its events in the columns are kept. A type's first and last partial block
+/// stay in file order: a run with fewer than sort_rows events of a type has none reordered.
+///
+/// replay(), when every grid is Cartesian, bins each grid and window with a CachedBinner. The
+/// pieces, in pair-type order: of a block in spatial order that the window's rows (found by
+/// binary search on time in the columns) cover, the block; of one they cut, the block with the
+/// row filter [first window row, last + 1); of the rows in file order, those in the window
+/// (binary search on the row). Each is cut at the multiples of block_rows of the grouped rows
+/// (CachedBinner::cut_blocks; without the cuts consecutive unfiltered pieces are one). Each piece
+/// is summed from zero in its stored order and the piece sums added in order, on up to `threads`
+/// threads: the same bit for bit for any thread count. Without blocks in spatial order, for one
+/// selected pair type and a window whose rows lie inside one block of block_rows, it equals the
+/// file replay bit for bit; otherwise each cell's energy is a sum of piece sums in another order,
+/// which differs from the file replay's serial sum by round-off only: both lie within
+/// (m − 1)·2⁻⁵³·Σ e of the exact sum of the cell's m energies (e >= 0), and a double sum of float
+/// energies is exact while they span fewer than about 2²⁹ (53 − 24 bits, less the bits of m).
+/// Counts are exact. Otherwise (a cylindrical grid) it feeds the RegionAccumulator exactly what
+/// FileSource::replay would: the events of the disjoint union of its windows in file order, in
+/// batches, bit for bit the file replay. Frames whose time lies in a window go to the
+/// accumulator either way.
 #include "drumbeat/analyzer/cached_binner.hpp"
 #include "drumbeat/analyzer/position_buckets.hpp"
 #include "drumbeat/analyzer/region_accumulator.hpp"
@@ -36,8 +46,8 @@ namespace drumbeat::analyzer {
 
 class CachedRun {
 public:
-    /// 4 Mi rows: the blocks stored in spatial order (each binned as four pieces).
-    static constexpr std::size_t kSortRows = std::size_t{4} << 20;
+    /// The blocks stored in spatial order: CachedBinner::kBlockRows (1 Mi) grouped rows.
+    static constexpr std::size_t kSortRows = CachedBinner::kBlockRows;
 
     /// Reads `path` whole (IoError / SchemaMismatch from the schema reader).
     /// `sort_rows`: the grouped events of each pair type are stored in spatial order
