@@ -76,7 +76,7 @@ void run_serve(const ServeArgs& a) {
     o.cache_bytes = static_cast<std::size_t>(cache_bytes);
     QueryService service(o);
     QueryServer server(service, {a.bind, a.allow_remote, std::chrono::milliseconds(100)});
-    std::cerr << fmt::format("drumbeat-analyze serve: {} on {} (cache {} MiB{})\n",
+    std::cerr << fmt::format("drumbeat-analyze serve: {} on {} (cache {:.0f} MiB{})\n",
                              service.data_directory().root().string(), server.endpoint(),
                              cache_bytes / (1024.0 * 1024.0),
                              a.allow_shutdown ? ", shutdown allowed" : "");
