@@ -100,36 +100,40 @@ void CachedRun::sort_blocks(std::size_t sort_rows) {
             blocks.push_back(b);
         }
     }
-    const auto sort_one = [&](std::size_t b) {
+    struct Buffers {
+        std::vector<std::uint32_t> order;
+        std::vector<std::uint32_t> row;
+        std::vector<float> energy;
+        PositionBuckets::Scratch scratch;
+    };
+    const auto sort_one = [&](std::size_t b, Buffers& buf) {
         const std::size_t lo = b * sort_rows;
+        const auto at = static_cast<std::ptrdiff_t>(lo);
+        const auto end = static_cast<std::ptrdiff_t>(lo + sort_rows);
         // Rows ascend in the block (grouped in file order) until it is reordered.
         m_block_rows[b] = {m_group_row[lo], m_group_row[lo + sort_rows - 1] + 1};
-        const std::vector<std::uint32_t> order = m_buckets.spatial_order(lo, sort_rows);
-        const std::vector<std::uint32_t> row(m_group_row.begin() + static_cast<std::ptrdiff_t>(lo),
-                                             m_group_row.begin() +
-                                                 static_cast<std::ptrdiff_t>(lo + sort_rows));
-        const std::vector<float> energy(m_group_energy.begin() + static_cast<std::ptrdiff_t>(lo),
-                                        m_group_energy.begin() +
-                                            static_cast<std::ptrdiff_t>(lo + sort_rows));
+        m_buckets.spatial_order(lo, sort_rows, buf.order, buf.scratch);
+        buf.row.assign(m_group_row.begin() + at, m_group_row.begin() + end);
+        buf.energy.assign(m_group_energy.begin() + at, m_group_energy.begin() + end);
         for (std::size_t k = 0; k < sort_rows; ++k) {
-            m_group_row[lo + k] = row[order[k]];
-            m_group_energy[lo + k] = energy[order[k]];
+            m_group_row[lo + k] = buf.row[buf.order[k]];
+            m_group_energy[lo + k] = buf.energy[buf.order[k]];
         }
-        m_buckets.permute(lo, order.data(), sort_rows);
+        m_buckets.permute(lo, buf.order.data(), sort_rows, buf.scratch);
     };
     const std::size_t workers =
         std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, blocks.size());
+    const auto work = [&](std::size_t t) {
+        Buffers buf;
+        for (std::size_t i = t; i < blocks.size(); i += workers) {
+            sort_one(blocks[i], buf);
+        }
+    };
     std::vector<std::thread> pool;
     for (std::size_t t = 1; t < workers; ++t) {
-        pool.emplace_back([&, t] {
-            for (std::size_t i = t; i < blocks.size(); i += workers) {
-                sort_one(blocks[i]);
-            }
-        });
+        pool.emplace_back(work, t);
     }
-    for (std::size_t i = 0; i < blocks.size(); i += workers) {
-        sort_one(blocks[i]);
-    }
+    work(0);
     for (auto& th : pool) {
         th.join();
     }

@@ -90,7 +90,8 @@ std::vector<std::uint32_t> PositionBuckets::lookup(const Grid& grid) const {
     return table;
 }
 
-std::vector<std::uint32_t> PositionBuckets::spatial_order(std::size_t lo, std::size_t n) const {
+void PositionBuckets::spatial_order(std::size_t lo, std::size_t n,
+                                    std::vector<std::uint32_t>& order, Scratch& scratch) const {
     static_assert(kBuckets >> (15 - kOrderBits) == 1u << kOrderBits);
     // The code's bits: bit b of axis a at 3b + a. Two passes of a stable counting sort (the low
     // and the high 12 bits of the 24-bit code).
@@ -106,7 +107,8 @@ std::vector<std::uint32_t> PositionBuckets::spatial_order(std::size_t lo, std::s
         spread_of[v] = spread(v);
     }
     const std::uint16_t* q = &m_bucket[3 * lo];
-    std::vector<std::uint32_t> code(n);
+    std::vector<std::uint32_t>& code = scratch.code;
+    code.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
         std::uint32_t c = 0;
         for (std::uint32_t a = 0; a < 3; ++a) {
@@ -117,8 +119,9 @@ std::vector<std::uint32_t> PositionBuckets::spatial_order(std::size_t lo, std::s
         code[k] = c;
     }
     constexpr std::uint32_t kDigit = 3 * kOrderBits / 2;
-    std::vector<std::uint32_t> order(n);
-    std::vector<std::uint32_t> next(n);
+    order.resize(n);
+    std::vector<std::uint32_t>& next = scratch.next;
+    next.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
         order[k] = static_cast<std::uint32_t>(k);
     }
@@ -137,13 +140,13 @@ std::vector<std::uint32_t> PositionBuckets::spatial_order(std::size_t lo, std::s
         }
         order.swap(next);
     }
-    return order;
 }
 
-void PositionBuckets::permute(std::size_t lo, const std::uint32_t* order, std::size_t n) {
-    const std::vector<std::uint16_t> old(m_bucket.begin() + static_cast<std::ptrdiff_t>(3 * lo),
-                                         m_bucket.begin() +
-                                             static_cast<std::ptrdiff_t>(3 * (lo + n)));
+void PositionBuckets::permute(std::size_t lo, const std::uint32_t* order, std::size_t n,
+                              Scratch& scratch) {
+    std::vector<std::uint16_t>& old = scratch.bucket;
+    old.assign(m_bucket.begin() + static_cast<std::ptrdiff_t>(3 * lo),
+               m_bucket.begin() + static_cast<std::ptrdiff_t>(3 * (lo + n)));
     for (std::size_t k = 0; k < n; ++k) {
         for (std::size_t a = 0; a < 3; ++a) {
             m_bucket[3 * (lo + k) + a] = old[3 * std::size_t{order[k]} + a];

@@ -40,13 +40,22 @@ public:
     /// 3 × kTable entries (axis a from a·kTable) for a Cartesian grid with fewer than
     /// kMaxCells cells, as described above.
     [[nodiscard]] std::vector<std::uint32_t> lookup(const Grid& grid) const;
+    /// Buffers of spatial_order and permute, kept between blocks (fresh pages cost a fault
+    /// each).
+    struct Scratch {
+        std::vector<std::uint32_t> code;
+        std::vector<std::uint32_t> next;
+        std::vector<std::uint16_t> bucket;
+    };
     /// Events lo … lo + n − 1 (n < 2^32) in spatial order: by the Morton (Z-order) code of the top
     /// kOrderBits bits of their three buckets (non-finite ones last on that axis), events with
-    /// the same code in their present order (a stable sort). Returned as offsets from lo.
-    [[nodiscard]] std::vector<std::uint32_t> spatial_order(std::size_t lo, std::size_t n) const;
+    /// the same code in their present order (a stable sort). Written to `order` as offsets from
+    /// lo.
+    void spatial_order(std::size_t lo, std::size_t n, std::vector<std::uint32_t>& order,
+                       Scratch& scratch) const;
     static constexpr std::uint32_t kOrderBits = 8; ///< 256 slabs per axis
     /// Reorders the buckets of events lo … lo + n − 1: event lo + k takes those of lo + order[k].
-    void permute(std::size_t lo, const std::uint32_t* order, std::size_t n);
+    void permute(std::size_t lo, const std::uint32_t* order, std::size_t n, Scratch& scratch);
 
     [[nodiscard]] std::size_t bytes() const noexcept;
     /// bytes() of n events.
