@@ -92,10 +92,44 @@ void bin_interleaved(const Grid& grid, const std::uint32_t* lookup, const Cached
         add_row(k3, s3, u3, ranges[3]);
     }
     runs = {u0, u1, u2, u3};
-    for (std::size_t s = 0; s < S; ++s) {
-        for (std::size_t k = ranges[s].lo + common; k < ranges[s].hi; ++k) {
-            add_row(k, sums[s], runs[s], ranges[s]);
+    // The rest of the longer streams, two at a time while two have rows left (a lone chain of
+    // additions waits on each), each stream's state in locals.
+    std::array<std::size_t, S> next{k0, k1, k2, k3};
+    for (;;) {
+        std::size_t a = S;
+        std::size_t b = S;
+        for (std::size_t s = 0; s < S; ++s) {
+            if (next[s] < ranges[s].hi) {
+                (a == S ? a : b) = s;
+                if (b != S) {
+                    break;
+                }
+            }
         }
+        if (a == S) {
+            break;
+        }
+        Run ua = runs[a];
+        std::size_t ka = next[a];
+        if (b == S) {
+            for (; ka < ranges[a].hi; ++ka) {
+                add_row(ka, sums[a], ua, ranges[a]);
+            }
+        } else {
+            Run ub = runs[b];
+            std::size_t kb = next[b];
+            const std::size_t m = std::min(ranges[a].hi - ka, ranges[b].hi - kb);
+            for (const std::size_t end = ka + m; ka < end; ++ka, ++kb) {
+                add_row(ka, sums[a], ua, ranges[a]);
+                add_row(kb, sums[b], ub, ranges[b]);
+            }
+            runs[b] = ub;
+            next[b] = kb;
+        }
+        runs[a] = ua;
+        next[a] = ka;
+    }
+    for (std::size_t s = 0; s < S; ++s) {
         if constexpr (Runs) {
             sums[s][runs[s].cell].energy = runs[s].energy;
             sums[s][runs[s].cell].events = runs[s].events;

@@ -190,7 +190,8 @@ std::vector<CachedBinner::Range> CachedRun::pieces(const TimeWindow& w,
         static_cast<std::uint32_t>(std::lower_bound(t_lo, m_time.end(), w.t1) - m_time.begin());
     const auto add = [&](CachedBinner::Range r) {
         // Without the cuts, consecutive whole ranges are one piece, as one group was.
-        if (!cut && !r.filtered && !out.empty() && !out.back().filtered && out.back().hi == r.lo) {
+        if (!cut && !r.filtered && !out.empty() && !out.back().filtered &&
+            out.back().spatial == r.spatial && out.back().hi == r.lo) {
             out.back().hi = r.hi;
         } else {
             out.push_back(r);

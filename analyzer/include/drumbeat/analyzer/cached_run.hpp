@@ -18,13 +18,13 @@
 /// binary search on time in the columns) cover, the block; of one they cut, the block with the
 /// row filter [first window row, last + 1); of the rows in file order, those in the window
 /// (binary search on the row). Each is cut at the multiples of block_rows of the grouped rows
-/// (CachedBinner::cut_blocks; without the cuts consecutive unfiltered pieces are one). Each piece
-/// is summed from zero in its stored order and the piece sums added in order, on up to `threads`
-/// threads: the same bit for bit for any thread count. Without blocks in spatial order, for one
-/// selected pair type and a window whose rows lie inside one block of block_rows, it equals the
-/// file replay bit for bit; otherwise each cell's energy is a sum of piece sums in another order,
-/// which differs from the file replay's serial sum by round-off only: both lie within
-/// (m − 1)·2⁻⁵³·Σ e of the exact sum of the cell's m energies (e >= 0), and a double sum of float
+/// (CachedBinner::cut_blocks; without the cuts consecutive unfiltered pieces of one order are one).
+/// Each piece is summed from zero in its stored order and the piece sums added in order, on up to
+/// `threads` threads: the same bit for bit for any thread count. Without blocks in spatial order,
+/// for one selected pair type and a window whose rows lie inside one block of block_rows, it equals
+/// the file replay bit for bit; otherwise each cell's energy is a sum of piece sums in another
+/// order, which differs from the file replay's serial sum by round-off only: both lie within (m −
+/// 1)·2⁻⁵³·Σ e of the exact sum of the cell's m energies (e >= 0), and a double sum of float
 /// energies is exact while they span fewer than about 2²⁹ (53 − 24 bits, less the bits of m).
 /// Counts are exact. Otherwise (a cylindrical grid) it feeds the RegionAccumulator exactly what
 /// FileSource::replay would: the events of the disjoint union of its windows in file order, in
