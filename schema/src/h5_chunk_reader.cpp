@@ -115,6 +115,13 @@ void ChunkReader::read(hsize_t row0, hsize_t count, void* out, ChunkBuffers& buf
         c.read_shared(row0, count, m_mem_type, out);
         return;
     }
+    if (const hsize_t stored_rows = c.stored_rows(); row0 + count > stored_rows) {
+        // Rows of the event tail (an incomplete compressed file): read through the column.
+        const hsize_t head = row0 < stored_rows ? stored_rows - row0 : 0;
+        read(row0, head, out, buffers);
+        c.read_shared(row0 + head, count - head, m_mem_type, dst + head * m_row_bytes);
+        return;
+    }
     const hsize_t chunk_rows = c.chunk_rows();
     for (hsize_t first = row0 / chunk_rows * chunk_rows; first < row0 + count;
          first += chunk_rows) {

@@ -56,6 +56,30 @@ H5Column H5Column::create(hid_t parent, const std::string& parent_path, const st
     return column;
 }
 
+H5Column H5Column::create_fixed(hid_t parent, const std::string& parent_path,
+                                const std::string& name, hid_t type, std::vector<hsize_t> shape,
+                                hsize_t rows, const std::string& file) {
+    H5Column column;
+    column.m_where = where_of(file, parent_path, name);
+    column.m_shape = std::move(shape);
+    std::vector<hsize_t> dims{rows < 1 ? 1 : rows};
+    dims.insert(dims.end(), column.m_shape.begin(), column.m_shape.end());
+    const auto rank = static_cast<int>(dims.size());
+    const H5Handle space =
+        H5Handle::space(H5Screate_simple(rank, dims.data(), nullptr), column.m_where);
+    const H5Handle dcpl = H5Handle::plist(H5Pcreate(H5P_DATASET_CREATE), column.m_where);
+    h5_check(H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS), "H5Pset_layout", column.m_where);
+    h5_check(H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY), "H5Pset_alloc_time",
+             column.m_where);
+    h5_check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time", column.m_where);
+    column.m_chunk_rows = dims[0];
+    column.m_rows = dims[0];
+    column.m_dataset = H5Handle::dataset(
+        H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+        column.m_where);
+    return column;
+}
+
 H5Column H5Column::open(hid_t parent, const std::string& parent_path, const std::string& name,
                         std::vector<hsize_t> shape, const std::string& file, bool for_reading) {
     H5Column column;
@@ -155,6 +179,29 @@ void H5Column::write(hsize_t row0, hsize_t count, hid_t mem_type, const void* da
              m_where);
 }
 
+std::size_t H5Column::row_bytes(hid_t mem_type) const {
+    return H5Tget_size(mem_type) * static_cast<std::size_t>(row_values());
+}
+
+void H5Column::attach_tail(H5Column tail, hsize_t base, hsize_t tail_rows) {
+    if (base > m_rows || tail_rows > tail.rows()) {
+        throw SchemaMismatch(fmt::format("{}: tail of {} rows after row {} where the dataset "
+                                         "holds {} rows and the tail {}",
+                                         m_where, tail_rows, base, m_rows, tail.rows()));
+    }
+    m_extent = m_rows;
+    m_base = base;
+    m_rows = base + tail_rows;
+    m_tail = std::make_unique<H5Column>(std::move(tail));
+}
+
+void H5Column::detach_tail() {
+    if (m_tail) {
+        m_rows = m_extent;
+        m_tail.reset();
+    }
+}
+
 void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const {
     if (count == 0) {
         return;
@@ -162,6 +209,15 @@ void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) con
     if (row0 + count > m_rows) {
         throw IoError(fmt::format("{}: rows [{}, {}) requested but the dataset holds {} rows",
                                   m_where, row0, row0 + count, m_rows));
+    }
+    if (m_tail && row0 + count > m_base) {
+        const hsize_t head = row0 < m_base ? m_base - row0 : 0;
+        if (head > 0) {
+            read(row0, head, mem_type, data);
+        }
+        m_tail->read(row0 + head - m_base, count - head, mem_type,
+                     static_cast<char*>(data) + head * row_bytes(mem_type));
+        return;
     }
     const H5Handle mem_space = select_rows(row0, count);
     h5_check(H5Dread(id(), mem_type, mem_space.get(), file_space(), H5P_DEFAULT, data), "H5Dread",
@@ -186,6 +242,15 @@ void H5Column::read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* da
     if (row0 + count > m_rows) {
         throw IoError(fmt::format("{}: rows [{}, {}) requested but the dataset holds {} rows",
                                   m_where, row0, row0 + count, m_rows));
+    }
+    if (m_tail && row0 + count > m_base) {
+        const hsize_t head = row0 < m_base ? m_base - row0 : 0;
+        if (head > 0) {
+            read_shared(row0, head, mem_type, data);
+        }
+        m_tail->read_shared(row0 + head - m_base, count - head, mem_type,
+                            static_cast<char*>(data) + head * row_bytes(mem_type));
+        return;
     }
     const H5Handle space = H5Handle::space(H5Dget_space(id()), m_where);
     std::vector<hsize_t> start(m_shape.size() + 1, 0);

@@ -12,6 +12,7 @@
 #include "h5_handle.hpp"
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,12 @@ public:
     static H5Column create(hid_t parent, const std::string& parent_path, const std::string& name,
                            hid_t type, std::vector<hsize_t> shape, hsize_t chunk_rows,
                            const std::string& file, Compression compression = Compression::none);
+    /// Creates a column of exactly `rows` rows, uncompressed and contiguous, its storage
+    /// allocated at once (H5D_ALLOC_TIME_EARLY): every later write lands in place, at an address
+    /// fixed when it was created. For the event tail (docs/HDF5_LAYOUT.md).
+    static H5Column create_fixed(hid_t parent, const std::string& parent_path,
+                                 const std::string& name, hid_t type, std::vector<hsize_t> shape,
+                                 hsize_t rows, const std::string& file);
     /// Opens an existing column; throws SchemaMismatch unless its rank and row shape are `shape`
     /// (an entry 0 in `shape` accepts any extent in that dimension). `for_reading`: a compressed
     /// column gets a chunk cache of two chunks (the writer keeps the zero-byte cache).
@@ -57,6 +64,16 @@ public:
     /// The same, safe to call from several threads at once (a dataspace of its own per call).
     void read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
 
+    /// Reads only: the column's rows become its first `base` rows (at most its extent) followed
+    /// by the first `tail_rows` rows of `tail` (the event tail of a compressed file written live:
+    /// docs/HDF5_LAYOUT.md "Compressed files written live"); read() and read_shared() take rows
+    /// at or after `base` from `tail`. Not for a column that is written.
+    void attach_tail(H5Column tail, hsize_t base, hsize_t tail_rows);
+    /// Rows taken from the column's own dataset: rows() without a tail.
+    [[nodiscard]] hsize_t stored_rows() const noexcept { return m_tail ? m_base : m_rows; }
+    /// Forgets the tail: rows() is the dataset's extent again.
+    void detach_tail();
+
 private:
     /// The file dataspace of the current extent, reused by every read and write (its selection
     /// is reset by each call): saves an H5Dget_space per call on small batches.
@@ -64,7 +81,13 @@ private:
     /// Selects rows [row0, row0 + count) in the file space; returns the matching memory space.
     [[nodiscard]] H5Handle select_rows(hsize_t row0, hsize_t count) const;
 
+    /// Bytes of one row in memory type `mem_type`.
+    [[nodiscard]] std::size_t row_bytes(hid_t mem_type) const;
+
     H5Handle m_dataset;
+    std::unique_ptr<H5Column> m_tail; // attach_tail
+    hsize_t m_base = 0;               // rows of m_dataset read before the tail
+    hsize_t m_extent = 0;             // the dataset's own extent while a tail is attached
     mutable H5Handle m_space;
     std::vector<hsize_t> m_shape;
     hsize_t m_rows = 0;

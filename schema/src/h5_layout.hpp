@@ -55,6 +55,9 @@ inline constexpr const char* kIndexTime = "index_time";     ///< f8: time of row
 inline constexpr const char* kIndexRow = "index_row";       ///< u8: j·K
 inline constexpr const char* kIndexStride = "index_stride"; ///< u8 attribute of /events: K
 inline constexpr const char* kChunkRows = "chunk_rows";     ///< u8 attribute of /events
+/// Only in a compressed file that is being written (or was cut by a kill): the rows after the
+/// last whole chunk, one uncompressed dataset per event column (docs/HDF5_LAYOUT.md).
+inline constexpr const char* kEventsTail = "/events_tail";
 
 // /frames
 inline constexpr const char* kFrames = "/frames";

@@ -5,6 +5,7 @@
 #include "event_row_checks.hpp"
 #include "h5_chunk_reader.hpp"
 #include "h5_column.hpp"
+#include "h5_event_tail.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
 #include "h5_meta.hpp"
@@ -99,6 +100,7 @@ struct RunFileReader::Impl {
              {&impact_speed, L::kImpactSpeed},
              {&kind, L::kKind},
              {&ids, L::kIds}}};
+        attach_tail(columns);
         count = committed_events;
         for (const auto& [column, name] : columns) {
             if (!column->valid()) {
@@ -143,6 +145,40 @@ struct RunFileReader::Impl {
         }
         index_time.resize(good);
         index_row.resize(good);
+    }
+
+    /// A compressed file cut by a kill holds the rows after its last whole chunk in the event
+    /// tail (h5_event_tail.hpp): rows [E, event_count) of every column, E = the shortest event
+    /// column, are rows [0, event_count − E) of the tail's.
+    template <class Columns>
+    void attach_tail(const Columns& columns) {
+        if (complete || committed_events == kUnknownCount ||
+            !H5EventTail::exists(file.get(), path)) {
+            return;
+        }
+        std::uint64_t stored = kUnknownCount;
+        for (const auto& entry : columns) {
+            if (entry.first->valid()) {
+                stored = std::min<std::uint64_t>(stored, entry.first->rows());
+            }
+        }
+        if (committed_events <= stored) {
+            return;
+        }
+        H5EventTail tail = H5EventTail::open(file.get(), path);
+        for (std::size_t k = 0; k < columns.size(); ++k) {
+            auto* column = const_cast<H5Column*>(columns[k].first);
+            if (!column->valid()) {
+                continue;
+            }
+            H5Column t = std::move(tail.column(k));
+            if (!t.valid()) {
+                throw SchemaMismatch(fmt::format("{}/{}: missing beside {}/{}", L::kEventsTail,
+                                                 columns[k].second, L::kEvents, columns[k].second));
+            }
+            const hsize_t rows = std::min<hsize_t>(committed_events - stored, t.rows());
+            column->attach_tail(std::move(t), stored, rows);
+        }
     }
 
     /// In a complete file a column has exactly the rows of /meta `count_attribute`, or, when

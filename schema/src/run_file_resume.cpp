@@ -4,6 +4,21 @@
 
 namespace drumbeat::schema {
 
+namespace {
+
+/// Rows of the shortest of the event columns that exist.
+std::uint64_t shortest_stored(const std::vector<H5Column*>& columns) {
+    std::uint64_t n = std::numeric_limits<std::uint64_t>::max();
+    for (const H5Column* c : columns) {
+        if (c->valid()) {
+            n = std::min<std::uint64_t>(n, c->rows());
+        }
+    }
+    return n;
+}
+
+} // namespace
+
 RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Checkpoint& cp,
                                     const RunFileWriterOptions& options) {
     h5_quiet_errors();
@@ -51,6 +66,22 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
                                                &s.energy_rolling, &s.impact_speed,
                                                &s.kind,           &s.ids};
     const std::vector<H5Column*> frame_columns{&s.frame_time, &s.frame_position, &s.frame_velocity};
+    // A compressed file cut by a kill holds rows [E, event_count) in its event tail: read
+    // through it (E = the shortest event column, as the reader does).
+    const std::uint64_t stored = s.tailed() ? shortest_stored(event_columns) : 0;
+    if (s.tailed()) {
+        const std::uint64_t committed = h5_read_attribute<std::uint64_t>(
+            s.meta.get(), L::kEventCount, s.where() + ", group /meta");
+        if (committed > stored && s.tail.valid()) {
+            for (std::size_t k = 0; k < event_columns.size(); ++k) {
+                if (event_columns[k]->valid()) {
+                    H5Column t = std::move(s.tail.column(k));
+                    const hsize_t rows = std::min<hsize_t>(committed - stored, t.rows());
+                    event_columns[k]->attach_tail(std::move(t), stored, rows);
+                }
+            }
+        }
+    }
     // Every check before the first change: a refused resume leaves the file as it was.
     for (H5Column* c : event_columns) {
         if (c->valid()) {
@@ -63,21 +94,8 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
     for (H5Column& c : s.ledger_columns) {
         short_of(c, cp.ledger_count);
     }
-    for (H5Column* c : event_columns) {
-        if (c->valid()) {
-            c->truncate(e);
-        }
-    }
-    const std::uint64_t stride = s.options.index_stride;
-    s.index_time.truncate((e + stride - 1) / stride);
-    s.index_row.truncate((e + stride - 1) / stride);
-    for (H5Column* c : frame_columns) {
-        c->truncate(cp.frame_count);
-    }
-    for (H5Column& c : s.ledger_columns) {
-        c.truncate(cp.ledger_count);
-    }
-    // The partial chunk back into the buffers: the next write rewrites it whole.
+    // The partial chunk back into the buffers: the next write rewrites it whole (a compressed
+    // file: the next flush writes it into the event tail).
     s.allocate_buffers();
     if (s.ids.valid()) {
         s.b_ids.resize(2 * s.options.chunk_rows);
@@ -103,6 +121,39 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
     if (e > 0) {
         s.time.read(e - 1, 1, H5T_NATIVE_DOUBLE, &s.last_event_time);
         s.last_time = s.last_event_time;
+    }
+    if (s.tailed()) {
+        // Back to the writer's columns (the tail's own datasets reopened), whole chunks only.
+        for (H5Column* c : event_columns) {
+            c->detach_tail();
+        }
+        if (s.tail.valid()) {
+            s.tail.close();
+            s.tail = H5EventTail::open(s.file.get(), s.path);
+        }
+        if (s.chunk_start < stored) {
+            // The tail is to hold rows the file's counts do not place there: first make the
+            // counts name only rows of whole chunks that stay (docs/HDF5_LAYOUT.md).
+            h5_write_attribute<std::uint64_t>(s.meta.get(), L::kEventCount, s.chunk_start,
+                                              s.where() + ", group /meta");
+            s.h5_flush();
+        }
+        s.chunks_since_flush = true;
+    }
+    const std::uint64_t keep = s.tailed() ? s.chunk_start : e;
+    for (H5Column* c : event_columns) {
+        if (c->valid()) {
+            c->truncate(keep);
+        }
+    }
+    const std::uint64_t stride = s.options.index_stride;
+    s.index_time.truncate((e + stride - 1) / stride);
+    s.index_row.truncate((e + stride - 1) / stride);
+    for (H5Column* c : frame_columns) {
+        c->truncate(cp.frame_count);
+    }
+    for (H5Column& c : s.ledger_columns) {
+        c.truncate(cp.ledger_count);
     }
     s.frame_rows = cp.frame_count;
     if (s.frame_rows > 0) {

@@ -102,6 +102,9 @@ void RunFileWriter::append_events(const EventBatch& batch) {
                 s.ids = H5Column::create(s.events.get(), L::kEvents, L::kIds, H5T_STD_U32LE, {2},
                                          s.options.chunk_rows, s.path, s.compression);
                 s.b_ids.resize(2 * s.options.chunk_rows);
+                if (s.tail.valid()) { // a first batch after a flush
+                    s.tail.add_ids(s.path);
+                }
             }
         } else if (*s.has_ids != batch.has_ids()) {
             throw SchemaMismatch(fmt::format("run file {}: a batch {} particle ids after {} events "
@@ -151,6 +154,7 @@ void RunFileWriter::append_events(const EventBatch& batch) {
                 s.write_buffer();
                 s.chunk_start += chunk;
                 s.buffered = 0;
+                s.chunks_since_flush = true;
             }
         }
         s.last_event_time = batch.events.back().time;
@@ -196,6 +200,10 @@ void RunFileWriter::flush() {
     m_impl->guarded([&] { m_impl->flush(); });
 }
 
+void RunFileWriter::observe_flush_steps(std::function<void(const char* step)> observer) {
+    m_impl->flush_observer = std::move(observer);
+}
+
 void RunFileWriter::close() {
     m_impl->require_open("close");
     close(m_impl->last_time);
@@ -204,13 +212,7 @@ void RunFileWriter::close() {
 void RunFileWriter::close(double end_time) {
     Impl& s = *m_impl;
     s.require_open("close");
-    s.guarded([&] {
-        s.write_buffer();
-        s.h5_flush();
-        s.write_counts(end_time, true);
-        s.h5_flush();
-        s.close_all();
-    });
+    s.guarded([&] { s.close_run(end_time); });
 }
 
 void RunFileWriter::set_stop_reason(const std::string& reason) {

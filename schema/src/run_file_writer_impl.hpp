@@ -7,6 +7,7 @@
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "h5_column.hpp"
 #include "h5_crash_safety.hpp"
+#include "h5_event_tail.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
 #include "h5_meta.hpp"
@@ -52,6 +53,11 @@ struct RunFileWriter::Impl {
         impact_speed, kind, ids, index_time, index_row;
     H5Column frame_time, frame_position, frame_velocity;
     std::array<H5Column, kLedgerColumns.size()> ledger_columns;
+    // Compressed files: the rows after the last whole chunk, rewritten in place by each flush
+    // (h5_event_tail.hpp); whether whole chunks were written since the last flush.
+    H5EventTail tail;
+    bool chunks_since_flush = false;
+    std::function<void(const char*)> flush_observer; // observe_flush_steps
 
     // Buffered rows [chunk_start, chunk_start + buffered), one vector per column.
     std::uint64_t chunk_start = 0;
@@ -74,6 +80,8 @@ struct RunFileWriter::Impl {
     std::string seal_reason; // why the file was sealed after a failed write; empty if it was not
 
     [[nodiscard]] std::uint64_t events_total() const { return chunk_start + buffered; }
+    /// Whether the event columns only ever receive whole chunks (a compressed file).
+    [[nodiscard]] bool tailed() const { return compression != Compression::none; }
     [[nodiscard]] std::string where() const { return fmt::format("file {}", path); }
 
     void create_columns() {
@@ -151,6 +159,12 @@ struct RunFileWriter::Impl {
         if (has_ids && *has_ids) {
             ids = H5Column::open(e, L::kEvents, L::kIds, {2}, path);
         }
+        if (tailed() && H5EventTail::exists(file.get(), path)) {
+            tail = H5EventTail::open(file.get(), path);
+            if (ids.valid() && !tail.column(H5EventTail::kIdsColumn).valid()) {
+                tail.add_ids(path);
+            }
+        }
         const hid_t f = frames.get();
         const hsize_t n = particles;
         frame_time = H5Column::open(f, L::kFrames, L::kTime, {}, path);
@@ -177,22 +191,46 @@ struct RunFileWriter::Impl {
 
     /// Writes the buffered rows from chunk_start (a chunk boundary) and the pending index.
     void write_buffer() {
-        const hsize_t r = chunk_start;
+        write_rows(time, position, pair, energy, energy_normal, energy_tangential, energy_rolling,
+                   impact_speed, kind, ids, chunk_start);
+        write_index();
+    }
+
+    /// Writes the buffered rows into the event tail, from its row 0, and the pending index;
+    /// creates the tail at the first flush (a file closed without one, e.g. by repack, never
+    /// has it).
+    void write_tail() {
+        if (!tail.valid()) {
+            tail = H5EventTail::create(file.get(), options.chunk_rows, ids.valid(), path);
+        }
+        const auto t = [&](std::size_t k) -> H5Column& { return tail.column(k); };
+        write_rows(t(0), t(1), t(2), t(3), t(4), t(5), t(6), t(7), t(8), t(9), 0);
+        write_index();
+    }
+
+    /// Writes the buffered rows into the given columns (in H5EventTail::specs() order) at `r`.
+    void write_rows(H5Column& c_time, H5Column& c_position, H5Column& c_pair, H5Column& c_energy,
+                    H5Column& c_normal, H5Column& c_tangential, H5Column& c_rolling,
+                    H5Column& c_speed, H5Column& c_kind, H5Column& c_ids, hsize_t r) {
         const hsize_t n = buffered;
         if (n > 0) {
-            time.write(r, n, H5T_NATIVE_DOUBLE, b_time.data());
-            position.write(r, n, H5T_NATIVE_FLOAT, b_position.data());
-            pair.write(r, n, H5T_NATIVE_UINT8, b_pair.data());
-            energy.write(r, n, H5T_NATIVE_FLOAT, b_energy.data());
-            energy_normal.write(r, n, H5T_NATIVE_FLOAT, b_normal.data());
-            energy_tangential.write(r, n, H5T_NATIVE_FLOAT, b_tangential.data());
-            energy_rolling.write(r, n, H5T_NATIVE_FLOAT, b_rolling.data());
-            impact_speed.write(r, n, H5T_NATIVE_FLOAT, b_speed.data());
-            kind.write(r, n, H5T_NATIVE_UINT8, b_kind.data());
-            if (ids.valid()) {
-                ids.write(r, n, H5T_NATIVE_UINT32, b_ids.data());
+            c_time.write(r, n, H5T_NATIVE_DOUBLE, b_time.data());
+            c_position.write(r, n, H5T_NATIVE_FLOAT, b_position.data());
+            c_pair.write(r, n, H5T_NATIVE_UINT8, b_pair.data());
+            c_energy.write(r, n, H5T_NATIVE_FLOAT, b_energy.data());
+            c_normal.write(r, n, H5T_NATIVE_FLOAT, b_normal.data());
+            c_tangential.write(r, n, H5T_NATIVE_FLOAT, b_tangential.data());
+            c_rolling.write(r, n, H5T_NATIVE_FLOAT, b_rolling.data());
+            c_speed.write(r, n, H5T_NATIVE_FLOAT, b_speed.data());
+            c_kind.write(r, n, H5T_NATIVE_UINT8, b_kind.data());
+            if (c_ids.valid()) {
+                c_ids.write(r, n, H5T_NATIVE_UINT32, b_ids.data());
             }
         }
+    }
+
+    /// Writes the pending time-index entries.
+    void write_index() {
         if (!pending_index_time.empty()) {
             const hsize_t at = index_time.rows();
             index_time.write(at, pending_index_time.size(), H5T_NATIVE_DOUBLE,
@@ -216,13 +254,37 @@ struct RunFileWriter::Impl {
 
     void h5_flush() { h5_check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", where()); }
 
+    /// RunFileWriter::observe_flush_steps.
+    void observe(const char* step) const {
+        if (flush_observer) {
+            flush_observer(step);
+        }
+    }
+
     /// Two phases: the rows and the structure that reaches them (extents, chunk index) first,
     /// then the counts of /meta that make them readable. A kill during the first H5Fflush leaves
     /// the previous counts, which point only at rows already on disk.
+    /// A compressed file writes the rows after the last whole chunk into the event tail instead,
+    /// and first flushes the whole chunks written since the last flush: once their extent is on
+    /// disk, rows of the previous counts that the tail held are in the columns (a chunk was
+    /// completed), so the tail may be overwritten; when no chunk was completed the tail's
+    /// flushed rows are rewritten with the same bytes.
     void flush() {
-        write_buffer();
+        if (tailed()) {
+            if (chunks_since_flush) {
+                h5_flush();
+                chunks_since_flush = false;
+                observe("chunks flushed");
+            }
+            write_tail();
+            observe("tail written");
+        } else {
+            write_buffer();
+        }
         h5_flush();
+        observe("rows flushed");
         write_counts(last_time, false);
+        observe("counts written");
         h5_flush();
         bound_cache();
     }
@@ -240,9 +302,28 @@ struct RunFileWriter::Impl {
         }
     }
 
+    /// A clean close: the buffered rows into the columns (a compressed file's last chunk, written
+    /// once) and flushed, so the columns alone hold every row the counts of the last flush name;
+    /// then the event tail removed, the counts and `complete` written and flushed.
+    void close_run(double end_time) {
+        write_buffer();
+        h5_flush();
+        observe("last chunk flushed");
+        if (tail.valid()) {
+            tail.close();
+            H5EventTail::remove(file.get(), path);
+            observe("tail removed");
+        }
+        write_counts(end_time, true);
+        observe("counts written");
+        h5_flush();
+        close_all();
+    }
+
     /// Closes every object, the file last, reporting failures.
     void close_all() {
         open = false;
+        tail.close();
         for (H5Column* c : {&time, &position, &pair, &energy, &energy_normal, &energy_tangential,
                             &energy_rolling, &impact_speed, &kind, &ids, &index_time, &index_row,
                             &frame_time, &frame_position, &frame_velocity}) {

@@ -160,17 +160,30 @@ TEST_CASE("Checkpoints: those marked keep stay after the slots moved on", "[unit
 }
 
 TEST_CASE("Checkpoints: resume cuts the file back and appends as if never stopped", "[unit]") {
-    const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-resume");
+    // Compressed too: the killed file holds rows 80-90 in its event tail (whole chunks to 80),
+    // and the checkpoint counts 41, so the resume reads rows 32-40 back from a whole chunk and
+    // cuts the columns to 32 (docs/HDF5_LAYOUT.md "Compressed files written live").
+    const std::string name = GENERATE(as<std::string>(), "none", "lz4");
+    const Compression z = *parse_compression(name);
+    if (!compression_unavailable(z).empty()) {
+        return;
+    }
+    INFO("compression " << name);
+    RunFileWriterOptions options = small_chunks();
+    options.compression = z;
+    RunMeta m = meta();
+    m.scene_json = R"({"output": {"compression": ")" + name + R"("}})";
+    const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-resume-" + name);
     const auto straight = dir / "straight.h5";
     const auto resumed = dir / "resumed.h5";
     {
-        auto w = RunFileWriter::create(straight, meta(), small_chunks());
+        auto w = RunFileWriter::create(straight, m, options);
         first_half(w);
         second_half(w);
         w.close();
     }
     {
-        auto w = RunFileWriter::create(resumed, meta(), small_chunks());
+        auto w = RunFileWriter::create(resumed, m, options);
         first_half(w);
         Checkpoint cp = state(0.04);
         w.write_checkpoint(cp);
@@ -187,7 +200,8 @@ TEST_CASE("Checkpoints: resume cuts the file back and appends as if never stoppe
     CHECK(cps[0].frame_count == 3);
     CHECK(cps[0].ledger_count == 3);
     {
-        auto w = RunFileWriter::resume(resumed, cps[0], small_chunks());
+        CHECK(RunFileReader::open(resumed).event_count() == 91); // the "killed" file
+        auto w = RunFileWriter::resume(resumed, cps[0], options);
         CHECK(w.event_count() == 41);
         CHECK(w.frame_count() == 3);
         CHECK(w.ledger_count() == 3);

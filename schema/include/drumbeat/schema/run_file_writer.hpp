@@ -32,6 +32,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -49,7 +50,8 @@ struct RunFileWriterOptions {
     /// time index, /frames/time and the ledger are never compressed (small, and read first).
     /// A compressed file keeps one frame per chunk (each frame chunk written once) and uses
     /// HDF5's file-space strategy NONE, so that space freed by a rewritten chunk is never reused
-    /// before the next flush (docs/HDF5_LAYOUT.md "Crash safety").
+    /// before the next flush (docs/HDF5_LAYOUT.md "Crash safety"). Its event columns only ever
+    /// receive whole chunks: a flush writes the rows after the last one into /events_tail.
     std::optional<Compression> compression;
 };
 
@@ -88,8 +90,14 @@ public:
     void append_frame(const Frame& frame);
     void append_ledger(const LedgerRecord& record);
     /// Writes all buffered rows and the time index, H5Fflush, then the counts, H5Fflush again
-    /// (so that the counts on disk never point past rows on disk).
+    /// (so that the counts on disk never point past rows on disk). A compressed file writes the
+    /// rows after the last whole chunk into /events_tail (docs/HDF5_LAYOUT.md).
     void flush();
+    /// For tests of what a kill leaves: `observer` is called inside flush() and close() at each
+    /// step between two writes to the file, with the step's name ("chunks flushed", "tail
+    /// written", "rows flushed", "counts written", "last chunk flushed", "tail removed"); the
+    /// file on disk is then what a kill at that moment leaves.
+    void observe_flush_steps(std::function<void(const char* step)> observer);
     /// flush(), marks /meta complete = 1 with end_time and the counts, closes the file. end_time
     /// defaults to the latest time seen in events, frames and ledger.
     void close();
