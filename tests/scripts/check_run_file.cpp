@@ -55,7 +55,11 @@ long long rows_of(hid_t file, const std::string& name) {
 
 // Every column holds at least the rows the reader reports (the counts /meta committed at the
 // last flush): a kill may leave a column extended past them (unwritten space, 2026-12-17), which
-// the reader does not read; it must never leave one shorter.
+// the reader does not read; it must never leave one shorter. A compressed file cut by a kill
+// holds its event columns' last rows in /events_tail (docs/HDF5_LAYOUT.md): the column's rows
+// plus the tail's. g_tail_rows: the tail's rows (0 when the file has none), for the summary.
+long long g_tail_rows = 0;
+
 void check_lengths(const std::string& path, bool ids, std::uint64_t events, std::uint64_t frames,
                    std::uint64_t ledger_rows) {
     const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -69,8 +73,14 @@ void check_lengths(const std::string& path, bool ids, std::uint64_t events, std:
     if (ids) {
         columns.emplace_back("ids");
     }
+    const bool tailed = H5Lexists(file, "/events_tail", H5P_DEFAULT) > 0;
     const auto at_least = [&](const std::string& name, std::uint64_t rows) {
-        const long long r = rows_of(file, name);
+        long long r = rows_of(file, name);
+        if (tailed && r >= 0 && name.rfind("/events/", 0) == 0) {
+            const long long t = rows_of(file, "/events_tail/" + name.substr(8));
+            g_tail_rows = t;
+            r += t < 0 ? 0 : t;
+        }
         if (r < 0 && rows == 0) {
             return; // /events/ids is created with the first batch: absent before a flush of one
         }
@@ -238,9 +248,10 @@ int main(int argc, char** argv) {
         }
         if (g_failures == 0) {
             std::printf("check_run_file: OK: %llu events, %llu frames, %zu ledger rows, "
-                        "complete = %d\n",
+                        "complete = %d%s\n",
                         static_cast<unsigned long long>(n), static_cast<unsigned long long>(frames),
-                        ledger.size(), reader.complete() ? 1 : 0);
+                        ledger.size(), reader.complete() ? 1 : 0,
+                        g_tail_rows > 0 ? ", with an event tail" : "");
         }
     } catch (const Error& e) {
         if (may_not_open) {

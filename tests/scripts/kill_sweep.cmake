@@ -25,5 +25,34 @@ foreach(_mode sim record)
     math(EXPR _k "${_k} + 1")
   endforeach()
 endforeach()
+# The same kills with an LZ4 run file (its last rows in /events_tail, docs/HDF5_LAYOUT.md
+# "Compressed files written live"): two entries of each mode, 18 kills each.
+foreach(_mode sim record)
+  foreach(_k 0 1)
+    list(GET _sweep_times ${_k} _times)
+    separate_arguments(_times UNIX_COMMAND "${_times}")
+    set(_name scripts:integration:kill_sweep_lz4_${_mode}_${_k})
+    add_test(NAME ${_name}
+             COMMAND ${CMAKE_COMMAND} -E env KILL_SWEEP_COMPRESSION=lz4
+                     sh ${CMAKE_CURRENT_LIST_DIR}/kill_sweep.sh ${_mode}
+                     $<TARGET_FILE:drumbeat-sim> $<TARGET_FILE:drumbeat-record>
+                     $<TARGET_FILE:drumbeat-analyze> $<TARGET_FILE:drumbeat_check_run_file>
+                     ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
+                     ${CMAKE_CURRENT_BINARY_DIR}/kill_sweep/lz4_${_mode}_${_k} ${_times})
+    list(APPEND _sweep_tests ${_name})
+  endforeach()
+endforeach()
 set_tests_properties(${_sweep_tests} PROPERTIES LABELS "integration;recorder" TIMEOUT 120
                      PASS_REGULAR_EXPRESSION "kill_sweep [a-z]+: [0-9]+ kills, 0 bad")
+
+# A killed LZ4 run file read with h5py alone (docs/HDF5_LAYOUT.md "Compressed files written
+# live") agrees with RunFileReader on every event.
+add_test(NAME scripts:integration:event_tail_h5py
+         COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/event_tail_h5py.sh $<TARGET_FILE:drumbeat-sim>
+                 $<TARGET_FILE:drumbeat-analyze> ${DRUMBEAT_PYTHON}
+                 ${CMAKE_CURRENT_LIST_DIR}/check_event_tail.py
+                 ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
+                 ${CMAKE_CURRENT_BINARY_DIR}/event_tail_h5py 4)
+set_tests_properties(scripts:integration:event_tail_h5py PROPERTIES
+                     LABELS "integration;schema" TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "check_event_tail: OK")

@@ -17,9 +17,17 @@
 # and check_run_file (RunFileReader + HDF5 C API) must read every event, frame and ledger row it
 # reports, find every column at least as long as the /meta counts and the times in order. Prints
 # one line per kill and a summary; exit 1 if any kill left a bad file.
+# KILL_SWEEP_COMPRESSION=NAME (environment) writes the run file with that compression
+# (drumbeat-sim --set output.compression=NAME, drumbeat-record --compression NAME): a compressed
+# file cut by a kill holds its last rows in /events_tail.
 set -u
 mode=$1 sim=$2 record=$3 analyze=$4 check=$5 scene=$6 work=$7
 shift 7
+zsim="" zrec=""
+if [ -n "${KILL_SWEEP_COMPRESSION:-}" ]; then
+    zsim="--set output.compression=$KILL_SWEEP_COMPRESSION"
+    zrec="--compression $KILL_SWEEP_COMPRESSION"
+fi
 rm -rf "$work"
 mkdir -p "$work"
 
@@ -50,11 +58,13 @@ one_kill() {
     : >"$dir/sender.log"
     sender=""
     if [ "$mode" = sim ]; then
-        "$sim" "$scene" --threads 1 --duration 60 --out "$out" >"$dir/writer.log" 2>&1 &
+        # shellcheck disable=SC2086 # $zsim: two words or none
+        "$sim" "$scene" --threads 1 --duration 60 $zsim --out "$out" >"$dir/writer.log" 2>&1 &
         victim=$!
     else
         ep="ipc://$dir/s.ipc"
-        "$record" --listen "$ep" --out "$out" --timeout 60 >"$dir/writer.log" 2>&1 &
+        # shellcheck disable=SC2086 # $zrec: two words or none
+        "$record" --listen "$ep" --out "$out" --timeout 60 $zrec >"$dir/writer.log" 2>&1 &
         victim=$!
         i=0
         until grep -q "listening" "$dir/writer.log"; do
@@ -147,6 +157,10 @@ for d in "$work"/kill_*; do
     *) fails=$((fails + 1)) ;;
     esac
 done
+if [ -n "${KILL_SWEEP_COMPRESSION:-}" ] && ! grep -q "with an event tail" "$work"/kill_*/result; then
+    echo "kill_sweep $mode: no kill left a file with an event tail: the compression was not used"
+    fails=$((fails + 1))
+fi
 echo "kill_sweep $mode: $n kills, $fails bad"
 [ "$fails" = 0 ] || exit 1
 rm -rf "$work"

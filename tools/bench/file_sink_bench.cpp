@@ -6,6 +6,7 @@
 //   file_sink_bench [--events N (default 20,000,000)] [--batch B (4096)] [--ids]
 //                   [--dir DIR (system temp dir)] [--queue-mib M (16)] [--rate R (0)]
 //                   [--compression NAME (the default, compression.hpp)] [--from RUN.h5]
+//                   [--flush-ms M (1000: FileSink's flush interval, and the direct writer's)]
 //
 // --from RUN.h5 writes the events, meta and frames of a real run instead of random ones (its
 // first N events, in batches of B, repeated with shifted times when it holds fewer; a frame of
@@ -163,6 +164,7 @@ int main(int argc, char** argv) {
     bool ids = false;
     std::filesystem::path dir = std::filesystem::temp_directory_path();
     std::size_t queue_mib = 16;
+    long flush_ms = 1000;
     double rate = 0;
     schema::Compression compression = schema::kDefaultCompression;
     std::filesystem::path from;
@@ -190,10 +192,12 @@ int main(int argc, char** argv) {
             from = argv[++k];
         } else if (k + 1 < argc && a == "--queue-mib") {
             queue_mib = std::strtoull(argv[++k], nullptr, 10);
+        } else if (k + 1 < argc && a == "--flush-ms") {
+            flush_ms = std::max(1L, std::strtol(argv[++k], nullptr, 10));
         } else {
             fmt::print(stderr, "usage: file_sink_bench [--events N] [--batch B] [--ids] "
                                "[--dir DIR] [--queue-mib M] [--rate R] [--compression NAME] "
-                               "[--from RUN.h5]\n");
+                               "[--from RUN.h5] [--flush-ms M]\n");
             return 2;
         }
     }
@@ -219,6 +223,7 @@ int main(int argc, char** argv) {
         options.queue_bytes = queue_mib << 20;
         options.write_xdmf = false;
         options.writer = writer_options;
+        options.flush_interval = std::chrono::milliseconds(flush_ms);
         const auto t0 = Clock::now();
         recorder::FileSink sink(path, options);
         sink.begin_run(meta);
@@ -248,7 +253,7 @@ int main(int argc, char** argv) {
             events, src, rate, direct.producer,
             [&](const schema::EventBatch& b) {
                 writer.append_events(b);
-                if (Clock::now() - last_flush >= std::chrono::seconds(1)) {
+                if (Clock::now() - last_flush >= std::chrono::milliseconds(flush_ms)) {
                     writer.flush();
                     last_flush = Clock::now();
                 }
