@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cstring>
 #include <filesystem>
 #include <hdf5.h>
 #include <string>
@@ -110,6 +111,25 @@ void check_snapshot(const std::filesystem::path& path, const std::string& name, 
         }
     }
     CHECK(bad == 0);
+    // The chunk-wise reader of the replay (read_column_rows), in uneven pieces.
+    EventColumnBatch columns;
+    ColumnReadBuffers buffers;
+    std::uint64_t bad_columns = 0;
+    for (std::uint64_t row = 0; row < want.events; row += 7001) {
+        const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(7001, want.events - row));
+        reader.read_column_rows(row, n, columns, buffers);
+        for (std::size_t k = 0; k < n; ++k) {
+            const CollisionEvent e = test::synthetic_event(kSeed, row + k);
+            bad_columns +=
+                test::same_bits(columns.time[k], e.time) &&
+                        test::same_bits(columns.pair[k], e.pair) &&
+                        test::same_bits(columns.energy[k], e.energy()) &&
+                        std::memcmp(&columns.position[3 * k], e.position, sizeof(e.position)) == 0
+                    ? 0
+                    : 1;
+        }
+    }
+    CHECK(bad_columns == 0);
     for (std::uint64_t k = 0; k < want.frames; ++k) {
         const Frame f = reader.read_frame(k);
         const Frame g = test::synthetic_frame(kSeed, k, f.time, kParticles);
