@@ -179,11 +179,19 @@ TEST_CASE("Run file killed between flushes: exactly the last flush, even with sm
     // Chunks of 32 rows make the chunk indexes grow by about 11 B-tree entries per 32 events:
     // 300,000 events between two flushes give more new metadata than HDF5's default 2 MiB
     // metadata cache holds, which then writes (evicts) entries between flushes unless told not to.
-    const auto dir = test::fresh_temp_dir("crash_between");
+    // With LZ4 too: the writer reopens the file past 1 MiB of metadata, its event tail with it.
+    const std::string name = GENERATE(as<std::string>(), "none", "lz4");
+    const Compression z = *parse_compression(name);
+    if (!compression_unavailable(z).empty()) {
+        return;
+    }
+    INFO("compression " << name);
+    const auto dir = test::fresh_temp_dir("crash_between_" + name);
     const auto path = dir / "run.h5";
     RunFileWriterOptions options;
     options.chunk_rows = 32;
     options.index_stride = 256;
+    options.compression = z;
     auto writer = RunFileWriter::create(path, test::synthetic_meta(kSeed, kParticles), options);
     std::uint64_t frames = 0;
     append(writer, 0, 50000, frames);
