@@ -136,6 +136,8 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
             // counts name only rows of whole chunks that stay (docs/HDF5_LAYOUT.md).
             h5_write_attribute<std::uint64_t>(s.meta.get(), L::kEventCount, s.chunk_start,
                                               s.where() + ", group /meta");
+            h5_write_attribute<std::uint8_t>(s.meta.get(), L::kComplete, 0,
+                                             s.where() + ", group /meta");
             s.h5_flush();
         }
         s.chunks_since_flush = true;
