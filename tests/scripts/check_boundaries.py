@@ -31,8 +31,12 @@ STAGES = ("schema", "recorder", "sim", "analyzer", "tools")
 
 # (rule, file relative to ROOT, text that occurs on the offending line): known exceptions.
 ALLOWED = [
-    # None today. An entry: ("rule", "path/of/file", "text on the offending line"), with a comment
-    # saying why it stays and what would remove it.
+    # An entry: ("rule", "path/of/file", "text on the offending line"), with a comment saying why
+    # it stays and what would remove it.
+    # A standalone benchmark, not part of the build: tools/bench/mpi_write_bench.sh compiles it
+    # against the MPI build of HDF5 to measure writing one run file with parallel HDF5 itself,
+    # which the schema does not link (docs/DECISIONS.md item 10). It goes if that bench does.
+    ("hdf5-only-schema", "tools/bench/mpi_phdf5_bench.cpp", "#include <hdf5.h>"),
 ]
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]')
