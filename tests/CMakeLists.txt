@@ -49,6 +49,15 @@ endif()
 # The MPI suite (docs/MPI.md), with a build that has MPI: each test runs the one executable on
 # R ranks under mpirun (ranks × threads ≤ 2). OpenMPI refuses to run as root unless told (CI).
 if(DRUMBEAT_WITH_MPI)
+  # The properties of every test of the label: both of ctest's slots (ranks × threads = 2), run
+  # as root allowed, one thread a rank; PASS: a regular expression the output must match.
+  function(drumbeat_mpi_test_properties name timeout)
+    set_tests_properties(${name} PROPERTIES LABELS "mpi" TIMEOUT ${timeout} PROCESSORS 2
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+    if(ARGC GREATER 2)
+      set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${ARGV2}")
+    endif()
+  endfunction()
   add_executable(drumbeat_mpi_tests mpi/mpi_main.cpp mpi/mpi_equality_test.cpp)
   target_link_libraries(drumbeat_mpi_tests PRIVATE Catch2::Catch2 drumbeat::sim_mpi
                         drumbeat::recorder drumbeat_warnings)
@@ -58,8 +67,7 @@ if(DRUMBEAT_WITH_MPI)
     add_test(NAME ${_name}
              COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks}
                      $<TARGET_FILE:drumbeat_mpi_tests> "[mpi]")
-    set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+    drumbeat_mpi_test_properties(${_name} 120)
     # drumbeat-sim on R ranks: one run file the analyzer reads, the summary from rank 0 only
     set(_name "mpi: drumbeat-sim on ${ranks} ranks writes one run file")
     add_test(NAME ${_name}
@@ -68,8 +76,7 @@ if(DRUMBEAT_WITH_MPI)
                      -DSCENE=${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
                      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/mpi-run-${ranks}.h5
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_run_file.cmake)
-    set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
-      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+    drumbeat_mpi_test_properties(${_name} 120)
   endforeach()
   # SIGTERM to mpirun stops every rank cleanly; the run file is marked incomplete.
   set(_name "mpi: SIGTERM stops every rank and marks the run file incomplete")
@@ -78,34 +85,27 @@ if(DRUMBEAT_WITH_MPI)
                    $<TARGET_FILE:drumbeat-sim> $<TARGET_FILE:drumbeat-analyze>
                    ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi-signal.h5)
-  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  drumbeat_mpi_test_properties(${_name} 120)
   # Bad input: exit code 2 on every rank, the error line from rank 0 only.
   set(_name "mpi: bad input is refused with one error line and exit code 2")
   add_test(NAME ${_name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_bad_input.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json)
-  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
-    PASS_REGULAR_EXPRESSION "mpi_bad_input: ok"
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  drumbeat_mpi_test_properties(${_name} 120 "mpi_bad_input: ok")
   # The progress line counts every rank's events; --progress-every 0 writes one per frame.
   set(_name "mpi: the progress line counts the events of every rank")
   add_test(NAME ${_name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_progress.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi-progress)
-  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
-    PASS_REGULAR_EXPRESSION "mpi_progress: ok"
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  drumbeat_mpi_test_properties(${_name} 120 "mpi_progress: ok")
   # A sparse run: no pair in the first list, a rank that owns none; ends and equals one process.
   set(_name "mpi: a sparse run with a rank that owns no particle equals one process")
   add_test(NAME ${_name}
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_sparse.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/two-sphere-axial.json
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi-sparse /usr/bin/python3)
-  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 200 PROCESSORS 2
-    PASS_REGULAR_EXPRESSION "mpi_sparse: ok"
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  drumbeat_mpi_test_properties(${_name} 200 "mpi_sparse: ok")
   # The stability guard on one rank (a wall overlap of a particle another rank does not own)
   # stops every rank with the one message and exit code 3.
   set(_name "mpi: the stability guard stops every rank with exit code 3")
@@ -113,6 +113,5 @@ if(DRUMBEAT_WITH_MPI)
            COMMAND ${CMAKE_COMMAND} "-DCMD=${MPIEXEC_EXECUTABLE};--oversubscribe;-n;2;$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--set;time.step=4e-4;--set;time.settle_time=0"
                    -DRC=3 "-DMATCH=drumbeat-sim: error: stopped by the stability guard: simulation unstable at t = [^\n]*overlap of particle [0-9]+ with the drum wall"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/expect_exit.cmake)
-  set_tests_properties(${_name} PROPERTIES LABELS "mpi" TIMEOUT 120 PROCESSORS 2
-    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  drumbeat_mpi_test_properties(${_name} 120)
 endif()
