@@ -1,11 +1,11 @@
 #include "drumbeat/analyzer/cached_binner.hpp"
 
 #include "drumbeat/analyzer/position_buckets.hpp"
+#include "worker_threads.hpp"
 
 #include <algorithm>
 #include <condition_variable>
 #include <mutex>
-#include <thread>
 
 namespace drumbeat::analyzer {
 
@@ -199,14 +199,7 @@ void CachedBinner::bin(const CachedRows& rows, const std::vector<Range>& pieces,
             }
         }
     };
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < workers; ++t) {
-        pool.emplace_back(work, t);
-    }
-    work(0);
-    for (auto& th : pool) {
-        th.join();
-    }
+    run_workers(workers, work);
 }
 
 } // namespace drumbeat::analyzer

@@ -2,6 +2,7 @@
 
 #include "drumbeat/analyzer/file_source.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "worker_threads.hpp"
 
 #include <algorithm>
 #include <fmt/format.h>
@@ -129,14 +130,7 @@ void CachedRun::sort_blocks(std::size_t sort_rows) {
             sort_one(blocks[i], buf);
         }
     };
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < workers; ++t) {
-        pool.emplace_back(work, t);
-    }
-    work(0);
-    for (auto& th : pool) {
-        th.join();
-    }
+    run_workers(workers, work);
 }
 
 std::size_t CachedRun::bytes_needed(const std::filesystem::path& path) {

@@ -1,10 +1,10 @@
 #include "drumbeat/analyzer/region_accumulator.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "worker_threads.hpp"
 
 #include <algorithm>
 #include <fmt/format.h>
-#include <thread>
 
 namespace drumbeat::analyzer {
 
@@ -82,20 +82,11 @@ void RegionAccumulator::add(const EventColumnView& rows) {
         return;
     }
     // Grid g on worker g mod workers: each grid's sums are added by one thread, in batch order.
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < workers; ++t) {
-        pool.emplace_back([&, t] {
-            for (std::size_t g = t; g < m_grids.size(); g += workers) {
-                add_grid(g, m_scratch[t]);
-            }
-        });
-    }
-    for (std::size_t g = 0; g < m_grids.size(); g += workers) {
-        add_grid(g, m_scratch[0]);
-    }
-    for (auto& th : pool) {
-        th.join();
-    }
+    run_workers(workers, [&](std::size_t t) {
+        for (std::size_t g = t; g < m_grids.size(); g += workers) {
+            add_grid(g, m_scratch[t]);
+        }
+    });
 }
 
 void RegionAccumulator::select(const EventColumnView& rows) {

@@ -202,9 +202,10 @@ void H5Column::detach_tail() {
     }
 }
 
-void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const {
+bool H5Column::read_edges(hsize_t row0, hsize_t count, hid_t mem_type, void* data,
+                          Read reader) const {
     if (count == 0) {
-        return;
+        return true;
     }
     if (row0 + count > m_rows) {
         throw IoError(fmt::format("{}: rows [{}, {}) requested but the dataset holds {} rows",
@@ -213,10 +214,17 @@ void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) con
     if (m_tail && row0 + count > m_base) {
         const hsize_t head = row0 < m_base ? m_base - row0 : 0;
         if (head > 0) {
-            read(row0, head, mem_type, data);
+            (this->*reader)(row0, head, mem_type, data);
         }
-        m_tail->read(row0 + head - m_base, count - head, mem_type,
-                     static_cast<char*>(data) + head * row_bytes(mem_type));
+        ((*m_tail).*reader)(row0 + head - m_base, count - head, mem_type,
+                            static_cast<char*>(data) + head * row_bytes(mem_type));
+        return true;
+    }
+    return false;
+}
+
+void H5Column::read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const {
+    if (read_edges(row0, count, mem_type, data, &H5Column::read)) {
         return;
     }
     const H5Handle mem_space = select_rows(row0, count);
@@ -236,20 +244,7 @@ void H5Column::truncate(hsize_t rows) {
 }
 
 void H5Column::read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const {
-    if (count == 0) {
-        return;
-    }
-    if (row0 + count > m_rows) {
-        throw IoError(fmt::format("{}: rows [{}, {}) requested but the dataset holds {} rows",
-                                  m_where, row0, row0 + count, m_rows));
-    }
-    if (m_tail && row0 + count > m_base) {
-        const hsize_t head = row0 < m_base ? m_base - row0 : 0;
-        if (head > 0) {
-            read_shared(row0, head, mem_type, data);
-        }
-        m_tail->read_shared(row0 + head - m_base, count - head, mem_type,
-                            static_cast<char*>(data) + head * row_bytes(mem_type));
+    if (read_edges(row0, count, mem_type, data, &H5Column::read_shared)) {
         return;
     }
     const H5Handle space = H5Handle::space(H5Dget_space(id()), m_where);

@@ -75,6 +75,12 @@ public:
     void detach_tail();
 
 private:
+    using Read = void (H5Column::*)(hsize_t, hsize_t, hid_t, void*) const;
+    /// What read() and read_shared() share: true when the rows are handled here (none asked
+    /// for; or some from the tail: those before it through `reader`, the rest through the tail's
+    /// `reader`); IoError past the end; false when they are all in the column's own dataset.
+    [[nodiscard]] bool read_edges(hsize_t row0, hsize_t count, hid_t mem_type, void* data,
+                                  Read reader) const;
     /// The file dataspace of the current extent, reused by every read and write (its selection
     /// is reset by each call): saves an H5Dget_space per call on small batches.
     [[nodiscard]] hid_t file_space() const;
