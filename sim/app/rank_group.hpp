@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 
 namespace drumbeat::sim::app {
@@ -40,6 +41,8 @@ public:
     /// event count (each rank counts the events of its own contacts; after a resume rank 0 also
     /// holds the checkpoint's count, the others start from zero) and its open contacts.
     [[nodiscard]] std::uint64_t sum(std::uint64_t mine) const;
+    /// The same for several values in one collective: each replaced by its sum.
+    void sum(std::span<std::uint64_t> values) const;
     /// One line on the decomposition (empty with one rank).
     [[nodiscard]] std::string report() const;
 

@@ -91,12 +91,15 @@ void RankGroup::barrier() const {
 }
 
 std::uint64_t RankGroup::sum(std::uint64_t mine) const {
-    if (!m->initialised || m->size <= 1) {
-        return mine;
+    sum(std::span<std::uint64_t>(&mine, 1));
+    return mine;
+}
+
+void RankGroup::sum(std::span<std::uint64_t> values) const {
+    if (m->initialised && m->size > 1 && !values.empty()) {
+        MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_UINT64_T,
+                      MPI_SUM, MPI_COMM_WORLD);
     }
-    std::uint64_t all = 0;
-    MPI_Allreduce(&mine, &all, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
-    return all;
 }
 
 std::string RankGroup::report() const {

@@ -30,6 +30,8 @@ std::uint64_t RankGroup::sum(std::uint64_t mine) const {
     return mine;
 }
 
+void RankGroup::sum(std::span<std::uint64_t>) const {}
+
 std::string RankGroup::report() const {
     return {};
 }

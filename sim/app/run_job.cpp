@@ -16,6 +16,7 @@
 #include "rank_group.hpp"
 #include "run_sinks.hpp"
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -90,27 +91,28 @@ void place_particles(Simulation& sim, const schema::Scene& scene) {
     }
 }
 
-/// Collective on ranks: each rank holds the records of the contacts it evaluates.
-double contacts_per_particle(const Simulation& sim, const RankGroup& ranks) {
-    const std::uint64_t open = ranks.sum(sim.open_contacts());
+/// `open`: the run's open contacts (on ranks the sum of each rank's: it holds the records of
+/// the contacts it evaluates).
+double contacts_per_particle(const Simulation& sim, std::uint64_t open) {
     return sim.size() > 0 ? static_cast<double>(open) / static_cast<double>(sim.size()) : 0.0;
 }
 
 /// Feeds PhaseRates from the run loop's progress reports (one per frame interval).
 class PhaseWatch {
 public:
-    PhaseWatch(PhaseRates& rates, const Simulation& sim, const RankGroup& ranks, double spin_up)
-        : m_rates(rates), m_sim(sim), m_ranks(ranks), m_spin_up(spin_up), m_steps(sim.steps()),
-          m_time(sim.time()), m_last(std::chrono::steady_clock::now()) {}
+    PhaseWatch(PhaseRates& rates, const Simulation& sim, double spin_up)
+        : m_rates(rates), m_sim(sim), m_spin_up(spin_up), m_steps(sim.steps()), m_time(sim.time()),
+          m_last(std::chrono::steady_clock::now()) {}
 
-    void update(const RunProgress& p) {
+    /// `open`: the run's open contacts now.
+    void update(const RunProgress& p, std::uint64_t open) {
         const auto now = std::chrono::steady_clock::now();
         if (p.steps == m_steps) {
             return;
         }
         m_rates.add(PhaseRates::rotation_phase(p.time, m_spin_up), p.steps - m_steps,
                     p.time - m_time, std::chrono::duration<double>(now - m_last).count(),
-                    contacts_per_particle(m_sim, m_ranks));
+                    contacts_per_particle(m_sim, open));
         m_steps = p.steps;
         m_time = p.time;
         m_last = now;
@@ -119,7 +121,6 @@ public:
 private:
     PhaseRates& m_rates;
     const Simulation& m_sim;
-    const RankGroup& m_ranks;
     double m_spin_up;
     std::uint64_t m_steps;
     double m_time;
@@ -269,7 +270,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
             phases.add(
                 PhaseRates::Phase::settling, sim.steps() - steps, settled,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                contacts_per_particle(sim, ranks));
+                contacts_per_particle(sim, ranks.sum(sim.open_contacts())));
         } catch (const StabilityError& e) {
             // Nothing was recorded yet (the run starts after settling): no run file is begun.
             if (!root) {
@@ -309,7 +310,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     ProgressLine progress(options.progress && root, options.progress_every, sim.size(),
                           {sim.time(), sim.time(), first_step, ranks.sum(sim.event_count())});
     const auto run_start = std::chrono::steady_clock::now();
-    PhaseWatch phase_watch(phases, sim, ranks, scene.drum.spin_up);
+    PhaseWatch phase_watch(phases, sim, scene.drum.spin_up);
     int code = 0;
     try {
         if (!stop.load()) {
@@ -324,10 +325,13 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                     : static_cast<double>(std::max<std::int64_t>(total - done, 0)) *
                           sim.time_step();
             sim.run(duration, [&](const RunProgress& local) {
-                RunProgress p = local; // the events of every rank (collective: every rank calls)
-                p.events = ranks.sum(local.events);
+                // The run's events and open contacts: one collective (every rank calls).
+                std::array<std::uint64_t, 2> totals{local.events, sim.open_contacts()};
+                ranks.sum(totals);
+                RunProgress p = local;
+                p.events = totals[0];
                 progress.update(p);
-                phase_watch.update(p);
+                phase_watch.update(p, totals[1]);
                 checkpoints.at_frame(sim);
             });
         }
