@@ -181,7 +181,11 @@ double Simulation::open_contact_energy() const {
 }
 
 std::size_t Simulation::open_contacts() const {
-    return m_contacts.open_contacts();
+    if (m_domain == nullptr || m_domain->pair_mask() == nullptr) {
+        return m_contacts.open_contacts();
+    }
+    // On ranks: those this rank evaluates (it may hold stale copies of other ranks' records).
+    return open_contact_ids().size();
 }
 
 std::vector<schema::EventIds> Simulation::open_contact_ids() const {

@@ -212,6 +212,8 @@ public:
     [[nodiscard]] double event_energy() const noexcept { return m_events.total_energy(); }
     /// Energy accumulated in still-open contacts since their last event (J).
     [[nodiscard]] double open_contact_energy() const;
+    /// The open contacts this process evaluates (with a domain: its pairs and its particles'
+    /// walls, so that the sum over the ranks is the run's).
     [[nodiscard]] std::size_t open_contacts() const;
     /// The open contacts this process evaluates, by particle id: pairs (smaller id first) and
     /// walls (second = schema::kWallId − wall index), in no particular order. With a domain
