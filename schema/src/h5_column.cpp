@@ -243,6 +243,19 @@ void H5Column::truncate(hsize_t rows) {
     m_space.reset();
 }
 
+void H5Column::allocate_index() {
+    if (m_rows != 0) {
+        throw InternalError(m_where + ": allocate_index on a column that holds rows");
+    }
+    if (row_values() == 0) {
+        return; // a row of no values (a frame of no particles) allocates no chunk
+    }
+    const H5Handle type(H5Dget_type(id()), H5Tclose, "H5Dget_type", m_where);
+    const std::vector<std::uint8_t> zero(H5Tget_size(type.get()) * row_values(), 0);
+    write(0, 1, type.get(), zero.data());
+    truncate(0);
+}
+
 void H5Column::read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const {
     if (read_edges(row0, count, mem_type, data, &H5Column::read_shared)) {
         return;

@@ -61,6 +61,11 @@ public:
     void read(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
     /// Cuts the dataset back to `rows` rows (H5Dset_extent); no-op when it holds no more.
     void truncate(hsize_t rows);
+    /// Creates the chunk index of an empty column now (it is otherwise created by the first
+    /// write, inside the writer's first flush): writes one zero row and cuts the column back to
+    /// none. The index stays, empty, and the freed chunk's space is returned to the file. For a
+    /// writer's create() (docs/HDF5_LAYOUT.md "How the writer keeps it").
+    void allocate_index();
     /// The same, safe to call from several threads at once (a dataspace of its own per call).
     void read_shared(hsize_t row0, hsize_t count, hid_t mem_type, void* data) const;
 

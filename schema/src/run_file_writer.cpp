@@ -64,6 +64,7 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
         impl->frames = make_group(impl->file.get(), L::kFrames, impl->path);
         impl->ledger = make_group(impl->file.get(), L::kLedger, impl->path);
         impl->create_columns();
+        impl->allocate_indexes();
         impl->write_counts(0.0, false);
         if (via_part) {
             impl->close_all();

@@ -132,6 +132,19 @@ struct RunFileWriter::Impl {
         }
     }
 
+    /// Every chunked column's index created before the file is renamed into place, so that no
+    /// flush adds an index to a dataset header (docs/HDF5_LAYOUT.md "Created whole").
+    void allocate_indexes() {
+        for (H5Column* c : {&time, &position, &pair, &energy, &energy_normal, &energy_tangential,
+                            &energy_rolling, &impact_speed, &kind, &index_time, &index_row,
+                            &frame_time, &frame_position, &frame_velocity}) {
+            c->allocate_index();
+        }
+        for (H5Column& c : ledger_columns) {
+            c.allocate_index();
+        }
+    }
+
     /// Opens the file built by create() again, at its final name, with every group and column.
     void reopen() {
         file = H5Handle(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()), H5Fclose,
