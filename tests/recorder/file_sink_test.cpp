@@ -7,6 +7,7 @@
 #include "synthetic_run.hpp"
 #include "test_paths.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <fstream>
 #include <mutex>
@@ -163,10 +164,17 @@ TEST_CASE("FileSink: flushes at least every flush_interval while data arrives", 
     sink.begin_run(test::synthetic_meta(kSeed, kN));
     const auto start = std::chrono::steady_clock::now();
     std::uint64_t next = 0;
+    // The scheduling delay this thread sees (how much longer than asked its sleeps last): the
+    // writer thread can be delayed as much on a loaded machine.
+    double late = 0.0;
     while (std::chrono::steady_clock::now() - start < 800ms) { // ~100 batches over 0.8 s
         sink.write_events(test::synthetic_batch(kSeed, next, 500, false, kN));
         next += 500;
+        const auto before = std::chrono::steady_clock::now();
         std::this_thread::sleep_for(8ms);
+        late = std::max(
+            late,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - before - 8ms).count());
     }
     const auto stop = std::chrono::steady_clock::now();
     // Idle with data: the last rows get flushed too, one interval after the last flush (or by
@@ -190,14 +198,17 @@ TEST_CASE("FileSink: flushes at least every flush_interval while data arrives", 
     }
     sink.end_run({});
     // Tolerance: a flush is due interval after the previous one and happens at the next batch
-    // (<= 8 ms + scheduling later); allow 60 ms for a loaded 2-core machine.
+    // (<= 8 ms + scheduling later); allow 60 ms, plus the longest scheduling delay the producer
+    // saw (a loaded 2-core machine delays both threads alike). A sink that does not flush on
+    // time misses by the whole 0.8 s.
+    INFO("longest scheduling delay seen " << late << " s");
     REQUIRE(seen.size() >= 7);
     auto previous = start;
     for (const auto& t : seen) {
         if (t > stop) {
             break;
         }
-        CHECK(std::chrono::duration<double>(t - previous).count() <= 0.160);
+        CHECK(std::chrono::duration<double>(t - previous).count() <= 0.160 + late);
         previous = t;
     }
     CHECK(seen_rows.back() == next); // every row flushed before end_run, while idle
