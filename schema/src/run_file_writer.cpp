@@ -1,5 +1,10 @@
 #include "run_file_writer_impl.hpp"
 
+#include <cerrno>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 namespace drumbeat::schema {
 
 RunFileWriter::RunFileWriter(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
@@ -49,6 +54,9 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
     const fs::file_status status = fs::symlink_status(path, ec);
     const bool via_part = !fs::exists(status) || fs::is_regular_file(status);
     const fs::path build = via_part ? h5_part_path(path) : path;
+    if (via_part && fs::exists(status)) {
+        check_not_in_use(path);
+    }
     if (via_part && fs::exists(status) && !fs::remove(path, ec)) {
         throw IoError(fmt::format("cannot replace the run file {}: {}", impl->path, ec.message()));
     }
@@ -87,6 +95,26 @@ RunFileWriter RunFileWriter::create(const std::filesystem::path& path, const Run
     impl->allocate_buffers();
     impl->open = true;
     return RunFileWriter(std::move(impl));
+}
+
+void RunFileWriter::check_not_in_use(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        return;
+    }
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        return; // not readable: the write that follows reports it
+    }
+    // HDF5 holds flock(LOCK_EX) while a writer has the file open, LOCK_SH for a reader.
+    const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+    ::close(fd); // releases the lock just taken, if it was
+    if (held) {
+        throw IoError(fmt::format("the run file {} is open in another process (a run writing it, "
+                                  "or a reader: HDF5's file lock is held); it is not replaced — "
+                                  "give another path, or stop that process first",
+                                  path.string()));
+    }
 }
 
 void RunFileWriter::append_events(const EventBatch& batch) {

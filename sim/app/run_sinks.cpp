@@ -3,6 +3,7 @@
 #include "drumbeat/recorder/file_sink.hpp"
 #include "drumbeat/recorder/stream_sink.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_writer.hpp"
 
 #include <cerrno>
 #include <chrono>
@@ -33,6 +34,7 @@ void check_writable(const std::filesystem::path& path) {
         if (::access(path.c_str(), W_OK) != 0) {
             fail(std::strerror(errno));
         }
+        schema::RunFileWriter::check_not_in_use(path);
         return;
     }
     const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");

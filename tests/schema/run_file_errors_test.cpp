@@ -152,6 +152,36 @@ TEST_CASE("Run file writer on an unwritable path fails at create with IoError", 
     }
 }
 
+TEST_CASE("Run file writer does not replace a run file another writer or a reader holds",
+          "[unit]") {
+    // Two runs given the same --out: the second used to remove the first's file and put its own
+    // in place, and the first went on writing a file no longer in the directory (its run lost,
+    // both exit 0).
+    const auto path = drumbeat::test::fresh_temp_dir("in_use") / "run.h5";
+    auto first = RunFileWriter::create(path, tiny_meta());
+    EventBatch batch;
+    batch.events = {event_at(1.0), event_at(2.0), event_at(3.0)};
+    first.append_events(batch);
+    first.flush();
+    try {
+        (void)RunFileWriter::create(path, tiny_meta());
+        FAIL("no exception");
+    } catch (const drumbeat::IoError& e) {
+        CHECK_THAT(e.what(), Contains(path.string()) && Contains("open in another process"));
+    }
+    CHECK_THROWS_AS(RunFileWriter::check_not_in_use(path), drumbeat::IoError);
+    first.close();
+    CHECK(RunFileReader::open(path).event_count() == 3); // the first run's file, whole
+    {
+        const auto reader = RunFileReader::open(path);
+        CHECK_THROWS_AS(RunFileWriter::create(path, tiny_meta()), drumbeat::IoError);
+    }
+    RunFileWriter::check_not_in_use(path); // nobody holds it now
+    auto replaced = RunFileWriter::create(path, tiny_meta());
+    replaced.close();
+    CHECK(RunFileReader::open(path).event_count() == 0);
+}
+
 TEST_CASE("Run file writer refuses a frame of the wrong size", "[unit]") {
     const auto path = drumbeat::test::fresh_temp_dir("badframe") / "run.h5";
     auto writer = RunFileWriter::create(path, tiny_meta());

@@ -60,11 +60,19 @@ public:
     /// Creates `path` (replacing a regular file there) with /meta, /particles, the empty columns
     /// and counts 0, built as `path` + ".part", flushed, renamed to `path` and reopened; a path
     /// that names something other than a regular file is written through. Throws IoError if the
-    /// file cannot be created, SchemaMismatch if `meta` is inconsistent (particle table columns of
-    /// different lengths, a species table over 255 entries), ConfigError for zero options or a
-    /// compression that is unknown or cannot encode here (pointer /output/compression).
+    /// file cannot be created or the file there is in use (check_not_in_use), SchemaMismatch if
+    /// `meta` is inconsistent (particle table columns of different lengths, a species table over
+    /// 255 entries), ConfigError for zero options or a compression that is unknown or cannot encode
+    /// here (pointer /output/compression).
     static RunFileWriter create(const std::filesystem::path& path, const RunMeta& meta,
                                 const RunFileWriterOptions& options = {});
+
+    /// Throws IoError when `path` is a file another process holds open through HDF5 (its file
+    /// lock: a run writing it, or a reader): create() refuses to replace it (the other writer
+    /// would go on writing a file no longer in the directory, and its run be lost). Nothing
+    /// when `path` does not exist or is not a regular file, or HDF5_USE_FILE_LOCKING=FALSE
+    /// (no process locks then). Touches nothing.
+    static void check_not_in_use(const std::filesystem::path& path);
 
     /// Opens the existing run file `path` to continue it from `checkpoint` (one of its own,
     /// read_checkpoints): every /events, /frames and /ledger dataset is cut back to the rows the
