@@ -73,6 +73,10 @@ ReposeAngleEstimator::ReposeAngleEstimator(double diameter, double length,
         m_max_diameter =
             std::max(m_max_diameter, 2.0 * std::cbrt(0.75 * m_volume[p] / std::numbers::pi));
     }
+    if (particles.size() == 0) {
+        throw ConfigError("/particles", "the run holds no particles; an angle of repose needs a "
+                                        "bed (a run with at least one particle)");
+    }
     if (m_options.column_width == 0.0) {
         m_options.column_width = 2.0 * m_max_diameter;
     }

@@ -116,4 +116,13 @@ TEST_CASE("repose angle: bad options and empty frames", "[unit]") {
     wrong.position = {0.0f, 0.0f, 0.0f};
     wrong.velocity = {0.0f, 0.0f, 0.0f};
     CHECK_THROWS_AS(ReposeAngleEstimator(kD, kL, groups).measure(wrong), SchemaMismatch);
+    // A run of no particles: refused naming that, not a "--column-width" the user never gave
+    // (its default, 2 x the largest diameter, is 0 there).
+    const Bed empty;
+    try {
+        (void)ReposeAngleEstimator(kD, kL, ParticleGroups(empty.meta));
+        FAIL("no exception");
+    } catch (const ConfigError& e) {
+        CHECK_THAT(e.what(), Catch::Matchers::Contains("no particles"));
+    }
 }
