@@ -28,6 +28,12 @@ std::vector<TimeWindow> sliding_windows(double start, double end, double width, 
                                                   start, end));
     }
     const double count = std::floor((end - start - width) / step + 1e-9 * width / step) + 1.0;
+    if (!(count >= 1.0)) {
+        throw ConfigError("--width", fmt::format("{} s is longer than the run's range [{}, {}) s: "
+                                                 "no sliding window fits; allowed: a width up "
+                                                 "to {} s",
+                                                 width, start, end, end - start));
+    }
     if (count > static_cast<double>(max_windows)) {
         throw ConfigError("--step", fmt::format("{:.0f} sliding windows; allowed: at most {}",
                                                 count, max_windows));

@@ -192,6 +192,11 @@ TEST_CASE("Sliding windows and the total-RRTE series", "[unit]") {
     CHECK(w[3].t1 == Approx(1.0));
     CHECK_THROWS_AS(sliding_windows(0.0, 1.0, 0.0, 0.2), ConfigError);
     CHECK_THROWS_AS(sliding_windows(0.0, 1e9, 1.0, 1e-6), ConfigError);
+    // Wider than the range: named as such (it used to return no window, which the RRTE pass
+    // then refused as "no window given").
+    CHECK_THROWS_WITH(sliding_windows(0.0, 1.0, 1.5, 0.2),
+                      Catch::Matchers::Contains("longer than the run's range"));
+    CHECK(sliding_windows(0.0, 1.0, 1.0, 0.2).size() == 1);
 
     const auto k = make_case();
     const PairSelection sel(k.meta.pairs, "abrasive-media");
