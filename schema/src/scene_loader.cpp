@@ -355,6 +355,16 @@ void read_contact_time_output(JsonReader& root, Scene& s) {
     }
 }
 
+void read_decomposition(JsonReader& root, Scene& s) {
+    if (auto d = root.optional_object("decomposition")) {
+        const std::string balance = d->string_or("balance", "count");
+        static const std::vector<std::string> balances = {"count", "work"};
+        s.decomposition.balance = static_cast<SlabBalance>(
+            lookup(balances, json(balance), root.source(), d->child("balance"), "slab balance"));
+        d->finish();
+    }
+}
+
 } // namespace
 
 json SceneLoader::parse_text(std::string_view text, const std::string& source_name) {
@@ -414,6 +424,7 @@ Scene SceneLoader::parse(const json& doc, const std::string& source_name) {
                                   "\"composition\" (random fill) or \"particles\" (explicit list)");
     }
     read_contact_time_output(root, s);
+    read_decomposition(root, s);
     root.finish();
     s.source = doc;
     return s;

@@ -110,7 +110,21 @@ TEST_CASE("Optional keys take the documented defaults", "[unit]") {
     CHECK_FALSE(s.output.event_ids);
     CHECK(s.output.compression == drumbeat::schema::kDefaultCompression);
     CHECK(s.particles.empty());
+    CHECK(s.decomposition.balance == drumbeat::schema::SlabBalance::count);
     CHECK(s.source == json::parse(kMinimal));
+}
+
+TEST_CASE("decomposition.balance reads count and work", "[unit]") {
+    for (const auto& [name, balance] : {std::pair{"count", drumbeat::schema::SlabBalance::count},
+                                        std::pair{"work", drumbeat::schema::SlabBalance::work}}) {
+        json doc = json::parse(kMinimal);
+        doc["decomposition"] = {{"balance", name}};
+        CHECK(SceneLoader::parse(doc, "dir/minimal.json").decomposition.balance == balance);
+    }
+    json doc = json::parse(kMinimal);
+    doc["decomposition"] = json::object(); // the object alone: the default
+    CHECK(SceneLoader::parse(doc, "dir/minimal.json").decomposition.balance ==
+          drumbeat::schema::SlabBalance::count);
 }
 
 TEST_CASE("Explicit particles load with their velocities", "[unit]") {

@@ -71,6 +71,15 @@ struct ContactSpec {
     bool clamp_tension = false; ///< clamp F_n >= 0 (docs/PHYSICS.md §8.5); default: tension allowed
 };
 
+/// How a run on MPI ranks cuts the drum into axial slabs at each neighbour rebuild (docs/MPI.md):
+/// at the particle-count quantiles of z, or at the quantiles of a work weight by particle
+/// (slab_cut.hpp). A single-process run ignores it.
+enum class SlabBalance : std::uint8_t { count, work };
+
+struct DecompositionSpec {
+    SlabBalance balance = SlabBalance::count;
+};
+
 struct TimeSpec {
     double duration = 0;         ///< s of simulated rotation (after settling)
     double step_fraction = 0.25; ///< Δt as a fraction of the Rayleigh time, in (0, 1]
@@ -116,6 +125,7 @@ struct Scene {
     TimeSpec time;
     StiffnessSpec stiffness;
     OutputSpec output;
+    DecompositionSpec decomposition;
     nlohmann::json source; ///< the JSON as loaded (after overrides), stored in /meta/scene
     /// The scene file's text byte for byte (before overrides), stored in /meta/scene_source;
     /// empty when the scene did not come from a file (SceneLoader::parse).
