@@ -58,7 +58,7 @@ if(DRUMBEAT_WITH_MPI)
       set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${ARGV2}")
     endif()
   endfunction()
-  add_executable(drumbeat_mpi_tests mpi/mpi_main.cpp mpi/mpi_equality_test.cpp)
+  add_executable(drumbeat_mpi_tests mpi/mpi_main.cpp mpi/mpi_equality_test.cpp mpi/mpi_balance_test.cpp)
   target_link_libraries(drumbeat_mpi_tests PRIVATE Catch2::Catch2 drumbeat::sim_mpi
                         drumbeat::recorder drumbeat_warnings)
   target_compile_definitions(drumbeat_mpi_tests PRIVATE DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -106,6 +106,13 @@ if(DRUMBEAT_WITH_MPI)
                    $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/two-sphere-axial.json
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi-sparse /usr/bin/python3)
   drumbeat_mpi_test_properties(${_name} 200 "mpi_sparse: ok")
+  # Work-balanced slabs on the banded drum (uneven axial load) equal one process.
+  set(_name "mpi: work-balanced slabs of a banded drum equal one process")
+  add_test(NAME ${_name}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_banded.sh ${MPIEXEC_EXECUTABLE}
+                   $<TARGET_FILE:drumbeat-sim> ${PROJECT_SOURCE_DIR}/tests/scenes/banded-drum.json
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-banded /usr/bin/python3)
+  drumbeat_mpi_test_properties(${_name} 300 "mpi_banded: ok")
   # The stability guard on one rank (a wall overlap of a particle another rank does not own)
   # stops every rank with the one message and exit code 3.
   set(_name "mpi: the stability guard stops every rank with exit code 3")

@@ -60,11 +60,13 @@ int RankGroup::size() const noexcept {
 }
 
 recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& downstream,
-                                       const std::atomic<bool>& local_stop) {
+                                       const std::atomic<bool>& local_stop,
+                                       schema::SlabBalance balance) {
     if (m->size <= 1) {
         return downstream;
     }
     m->domain = std::make_unique<MpiDomain>(MPI_COMM_WORLD, &local_stop);
+    m->domain->set_balance(balance);
     // Test hook: DRUMBEAT_TEST_CHECKPOINT_DROP_RANK=R leaves rank R's pair records out of the
     // checkpoints (tests/scripts/checkpoint_mpi.sh: the resume must then differ).
     if (const char* r = std::getenv("DRUMBEAT_TEST_CHECKPOINT_DROP_RANK"); r != nullptr && *r) {
@@ -118,12 +120,24 @@ std::string RankGroup::report() const {
         std::vector<double> all(k * static_cast<std::size_t>(m->size));
         MPI_Gather(mine->seconds.data(), static_cast<int>(k), MPI_DOUBLE, all.data(),
                    static_cast<int>(k), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+        // What each rank evaluated, per force sample (the work of its slab, counted)
+        const std::uint64_t work[4] = {s.particle_samples, s.candidate_samples, s.touching_samples,
+                                       s.wall_samples};
+        std::vector<std::uint64_t> works(4 * static_cast<std::size_t>(m->size));
+        MPI_Gather(work, 4, MPI_UINT64_T, works.data(), 4, MPI_UINT64_T, 0, MPI_COMM_WORLD);
         for (int r = 0; r < m->size; ++r) {
             times += fmt::format("\ntimes      rank {} (s):", r);
             for (std::size_t c = 0; c < k; ++c) {
                 times += fmt::format(" {} {:.3f}", kDomainPhaseNames[c],
                                      all[static_cast<std::size_t>(r) * k + c]);
             }
+            const std::uint64_t* w = works.data() + 4 * static_cast<std::size_t>(r);
+            times += fmt::format(
+                "\nwork       rank {} per force sample: particles {:.1f} "
+                "candidate pairs {:.1f} touching pairs {:.1f} wall contacts "
+                "{:.1f}",
+                r, static_cast<double>(w[0]) / exchanges, static_cast<double>(w[1]) / exchanges,
+                static_cast<double>(w[2]) / exchanges, static_cast<double>(w[3]) / exchanges);
         }
     }
     return fmt::format("ranks      {} axial slabs: {:.3g} B sent per force sample (all ranks), "

@@ -19,6 +19,15 @@ for args in "--set time.step=-1" "--threads 0" "$scene.missing"; do
         exit 1
     fi
 done
+# a bad slab balance: refused on every rank, the one line names the key and the allowed values
+err=$("$mpirun" --oversubscribe -n 2 "$sim" "$scene" --set 'decomposition={"balance": "time"}' 2>&1 >/dev/null)
+rc=$?
+lines=$(printf '%s\n' "$err" | grep -c '^drumbeat-sim: error: .*/decomposition/balance: .*allowed: count, work')
+if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ]; then
+    echo "FAIL: decomposition.balance = time on 2 ranks: exit $rc, $lines matching error lines (want 2 and 1):"
+    printf '%s\n' "$err"
+    exit 1
+fi
 one=$("$sim" "$scene" --check | grep -c "^particles")
 two=$("$mpirun" --oversubscribe -n 2 "$sim" "$scene" --check | grep -c "^particles")
 if [ "$one" -lt 1 ] || [ "$two" -ne "$one" ]; then

@@ -1,6 +1,7 @@
 #include "drumbeat/sim/mpi_domain.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/slab_cut.hpp"
 #include "drumbeat/sim/stability_error.hpp"
 #include "mpi_gather.hpp"
 
@@ -24,31 +25,36 @@ void MpiDomain::before_rebuild(const DomainView& view) {
     }
     const PhaseTimer timer(times(), DomainPhase::gather);
     m_ghosts.gather(view.particles);
+    if (m_balance == schema::SlabBalance::work) {
+        gather_work_weights(view);
+    }
 }
 
-// Slabs at the particle-count quantiles of z (owners by id: the re-sort does not move them);
-// the list covers the slab and a halo of the largest pair cutoff, 2 r_max + skin, on each
-// side: it then holds every pair this rank evaluates and every pair of another rank that
-// reaches one of its particles (the pairs its ghost lists come from). The halo is widened by
+// Slabs at the particle-count quantiles of z, or at those of the work weights gathered before
+// the re-sort (slab_boundaries; owners by id: the re-sort does not move them); the list covers
+// the slab and a halo of the largest pair cutoff, 2 r_max + skin, on each side: it then holds
+// every pair this rank evaluates and every pair of another rank that reaches one of its
+// particles (the pairs its ghost lists come from). The halo is widened by
 // 1e-9 of itself against the round-off of |z_i − z_j| against the cutoff.
 std::span<const std::uint8_t> MpiDomain::list_region(const DomainView& view) {
     const PhaseTimer timer(times(), DomainPhase::slab_cut);
     const ParticleState& p = view.particles;
     const std::size_t n = p.size();
-    m_bounds.assign(static_cast<std::size_t>(m_size - 1), 0.0);
     std::vector<double> z(n);
+    std::vector<double> weight;
     double r_max = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         z[i] = p.x[i].z();
         r_max = std::max(r_max, p.radius[i]);
     }
-    for (int r = 1; r < m_size && n > 0; ++r) {
-        const std::size_t at =
-            std::min(n - 1, static_cast<std::size_t>(r) * n / static_cast<std::size_t>(m_size));
-        std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(at), z.end());
-        m_bounds[static_cast<std::size_t>(r - 1)] = z[at];
+    if (m_weighted) {
+        weight.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            weight[i] = m_weight[p.id[i]];
+        }
+        m_weighted = false;
     }
-    std::sort(m_bounds.begin(), m_bounds.end());
+    m_bounds = slab_boundaries(z, weight, static_cast<std::size_t>(m_size));
     m_old_owner.swap(m_owner); // by id: the last rebuild's
     m_owner.assign(n, -1);
     for (std::size_t i = 0; i < n; ++i) {
@@ -113,6 +119,7 @@ void MpiDomain::after_rebuild(const DomainView& view) {
         }
     }
     m_ghosts.build(owner, pairs, evaluator);
+    count_work(view);
     m_stats.ghost_particles += m_ghosts.ghosts();
     ++m_stats.rebuilds;
     // The step's forces restart: gravity on the owned particles (as Integrator::kick_drift
@@ -156,6 +163,10 @@ bool MpiDomain::after_drift(const DomainView& view, bool stale) {
 
 void MpiDomain::exchange_forces(const DomainView& view) {
     ++m_stats.exchanges;
+    m_stats.particle_samples += m_work.particles;
+    m_stats.candidate_samples += m_work.candidates;
+    m_stats.touching_samples += m_work.touching;
+    m_stats.wall_samples += m_work.walls;
     const PhaseTimer timer(times(), DomainPhase::ghost_reverse);
     if (!m_particle_mask.empty()) {
         m_ghosts.reverse(view.particles);

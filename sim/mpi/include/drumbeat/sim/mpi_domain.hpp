@@ -34,6 +34,7 @@
 /// the agreements; per rebuild 72 N B gathered by each rank plus the records (320 B per
 /// open pair contact that changes rank, about 800 B per particle that changes owner for the
 /// walls). Memory per rank: the whole state (docs/MPI.md "Limits").
+#include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
 
@@ -59,6 +60,13 @@ struct MpiDomainStats {
     std::uint64_t migrations = 0;         ///< particles whose owner changed at a rebuild
     std::uint64_t moved_pair_records = 0; ///< open pair records received from another rank
     std::uint64_t moved_wall_records = 0; ///< particles' wall records received
+    /// Σ over force samples: what this rank evaluated (the work of its slab; the counts of each
+    /// rebuild, held until the next): owned particles, candidate pairs, pairs with an open
+    /// contact, open wall contacts
+    std::uint64_t particle_samples = 0;
+    std::uint64_t candidate_samples = 0;
+    std::uint64_t touching_samples = 0;
+    std::uint64_t wall_samples = 0;
 };
 
 class MpiDomain final : public DomainHooks {
@@ -94,6 +102,11 @@ public:
         return m_particle_mask.empty() ? nullptr : m_particle_mask.data();
     }
     [[nodiscard]] DomainTimes* times() noexcept override { return m_timed ? &m_times : nullptr; }
+    /// How the slabs are cut (docs/MPI.md): at the particle-count quantiles of z (the default),
+    /// or at the quantiles of the work weights (slab_cut.hpp, WorkWeight) of the particles,
+    /// gathered at each rebuild from their owners (the first cut, with no list before it, is
+    /// the count one). The same on every rank.
+    void set_balance(schema::SlabBalance balance) noexcept { m_balance = balance; }
     /// Whether to time the step's phases (times(); off by default).
     void set_timed(bool on) noexcept { m_timed = on; }
 
@@ -123,6 +136,10 @@ private:
         TrackedContact record;
     };
     void move_wall_records(const DomainView& view);
+    /// The work weights of every particle onto every rank (mpi_work_weights.cpp).
+    void gather_work_weights(const DomainView& view);
+    /// This rank's work counts of the new list (m_work).
+    void count_work(const DomainView& view);
     /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
     [[noreturn]] void rethrow_failure(const DomainView& view, std::exception_ptr failure);
 
@@ -136,6 +153,12 @@ private:
     bool m_divided = false;
     int m_drop_collected = -1;
     std::vector<double> m_bounds;
+    schema::SlabBalance m_balance = schema::SlabBalance::count;
+    std::vector<double> m_weight; ///< by id: gather_work_weights()
+    bool m_weighted = false;      ///< m_weight is this rebuild's
+    struct {
+        std::uint64_t particles, candidates, touching, walls;
+    } m_work{};
     std::vector<int> m_owner;                  ///< by id
     std::vector<int> m_old_owner;              ///< by id, as of the rebuild before
     std::vector<std::uint8_t> m_region;        ///< by particle index: list_region()

@@ -1,0 +1,75 @@
+// MpiDomain's work by particle: the weights of a work-balanced cut (slab_cut.hpp, WorkWeight),
+// gathered at a rebuild, and the per-rank work counts of the summary (MpiDomainStats).
+#include "drumbeat/schema/error.hpp"
+#include "drumbeat/sim/mpi_domain.hpp"
+#include "drumbeat/sim/slab_cut.hpp"
+#include "mpi_gather.hpp"
+
+#include <bit>
+#include <fmt/format.h>
+
+namespace drumbeat::sim {
+
+// Before the re-sort, so the particles' indices are the last rebuild's: each rank weighs the
+// particles it owns from the pairs it evaluated in the last list (a pair counts for its particle
+// of smaller id, which this rank owns) and their open wall contacts, and every rank receives
+// every rank's in rank order, each rank's in ascending index order (as m_owned), which it
+// places by the owners every rank holds alike.
+void MpiDomain::gather_work_weights(const DomainView& view) {
+    const PhaseTimer timer(times(), DomainPhase::gather);
+    const ParticleState& p = view.particles;
+    const std::size_t n = p.size();
+    const auto pairs = view.neighbours.pairs();
+    const auto& slot = view.contacts.slot;
+    std::vector<std::uint32_t> candidates(n, 0), touching(n, 0);
+    for (const std::uint32_t k : m_pairs) {
+        const auto [i, j] = pairs[k];
+        const std::uint32_t e = p.id[i] < p.id[j] ? i : j;
+        ++candidates[e];
+        touching[e] += slot[k] >= 0 ? 1U : 0U;
+    }
+    std::vector<double> mine;
+    mine.reserve(m_owned.size());
+    for (const std::uint32_t i : m_owned) {
+        mine.push_back(WorkWeight::of(candidates[i], touching[i],
+                                      std::popcount(view.contacts.wall_active[i])));
+    }
+    std::vector<int> counts;
+    const std::vector<double> all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
+    std::vector<std::size_t> at(counts.size(), 0);
+    for (std::size_t r = 1; r < counts.size(); ++r) {
+        at[r] = at[r - 1] + static_cast<std::size_t>(counts[r - 1]);
+    }
+    std::vector<std::size_t> end(at);
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+        end[r] += static_cast<std::size_t>(counts[r]);
+    }
+    m_weight.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto r = static_cast<std::size_t>(m_owner[p.id[i]]);
+        if (at[r] >= end[r]) {
+            throw InternalError(fmt::format("work weights: rank {} sent {} weights, fewer than "
+                                            "the particles it owns",
+                                            r, counts[r]));
+        }
+        m_weight[p.id[i]] = all[at[r]++];
+    }
+    m_weighted = true;
+}
+
+// After the rebuild: what this rank evaluates until the next one, added to the stats once per
+// force sample (exchange_forces).
+void MpiDomain::count_work(const DomainView& view) {
+    const auto& slot = view.contacts.slot;
+    m_work = {};
+    m_work.particles = m_owned.size();
+    m_work.candidates = m_pairs.size();
+    for (const std::uint32_t k : m_pairs) {
+        m_work.touching += slot[k] >= 0 ? 1 : 0;
+    }
+    for (const std::uint32_t i : m_owned) {
+        m_work.walls += static_cast<std::uint64_t>(std::popcount(view.contacts.wall_active[i]));
+    }
+}
+
+} // namespace drumbeat::sim
