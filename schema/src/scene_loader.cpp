@@ -355,9 +355,12 @@ void read_contact_time_output(JsonReader& root, Scene& s) {
     }
 }
 
+// A scene file's default is the work balance (docs/SCENE_FORMAT.md "decomposition"); a Scene
+// built in code keeps DecompositionSpec's count.
 void read_decomposition(JsonReader& root, Scene& s) {
+    s.decomposition.balance = SlabBalance::work;
     if (auto d = root.optional_object("decomposition")) {
-        const std::string balance = d->string_or("balance", "count");
+        const std::string balance = d->string_or("balance", "work");
         static const std::vector<std::string> balances = {"count", "work"};
         s.decomposition.balance = static_cast<SlabBalance>(
             lookup(balances, json(balance), root.source(), d->child("balance"), "slab balance"));

@@ -34,7 +34,7 @@ public:
     /// `downstream`.
     recorder::EventSink& attach(Simulation& sim, recorder::EventSink& downstream,
                                 const std::atomic<bool>& local_stop,
-                                schema::SlabBalance balance = schema::SlabBalance::count);
+                                schema::SlabBalance balance = schema::SlabBalance::work);
     /// The stop request every rank agrees on (after attach), else `local_stop`.
     [[nodiscard]] const std::atomic<bool>& stop_flag(const std::atomic<bool>& local_stop) const;
     /// Waits for every rank (nothing with one).

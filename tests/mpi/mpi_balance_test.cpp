@@ -2,8 +2,8 @@
 // per particle differs along the axis (tests/scenes/banded-cloud.json: a bed of 6 mm beads in
 // one half, beads spread with no pair in the other): each rank's work over the run, counted
 // from what it evaluated at each force sample (MpiDomainStats: owned particles, candidate and
-// touching pairs, open wall contacts, weighed as WorkWeight), is within 10 % of the mean with
-// the work cut, where the count cut leaves it 20 % or more above; a repeated run gives the same
+// touching pairs, open wall contacts, weighed as WorkWeight), is within 6 % of the mean with
+// the work cut, where the count cut leaves it 12 % or more above; a repeated run gives the same
 // bits (the weights are counts, not times). The equality of a work-balanced run with one
 // process is tests/mpi/mpi_banded.sh (drumbeat-sim, frames and events). Every rank runs every
 // test.
@@ -91,8 +91,8 @@ TEST_CASE("Work-balanced slabs even out the work of a drum that a count cut does
     const Balance work = run_banded(SlabBalance::work);
     INFO("count: max/mean " << imbalance(count) << ", work: max/mean " << imbalance(work));
     REQUIRE(work.rebuilds > 5); // the cut was remade from weights many times
-    CHECK(imbalance(count) > 1.2);
-    CHECK(imbalance(work) < 1.1);
+    CHECK(imbalance(count) > 1.12);
+    CHECK(imbalance(work) < 1.06);
     // the same run again: the same cut, the same bits
     const Balance again = run_banded(SlabBalance::work);
     CHECK(again.work == work.work);

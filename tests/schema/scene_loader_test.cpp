@@ -110,7 +110,7 @@ TEST_CASE("Optional keys take the documented defaults", "[unit]") {
     CHECK_FALSE(s.output.event_ids);
     CHECK(s.output.compression == drumbeat::schema::kDefaultCompression);
     CHECK(s.particles.empty());
-    CHECK(s.decomposition.balance == drumbeat::schema::SlabBalance::count);
+    CHECK(s.decomposition.balance == drumbeat::schema::SlabBalance::work);
     CHECK(s.source == json::parse(kMinimal));
 }
 
@@ -124,7 +124,7 @@ TEST_CASE("decomposition.balance reads count and work", "[unit]") {
     json doc = json::parse(kMinimal);
     doc["decomposition"] = json::object(); // the object alone: the default
     CHECK(SceneLoader::parse(doc, "dir/minimal.json").decomposition.balance ==
-          drumbeat::schema::SlabBalance::count);
+          drumbeat::schema::SlabBalance::work);
 }
 
 TEST_CASE("Explicit particles load with their velocities", "[unit]") {

@@ -47,9 +47,9 @@ slab_boundaries(std::span<const double> z, std::span<const double> weight, std::
 /// measured (docs/PERFORMANCE.md "Work-balanced slabs"). Counts, not times: the weight, and so
 /// the cut, is the same in a repeated run (docs/DECISIONS.md item 9).
 struct WorkWeight {
-    static constexpr double kCandidate = 0.5;
-    static constexpr double kTouching = 1.0;
-    static constexpr double kWall = 1.0;
+    static constexpr double kCandidate = 0.25;
+    static constexpr double kTouching = 1.5;
+    static constexpr double kWall = 3.0;
     [[nodiscard]] static constexpr double of(std::uint32_t candidates, std::uint32_t touching,
                                              int walls) noexcept {
         return 1.0 + kCandidate * static_cast<double>(candidates) +

@@ -102,8 +102,9 @@ public:
         return m_particle_mask.empty() ? nullptr : m_particle_mask.data();
     }
     [[nodiscard]] DomainTimes* times() noexcept override { return m_timed ? &m_times : nullptr; }
-    /// How the slabs are cut (docs/MPI.md): at the particle-count quantiles of z (the default),
-    /// or at the quantiles of the work weights (slab_cut.hpp, WorkWeight) of the particles,
+    /// How the slabs are cut (docs/MPI.md): at the particle-count quantiles of z (the default of
+    /// this class; drumbeat-sim sets the scene's `decomposition.balance`, whose default is
+    /// work), or at the quantiles of the work weights (slab_cut.hpp, WorkWeight) of the particles,
     /// gathered at each rebuild from their owners (the first cut, with no list before it, is
     /// the count one). The same on every rank.
     void set_balance(schema::SlabBalance balance) noexcept { m_balance = balance; }
