@@ -355,10 +355,8 @@ void read_contact_time_output(JsonReader& root, Scene& s) {
     }
 }
 
-// A scene file's default is the work balance (docs/SCENE_FORMAT.md "decomposition"); a Scene
-// built in code keeps DecompositionSpec's count.
+// The default is the work balance (docs/SCENE_FORMAT.md "decomposition"), DecompositionSpec's.
 void read_decomposition(JsonReader& root, Scene& s) {
-    s.decomposition.balance = SlabBalance::work;
     if (auto d = root.optional_object("decomposition")) {
         const std::string balance = d->string_or("balance", "work");
         static const std::vector<std::string> balances = {"count", "work"};

@@ -77,7 +77,7 @@ struct ContactSpec {
 enum class SlabBalance : std::uint8_t { count, work };
 
 struct DecompositionSpec {
-    SlabBalance balance = SlabBalance::count;
+    SlabBalance balance = SlabBalance::work; ///< the default of scene files too
 };
 
 struct TimeSpec {
