@@ -126,13 +126,17 @@ void ContactStore::flip_relabelled(std::span<const std::uint32_t> relabel,
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         TrackedContact* c = pair_record(k, partition);
         if (c != nullptr && relabel[pairs[k].i] > relabel[pairs[k].j]) {
-            ContactHistory& h = c->history;
-            h.tangential = -h.tangential;
-            h.normal = -h.normal;
-            h.ft = -h.ft;
-            std::swap(h.roll_1, h.roll_2);
+            flip(*c);
         }
     }
+}
+
+void ContactStore::flip(TrackedContact& c) {
+    ContactHistory& h = c.history;
+    h.tangential = -h.tangential;
+    h.normal = -h.normal;
+    h.ft = -h.ft;
+    std::swap(h.roll_1, h.roll_2);
 }
 
 void ContactStore::permute_walls(std::span<const std::uint32_t> order, int threads) {

@@ -38,15 +38,21 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
         for (std::size_t k = part.pair_begin(t); k < part.pair_end(t); ++k) {
             const std::int32_t s = c.slot[k];
             if (s >= 0 && (pair_mask != nullptr ? pair_mask[k] != 0 : all)) {
-                share.pairs.push_back(sim.m_neighbours.pairs()[k].i);
-                share.pairs.push_back(sim.m_neighbours.pairs()[k].j);
-                share.pair_records.push_back(c.tables[t].records[static_cast<std::size_t>(s)]);
+                // named by ids, oriented from the smaller (the ranks' index orders differ)
+                const auto [i, j] = sim.m_neighbours.pairs()[k];
+                TrackedContact record = c.tables[t].records[static_cast<std::size_t>(s)];
+                if (sim.m_p.id[i] > sim.m_p.id[j]) {
+                    ContactStore::flip(record);
+                }
+                share.pairs.push_back(std::min(sim.m_p.id[i], sim.m_p.id[j]));
+                share.pairs.push_back(std::max(sim.m_p.id[i], sim.m_p.id[j]));
+                share.pair_records.push_back(record);
             }
         }
     }
     for (std::size_t i = 0; i < n; ++i) {
         if (particle_mask != nullptr ? particle_mask[i] != 0 : all) {
-            share.particles.push_back(static_cast<std::uint32_t>(i));
+            share.particles.push_back(sim.m_p.id[i]);
             share.walls.push_back(c.walls[i]);
             share.wall_active.push_back(c.wall_active[i]);
             share.force.push_back(sim.m_p.f[i]);
@@ -70,11 +76,20 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
         list.m_builds = mine.m_builds;
     }
     const auto pairs = list.pairs();
-    // One table, the records in pair order.
+    std::vector<std::uint32_t> index(n); // by id
+    for (std::size_t i = 0; i < n; ++i) {
+        index[sim.m_p.id[i]] = static_cast<std::uint32_t>(i);
+    }
+    // One table, the records in pair order (this rank's indices and orientation).
     const std::size_t records_in = share.pair_records.size();
     std::vector<std::size_t> by_pair(records_in);
     for (std::size_t m = 0; m < records_in; ++m) {
-        const PairIJ q{share.pairs[2 * m], share.pairs[2 * m + 1]};
+        const std::uint32_t a = index[share.pairs[2 * m]];
+        const std::uint32_t b = index[share.pairs[2 * m + 1]];
+        if (a > b) {
+            ContactStore::flip(share.pair_records[m]);
+        }
+        const PairIJ q{std::min(a, b), std::max(a, b)};
         const auto* at = std::lower_bound(pairs.data(), pairs.data() + pairs.size(), q);
         if (at == pairs.data() + pairs.size() || !(*at == q)) {
             throw InternalError("checkpoint: a pair record out of the neighbour list");
@@ -101,7 +116,7 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     whole.force.assign(n, Vec3::Zero());
     whole.torque.assign(n, Vec3::Zero());
     for (std::size_t m = 0; m < share.particles.size(); ++m) {
-        const std::uint32_t i = share.particles[m];
+        const std::uint32_t i = index[share.particles[m]];
         whole.contacts.walls[i] = share.walls[m];
         whole.contacts.wall_active[i] = share.wall_active[m];
         whole.force[i] = share.force[m];

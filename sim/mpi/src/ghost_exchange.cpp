@@ -31,10 +31,13 @@ GhostExchange::GhostExchange(MPI_Comm comm) : m_comm(comm) {
     m_displs.assign(r, 0);
 }
 
-void GhostExchange::build(std::span<const int> owner, std::span<const PairIJ> pairs,
-                          std::span<const int> evaluator) {
+void GhostExchange::build(std::span<const int> owner, std::span<const std::uint32_t> id,
+                          std::span<const PairIJ> pairs, std::span<const int> evaluator) {
     const std::size_t n = owner.size();
-    m_owner.assign(owner.begin(), owner.end());
+    m_owner.assign(n, 0);
+    for (std::size_t q = 0; q < n; ++q) {
+        m_owner[id[q]] = owner[q];
+    }
     for (auto& l : m_to) {
         l.clear();
     }
@@ -59,9 +62,14 @@ void GhostExchange::build(std::span<const int> owner, std::span<const PairIJ> pa
             ++m_ghosts;
         }
     }
+    // In id order: the two ranks of a message may hold the particles in different index orders.
+    const auto by_id = [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; };
     for (auto& l : m_to) {
-        std::sort(l.begin(), l.end());
+        std::sort(l.begin(), l.end(), by_id);
         l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+    for (auto& l : m_from) {
+        std::sort(l.begin(), l.end(), by_id);
     }
     std::fill(m_counts.begin(), m_counts.end(), 0);
     for (const int o : m_owner) {
@@ -149,11 +157,17 @@ void GhostExchange::reverse(ParticleState& p) {
     }
 }
 
-void GhostExchange::gather(ParticleState& p) {
+// Each owner's particles in id order (both sides know the owners by id; no id travels).
+void GhostExchange::gather(ParticleState& p, bool everywhere) {
     const std::size_t n = m_owner.size();
+    m_index.resize(n);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        m_index[p.id[i]] = static_cast<std::uint32_t>(i);
+    }
     m_mine.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-        if (m_owner[i] == m_rank) {
+    for (std::size_t id = 0; id < n; ++id) {
+        if (m_owner[id] == m_rank) {
+            const std::uint32_t i = m_index[id];
             const std::size_t at = m_mine.size();
             m_mine.resize(at + kState);
             put(m_mine.data() + at, p.x[i]);
@@ -161,14 +175,25 @@ void GhostExchange::gather(ParticleState& p) {
             put(m_mine.data() + at + 6, p.w[i]);
         }
     }
-    m_all.resize(static_cast<std::size_t>(m_displs.back() + m_counts.back()));
-    MPI_Allgatherv(m_mine.data(), static_cast<int>(m_mine.size()), MPI_DOUBLE, m_all.data(),
-                   m_counts.data(), m_displs.data(), MPI_DOUBLE, m_comm);
-    m_bytes_sent += 8ULL * m_mine.size() * static_cast<std::uint64_t>(m_size - 1);
+    const bool receives = everywhere || m_rank == 0;
+    m_all.resize(receives ? static_cast<std::size_t>(m_displs.back() + m_counts.back()) : 0);
+    if (everywhere) {
+        MPI_Allgatherv(m_mine.data(), static_cast<int>(m_mine.size()), MPI_DOUBLE, m_all.data(),
+                       m_counts.data(), m_displs.data(), MPI_DOUBLE, m_comm);
+        m_bytes_sent += 8ULL * m_mine.size() * static_cast<std::uint64_t>(m_size - 1);
+    } else {
+        MPI_Gatherv(m_mine.data(), static_cast<int>(m_mine.size()), MPI_DOUBLE, m_all.data(),
+                    m_counts.data(), m_displs.data(), MPI_DOUBLE, 0, m_comm);
+        m_bytes_sent += m_rank != 0 ? 8ULL * m_mine.size() : 0;
+    }
+    if (!receives) {
+        return;
+    }
     std::vector<std::size_t> at(m_displs.begin(), m_displs.end());
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto s = static_cast<std::size_t>(m_owner[i]);
-        if (m_owner[i] != m_rank) {
+    for (std::size_t id = 0; id < n; ++id) {
+        const auto s = static_cast<std::size_t>(m_owner[id]);
+        if (m_owner[id] != m_rank) {
+            const std::uint32_t i = m_index[id];
             const double* in = m_all.data() + at[s];
             p.x[i] = get(in);
             p.v[i] = get(in + 3);

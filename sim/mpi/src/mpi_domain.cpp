@@ -23,7 +23,7 @@ void MpiDomain::before_rebuild(const DomainView& view) {
         return; // the first build: every rank holds the same state already
     }
     const PhaseTimer timer(times(), DomainPhase::gather);
-    m_ghosts.gather(view.particles);
+    m_ghosts.gather(view.particles, true);
 }
 
 // Slabs at the particle-count quantiles of z (owners by id: the re-sort does not move them);
@@ -112,7 +112,7 @@ void MpiDomain::after_rebuild(const DomainView& view) {
             m_pairs.push_back(static_cast<std::uint32_t>(k));
         }
     }
-    m_ghosts.build(owner, pairs, evaluator);
+    m_ghosts.build(owner, p.id, pairs, evaluator);
     m_stats.ghost_particles += m_ghosts.ghosts();
     ++m_stats.rebuilds;
     // The step's forces restart: gravity on the owned particles (as Integrator::kick_drift
@@ -165,7 +165,7 @@ void MpiDomain::exchange_forces(const DomainView& view) {
 void MpiDomain::gather(const DomainView& view) {
     if (!m_particle_mask.empty()) {
         const PhaseTimer timer(times(), DomainPhase::gather);
-        m_ghosts.gather(view.particles);
+        m_ghosts.gather(view.particles, true);
     }
 }
 

@@ -40,10 +40,11 @@ std::size_t take_others(std::vector<T>& all, const std::vector<int>& counts, int
 
 } // namespace
 
-// Pairs are named by their particles' indices, the same on every rank (the replicated arrays
-// are re-sorted alike). A record this rank holds for a pair another rank evaluates now (one of
-// its particles changed slab) goes to every rank, and the evaluating rank takes it into its
-// new list; the records are few (the pairs of the particles that changed owner).
+// Pairs are named by their particles' ids (a rank's index order is its own), the record
+// oriented from the smaller id to the larger. A record this rank holds for a pair another rank
+// evaluates now (one of its particles changed slab) goes to every rank, and the evaluating rank
+// takes it into its new list, in its own orientation; the records are few (the pairs of the
+// particles that changed owner).
 std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
                                                        std::span<TrackedContact*> source,
                                                        std::span<TrackedContact* const> left,
@@ -59,10 +60,18 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
     const bool send = m_divided && m_move_records;
     std::vector<PairRecord> out;
     std::vector<Missing> missing;
+    auto named = [&](PairIJ q, const TrackedContact& c) {
+        PairRecord r{p.id[q.i], p.id[q.j], c};
+        if (r.first > r.second) {
+            std::swap(r.first, r.second);
+            ContactStore::flip(r.record);
+        }
+        return r;
+    };
     for (std::size_t k = 0; k < source.size(); ++k) {
         if (source[k] != nullptr && evaluator(pairs[k]) != m_rank) {
             if (send) {
-                out.push_back({pairs[k], *source[k]});
+                out.push_back(named(pairs[k], *source[k]));
             }
             source[k] = nullptr;
         }
@@ -74,7 +83,7 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
         if (evaluator(old_pairs[q]) == m_rank) {
             missing.push_back({old_pairs[q], left[q]});
         } else if (send) {
-            out.push_back({old_pairs[q], *left[q]});
+            out.push_back(named(old_pairs[q], *left[q]));
         }
     }
     if (!send) {
@@ -82,30 +91,43 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
     }
     std::vector<int> counts;
     m_received = all_gather(m_comm, out, counts, m_stats.bytes_sent);
+    index_by_id(p);
     take_others(m_received, counts, m_rank, [&](PairRecord& rec) {
-        if (evaluator(rec.pair) != m_rank) {
+        if (m_owner[rec.first] != m_rank) {
             return;
         }
         ++m_stats.moved_pair_records;
-        const auto* at = std::lower_bound(pairs.data(), pairs.data() + pairs.size(), rec.pair);
-        if (at == pairs.data() + pairs.size() || !(*at == rec.pair)) {
-            missing.push_back({rec.pair, &rec.record});
+        const std::uint32_t a = m_index[rec.first];
+        const std::uint32_t b = m_index[rec.second];
+        if (a > b) {
+            ContactStore::flip(rec.record); // this rank's pair runs from b to a
+        }
+        const PairIJ pair{std::min(a, b), std::max(a, b)};
+        const auto* at = std::lower_bound(pairs.data(), pairs.data() + pairs.size(), pair);
+        if (at == pairs.data() + pairs.size() || !(*at == pair)) {
+            missing.push_back({pair, &rec.record});
             return;
         }
         TrackedContact*& slot = source[static_cast<std::size_t>(at - pairs.data())];
         if (slot != nullptr) {
-            throw InternalError(fmt::format("pair ({}, {}): a contact record from two ranks",
-                                            rec.pair.i, rec.pair.j));
+            throw InternalError(fmt::format("particles {} and {}: a contact record from two ranks",
+                                            rec.first, rec.second));
         }
         slot = &rec.record;
     });
     return missing;
 }
 
+void MpiDomain::index_by_id(const ParticleState& p) {
+    m_index.resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        m_index[p.id[i]] = static_cast<std::uint32_t>(i);
+    }
+}
+
 // The wall records of the particles whose owner changed at this rebuild, from the old owner to
-// every rank, keyed by particle index (the same on every rank after the re-sort): every
-// record, open or not, as a closed wall record still shapes the next contact (the equality
-// test fails when only the open ones travel).
+// every rank, named by the particle's id: every record, open or not, as a closed wall record
+// still shapes the next contact (the equality test fails when only the open ones travel).
 void MpiDomain::move_wall_records(const DomainView& view) {
     ContactStore& store = view.contacts;
     const ParticleState& p = view.particles;
@@ -114,7 +136,7 @@ void MpiDomain::move_wall_records(const DomainView& view) {
         const std::uint32_t id = p.id[i];
         if (m_old_owner[id] == m_rank && m_owner[id] != m_rank) {
             WallRecord r{};
-            r.particle = i;
+            r.particle = id;
             r.active = store.wall_active[i];
             std::memcpy(static_cast<void*>(r.walls.data()), store.walls[i].data(), sizeof(r.walls));
             mine.push_back(r);
@@ -122,8 +144,9 @@ void MpiDomain::move_wall_records(const DomainView& view) {
     }
     std::vector<int> counts;
     auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
+    index_by_id(p);
     m_stats.moved_wall_records += take_others(all, counts, m_rank, [&](const WallRecord& rec) {
-        const auto i = static_cast<std::size_t>(rec.particle);
+        const std::uint32_t i = m_index[rec.particle];
         store.wall_active[i] = static_cast<std::uint8_t>(rec.active);
         std::memcpy(static_cast<void*>(store.walls[i].data()), rec.walls.data(), sizeof(rec.walls));
     });

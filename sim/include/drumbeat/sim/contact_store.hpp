@@ -90,6 +90,8 @@ public:
     /// relabels its pairs.
     void flip_relabelled(std::span<const std::uint32_t> relabel, std::span<const PairIJ> pairs,
                          const Partition& partition);
+    /// A pair record's bodies 1 and 2 swapped (as flip_relabelled does to a relabelled pair).
+    static void flip(TrackedContact& c);
     /// The wall records follow ParticleState::permute(order).
     void permute_walls(std::span<const std::uint32_t> order, int threads);
 

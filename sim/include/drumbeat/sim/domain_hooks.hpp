@@ -59,9 +59,9 @@ struct DomainView {
 /// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
 /// forces of the particles it owns, and its running sums (the ledger's, the event counts).
 struct RankShare {
-    std::vector<std::uint32_t> pairs; ///< by record: its pair's particles i, j (two values)
+    std::vector<std::uint32_t> pairs; ///< by record: its pair's ids, smaller first (two values)
     std::vector<TrackedContact> pair_records;
-    std::vector<std::uint32_t> particles; ///< by row of walls, wall_active, force, torque
+    std::vector<std::uint32_t> particles; ///< ids, by row of walls, wall_active, force, torque
     std::vector<std::array<TrackedWallContact, kWallCount>> walls;
     std::vector<std::uint8_t> wall_active;
     std::vector<Vec3> force;

@@ -10,7 +10,8 @@
 /// halo, MpiDomain), every rank derives, for each other rank s and in particle index order:
 ///   from[s]  its ghosts that s owns (what it receives from s, and sends forces back for)
 ///   to[s]    its own particles that are ghosts on s (what it sends to s)
-/// The lists match: to[s] on rank r is from[r] on rank s, element by element.
+/// The lists are in id order, so they match whatever the two ranks' index orders: to[s] on rank
+/// r is from[r] on rank s, element by element.
 ///
 /// Per step:
 ///   forward  after the drift, x, v and ω of to[s] go to s (72 B a particle): the pair kernel
@@ -37,9 +38,9 @@ public:
     explicit GhostExchange(MPI_Comm comm);
 
     /// The lists of a rebuilt neighbour list. owner: by particle index, the rank that owns
-    /// it; evaluator: by pair, the rank that evaluates it.
-    void build(std::span<const int> owner, std::span<const PairIJ> pairs,
-               std::span<const int> evaluator);
+    /// it; id: by particle index, its id; evaluator: by pair, the rank that evaluates it.
+    void build(std::span<const int> owner, std::span<const std::uint32_t> id,
+               std::span<const PairIJ> pairs, std::span<const int> evaluator);
     /// Sends x, v, ω of this rank's boundary particles to the ranks that hold them as ghosts,
     /// and takes its ghosts' from their owners; `also`: a request of the caller's to complete
     /// in the same wait (or MPI_REQUEST_NULL).
@@ -47,8 +48,9 @@ public:
     /// Sends the force and torque on each ghost to its owner, adds those received to this
     /// rank's particles (in rank order), and zeroes the ghosts' force and torque.
     void reverse(ParticleState& p);
-    /// Every rank's owned particles' x, v, ω to every rank (the owners of build()).
-    void gather(ParticleState& p);
+    /// Every rank's owned particles' x, v, ω (the owners of build()) to every rank, or to rank
+    /// 0 alone (`everywhere` false).
+    void gather(ParticleState& p, bool everywhere);
 
     /// Ghosts of this rank (particles).
     [[nodiscard]] std::size_t ghosts() const noexcept { return m_ghosts; }
@@ -71,7 +73,8 @@ private:
     MPI_Comm m_comm;
     int m_rank = 0;
     int m_size = 1;
-    std::vector<int> m_owner;                       ///< by particle index, as of build()
+    std::vector<int> m_owner;                       ///< by id, as of build()
+    std::vector<std::uint32_t> m_index;             ///< gather: by id, the particle's index
     std::vector<std::vector<std::uint32_t>> m_to;   ///< by rank: own particles it needs
     std::vector<std::vector<std::uint32_t>> m_from; ///< by rank: its particles this rank needs
     std::vector<std::vector<double>> m_out, m_in;   ///< by rank: message buffers

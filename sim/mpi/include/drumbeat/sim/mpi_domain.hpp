@@ -117,12 +117,16 @@ public:
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
 
 private:
-    /// A pair contact's record named by its particles' indices (mpi_records.cpp).
+    /// A pair contact's record named by its particles' ids, first < second, oriented from
+    /// first to second (mpi_records.cpp).
     struct PairRecord {
-        PairIJ pair;
+        std::uint32_t first;
+        std::uint32_t second;
         TrackedContact record;
     };
     void move_wall_records(const DomainView& view);
+    /// m_index from the particles' ids.
+    void index_by_id(const ParticleState& p);
     /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
     [[noreturn]] void rethrow_failure(const DomainView& view, std::exception_ptr failure);
 
@@ -139,6 +143,7 @@ private:
     std::vector<int> m_owner;                  ///< by id
     std::vector<int> m_old_owner;              ///< by id, as of the rebuild before
     std::vector<std::uint8_t> m_region;        ///< by particle index: list_region()
+    std::vector<std::uint32_t> m_index;        ///< by id: the particle's index on this rank
     std::vector<PairRecord> m_received;        ///< hand_over(): the records other ranks sent
     std::vector<std::uint8_t> m_pair_mask;     ///< by pair, and one entry more
     std::vector<std::uint8_t> m_particle_mask; ///< by particle index
