@@ -57,6 +57,9 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
             share.wall_active.push_back(c.wall_active[i]);
             share.force.push_back(sim.m_p.f[i]);
             share.torque.push_back(sim.m_p.t[i]);
+            if (sim.m_neighbours.m_built) {
+                share.build_position.push_back(sim.m_neighbours.m_x_at_build[i]);
+            }
         }
     }
     share.sums = local_sums(sim);
@@ -68,18 +71,26 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     }
     // The whole list of the build's positions (the same function of the same positions as one
     // process's build), its count of builds the run's.
-    const NeighbourList& mine = sim.m_neighbours;
-    whole.neighbours.emplace(mine.skin());
-    NeighbourList& list = *whole.neighbours;
-    if (mine.m_built) {
-        list.build(mine.m_x_at_build, sim.m_p.radius);
-        list.m_builds = mine.m_builds;
-    }
-    const auto pairs = list.pairs();
+    // The build positions are the owners' (this rank's copies of the others may be stale).
     std::vector<std::uint32_t> index(n); // by id
     for (std::size_t i = 0; i < n; ++i) {
         index[sim.m_p.id[i]] = static_cast<std::uint32_t>(i);
     }
+    const NeighbourList& mine = sim.m_neighbours;
+    whole.neighbours.emplace(mine.skin());
+    NeighbourList& list = *whole.neighbours;
+    if (mine.m_built) {
+        if (share.build_position.size() != n) {
+            throw InternalError("checkpoint: the ranks' build positions do not add up");
+        }
+        std::vector<Vec3> x_build(n);
+        for (std::size_t m = 0; m < n; ++m) {
+            x_build[index[share.particles[m]]] = share.build_position[m];
+        }
+        list.build(x_build, sim.m_p.radius);
+        list.m_builds = mine.m_builds;
+    }
+    const auto pairs = list.pairs();
     // One table, the records in pair order (this rank's indices and orientation).
     const std::size_t records_in = share.pair_records.size();
     std::vector<std::size_t> by_pair(records_in);

@@ -108,7 +108,11 @@ void Simulation::prepare_forces() {
         if (m_domain != nullptr) {
             m_domain->forces_reset(domain_view());
         }
-        sample_forces(0.0, m_neighbours.needs_rebuild(m_p.x), AfterForces::nothing);
+        bool stale = m_neighbours.needs_rebuild(m_p.x);
+        if (m_domain != nullptr) { // every rank's test: a rank's copies of others' particles differ
+            stale = m_domain->after_drift(domain_view(), stale);
+        }
+        sample_forces(0.0, stale, AfterForces::nothing);
         m_forces_ready = true;
     }
 }
@@ -164,7 +168,7 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
 }
 
 DomainView Simulation::domain_view() {
-    return {m_p, m_neighbours, m_contacts, m_partition, m_accounts, m_gravity, clock()};
+    return {m_p, m_neighbours, m_contacts, m_partition, m_accounts, m_gravity, clock(), &m_walls};
 }
 
 bool Simulation::kick_region() {

@@ -188,13 +188,16 @@ double max_distance(const Outcome& a, const Outcome& b) {
 
 using Key = std::tuple<double, std::uint32_t, std::uint32_t, int, int, float>;
 
+// A pair's ids as an unordered pair: the order of first and second is the evaluating rank's
+// index order (its own after its re-sorts), as in one process it is that process's.
 std::vector<std::pair<Key, const CollisionEvent*>> keyed(const Outcome& o) {
     std::vector<std::pair<Key, const CollisionEvent*>> out;
     for (std::size_t m = 0; m < o.events.size(); ++m) {
-        out.push_back(
-            {{o.events[m].time, o.ids[m].first, o.ids[m].second, static_cast<int>(o.events[m].kind),
-              static_cast<int>(o.events[m].pair), o.events[m].energy()},
-             &o.events[m]});
+        const std::uint32_t a = std::min(o.ids[m].first, o.ids[m].second);
+        const std::uint32_t b = std::max(o.ids[m].first, o.ids[m].second);
+        out.push_back({{o.events[m].time, a, b, static_cast<int>(o.events[m].kind),
+                        static_cast<int>(o.events[m].pair), o.events[m].energy()},
+                       &o.events[m]});
     }
     std::sort(out.begin(), out.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -310,6 +313,17 @@ TEST_CASE("A contact history left behind when a particle changes rank is detecte
     const bool equal = max_distance(one, lost) <= 1e-12 && same_open(one.open, lost.open) &&
                        close(one.event_energy, lost.event_energy, 1e-9);
     CHECK_FALSE(equal);
+}
+
+// At a rebuild a particle that changes rank reaches its new owner with its state (its owner's
+// current x, v, ω); one that arrives without it (the new owner goes on from a stale copy) shows.
+TEST_CASE("A particle that changes rank without its state is detected", "[mpi]") {
+    const Outcome one = run(nullptr);
+    MpiDomain domain(MPI_COMM_WORLD);
+    domain.set_drop_migrants(true);
+    const Outcome lost = run(&domain);
+    REQUIRE(lost.migrations > 0);
+    CHECK(max_distance(one, lost) > 1e-12);
 }
 
 // Between rebuilds a rank advances only its own particles: a ghost whose owner's new state

@@ -18,60 +18,6 @@ MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
     MPI_Comm_size(comm, &m_size);
 }
 
-void MpiDomain::before_rebuild(const DomainView& view) {
-    if (!m_divided) {
-        return; // the first build: every rank holds the same state already
-    }
-    const PhaseTimer timer(times(), DomainPhase::gather);
-    m_ghosts.gather(view.particles, true);
-}
-
-// Slabs at the particle-count quantiles of z (owners by id: the re-sort does not move them);
-// the list covers the slab and a halo of the largest pair cutoff, 2 r_max + skin, on each
-// side: it then holds every pair this rank evaluates and every pair of another rank that
-// reaches one of its particles (the pairs its ghost lists come from). The halo is widened by
-// 1e-9 of itself against the round-off of |z_i − z_j| against the cutoff.
-std::span<const std::uint8_t> MpiDomain::list_region(const DomainView& view) {
-    const PhaseTimer timer(times(), DomainPhase::slab_cut);
-    const ParticleState& p = view.particles;
-    const std::size_t n = p.size();
-    m_bounds.assign(static_cast<std::size_t>(m_size - 1), 0.0);
-    std::vector<double> z(n);
-    double r_max = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-        z[i] = p.x[i].z();
-        r_max = std::max(r_max, p.radius[i]);
-    }
-    for (int r = 1; r < m_size && n > 0; ++r) {
-        const std::size_t at =
-            std::min(n - 1, static_cast<std::size_t>(r) * n / static_cast<std::size_t>(m_size));
-        std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(at), z.end());
-        m_bounds[static_cast<std::size_t>(r - 1)] = z[at];
-    }
-    std::sort(m_bounds.begin(), m_bounds.end());
-    m_old_owner.swap(m_owner); // by id: the last rebuild's
-    m_owner.assign(n, -1);
-    for (std::size_t i = 0; i < n; ++i) {
-        m_owner[p.id[i]] = static_cast<int>(
-            std::upper_bound(m_bounds.begin(), m_bounds.end(), p.x[i].z()) - m_bounds.begin());
-    }
-    if (m_old_owner.size() == n) {
-        for (std::size_t id = 0; id < n; ++id) {
-            m_stats.migrations += m_old_owner[id] != m_owner[id] ? 1 : 0;
-        }
-    }
-    const auto ur = static_cast<std::size_t>(m_rank);
-    const double halo = (2.0 * r_max + view.neighbours.skin()) * (1.0 + 1e-9);
-    const double lo = m_rank > 0 ? m_bounds[ur - 1] - halo : -HUGE_VAL;
-    const double hi = m_rank + 1 < m_size ? m_bounds[ur] + halo : HUGE_VAL;
-    m_region.assign(n, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-        const double zi = p.x[i].z();
-        m_region[i] = zi >= lo && zi <= hi ? 1 : 0;
-    }
-    return m_region;
-}
-
 // The masks of the new list (a pair goes with its particle of smaller id), the ghost lists,
 // the wall records of the particles that changed owner.
 void MpiDomain::after_rebuild(const DomainView& view) {
@@ -182,6 +128,7 @@ bool MpiDomain::collect(RankShare& share) {
     share.wall_active = gather_to_root(m_comm, share.wall_active, &sent);
     share.force = gather_to_root(m_comm, share.force, &sent);
     share.torque = gather_to_root(m_comm, share.torque, &sent);
+    share.build_position = gather_to_root(m_comm, share.build_position, &sent);
     const std::size_t k = share.sums.size();
     const auto sums = gather_to_root(m_comm, share.sums, &sent);
     if (m_rank != 0) {

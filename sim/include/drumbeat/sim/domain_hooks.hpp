@@ -31,6 +31,7 @@
 /// their sums over the ranks (the MPI event funnel adds them up for the run file).
 #include "drumbeat/sim/contact_store.hpp"
 #include "drumbeat/sim/domain_times.hpp"
+#include "drumbeat/sim/drum_walls.hpp"
 #include "drumbeat/sim/force_account.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
 #include "drumbeat/sim/particle_state.hpp"
@@ -54,6 +55,7 @@ struct DomainView {
     std::span<ForceAccount> accounts;
     Vec3 gravity;
     StepClock clock;
+    const DrumWalls* walls = nullptr; ///< the drum (StabilityGuard's containment test)
 };
 
 /// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
@@ -66,6 +68,9 @@ struct RankShare {
     std::vector<std::uint8_t> wall_active;
     std::vector<Vec3> force;
     std::vector<Vec3> torque;
+    /// by row of particles: its position at the list's build (a rank's copies of other ranks'
+    /// particles may be stale), or empty: no list built
+    std::vector<Vec3> build_position;
     std::vector<double> sums; ///< the same length on every rank
 };
 

@@ -104,6 +104,9 @@ public:
     [[nodiscard]] int ranks() const noexcept { return m_size; }
     /// (bytes_sent includes the ghost exchange's)
     [[nodiscard]] MpiDomainStats stats() const noexcept;
+    /// The slab boundaries of R slabs at the particle-count quantiles of `z` (m, R − 1 values,
+    /// ascending): a function of the values alone, not of their order.
+    [[nodiscard]] static std::vector<double> slab_bounds(std::vector<double> z, int ranks);
     /// The slab boundaries of the last rebuild (m, R − 1 values).
     [[nodiscard]] const std::vector<double>& boundaries() const noexcept { return m_bounds; }
     /// For tests: false leaves each rank's records where they are at a rebuild, so a pair or
@@ -112,6 +115,9 @@ public:
     /// For tests: collect() leaves out the pair records of rank `rank` (−1: none), so that a
     /// checkpoint lacks that rank's pair contacts.
     void set_drop_collected_pairs(int rank) noexcept { m_drop_collected = rank; }
+    /// For tests: at a rebuild, the state of a particle that changes owner does not reach its
+    /// new owner (which goes on from its stale copy).
+    void set_drop_migrants(bool on) noexcept { m_drop_migrants = on; }
     /// For tests: GhostExchange::set_drop_forward, set_drop_reverse.
     void set_drop_forward(bool on) noexcept { m_ghosts.set_drop_forward(on); }
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
@@ -125,6 +131,15 @@ private:
         TrackedContact record;
     };
     void move_wall_records(const DomainView& view);
+    /// The rebuild before the re-sort (mpi_migrate.cpp): every particle's z by id into m_z,
+    /// false where one is not finite (the guard stops there); the slabs, owners and regions;
+    /// the state of each rank's region from the owners.
+    bool gather_z(const DomainView& view);
+    void cut_slabs(const DomainView& view);
+    void send_regions(const DomainView& view);
+    [[nodiscard]] bool in_region(double z, std::size_t rank) const noexcept {
+        return z >= m_lo[rank] && z <= m_hi[rank];
+    }
     /// m_index from the particles' ids.
     void index_by_id(const ParticleState& p);
     /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
@@ -136,20 +151,26 @@ private:
     const std::atomic<bool>* m_local_stop;
     std::atomic<bool> m_stop_all{false};
     bool m_move_records = true;
+    bool m_drop_migrants = false;
     /// After the first rebuild (the masks exist; the list may have no pair: a sparse bed).
     bool m_divided = false;
     int m_drop_collected = -1;
     std::vector<double> m_bounds;
-    std::vector<int> m_owner;                  ///< by id
-    std::vector<int> m_old_owner;              ///< by id, as of the rebuild before
-    std::vector<std::uint8_t> m_region;        ///< by particle index: list_region()
-    std::vector<std::uint32_t> m_index;        ///< by id: the particle's index on this rank
-    std::vector<PairRecord> m_received;        ///< hand_over(): the records other ranks sent
-    std::vector<std::uint8_t> m_pair_mask;     ///< by pair, and one entry more
-    std::vector<std::uint8_t> m_particle_mask; ///< by particle index
-    std::vector<std::uint32_t> m_pairs;        ///< the pairs this rank evaluates
-    std::vector<std::uint32_t> m_owned;        ///< the particles this rank owns
-    std::vector<double> m_agreed;              ///< agree(): 4 values a rank
+    std::vector<int> m_owner;                     ///< by id
+    std::vector<int> m_old_owner;                 ///< by id, as of the rebuild before
+    std::vector<std::uint8_t> m_region;           ///< by particle index: list_region()
+    std::vector<std::uint32_t> m_index;           ///< by id: the particle's index on this rank
+    std::vector<double> m_z;                      ///< by id: z at the last rebuild
+    std::vector<double> m_z_mine, m_z_all;        ///< gather_z's buffers
+    std::vector<double> m_lo, m_hi;               ///< by rank: its list region in z
+    std::vector<std::vector<double>> m_out, m_in; ///< send_regions's buffers, by rank
+    double m_r_max = -1.0;                        ///< the largest radius (m); < 0: not yet known
+    std::vector<PairRecord> m_received;           ///< hand_over(): the records other ranks sent
+    std::vector<std::uint8_t> m_pair_mask;        ///< by pair, and one entry more
+    std::vector<std::uint8_t> m_particle_mask;    ///< by particle index
+    std::vector<std::uint32_t> m_pairs;           ///< the pairs this rank evaluates
+    std::vector<std::uint32_t> m_owned;           ///< the particles this rank owns
+    std::vector<double> m_agreed;                 ///< agree(): 4 values a rank
     GhostExchange m_ghosts;
     MpiDomainStats m_stats;
     bool m_timed = false;

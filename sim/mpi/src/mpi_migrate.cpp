@@ -1,0 +1,224 @@
+// MpiDomain at a neighbour rebuild, before the re-sort (mpi_domain.hpp): the new slabs from
+// every particle's z, and each rank's list region brought up to date by the particles' owners.
+//
+// 1. Each rank sends the z of the particles it owns, in id order, to every rank
+//    (MPI_Allgatherv, 8 B a particle): every rank knows the owners by id (those of the last
+//    rebuild), so it has every particle's z by id without an id on the wire.
+// 2. Every rank cuts the same slabs from the same values (slab_bounds) and finds the same new
+//    owners and the same list regions (slab and halo) of every rank.
+// 3. Each owner sends each other rank x, v and ω of its particles inside that rank's region,
+//    in id order (72 B a particle; the receiver knows which from step 1): a particle that
+//    changes owner lies in its new owner's slab, so its new owner gets its state this way;
+//    its wall records follow after the list is built (move_wall_records).
+// Afterwards a rank's copies of the particles of its region are current; the others are left
+// as they were (stale), and list_region leaves them out of its list, so they enter no pair, no
+// ghost list and no sum.
+//
+// A particle that the stability guard would stop at (a non-finite state, or outside the drum)
+// is sent as a NaN z: every rank then sees it and gathers the whole state instead, so that the
+// guard's check that follows stops every rank alike.
+#include "drumbeat/sim/mpi_domain.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace drumbeat::sim {
+
+namespace {
+constexpr int kTag = 0x6d67;      // the region messages of a rebuild
+constexpr std::size_t kState = 9; // x, v, ω
+
+void put(double* out, const Vec3& a) {
+    out[0] = a.x();
+    out[1] = a.y();
+    out[2] = a.z();
+}
+Vec3 get(const double* in) {
+    return {in[0], in[1], in[2]};
+}
+} // namespace
+
+// The slab boundaries: the particle-count quantiles of z (R − 1 values, ascending). The same
+// values give the same boundaries on every rank, whatever their order.
+std::vector<double> MpiDomain::slab_bounds(std::vector<double> z, int ranks) {
+    const std::size_t n = z.size();
+    std::vector<double> bounds(static_cast<std::size_t>(ranks - 1), 0.0);
+    for (int r = 1; r < ranks && n > 0; ++r) {
+        const std::size_t at =
+            std::min(n - 1, static_cast<std::size_t>(r) * n / static_cast<std::size_t>(ranks));
+        std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(at), z.end());
+        bounds[static_cast<std::size_t>(r - 1)] = z[at];
+    }
+    std::sort(bounds.begin(), bounds.end());
+    return bounds;
+}
+
+void MpiDomain::before_rebuild(const DomainView& view) {
+    const PhaseTimer timer(times(), DomainPhase::gather);
+    ParticleState& p = view.particles;
+    const std::size_t n = p.size();
+    index_by_id(p);
+    bool whole = !m_divided; // the first build (a start, a restore): every rank holds it all
+    if (!whole && !gather_z(view)) {
+        m_ghosts.gather(p, true); // for the guard's check, the same on every rank
+        whole = true;
+    }
+    if (whole) {
+        m_z.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            m_z[p.id[i]] = p.x[i].z();
+        }
+    }
+    if (m_r_max < 0.0) { // radii never change
+        m_r_max = 0.0;
+        for (const double r : p.radius) {
+            m_r_max = std::max(m_r_max, r);
+        }
+    }
+    cut_slabs(view);
+    if (!whole) {
+        send_regions(view);
+    }
+}
+
+bool MpiDomain::gather_z(const DomainView& view) {
+    const ParticleState& p = view.particles;
+    const std::size_t n = m_owner.size();
+    const auto ranks = static_cast<std::size_t>(m_size);
+    std::vector<int> counts(ranks, 0);
+    std::vector<int> displs(ranks, 0);
+    m_z_mine.clear();
+    for (std::size_t id = 0; id < n; ++id) {
+        const int o = m_owner[id];
+        ++counts[static_cast<std::size_t>(o)];
+        if (o == m_rank) {
+            const std::uint32_t i = m_index[id];
+            const bool fine = p.x[i].allFinite() && p.v[i].allFinite() && p.w[i].allFinite() &&
+                              (view.walls == nullptr || view.walls->contains(p.x[i]));
+            m_z_mine.push_back(fine ? p.x[i].z() : NAN);
+        }
+    }
+    for (std::size_t r = 1; r < ranks; ++r) {
+        displs[r] = displs[r - 1] + counts[r - 1];
+    }
+    m_z_all.resize(n);
+    MPI_Allgatherv(m_z_mine.data(), static_cast<int>(m_z_mine.size()), MPI_DOUBLE, m_z_all.data(),
+                   counts.data(), displs.data(), MPI_DOUBLE, m_comm);
+    m_stats.bytes_sent += 8ULL * m_z_mine.size() * static_cast<std::uint64_t>(m_size - 1);
+    m_z.resize(n);
+    bool fine = true;
+    for (std::size_t id = 0; id < n; ++id) {
+        const auto o = static_cast<std::size_t>(m_owner[id]);
+        m_z[id] = m_z_all[static_cast<std::size_t>(displs[o]++)];
+        fine = fine && std::isfinite(m_z[id]);
+    }
+    return fine;
+}
+
+// The slabs (owners by id: the re-sort does not move them) and every rank's list region: its
+// slab and a halo of the largest pair cutoff, 2 r_max + skin, on each side. The list then holds
+// every pair this rank evaluates and every pair of another rank that reaches one of its
+// particles (the pairs its ghost lists come from). The halo is widened by 1e-9 of itself
+// against the round-off of |z_i − z_j| against the cutoff.
+void MpiDomain::cut_slabs(const DomainView& view) {
+    const std::size_t n = m_z.size();
+    m_bounds = slab_bounds(m_z, m_size);
+    m_old_owner.swap(m_owner); // by id: the last rebuild's
+    m_owner.assign(n, -1);
+    for (std::size_t id = 0; id < n; ++id) {
+        m_owner[id] = static_cast<int>(std::upper_bound(m_bounds.begin(), m_bounds.end(), m_z[id]) -
+                                       m_bounds.begin());
+    }
+    if (m_old_owner.size() == n) {
+        for (std::size_t id = 0; id < n; ++id) {
+            m_stats.migrations += m_old_owner[id] != m_owner[id] ? 1 : 0;
+        }
+    }
+    const double halo = (2.0 * m_r_max + view.neighbours.skin()) * (1.0 + 1e-9);
+    m_lo.assign(static_cast<std::size_t>(m_size), -HUGE_VAL);
+    m_hi.assign(static_cast<std::size_t>(m_size), HUGE_VAL);
+    for (std::size_t r = 0; r + 1 < static_cast<std::size_t>(m_size); ++r) {
+        m_hi[r] = m_bounds[r] + halo;
+        m_lo[r + 1] = m_bounds[r] - halo;
+    }
+}
+
+void MpiDomain::send_regions(const DomainView& view) {
+    ParticleState& p = view.particles;
+    const std::size_t n = m_z.size();
+    const auto ranks = static_cast<std::size_t>(m_size);
+    const auto me = static_cast<std::size_t>(m_rank);
+    m_out.resize(ranks);
+    m_in.resize(ranks);
+    std::vector<std::size_t> expect(ranks, 0);
+    for (auto& o : m_out) {
+        o.clear();
+    }
+    for (std::size_t id = 0; id < n; ++id) {
+        const auto o = static_cast<std::size_t>(m_old_owner[id]);
+        const double z = m_z[id];
+        if (o != me) {
+            expect[o] += in_region(z, me) ? 1 : 0;
+            continue;
+        }
+        const std::uint32_t i = m_index[id];
+        for (std::size_t s = 0; s < ranks; ++s) {
+            if (s != me && in_region(z, s)) {
+                std::vector<double>& out = m_out[s];
+                out.resize(out.size() + kState);
+                double* at = out.data() + out.size() - kState;
+                put(at, p.x[i]);
+                put(at + 3, p.v[i]);
+                put(at + 6, p.w[i]);
+            }
+        }
+    }
+    std::vector<MPI_Request> requests;
+    for (std::size_t s = 0; s < ranks; ++s) {
+        if (s != me && expect[s] > 0) {
+            m_in[s].resize(kState * expect[s]);
+            requests.emplace_back();
+            MPI_Irecv(m_in[s].data(), static_cast<int>(m_in[s].size()), MPI_DOUBLE,
+                      static_cast<int>(s), kTag, m_comm, &requests.back());
+        }
+    }
+    for (std::size_t s = 0; s < ranks; ++s) {
+        if (s != me && !m_out[s].empty()) {
+            requests.emplace_back();
+            MPI_Isend(m_out[s].data(), static_cast<int>(m_out[s].size()), MPI_DOUBLE,
+                      static_cast<int>(s), kTag, m_comm, &requests.back());
+            m_stats.bytes_sent += 8ULL * m_out[s].size();
+        }
+    }
+    MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    std::vector<std::size_t> at(ranks, 0);
+    for (std::size_t id = 0; id < n; ++id) {
+        const auto o = static_cast<std::size_t>(m_old_owner[id]);
+        if (o == me || !in_region(m_z[id], me)) {
+            continue;
+        }
+        const double* in = m_in[o].data() + at[o];
+        at[o] += kState;
+        if (m_drop_migrants && m_owner[id] == m_rank) {
+            continue; // a test's lost state: the new owner keeps its stale copy
+        }
+        const std::uint32_t i = m_index[id];
+        p.x[i] = get(in);
+        p.v[i] = get(in + 3);
+        p.w[i] = get(in + 6);
+    }
+}
+
+// After the re-sort: the particles of this rank's region, by index. Their z is the one
+// gathered (their copies are current); a particle outside it may be stale and is left out.
+std::span<const std::uint8_t> MpiDomain::list_region(const DomainView& view) {
+    const PhaseTimer timer(times(), DomainPhase::slab_cut);
+    const ParticleState& p = view.particles;
+    m_region.assign(p.size(), 0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        m_region[i] = in_region(m_z[p.id[i]], static_cast<std::size_t>(m_rank)) ? 1 : 0;
+    }
+    return m_region;
+}
+
+} // namespace drumbeat::sim
