@@ -45,7 +45,7 @@ void Simulation::run(double duration, const std::function<void(const RunProgress
         }
     }
     m_events.flush();
-    gather_state();
+    gather_state(false); // onto the writer
     if (progress) {
         progress({m_time, end_time, m_steps, m_events.count()});
     }
@@ -93,7 +93,7 @@ void Simulation::write_final_output() {
     if (m_frames_written == 0 || !(interval > 0.0) || m_time <= last_frame + 0.5 * m_dt) {
         return;
     }
-    gather_state(); // the same condition on every rank: all of them call it
+    gather_state(false); // the same condition on every rank: all of them call it
     m_events.flush();
     if (sink != nullptr) {
         sink->write_frame(frame());
@@ -102,7 +102,7 @@ void Simulation::write_final_output() {
 }
 
 void Simulation::write_output() {
-    gather_state(); // every rank writes (the funnel's collectives) at the same steps
+    gather_state(false); // every rank writes (the funnel's collectives) at the same steps
     auto* sink = m_events.sink();
     ++m_frames_written;
     if (sink == nullptr) {

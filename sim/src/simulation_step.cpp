@@ -94,9 +94,9 @@ std::span<const std::uint32_t> Simulation::owned_in(std::size_t begin, std::size
     return {first, last};
 }
 
-void Simulation::gather_state() {
+void Simulation::gather_state(bool everywhere) {
     if (m_domain != nullptr) {
-        m_domain->gather(domain_view());
+        m_domain->gather(domain_view(), everywhere);
     }
 }
 

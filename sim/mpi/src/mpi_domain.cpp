@@ -108,10 +108,10 @@ void MpiDomain::exchange_forces(const DomainView& view) {
     }
 }
 
-void MpiDomain::gather(const DomainView& view) {
+void MpiDomain::gather(const DomainView& view, bool everywhere) {
     if (!m_particle_mask.empty()) {
         const PhaseTimer timer(times(), DomainPhase::gather);
-        m_ghosts.gather(view.particles, true);
+        m_ghosts.gather(view.particles, everywhere);
     }
 }
 

@@ -24,7 +24,9 @@
 ///   agree            after the second half kick: the kinetic energy and the guard's
 ///                    out-of-drum test summed over the ranks, a failure on any rank rethrown on
 ///                    every rank, the stop request shared
-///   gather           every particle's state from its owner (before the whole state is read)
+///   gather           every particle's state from its owner, onto every rank (before the whole
+///                    state is read by every rank: the guard, settle()) or onto rank 0 alone
+///                    (before a frame, a ledger row, a checkpoint: rank 0 writes them)
 ///   collect          for a checkpoint: every rank's records, forces and running sums onto one
 ///                    rank (SimulationCheckpoint::capture assembles the one-process layout)
 /// A rank's ledger sums and events then cover its own contacts only: the run's totals are
@@ -104,7 +106,8 @@ public:
     virtual void exchange_forces(const DomainView& view) = 0;
     /// `outside`, `kinetic`: this rank's, replaced by the run's (the same on every rank).
     virtual void agree(const DomainView& view, bool& outside, double& kinetic) = 0;
-    virtual void gather(const DomainView& view) = 0;
+    /// `everywhere`: onto every rank; false: onto rank 0 (the writer) alone.
+    virtual void gather(const DomainView& view, bool everywhere) = 0;
     /// Collective: every rank's `share` onto one rank's, concatenated in rank order, the sums
     /// added in rank order; returns true on that rank (which then holds them), false on the
     /// others.

@@ -110,11 +110,13 @@ public:
         m_forces_ready = false;
     }
     /// With a domain, each rank advances only its own particles between neighbour rebuilds:
-    /// this gives every rank every particle's current state from its owner (collective: every
-    /// rank calls it at the same step). run() and settle() call it before they write or read the
-    /// whole state and before they return; call it before reading positions(), frame() or
-    /// ledger() after step(). Without a domain it does nothing.
-    void gather_state();
+    /// this gives every rank (`everywhere`) or rank 0 alone (false: the writer) every
+    /// particle's current state from its owner (collective: every rank calls it at the same
+    /// step). settle() gathers onto every rank before it reads the whole state and before it
+    /// returns; run() onto rank 0 before each frame and ledger row and before it returns. Call
+    /// it before reading positions(), frame() or ledger() after step(). Without a domain it
+    /// does nothing.
+    void gather_state(bool everywhere = true);
     /// A flag polled once per step by run() and settle(): when it becomes true they return early
     /// (after handing pending events to the sink). Used for SIGINT/SIGTERM.
     void set_stop_flag(const std::atomic<bool>* flag) noexcept { m_stop = flag; }

@@ -77,7 +77,7 @@ public:
     [[nodiscard]] bool after_drift(const DomainView& view, bool stale) override;
     void exchange_forces(const DomainView& view) override;
     void agree(const DomainView& view, bool& outside, double& kinetic) override;
-    void gather(const DomainView& view) override;
+    void gather(const DomainView& view, bool everywhere) override;
     /// Onto rank 0.
     [[nodiscard]] bool collect(RankShare& share) override;
     [[nodiscard]] bool holds_run_totals() const noexcept override { return m_rank == 0; }
