@@ -107,9 +107,10 @@ std::string RankGroup::report() const {
         return {};
     }
     const MpiDomainStats& s = m->domain->stats();
-    std::uint64_t local[4] = {s.bytes_sent, s.ghost_particles, s.owned_particles, s.migrations};
-    std::uint64_t total[4] = {};
-    MPI_Reduce(local, total, 4, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+    std::uint64_t local[5] = {s.bytes_sent, s.ghost_particles, s.owned_particles, s.migrations,
+                              s.rebuild_bytes};
+    std::uint64_t total[5] = {};
+    MPI_Reduce(local, total, 5, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
     const double exchanges = static_cast<double>(std::max<std::uint64_t>(s.exchanges, 1));
     const double owned = static_cast<double>(std::max<std::uint64_t>(total[2], 1));
     std::string times;
@@ -128,9 +129,13 @@ std::string RankGroup::report() const {
     }
     return fmt::format("ranks      {} axial slabs: {:.3g} B sent per force sample (all ranks), "
                        "ghost fraction {:.3g} (particles a rank's pairs reach beyond its slab, "
-                       "per owned particle), {} owner changes in {} rebuilds",
+                       "per owned particle), {} owner changes in {} rebuilds ({:.3g} B sent per "
+                       "rebuild and rank)",
                        m->size, static_cast<double>(total[0]) / exchanges,
-                       static_cast<double>(total[1]) / owned, total[3], s.rebuilds) +
+                       static_cast<double>(total[1]) / owned, total[3], s.rebuilds,
+                       static_cast<double>(total[4]) /
+                           static_cast<double>(std::max<std::uint64_t>(s.rebuilds, 1) *
+                                               static_cast<std::uint64_t>(m->size))) +
            times;
 }
 

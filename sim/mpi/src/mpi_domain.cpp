@@ -58,6 +58,7 @@ void MpiDomain::after_rebuild(const DomainView& view) {
             m_pairs.push_back(static_cast<std::uint32_t>(k));
         }
     }
+    m_stats.rebuild_bytes += m_stats.bytes_sent + m_ghosts.bytes_sent() - m_rebuild_mark;
     m_ghosts.build(owner, p.id, pairs, evaluator);
     m_stats.ghost_particles += m_ghosts.ghosts();
     ++m_stats.rebuilds;

@@ -55,6 +55,7 @@ std::vector<double> MpiDomain::slab_bounds(std::vector<double> z, int ranks) {
 
 void MpiDomain::before_rebuild(const DomainView& view) {
     const PhaseTimer timer(times(), DomainPhase::gather);
+    m_rebuild_mark = m_stats.bytes_sent + m_ghosts.bytes_sent();
     ParticleState& p = view.particles;
     const std::size_t n = p.size();
     index_by_id(p);

@@ -2,11 +2,13 @@
 /// @file domain_hooks.hpp
 /// DomainHooks: where a decomposition of the work among processes (ranks) enters the step of
 /// Simulation (docs/MPI.md). Without hooks (the default) the step is the single-process one,
-/// bit for bit. With hooks, every rank holds the arrays of all particles but advances only
-/// those it owns (particle_mask); the hooks decide which pairs and which particles' walls this
-/// rank evaluates (the masks) and make the ranks agree:
-///   before_rebuild   at a neighbour rebuild, before the re-sort: every rank gets every
-///                    particle's state from its owner
+/// bit for bit. With hooks, every rank holds arrays of all particles but advances only those
+/// it owns (particle_mask); the hooks decide which pairs and which particles' walls this rank
+/// evaluates (the masks) and make the ranks agree. A rank's copies of particles outside its
+/// list region may be stale: nothing of its step may read them (its list leaves them out).
+///   before_rebuild   at a neighbour rebuild, before the re-sort: the new slabs, and the
+///                    current state of the particles of this rank's list region from their
+///                    owners
 ///   list_region      after the re-sort, before the list is built: the new owners, and the
 ///                    particles this rank's list covers (its slab and a halo): each rank lists
 ///                    the pairs it evaluates and those of other ranks that reach its particles

@@ -3,7 +3,7 @@
 /// GhostExchange: what the ranks of an MpiDomain send each other between two neighbour
 /// rebuilds (docs/MPI.md "Communication").
 ///
-/// Every rank holds the arrays of all N particles, but between rebuilds it advances only the
+/// Every rank holds arrays of all N particles, but between rebuilds it advances only the
 /// particles it owns. Its ghosts are the particles owned by another rank that one of the pairs
 /// it evaluates reaches. From the owner of each particle and the evaluating rank of each pair
 /// of its own list (which holds every pair that reaches one of its particles: its slab and
@@ -20,9 +20,10 @@
 ///   reverse  after the pair loop, the force and torque this rank added to from[s] go back to
 ///            s (48 B a particle), which adds them to its own; the ghosts' sums restart from
 ///            zero
-/// Per rebuild (and wherever the whole state is read: frames, ledger rows, the guard):
-///   gather   every rank's owned particles' x, v and ω to every rank (MPI_Allgatherv, 72 N B
-///            received by each rank): the replicated arrays are complete again
+/// Wherever the whole state is read:
+///   gather   every rank's owned particles' x, v and ω, in id order, to every rank (the guard,
+///            settle(): MPI_Allgatherv, 72 N B received by each rank) or to rank 0 alone
+///            (frames, ledger rows, checkpoints: MPI_Gatherv)
 #include "drumbeat/sim/pair_ij.hpp"
 #include "drumbeat/sim/particle_state.hpp"
 

@@ -3,9 +3,11 @@
 /// MpiDomain: the work of one Simulation divided among the ranks of an MPI communicator in
 /// axial slabs (docs/MPI.md, docs/DECISIONS.md "MPI decomposition").
 ///
-/// Every rank holds the arrays of all particles (replicated memory) but advances only those it
-/// owns. At each neighbour rebuild every rank first gets every particle's state from its owner
-/// (GhostExchange::gather); then the drum is cut along its axis (+z) into one slab per rank,
+/// Every rank holds arrays of all particles but advances only those it owns, and keeps current
+/// only the copies of its list region (slab and halo); the others may be stale. Ranks name
+/// particles by id in every message (each re-sorts its arrays by itself). At each neighbour
+/// rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B each);
+/// then the drum is cut along its axis (+z) into one slab per rank,
 /// with the boundaries z_1 < … < z_{R−1} at the particle-count quantiles of z (so each slab
 /// holds about N/R particles; they move with the charge at every rebuild). Rank r owns the
 /// particles with z_r ≤ z < z_{r+1} (z_0 = −∞, z_R = +∞) and evaluates:
@@ -13,13 +15,14 @@
 ///   - the pairs whose particle of smaller id it owns: a pair that straddles two slabs is
 ///     evaluated by exactly one rank, which holds its one history and open episode, emits its
 ///     one event and books its energy once.
-/// Each rank builds its own neighbour list, over the particles of its slab and a halo of
+/// Each owner then sends each rank x, v and ω of its particles in that rank's region. Each rank
+/// builds its own neighbour list, over the particles of its slab and a halo of
 /// 2 r_max + skin on either side (list_region): the whole list's pairs of those particles,
 /// which hold the pairs it evaluates and those of its neighbours that reach its particles (its
 /// ghost lists follow from them without a message). Between rebuilds the ownership is fixed.
 /// At a rebuild (mpi_records.cpp) a rank hands the open pair records of the pairs another rank
-/// evaluates now to that rank, named by the particles' indices (the same on every rank: the
-/// replicated arrays are re-sorted alike), and sends the three wall records (open or not: a
+/// evaluates now to that rank, named by the particles' ids, and sends the three wall records
+/// (open or not: a
 /// closed wall record still shapes the next contact) of each of its particles that changes
 /// owner. So a pair or particle whose owner changes carries its history to the new owner.
 /// Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every rank
@@ -31,9 +34,10 @@
 /// message, or stops after the same step.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
-/// the agreements; per rebuild 72 N B gathered by each rank plus the records (320 B per
-/// open pair contact that changes rank, about 800 B per particle that changes owner for the
-/// walls). Memory per rank: the whole state (docs/MPI.md "Limits").
+/// the agreements; per rebuild 8 N B gathered by each rank, 72 B per particle of another
+/// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
+/// per particle that changes owner for the walls). Memory per rank: arrays of all N particles
+/// (docs/MPI.md "Limits").
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
 
@@ -59,6 +63,8 @@ struct MpiDomainStats {
     std::uint64_t migrations = 0;         ///< particles whose owner changed at a rebuild
     std::uint64_t moved_pair_records = 0; ///< open pair records received from another rank
     std::uint64_t moved_wall_records = 0; ///< particles' wall records received
+    /// B this rank sent at rebuilds (the z gather, the regions' states, the records)
+    std::uint64_t rebuild_bytes = 0;
 };
 
 class MpiDomain final : public DomainHooks {
@@ -164,6 +170,7 @@ private:
     std::vector<double> m_z_mine, m_z_all;        ///< gather_z's buffers
     std::vector<double> m_lo, m_hi;               ///< by rank: its list region in z
     std::vector<std::vector<double>> m_out, m_in; ///< send_regions's buffers, by rank
+    std::uint64_t m_rebuild_mark = 0;             ///< bytes_sent() as before_rebuild began
     double m_r_max = -1.0;                        ///< the largest radius (m); < 0: not yet known
     std::vector<PairRecord> m_received;           ///< hand_over(): the records other ranks sent
     std::vector<std::uint8_t> m_pair_mask;        ///< by pair, and one entry more
