@@ -7,8 +7,8 @@
 /// only the copies of its list region (slab and halo); the others may be stale. Ranks name
 /// particles by id in every message (each re-sorts its arrays by itself). At each neighbour
 /// rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B each);
-/// then the drum is cut along its axis (+z) into one slab per rank,
-/// with the boundaries z_1 < … < z_{R−1} at the particle-count quantiles of z (so each slab
+/// then the drum is cut along its axis (+z) into one slab per rank (slab_bounds), with the
+/// boundaries z_1 < … < z_{R−1} at the particle-count quantiles of z (so each slab
 /// holds about N/R particles; they move with the charge at every rebuild). Rank r owns the
 /// particles with z_r ≤ z < z_{r+1} (z_0 = −∞, z_R = +∞) and evaluates:
 ///   - the wall contacts of the particles it owns;
@@ -22,16 +22,15 @@
 /// ghost lists follow from them without a message). Between rebuilds the ownership is fixed.
 /// At a rebuild (mpi_records.cpp) a rank hands the open pair records of the pairs another rank
 /// evaluates now to that rank, named by the particles' ids, and sends the three wall records
-/// (open or not: a
-/// closed wall record still shapes the next contact) of each of its particles that changes
-/// owner. So a pair or particle whose owner changes carries its history to the new owner.
-/// Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every rank
-/// rebuilds at the same step) overlapping the ghosts' x, v, ω from their owners; after
-/// the pair and wall loops, the forces on ghosts back to their owners; after the second half
-/// kick, one MPI_Allgather of 32 B a rank: the kinetic energy and the out-of-drum test (summed
-/// in rank order, the same bits on every rank), a failure (an overlap above the limit) and a
-/// stop request (SIGINT/SIGTERM on any rank): every rank then throws the failing rank's
-/// message, or stops after the same step.
+/// (open or not: a closed wall record still shapes the next contact) of each of its particles
+/// that changes owner. So a pair or particle whose owner changes carries its history to the new
+/// owner. Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every
+/// rank rebuilds at the same step) overlapping the ghosts' x, v, ω from their owners; after the
+/// pair and wall loops, the forces on ghosts back to their owners; after the second half kick, one
+/// MPI_Allgather of 32 B a rank: the kinetic energy and the out-of-drum test (summed in rank order,
+/// the same bits on every rank), a failure (an overlap above the limit) and a stop request
+/// (SIGINT/SIGTERM on any rank): every rank then throws the failing rank's message, or stops after
+/// the same step.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
 /// the agreements; per rebuild 8 N B gathered by each rank, 72 B per particle of another
