@@ -126,30 +126,62 @@ void MpiDomain::index_by_id(const ParticleState& p) {
 }
 
 // The wall records of the particles whose owner changed at this rebuild, from the old owner to
-// every rank, named by the particle's id: every record, open or not, as a closed wall record
-// still shapes the next contact (the equality test fails when only the open ones travel).
+// the new one alone (point to point, in id order: both know the old and new owners by id, so
+// the receiver knows how many come and which), named by the particle's id: every record, open
+// or not, as a closed wall record still shapes the next contact (the equality test fails when
+// only the open ones travel).
 void MpiDomain::move_wall_records(const DomainView& view) {
     ContactStore& store = view.contacts;
     const ParticleState& p = view.particles;
-    std::vector<WallRecord> mine;
-    for (std::size_t i = 0; i < store.wall_active.size(); ++i) {
-        const std::uint32_t id = p.id[i];
-        if (m_old_owner[id] == m_rank && m_owner[id] != m_rank) {
+    const std::size_t n = m_owner.size();
+    const auto ranks = static_cast<std::size_t>(m_size);
+    index_by_id(p);
+    std::vector<std::vector<WallRecord>> out(ranks), in(ranks);
+    for (std::size_t id = 0; id < n; ++id) {
+        const int from = m_old_owner[id];
+        const int to = m_owner[id];
+        if (from == to) {
+            continue;
+        }
+        if (from == m_rank) {
+            const std::uint32_t i = m_index[id];
             WallRecord r{};
             r.particle = id;
             r.active = store.wall_active[i];
             std::memcpy(static_cast<void*>(r.walls.data()), store.walls[i].data(), sizeof(r.walls));
-            mine.push_back(r);
+            out[static_cast<std::size_t>(to)].push_back(r);
+        } else if (to == m_rank) {
+            in[static_cast<std::size_t>(from)].emplace_back();
         }
     }
-    std::vector<int> counts;
-    auto all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
-    index_by_id(p);
-    m_stats.moved_wall_records += take_others(all, counts, m_rank, [&](const WallRecord& rec) {
-        const std::uint32_t i = m_index[rec.particle];
-        store.wall_active[i] = static_cast<std::uint8_t>(rec.active);
-        std::memcpy(static_cast<void*>(store.walls[i].data()), rec.walls.data(), sizeof(rec.walls));
-    });
+    constexpr int kTag = 0x776c; // the wall records of a rebuild
+    std::vector<MPI_Request> requests;
+    for (std::size_t s = 0; s < ranks; ++s) {
+        if (!in[s].empty()) {
+            requests.emplace_back();
+            MPI_Irecv(in[s].data(), static_cast<int>(in[s].size() * sizeof(WallRecord)), MPI_BYTE,
+                      static_cast<int>(s), kTag, m_comm, &requests.back());
+        }
+    }
+    for (std::size_t s = 0; s < ranks; ++s) {
+        if (!out[s].empty()) {
+            const std::size_t bytes = out[s].size() * sizeof(WallRecord);
+            requests.emplace_back();
+            MPI_Isend(out[s].data(), static_cast<int>(bytes), MPI_BYTE, static_cast<int>(s), kTag,
+                      m_comm, &requests.back());
+            m_stats.bytes_sent += bytes;
+        }
+    }
+    MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    for (const auto& from : in) {
+        for (const WallRecord& rec : from) {
+            const std::uint32_t i = m_index[rec.particle];
+            store.wall_active[i] = static_cast<std::uint8_t>(rec.active);
+            std::memcpy(static_cast<void*>(store.walls[i].data()), rec.walls.data(),
+                        sizeof(rec.walls));
+            ++m_stats.moved_wall_records;
+        }
+    }
 }
 
 } // namespace drumbeat::sim
