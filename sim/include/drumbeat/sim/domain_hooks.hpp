@@ -9,9 +9,10 @@
 ///   before_rebuild   at a neighbour rebuild, before the re-sort: the new slabs, and the
 ///                    current state of the particles of this rank's list region from their
 ///                    owners
-///   list_region      after the re-sort, before the list is built: the new owners, and the
-///                    particles this rank's list covers (its slab and a halo): each rank lists
-///                    the pairs it evaluates and those of other ranks that reach its particles
+///   list_region      after the re-sort, before the list is built: the particles this rank's
+///                    list covers (its slab and a halo, whose copies are current): each rank
+///                    lists the pairs it evaluates and those of other ranks that reach its
+///                    particles
 ///   hand_over        after the new list carried the histories it keeps: the records of pairs
 ///                    that another rank evaluates now go to that rank, this rank takes those of
 ///                    its own pairs (the histories and open episodes travel with their pairs)
