@@ -10,18 +10,18 @@
 
 namespace drumbeat::sim {
 
-// Before the re-sort, so the particles' indices are the last rebuild's: each rank weighs the
-// particles it owns from the pairs it evaluated in the last list (a pair counts for its particle
-// of smaller id, which this rank owns) and their open wall contacts, and every rank receives
-// every rank's in rank order, each rank's in ascending index order (as m_owned), which it
-// places by the owners every rank holds alike.
+// Before the re-sort, after gather_z (so the particles' indices are the last rebuild's and
+// m_index maps ids to them): each rank weighs the particles it owns from the pairs it evaluated
+// in the last list (a pair counts for its particle of smaller id, which this rank owns) and
+// their open wall contacts, and every rank receives every rank's weights in id order (as
+// gather_z's z), which it places by the owners every rank holds alike (by id).
 void MpiDomain::gather_work_weights(const DomainView& view) {
     const PhaseTimer timer(times(), DomainPhase::gather);
     const ParticleState& p = view.particles;
-    const std::size_t n = p.size();
+    const std::size_t n = m_owner.size();
     const auto pairs = view.neighbours.pairs();
     const auto& slot = view.contacts.slot;
-    std::vector<std::uint32_t> candidates(n, 0), touching(n, 0);
+    std::vector<std::uint32_t> candidates(p.size(), 0), touching(p.size(), 0);
     for (const std::uint32_t k : m_pairs) {
         const auto [i, j] = pairs[k];
         const std::uint32_t e = p.id[i] < p.id[j] ? i : j;
@@ -30,9 +30,12 @@ void MpiDomain::gather_work_weights(const DomainView& view) {
     }
     std::vector<double> mine;
     mine.reserve(m_owned.size());
-    for (const std::uint32_t i : m_owned) {
-        mine.push_back(WorkWeight::of(candidates[i], touching[i],
-                                      std::popcount(view.contacts.wall_active[i])));
+    for (std::size_t id = 0; id < n; ++id) {
+        if (m_owner[id] == m_rank) {
+            const std::uint32_t i = m_index[id];
+            mine.push_back(WorkWeight::of(candidates[i], touching[i],
+                                          std::popcount(view.contacts.wall_active[i])));
+        }
     }
     std::vector<int> counts;
     const std::vector<double> all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
@@ -45,14 +48,14 @@ void MpiDomain::gather_work_weights(const DomainView& view) {
         end[r] += static_cast<std::size_t>(counts[r]);
     }
     m_weight.assign(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto r = static_cast<std::size_t>(m_owner[p.id[i]]);
+    for (std::size_t id = 0; id < n; ++id) {
+        const auto r = static_cast<std::size_t>(m_owner[id]);
         if (at[r] >= end[r]) {
             throw InternalError(fmt::format("work weights: rank {} sent {} weights, fewer than "
                                             "the particles it owns",
                                             r, counts[r]));
         }
-        m_weight[p.id[i]] = all[at[r]++];
+        m_weight[id] = all[at[r]++];
     }
     m_weighted = true;
 }

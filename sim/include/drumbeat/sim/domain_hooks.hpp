@@ -2,14 +2,17 @@
 /// @file domain_hooks.hpp
 /// DomainHooks: where a decomposition of the work among processes (ranks) enters the step of
 /// Simulation (docs/MPI.md). Without hooks (the default) the step is the single-process one,
-/// bit for bit. With hooks, every rank holds the arrays of all particles but advances only
-/// those it owns (particle_mask); the hooks decide which pairs and which particles' walls this
-/// rank evaluates (the masks) and make the ranks agree:
-///   before_rebuild   at a neighbour rebuild, before the re-sort: every rank gets every
-///                    particle's state from its owner
-///   list_region      after the re-sort, before the list is built: the new owners, and the
-///                    particles this rank's list covers (its slab and a halo): each rank lists
-///                    the pairs it evaluates and those of other ranks that reach its particles
+/// bit for bit. With hooks, every rank holds arrays of all particles but advances only those
+/// it owns (particle_mask); the hooks decide which pairs and which particles' walls this rank
+/// evaluates (the masks) and make the ranks agree. A rank's copies of particles outside its
+/// list region may be stale: nothing of its step may read them (its list leaves them out).
+///   before_rebuild   at a neighbour rebuild, before the re-sort: the new slabs, and the
+///                    current state of the particles of this rank's list region from their
+///                    owners
+///   list_region      after the re-sort, before the list is built: the particles this rank's
+///                    list covers (its slab and a halo, whose copies are current): each rank
+///                    lists the pairs it evaluates and those of other ranks that reach its
+///                    particles
 ///   hand_over        after the new list carried the histories it keeps: the records of pairs
 ///                    that another rank evaluates now go to that rank, this rank takes those of
 ///                    its own pairs (the histories and open episodes travel with their pairs)
@@ -24,13 +27,16 @@
 ///   agree            after the second half kick: the kinetic energy and the guard's
 ///                    out-of-drum test summed over the ranks, a failure on any rank rethrown on
 ///                    every rank, the stop request shared
-///   gather           every particle's state from its owner (before the whole state is read)
+///   gather           every particle's state from its owner, onto every rank (before the whole
+///                    state is read by every rank: the guard, settle()) or onto rank 0 alone
+///                    (before a frame, a ledger row, a checkpoint: rank 0 writes them)
 ///   collect          for a checkpoint: every rank's records, forces and running sums onto one
 ///                    rank (SimulationCheckpoint::capture assembles the one-process layout)
 /// A rank's ledger sums and events then cover its own contacts only: the run's totals are
 /// their sums over the ranks (the MPI event funnel adds them up for the run file).
 #include "drumbeat/sim/contact_store.hpp"
 #include "drumbeat/sim/domain_times.hpp"
+#include "drumbeat/sim/drum_walls.hpp"
 #include "drumbeat/sim/force_account.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
 #include "drumbeat/sim/particle_state.hpp"
@@ -54,18 +60,22 @@ struct DomainView {
     std::span<ForceAccount> accounts;
     Vec3 gravity;
     StepClock clock;
+    const DrumWalls* walls = nullptr; ///< the drum (StabilityGuard's containment test)
 };
 
 /// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
 /// forces of the particles it owns, and its running sums (the ledger's, the event counts).
 struct RankShare {
-    std::vector<std::uint32_t> pairs; ///< by record: its pair's particles i, j (two values)
+    std::vector<std::uint32_t> pairs; ///< by record: its pair's ids, smaller first (two values)
     std::vector<TrackedContact> pair_records;
-    std::vector<std::uint32_t> particles; ///< by row of walls, wall_active, force, torque
+    std::vector<std::uint32_t> particles; ///< ids, by row of walls, wall_active, force, torque
     std::vector<std::array<TrackedWallContact, kWallCount>> walls;
     std::vector<std::uint8_t> wall_active;
     std::vector<Vec3> force;
     std::vector<Vec3> torque;
+    /// by row of particles: its position at the list's build (a rank's copies of other ranks'
+    /// particles may be stale), or empty: no list built
+    std::vector<Vec3> build_position;
     std::vector<double> sums; ///< the same length on every rank
 };
 
@@ -99,7 +109,8 @@ public:
     virtual void exchange_forces(const DomainView& view) = 0;
     /// `outside`, `kinetic`: this rank's, replaced by the run's (the same on every rank).
     virtual void agree(const DomainView& view, bool& outside, double& kinetic) = 0;
-    virtual void gather(const DomainView& view) = 0;
+    /// `everywhere`: onto every rank; false: onto rank 0 (the writer) alone.
+    virtual void gather(const DomainView& view, bool everywhere) = 0;
     /// Collective: every rank's `share` onto one rank's, concatenated in rank order, the sums
     /// added in rank order; returns true on that rank (which then holds them), false on the
     /// others.

@@ -3,37 +3,42 @@
 /// MpiDomain: the work of one Simulation divided among the ranks of an MPI communicator in
 /// axial slabs (docs/MPI.md, docs/DECISIONS.md "MPI decomposition").
 ///
-/// Every rank holds the arrays of all particles (replicated memory) but advances only those it
-/// owns. At each neighbour rebuild every rank first gets every particle's state from its owner
-/// (GhostExchange::gather); then the drum is cut along its axis (+z) into one slab per rank,
-/// with the boundaries z_1 < … < z_{R−1} at the particle-count quantiles of z (so each slab
-/// holds about N/R particles; they move with the charge at every rebuild). Rank r owns the
+/// Every rank holds arrays of all particles but advances only those it owns, and keeps current
+/// only the copies of its list region (slab and halo); the others may be stale. Ranks name
+/// particles by id in every message (each re-sorts its arrays by itself). At each neighbour
+/// rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B each);
+/// then the drum is cut along its axis (+z) into one slab per rank (slab_boundaries), with the
+/// boundaries z_1 < … < z_{R−1} at the quantiles of the particles' work weights (scene key
+/// `decomposition.balance` = "work", the default; the weights are counted from the last list
+/// and gathered in id order with the z) or of their count (so each slab holds about N/R
+/// particles); they move with the charge at every rebuild. Rank r owns the
 /// particles with z_r ≤ z < z_{r+1} (z_0 = −∞, z_R = +∞) and evaluates:
 ///   - the wall contacts of the particles it owns;
 ///   - the pairs whose particle of smaller id it owns: a pair that straddles two slabs is
 ///     evaluated by exactly one rank, which holds its one history and open episode, emits its
 ///     one event and books its energy once.
-/// Each rank builds its own neighbour list, over the particles of its slab and a halo of
+/// Each owner then sends each rank x, v and ω of its particles in that rank's region. Each rank
+/// builds its own neighbour list, over the particles of its slab and a halo of
 /// 2 r_max + skin on either side (list_region): the whole list's pairs of those particles,
 /// which hold the pairs it evaluates and those of its neighbours that reach its particles (its
 /// ghost lists follow from them without a message). Between rebuilds the ownership is fixed.
 /// At a rebuild (mpi_records.cpp) a rank hands the open pair records of the pairs another rank
-/// evaluates now to that rank, named by the particles' indices (the same on every rank: the
-/// replicated arrays are re-sorted alike), and sends the three wall records (open or not: a
-/// closed wall record still shapes the next contact) of each of its particles that changes
-/// owner. So a pair or particle whose owner changes carries its history to the new owner.
-/// Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every rank
-/// rebuilds at the same step) overlapping the ghosts' x, v, ω from their owners; after
-/// the pair and wall loops, the forces on ghosts back to their owners; after the second half
-/// kick, one MPI_Allgather of 32 B a rank: the kinetic energy and the out-of-drum test (summed
-/// in rank order, the same bits on every rank), a failure (an overlap above the limit) and a
-/// stop request (SIGINT/SIGTERM on any rank): every rank then throws the failing rank's
-/// message, or stops after the same step.
+/// evaluates now to that rank, named by the particles' ids, and sends the three wall records
+/// (open or not: a closed wall record still shapes the next contact) of each of its particles
+/// that changes owner. So a pair or particle whose owner changes carries its history to the new
+/// owner. Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every
+/// rank rebuilds at the same step) overlapping the ghosts' x, v, ω from their owners; after the
+/// pair and wall loops, the forces on ghosts back to their owners; after the second half kick, one
+/// MPI_Allgather of 32 B a rank: the kinetic energy and the out-of-drum test (summed in rank order,
+/// the same bits on every rank), a failure (an overlap above the limit) and a stop request
+/// (SIGINT/SIGTERM on any rank): every rank then throws the failing rank's message, or stops after
+/// the same step.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
-/// the agreements; per rebuild 72 N B gathered by each rank plus the records (320 B per
-/// open pair contact that changes rank, about 800 B per particle that changes owner for the
-/// walls). Memory per rank: the whole state (docs/MPI.md "Limits").
+/// the agreements; per rebuild 8 N B gathered by each rank, 72 B per particle of another
+/// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
+/// per particle that changes owner for the walls). Memory per rank: arrays of all N particles
+/// (docs/MPI.md "Limits").
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
@@ -67,6 +72,8 @@ struct MpiDomainStats {
     std::uint64_t candidate_samples = 0;
     std::uint64_t touching_samples = 0;
     std::uint64_t wall_samples = 0;
+    /// B this rank sent at rebuilds (the z gather, the regions' states, the records)
+    std::uint64_t rebuild_bytes = 0;
 };
 
 class MpiDomain final : public DomainHooks {
@@ -85,7 +92,7 @@ public:
     [[nodiscard]] bool after_drift(const DomainView& view, bool stale) override;
     void exchange_forces(const DomainView& view) override;
     void agree(const DomainView& view, bool& outside, double& kinetic) override;
-    void gather(const DomainView& view) override;
+    void gather(const DomainView& view, bool everywhere) override;
     /// Onto rank 0.
     [[nodiscard]] bool collect(RankShare& share) override;
     [[nodiscard]] bool holds_run_totals() const noexcept override { return m_rank == 0; }
@@ -126,14 +133,19 @@ public:
     /// For tests: collect() leaves out the pair records of rank `rank` (−1: none), so that a
     /// checkpoint lacks that rank's pair contacts.
     void set_drop_collected_pairs(int rank) noexcept { m_drop_collected = rank; }
+    /// For tests: at a rebuild, the state of a particle that changes owner does not reach its
+    /// new owner (which goes on from its stale copy).
+    void set_drop_migrants(bool on) noexcept { m_drop_migrants = on; }
     /// For tests: GhostExchange::set_drop_forward, set_drop_reverse.
     void set_drop_forward(bool on) noexcept { m_ghosts.set_drop_forward(on); }
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
 
 private:
-    /// A pair contact's record named by its particles' indices (mpi_records.cpp).
+    /// A pair contact's record named by its particles' ids, first < second, oriented from
+    /// first to second (mpi_records.cpp).
     struct PairRecord {
-        PairIJ pair;
+        std::uint32_t first;
+        std::uint32_t second;
         TrackedContact record;
     };
     void move_wall_records(const DomainView& view);
@@ -141,6 +153,17 @@ private:
     void gather_work_weights(const DomainView& view);
     /// This rank's work counts of the new list (m_work).
     void count_work(const DomainView& view);
+    /// The rebuild before the re-sort (mpi_migrate.cpp): every particle's z by id into m_z,
+    /// false where one is not finite (the guard stops there); the slabs, owners and regions;
+    /// the state of each rank's region from the owners.
+    bool gather_z(const DomainView& view);
+    void cut_slabs(const DomainView& view);
+    void send_regions(const DomainView& view);
+    [[nodiscard]] bool in_region(double z, std::size_t rank) const noexcept {
+        return z >= m_lo[rank] && z <= m_hi[rank];
+    }
+    /// m_index from the particles' ids.
+    void index_by_id(const ParticleState& p);
     /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
     [[noreturn]] void rethrow_failure(const DomainView& view, std::exception_ptr failure);
 
@@ -150,6 +173,7 @@ private:
     const std::atomic<bool>* m_local_stop;
     std::atomic<bool> m_stop_all{false};
     bool m_move_records = true;
+    bool m_drop_migrants = false;
     /// After the first rebuild (the masks exist; the list may have no pair: a sparse bed).
     bool m_divided = false;
     int m_drop_collected = -1;
@@ -160,15 +184,22 @@ private:
     struct {
         std::uint64_t particles, candidates, touching, walls;
     } m_work{};
-    std::vector<int> m_owner;                  ///< by id
-    std::vector<int> m_old_owner;              ///< by id, as of the rebuild before
-    std::vector<std::uint8_t> m_region;        ///< by particle index: list_region()
-    std::vector<PairRecord> m_received;        ///< hand_over(): the records other ranks sent
-    std::vector<std::uint8_t> m_pair_mask;     ///< by pair, and one entry more
-    std::vector<std::uint8_t> m_particle_mask; ///< by particle index
-    std::vector<std::uint32_t> m_pairs;        ///< the pairs this rank evaluates
-    std::vector<std::uint32_t> m_owned;        ///< the particles this rank owns
-    std::vector<double> m_agreed;              ///< agree(): 4 values a rank
+    std::vector<int> m_owner;                     ///< by id
+    std::vector<int> m_old_owner;                 ///< by id, as of the rebuild before
+    std::vector<std::uint8_t> m_region;           ///< by particle index: list_region()
+    std::vector<std::uint32_t> m_index;           ///< by id: the particle's index on this rank
+    std::vector<double> m_z;                      ///< by id: z at the last rebuild
+    std::vector<double> m_z_mine, m_z_all;        ///< gather_z's buffers
+    std::vector<double> m_lo, m_hi;               ///< by rank: its list region in z
+    std::vector<std::vector<double>> m_out, m_in; ///< send_regions's buffers, by rank
+    std::uint64_t m_rebuild_mark = 0;             ///< bytes_sent() as before_rebuild began
+    double m_r_max = -1.0;                        ///< the largest radius (m); < 0: not yet known
+    std::vector<PairRecord> m_received;           ///< hand_over(): the records other ranks sent
+    std::vector<std::uint8_t> m_pair_mask;        ///< by pair, and one entry more
+    std::vector<std::uint8_t> m_particle_mask;    ///< by particle index
+    std::vector<std::uint32_t> m_pairs;           ///< the pairs this rank evaluates
+    std::vector<std::uint32_t> m_owned;           ///< the particles this rank owns
+    std::vector<double> m_agreed;                 ///< agree(): 4 values a rank
     GhostExchange m_ghosts;
     MpiDomainStats m_stats;
     bool m_timed = false;
