@@ -13,13 +13,15 @@ scaling, projected") and whose assumptions are printed with its table. Per step 
 n_ghost: particles within the effective ghost width w_eff of a rank's faces, from the bed's
 number density n = N / (A_bed L) and the faces' area (slabs: 2 faces of the bed's cross-section
 A_bed = F pi D^2 / 4, capped at the neighbouring slabs' content; recursive bisection: the surface
-of a cube of the rank's bed volume). Usage:
+of a cube of the rank's bed volume); or, with --ghosts FILE, the slowest rank's ghosts measured
+on a frame of a run by tools/bench/decomposition_ghosts.py --json FILE (slabs and rcb). Usage:
 
-    tools/bench/mpi_projection.py [--scene scenes/mill-1m.json] [--rate 16e6] [...]
+    tools/bench/mpi_projection.py [--scene scenes/mill-1m.json] [--rate 16e6] [--ghosts G.json]
 """
 import argparse
 import json
 import math
+import sys
 
 
 def bed(scene):
@@ -51,6 +53,10 @@ def main():
     p.add_argument("--state-bytes", type=float, default=80,
                    help="B per particle gathered at a rebuild (x, v, w, id)")
     p.add_argument("--ranks", default="1,2,4,8,16,32,64")
+    p.add_argument("--ghosts", default=None,
+                   help="JSON of tools/bench/decomposition_ghosts.py --json: the slowest rank's "
+                        "measured ghosts (slabs, rcb) instead of the model's, where it has the "
+                        "rank count")
     p.add_argument("--weak", action="store_true",
                    help="weak scaling: the scene's particles per rank, the mill made longer "
                         "with the rank count (efficiency against one rank of the same size)")
@@ -58,6 +64,21 @@ def main():
     with open(a.scene) as f:
         scene = json.load(f)
     d, length, fill, n0, d_max, d_min = bed(scene)
+    measured = {}
+    if a.ghosts:
+        if a.weak or a.scale != 1.0:
+            print("mpi_projection: error: --ghosts: counts measured on one bed; not with "
+                  "--weak or --scale", file=sys.stderr)
+            sys.exit(2)
+        try:
+            with open(a.ghosts) as f:
+                g = json.load(f)
+            measured = {(row["scheme"], row["ranks"]): row["ghosts_max"] for row in g["rows"]}
+        except (OSError, ValueError, KeyError) as e:
+            print(f"mpi_projection: error: --ghosts {a.ghosts}: {e}", file=sys.stderr)
+            sys.exit(2)
+        print(f"ghosts measured: the slowest rank's, {g['scene']} at t = {g['time']:.3g} s, "
+              f"N = {g['particles']:,} (where the table has them: slabs, rcb)")
     skin = 0.3 * d_min / 2
     w_eff = a.width_factor * (d_max + skin)
     area = fill * math.pi * d * d / 4
@@ -86,6 +107,8 @@ def main():
             volume = area * length_r / r
             # bisection cuts the longest side first: as slabs until its boxes are cubes
             cube = min(slab, density * 6 * volume ** (2 / 3) * w_eff)
+        slab = measured.get(("slabs", r), slab)
+        cube = measured.get(("rcb", r), cube)
         def step(ghosts, gather):
             t = (own + a.ghost_work * ghosts) / a.rate
             if r > 1:
