@@ -11,9 +11,11 @@ the scene of /meta/scene) the tool lists every pair the engine's neighbour list 
 exactly (a uniform cell grid of edge 2 r_max + s in numpy, no approximation), and for each
 decomposition into R ranks applies the engine's rules (sim/mpi/src/mpi_domain.cpp,
 ghost_exchange.cpp): a pair is evaluated by the owner of its particle of smaller id; a ghost of
-rank r is a particle another rank owns that one of r's evaluated pairs reaches. Per step each
-ghost costs 72 B forward (x, v, w from its owner) and 48 B back (its force and torque), so the
-ghost exchange sends 120 B per ghost (docs/MPI.md, "Communication"). The two-sided count (a
+rank r is a particle another rank owns that one of r's evaluated pairs reaches (a rank lists its
+slab and a halo of 2 r_max + s, which holds every pair that reaches its particles: the whole
+list gives the same ghosts). Per step each ghost costs 72 B forward (x, v, w from its owner)
+and 48 B back (its force and torque), so the ghost exchange sends 120 B per ghost (docs/MPI.md,
+"Communication"). The two-sided count (a
 particle is a ghost of every other rank whose particles it is listed with: the halo a scheme
 without the smaller-id rule, or one that migrates particles with their full halo, holds) is
 printed beside it.
