@@ -69,9 +69,14 @@ def load_frame(path, frame):
         f = frame % count
         x = np.asarray(pos[f], dtype=np.float64)
         t = float(h["frames/time"][f])
-        scene = json.loads(h["meta/scene"][()])
-        species = np.asarray(h["particles/species"][:])
-    radii = np.array([0.5 * s["diameter"] for s in scene["species"]])
+        try:
+            scene = json.loads(h["meta/scene"][()])
+            species = np.asarray(h["particles/species"][:])
+            radii = np.array([0.5 * s["diameter"] for s in scene["species"]])
+        except (KeyError, ValueError, TypeError) as e:
+            fail(f"{path}: no readable /meta/scene species or /particles/species ({e})")
+    if len(species) != len(x) or (len(species) and species.max() >= len(radii)):
+        fail(f"{path}: /particles/species does not match the frame or the scene's species")
     return t, x, radii[species], 0.3 * radii.min(), scene.get("name", "?")
 
 
