@@ -1,22 +1,15 @@
 #include "drumbeat/sim/ghost_exchange.hpp"
 
+#include "vec3_pack.hpp"
+
 #include <algorithm>
 
 namespace drumbeat::sim {
 
 namespace {
 constexpr int kTag = 0x6768; // the ghost messages (forward and reverse; each completes in turn)
-constexpr std::size_t kState = 9; // x, v, ω
-constexpr std::size_t kForce = 6; // f, t
-
-void put(double* out, const Vec3& a) {
-    out[0] = a.x();
-    out[1] = a.y();
-    out[2] = a.z();
-}
-Vec3 get(const double* in) {
-    return {in[0], in[1], in[2]};
-}
+constexpr std::size_t kForce = 6;              // f, t
+constexpr std::size_t kState = kParticleState; // x, v, ω
 } // namespace
 
 GhostExchange::GhostExchange(MPI_Comm comm) : m_comm(comm) {
@@ -116,18 +109,18 @@ void GhostExchange::exchange(const std::vector<std::vector<std::uint32_t>>& send
 
 void GhostExchange::forward(ParticleState& p, MPI_Request also) {
     exchange(m_to, m_from, kState, also, [&](std::uint32_t i, double* out) {
-        put(out, p.x[i]);
-        put(out + 3, p.v[i]);
-        put(out + 6, p.w[i]);
+        put_vec3(out, p.x[i]);
+        put_vec3(out + 3, p.v[i]);
+        put_vec3(out + 6, p.w[i]);
     });
     bool dropped = !m_drop_forward;
     for (std::size_t s = 0; s < m_from.size(); ++s) {
         const auto& from = m_from[s];
         for (std::size_t m = dropped ? 0 : 1; m < from.size(); ++m) {
             const double* in = m_in[s].data() + kState * m;
-            p.x[from[m]] = get(in);
-            p.v[from[m]] = get(in + 3);
-            p.w[from[m]] = get(in + 6);
+            p.x[from[m]] = get_vec3(in);
+            p.v[from[m]] = get_vec3(in + 3);
+            p.w[from[m]] = get_vec3(in + 6);
         }
         dropped = dropped || !from.empty();
     }
@@ -135,16 +128,16 @@ void GhostExchange::forward(ParticleState& p, MPI_Request also) {
 
 void GhostExchange::reverse(ParticleState& p) {
     exchange(m_from, m_to, kForce, MPI_REQUEST_NULL, [&](std::uint32_t i, double* out) {
-        put(out, p.f[i]);
-        put(out + 3, p.t[i]);
+        put_vec3(out, p.f[i]);
+        put_vec3(out + 3, p.t[i]);
     });
     bool dropped = !m_drop_reverse;
     for (std::size_t s = 0; s < m_to.size(); ++s) { // rank order: reproducible sums
         const auto& to = m_to[s];
         for (std::size_t m = dropped ? 0 : 1; m < to.size(); ++m) {
             const double* in = m_in[s].data() + kForce * m;
-            p.f[to[m]] += get(in);
-            p.t[to[m]] += get(in + 3);
+            p.f[to[m]] += get_vec3(in);
+            p.t[to[m]] += get_vec3(in + 3);
         }
         dropped = dropped || !to.empty();
     }
@@ -170,9 +163,9 @@ void GhostExchange::gather(ParticleState& p, bool everywhere) {
             const std::uint32_t i = m_index[id];
             const std::size_t at = m_mine.size();
             m_mine.resize(at + kState);
-            put(m_mine.data() + at, p.x[i]);
-            put(m_mine.data() + at + 3, p.v[i]);
-            put(m_mine.data() + at + 6, p.w[i]);
+            put_vec3(m_mine.data() + at, p.x[i]);
+            put_vec3(m_mine.data() + at + 3, p.v[i]);
+            put_vec3(m_mine.data() + at + 6, p.w[i]);
         }
     }
     const bool receives = everywhere || m_rank == 0;
@@ -195,9 +188,9 @@ void GhostExchange::gather(ParticleState& p, bool everywhere) {
         if (m_owner[id] != m_rank) {
             const std::uint32_t i = m_index[id];
             const double* in = m_all.data() + at[s];
-            p.x[i] = get(in);
-            p.v[i] = get(in + 3);
-            p.w[i] = get(in + 6);
+            p.x[i] = get_vec3(in);
+            p.v[i] = get_vec3(in + 3);
+            p.w[i] = get_vec3(in + 6);
         }
         at[s] += kState;
     }

@@ -20,6 +20,7 @@
 // guard's check that follows stops every rank alike.
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/slab_cut.hpp"
+#include "vec3_pack.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,17 +28,8 @@
 namespace drumbeat::sim {
 
 namespace {
-constexpr int kTag = 0x6d67;      // the region messages of a rebuild
-constexpr std::size_t kState = 9; // x, v, ω
-
-void put(double* out, const Vec3& a) {
-    out[0] = a.x();
-    out[1] = a.y();
-    out[2] = a.z();
-}
-Vec3 get(const double* in) {
-    return {in[0], in[1], in[2]};
-}
+constexpr int kTag = 0x6d67;                   // the region messages of a rebuild
+constexpr std::size_t kState = kParticleState; // x, v, ω
 } // namespace
 
 void MpiDomain::before_rebuild(const DomainView& view) {
@@ -163,9 +155,9 @@ void MpiDomain::send_regions(const DomainView& view) {
                 std::vector<double>& out = m_out[s];
                 out.resize(out.size() + kState);
                 double* at = out.data() + out.size() - kState;
-                put(at, p.x[i]);
-                put(at + 3, p.v[i]);
-                put(at + 6, p.w[i]);
+                put_vec3(at, p.x[i]);
+                put_vec3(at + 3, p.v[i]);
+                put_vec3(at + 6, p.w[i]);
             }
         }
     }
@@ -199,9 +191,9 @@ void MpiDomain::send_regions(const DomainView& view) {
             continue; // a test's lost state: the new owner keeps its stale copy
         }
         const std::uint32_t i = m_index[id];
-        p.x[i] = get(in);
-        p.v[i] = get(in + 3);
-        p.w[i] = get(in + 6);
+        p.x[i] = get_vec3(in);
+        p.v[i] = get_vec3(in + 3);
+        p.w[i] = get_vec3(in + 6);
     }
 }
 
