@@ -267,7 +267,13 @@ void Simulation::sort_particles() {
     if (m_p.size() < 2 || !std::isfinite(r_min)) {
         return;
     }
-    const auto order = spatial_order(m_p.x, r_min);
+    auto order = spatial_order(m_p.x, r_min);
+    if (m_domain != nullptr) {
+        if (const auto group = m_domain->sort_groups(domain_view()); !group.empty()) {
+            std::stable_sort(order.begin(), order.end(),
+                             [&](std::uint32_t a, std::uint32_t b) { return group[a] < group[b]; });
+        }
+    }
     const auto relabel = new_index_of_old(order);
     const int threads = m_partition.threads();
     m_p.permute(order, threads);

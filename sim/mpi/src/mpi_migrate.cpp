@@ -209,4 +209,19 @@ std::span<const std::uint8_t> MpiDomain::list_region(const DomainView& view) {
     return m_region;
 }
 
+// Before the re-sort, with this rebuild's owners and regions (before_rebuild).
+std::span<const std::uint8_t> MpiDomain::sort_groups(const DomainView& view) {
+    const ParticleState& p = view.particles;
+    const auto me = static_cast<std::size_t>(m_rank);
+    if (m_owner.size() != p.size() || m_z.size() != p.size()) {
+        return {}; // before the first cut: the plain order
+    }
+    m_group.assign(p.size(), 2);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const std::uint32_t id = p.id[i];
+        m_group[i] = m_owner[id] == m_rank ? 0 : in_region(m_z[id], me) ? 1 : 2;
+    }
+    return m_group;
+}
+
 } // namespace drumbeat::sim

@@ -133,6 +133,13 @@ public:
     [[nodiscard]] virtual const std::uint8_t* particle_mask() const noexcept = 0;
     /// Where this rank's step time goes (domain_times.hpp), or null: not timed.
     [[nodiscard]] virtual DomainTimes* times() noexcept { return nullptr; }
+    /// At a re-sort (after before_rebuild): a group by particle index, or empty; the particles
+    /// are ordered by group first, then by their Morton key (so a rank's own particles come
+    /// first, its region's copies next, the rest last: each rank's work is one stretch of
+    /// memory). Empty keeps the plain Morton order.
+    [[nodiscard]] virtual std::span<const std::uint8_t> sort_groups(const DomainView& /*view*/) {
+        return {};
+    }
 };
 
 } // namespace drumbeat::sim

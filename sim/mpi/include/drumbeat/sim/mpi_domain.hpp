@@ -109,6 +109,9 @@ public:
         return m_particle_mask.empty() ? nullptr : m_particle_mask.data();
     }
     [[nodiscard]] DomainTimes* times() noexcept override { return m_timed ? &m_times : nullptr; }
+    /// 0: a particle this rank owns from this rebuild on, 1: another of its list region, 2: a
+    /// stale copy (mpi_migrate.cpp).
+    [[nodiscard]] std::span<const std::uint8_t> sort_groups(const DomainView& view) override;
     /// How the slabs are cut (docs/MPI.md): at the particle-count quantiles of z (the default of
     /// this class; drumbeat-sim sets the scene's `decomposition.balance`, whose default is
     /// work), or at the quantiles of the work weights (slab_cut.hpp, WorkWeight) of the particles,
@@ -187,6 +190,7 @@ private:
     std::vector<int> m_owner;                     ///< by id
     std::vector<int> m_old_owner;                 ///< by id, as of the rebuild before
     std::vector<std::uint8_t> m_region;           ///< by particle index: list_region()
+    std::vector<std::uint8_t> m_group;            ///< by particle index: sort_groups()
     std::vector<std::uint32_t> m_index;           ///< by id: the particle's index on this rank
     std::vector<double> m_z;                      ///< by id: z at the last rebuild
     std::vector<double> m_z_mine, m_z_all;        ///< gather_z's buffers
