@@ -34,6 +34,17 @@ std::vector<double> slab_boundaries(std::span<const double> z, std::span<const d
     if (n == 0 || slabs == 1) {
         return faces;
     }
+    if (weight.empty()) { // unit weights: face r is the z at sorted position ⌊r n / R⌋ (< n)
+        std::vector<double> sorted(z.begin(), z.end());
+        for (std::size_t r = 1; r < slabs; ++r) {
+            const std::size_t at = std::min(n - 1, r * n / slabs);
+            std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(at),
+                             sorted.end());
+            faces[r - 1] = sorted[at];
+        }
+        std::sort(faces.begin(), faces.end());
+        return faces;
+    }
     std::vector<std::pair<double, std::uint32_t>> order(n);
     for (std::size_t i = 0; i < n; ++i) {
         order[i] = {z[i], static_cast<std::uint32_t>(i)};
@@ -42,7 +53,7 @@ std::vector<double> slab_boundaries(std::span<const double> z, std::span<const d
     // prefix[k]: the weight of the k particles before position k, in the sorted order.
     std::vector<double> prefix(n + 1, 0.0);
     for (std::size_t k = 0; k < n; ++k) {
-        prefix[k + 1] = prefix[k] + (weight.empty() ? 1.0 : weight[order[k].second]);
+        prefix[k + 1] = prefix[k] + weight[order[k].second];
     }
     if (!(prefix[n] > 0.0)) { // no weight at all: the count cut
         for (std::size_t k = 0; k < n; ++k) {
