@@ -310,7 +310,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     ProgressLine progress(options.progress && root, options.progress_every, sim.size(),
                           {sim.time(), sim.time(), first_step, ranks.sum(sim.event_count())});
     const auto run_start = std::chrono::steady_clock::now();
-    PhaseWatch phase_watch(phases, sim, scene.drum.spin_up);
+    // (a branch that goes on at its saved speed has no spin-up)
+    PhaseWatch phase_watch(
+        phases, sim, sim.drum_omega_start() == sim.drum_omega_target() ? 0.0 : scene.drum.spin_up);
     int code = 0;
     try {
         if (!stop.load()) {

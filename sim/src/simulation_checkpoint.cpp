@@ -77,6 +77,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put_value<std::uint8_t>("forces_ready", sim.m_forces_ready ? 1 : 0);
     cp.put_value<double>("drum_omega", sim.m_omega);
     cp.put_value<double>("drum_omega_target", sim.m_omega_target);
+    cp.put_value<double>("drum_omega_start", sim.m_omega_start);
     cp.put_value<std::uint64_t>("sort_every_rebuilds", sim.m_options.sort_every_rebuilds);
     cp.put_value<std::uint8_t>("balance_by_time", sim.m_options.balance_by_time ? 1 : 0);
     // The particles, in storage order.
@@ -241,6 +242,8 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
     sim.m_forces_ready = cp.get_value<std::uint8_t>("forces_ready") != 0;
     sim.m_omega = cp.get_value<double>("drum_omega");
     sim.m_omega_target = cp.get_value<double>("drum_omega_target");
+    // (absent in the checkpoints of older files: their runs spun up from rest)
+    sim.m_omega_start = cp.has("drum_omega_start") ? cp.get_value<double>("drum_omega_start") : 0.0;
     sim.m_options.sort_every_rebuilds =
         static_cast<unsigned>(cp.get_value<std::uint64_t>("sort_every_rebuilds"));
     if (sim.m_domain != nullptr && !sim.m_domain->holds_run_totals()) {
@@ -270,6 +273,9 @@ void SimulationCheckpoint::restore_as_start(Simulation& sim, const schema::Check
     sim.m_time = sim.m_time_origin = 0;
     sim.m_steps_since_origin = 0;
     sim.m_frames_written = 0;
+    // The drum goes on at the speed it had and reaches the scene's over drum.spin_up: a bed
+    // saved while turning does not meet a drum that stopped.
+    sim.m_omega_start = sim.m_omega;
     sim.m_ledger.restart();
     sim.m_contacts.restart_episodes(0.0);
     auto* sink = sim.m_events.sink();

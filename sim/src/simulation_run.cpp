@@ -13,7 +13,11 @@ double Simulation::spun_up_omega() const noexcept {
     if (!(spin_up > 0.0)) {
         return m_omega_target;
     }
-    return m_omega_target * std::clamp((m_time - m_time_origin) / spin_up, 0.0, 1.0);
+    const double ramp = std::clamp((m_time - m_time_origin) / spin_up, 0.0, 1.0);
+    if (ramp >= 1.0) {
+        return m_omega_target; // exactly, whatever ω_0
+    }
+    return m_omega_start + (m_omega_target - m_omega_start) * ramp;
 }
 
 void Simulation::set_drum_omega(double omega) {
@@ -55,6 +59,7 @@ double Simulation::settle(double max_time, double speed_threshold) {
     const double omega = m_omega;
     auto* sink = m_events.sink();
     m_events.set_sink(nullptr);
+    m_omega_start = 0.0; // the drum rests while the bed settles, and spins up from rest after
     set_drum_omega(0.0);
     const double start = m_time;
     // every millisecond of settling, clamped so that the cast is defined (and never 0) for any dt

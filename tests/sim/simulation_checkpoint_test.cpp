@@ -7,6 +7,7 @@
 #include "small_drum.hpp"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
 
 using namespace drumbeat;
@@ -92,4 +93,45 @@ TEST_CASE("SimulationCheckpoint: restore refuses a checkpoint of another particl
     CHECK(finer.time() == 0.0);
     CHECK(same_bits(finer.positions(), a.positions()));
     CHECK(finer.drive_work() == 0.0);
+}
+
+// A branch from a bed saved while the drum turned: the drum goes on at its speed (it does not
+// stop and spin up from rest again), and a new speed is reached linearly over drum.spin_up from
+// the saved one. Expected speeds from the scene's rpm: ω = 2π rpm / 60.
+TEST_CASE("SimulationCheckpoint: a branch goes on at the saved drum speed", "[unit]") {
+    auto scene = test::small_drum_scene();
+    scene.drum.spin_up = 0.02;
+    const double omega = 2.0 * M_PI * scene.drum.speed_rpm / 60.0;
+    Simulation a(scene, options(1));
+    start(a, scene, 0.03); // past the spin-up
+    REQUIRE(a.drum_omega() == Approx(omega).epsilon(1e-12));
+    const schema::Checkpoint cp = SimulationCheckpoint::capture(a);
+
+    Simulation same(scene, options(1));
+    SimulationCheckpoint::add_particles(same, cp);
+    SimulationCheckpoint::restore_as_start(same, cp);
+    CHECK(same.time() == 0.0);
+    CHECK(same.drum_omega() == Approx(omega).epsilon(1e-12));
+    same.run(0.01); // within the scene's spin-up time: no ramp, the speed is already reached
+    CHECK(same.drum_omega() == Approx(omega).epsilon(1e-12));
+
+    auto faster = scene;
+    faster.drum.speed_rpm = 2.0 * scene.drum.speed_rpm;
+    Simulation b(faster, options(1));
+    SimulationCheckpoint::add_particles(b, cp);
+    SimulationCheckpoint::restore_as_start(b, cp);
+    CHECK(b.drum_omega() == Approx(omega).epsilon(1e-12));
+    // Half-way through the spin-up (to the step): half-way between the two speeds.
+    const auto half = static_cast<double>(std::llround(0.01 / b.time_step())) * b.time_step();
+    b.run(half);
+    CHECK(b.drum_omega() == Approx(omega + (2.0 * omega - omega) * half / 0.02).epsilon(1e-12));
+    b.run(0.02);
+    CHECK(b.drum_omega() == Approx(2.0 * omega).epsilon(1e-12));
+
+    // A resume of the branch keeps where its spin-up started.
+    const schema::Checkpoint mid = SimulationCheckpoint::capture(b);
+    Simulation c(faster, options(1));
+    SimulationCheckpoint::add_particles(c, mid);
+    SimulationCheckpoint::restore(c, mid);
+    CHECK(c.drum_omega_start() == Approx(omega).epsilon(1e-12));
 }

@@ -124,10 +124,16 @@ public:
         return m_stop != nullptr && m_stop->load(std::memory_order_relaxed);
     }
     /// Drum speed (rad/s about +z) after spin-up; the scene's speed by default. With
-    /// drum.spin_up > 0 the speed of a step is omega · min(1, t / spin_up).
+    /// drum.spin_up > 0 the speed of a step is ω_0 + (omega − ω_0) · min(1, t / spin_up), t from
+    /// the start of rotation, ω_0 the speed there (drum_omega_start()).
     void set_drum_omega(double omega);
     /// The drum speed of the current step (rad/s), spin-up applied.
     [[nodiscard]] double drum_omega() const noexcept { return m_omega; }
+    /// The drum speed at the start of rotation (rad/s): 0 after settling; for a branch, the
+    /// speed its saved state had (SimulationCheckpoint::restore_as_start).
+    [[nodiscard]] double drum_omega_start() const noexcept { return m_omega_start; }
+    /// The speed the spin-up reaches (rad/s).
+    [[nodiscard]] double drum_omega_target() const noexcept { return m_omega_target; }
 
     /// Advances `duration` (s), writing events, frames and ledger rows every
     /// output.frame_interval (and one at t = 0 on the first call); `progress` is called at each
@@ -291,8 +297,8 @@ private:
     // The run loop (simulation_run.cpp).
     void write_output();
     void update_energy_reference();
-    /// ω_target · min(1, t / drum.spin_up), t from the time origin (the start of rotation after
-    /// settling); ω_target when spin_up is 0.
+    /// ω_0 + (ω_target − ω_0) · min(1, t / drum.spin_up), t from the time origin (the start of
+    /// rotation after settling, or of a branch), ω_0 = m_omega_start; ω_target when spin_up is 0.
     [[nodiscard]] double spun_up_omega() const noexcept;
 
     // Scene and the contact physics of each pair type.
@@ -322,6 +328,7 @@ private:
     // The run's clock and drum.
     double m_omega = 0;        ///< rad/s, the drum speed of the current step
     double m_omega_target = 0; ///< rad/s, the speed after spin-up (set_drum_omega)
+    double m_omega_start = 0;  ///< rad/s, the speed at the time origin (spin-up from it)
     double m_time = 0;
     double m_time_origin = 0;
     std::uint64_t m_steps = 0;
