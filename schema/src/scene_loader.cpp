@@ -362,6 +362,8 @@ void read_decomposition(JsonReader& root, Scene& s) {
         static const std::vector<std::string> balances = {"count", "work"};
         s.decomposition.balance = static_cast<SlabBalance>(
             lookup(balances, json(balance), root.source(), d->child("balance"), "slab balance"));
+        s.decomposition.tolerance =
+            d->number_or("tolerance", DecompositionSpec{}.tolerance, Range::closed(0.0, 1.0), "");
         d->finish();
     }
 }

@@ -28,13 +28,13 @@ public:
     [[nodiscard]] int size() const noexcept;
     [[nodiscard]] bool root() const noexcept { return rank() == 0; }
 
-    /// With more than one rank: divides sim's work among the ranks (slabs cut by `balance`,
-    /// the scene's `decomposition.balance`) and shares the stop request `local_stop`; returns
+    /// With more than one rank: divides sim's work among the ranks (slabs cut as the scene's
+    /// `decomposition` says) and shares the stop request `local_stop`; returns
     /// the sink sim writes to (a funnel into `downstream` on rank 0). With one: returns
     /// `downstream`.
     recorder::EventSink& attach(Simulation& sim, recorder::EventSink& downstream,
                                 const std::atomic<bool>& local_stop,
-                                schema::SlabBalance balance = schema::SlabBalance::work);
+                                const schema::DecompositionSpec& decomposition = {});
     /// The stop request every rank agrees on (after attach), else `local_stop`.
     [[nodiscard]] const std::atomic<bool>& stop_flag(const std::atomic<bool>& local_stop) const;
     /// Waits for every rank (nothing with one).

@@ -61,12 +61,13 @@ int RankGroup::size() const noexcept {
 
 recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& downstream,
                                        const std::atomic<bool>& local_stop,
-                                       schema::SlabBalance balance) {
+                                       const schema::DecompositionSpec& decomposition) {
     if (m->size <= 1) {
         return downstream;
     }
     m->domain = std::make_unique<MpiDomain>(MPI_COMM_WORLD, &local_stop);
-    m->domain->set_balance(balance);
+    m->domain->set_balance(decomposition.balance);
+    m->domain->set_tolerance(decomposition.tolerance);
     // Test hook: DRUMBEAT_TEST_CHECKPOINT_DROP_RANK=R leaves rank R's pair records out of the
     // checkpoints (tests/scripts/checkpoint_mpi.sh: the resume must then differ).
     if (const char* r = std::getenv("DRUMBEAT_TEST_CHECKPOINT_DROP_RANK"); r != nullptr && *r) {
@@ -141,15 +142,16 @@ std::string RankGroup::report() const {
                 static_cast<double>(w[2]) / exchanges, static_cast<double>(w[3]) / exchanges);
         }
     }
-    return fmt::format("ranks      {} axial slabs: {:.3g} B sent per force sample (all ranks), "
-                       "ghost fraction {:.3g} (particles a rank's pairs reach beyond its slab, "
-                       "per owned particle), {} owner changes in {} rebuilds ({:.3g} B sent per "
-                       "rebuild and rank)",
-                       m->size, static_cast<double>(total[0]) / exchanges,
-                       static_cast<double>(total[1]) / owned, total[3], s.rebuilds,
-                       static_cast<double>(total[4]) /
-                           static_cast<double>(std::max<std::uint64_t>(s.rebuilds, 1) *
-                                               static_cast<std::uint64_t>(m->size))) +
+    return fmt::format(
+               "ranks      {} axial slabs: {:.3g} B sent per force sample (all ranks), "
+               "ghost fraction {:.3g} (particles a rank's pairs reach beyond its slab, "
+               "per owned particle), {} owner changes in {} rebuilds (new faces at {}; {:.3g} B "
+               "sent per rebuild and rank)",
+               m->size, static_cast<double>(total[0]) / exchanges,
+               static_cast<double>(total[1]) / owned, total[3], s.rebuilds, s.cuts,
+               static_cast<double>(total[4]) /
+                   static_cast<double>(std::max<std::uint64_t>(s.rebuilds, 1) *
+                                       static_cast<std::uint64_t>(m->size))) +
            times;
 }
 

@@ -16,7 +16,7 @@ int RankGroup::size() const noexcept {
 }
 
 recorder::EventSink& RankGroup::attach(Simulation&, recorder::EventSink& downstream,
-                                       const std::atomic<bool>&, schema::SlabBalance) {
+                                       const std::atomic<bool>&, const schema::DecompositionSpec&) {
     return downstream;
 }
 

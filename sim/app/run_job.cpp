@@ -235,7 +235,7 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     sim.set_stop_flag(&g_stop);
-    recorder::EventSink& out = ranks.attach(sim, sinks, g_stop, scene.decomposition.balance);
+    recorder::EventSink& out = ranks.attach(sim, sinks, g_stop, scene.decomposition);
     const std::atomic<bool>& stop = ranks.stop_flag(g_stop);
 
     double settled = 0;

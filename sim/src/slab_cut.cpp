@@ -73,6 +73,27 @@ std::vector<double> slab_boundaries(std::span<const double> z, std::span<const d
     return faces;
 }
 
+double slab_imbalance(std::span<const double> z, std::span<const double> weight,
+                      std::span<const double> boundaries) {
+    if (!weight.empty() && weight.size() != z.size()) {
+        throw std::invalid_argument("slab_imbalance: " + std::to_string(weight.size()) +
+                                    " weights for " + std::to_string(z.size()) +
+                                    " particles; allowed: one a particle, or none");
+    }
+    std::vector<double> sums(boundaries.size() + 1, 0.0);
+    double total = 0.0;
+    for (std::size_t i = 0; i < z.size(); ++i) {
+        const double w = weight.empty() ? 1.0 : weight[i];
+        sums[slab_of(boundaries, z[i])] += w;
+        total += w;
+    }
+    if (!(total > 0.0)) {
+        return 1.0;
+    }
+    const double largest = *std::max_element(sums.begin(), sums.end());
+    return largest * static_cast<double>(sums.size()) / total;
+}
+
 std::size_t slab_of(std::span<const double> boundaries, double z) noexcept {
     return static_cast<std::size_t>(std::upper_bound(boundaries.begin(), boundaries.end(), z) -
                                     boundaries.begin());

@@ -33,9 +33,11 @@ struct Balance {
     std::vector<double> work; ///< by rank: Σ over force samples
     std::vector<Vec3> x;      ///< by id
     std::uint64_t rebuilds = 0;
+    std::uint64_t cuts = 0;       ///< rebuilds that cut new faces
+    std::uint64_t migrations = 0; ///< owner changes, summed over the ranks
 };
 
-Balance run_banded(SlabBalance balance) {
+Balance run_banded(SlabBalance balance, double tolerance = 0.0) {
     const auto scene = drumbeat::schema::SceneLoader::load_file(
         DRUMBEAT_SOURCE_DIR "/tests/scenes/banded-cloud.json", {});
     drumbeat::sim::SimulationOptions options;
@@ -44,6 +46,7 @@ Balance run_banded(SlabBalance balance) {
     sim.add_scene_particles();
     MpiDomain domain(MPI_COMM_WORLD);
     domain.set_balance(balance);
+    domain.set_tolerance(tolerance);
     drumbeat::recorder::MemorySink memory;
     MpiFunnelSink funnel(MPI_COMM_WORLD, &memory);
     sim.set_domain(&domain);
@@ -70,6 +73,8 @@ Balance run_banded(SlabBalance balance) {
         out.x[sim.ids()[i]] = sim.positions()[i];
     }
     out.rebuilds = domain.stats().rebuilds;
+    out.cuts = domain.stats().cuts;
+    MPI_Allreduce(&st.migrations, &out.migrations, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
     return out;
 }
 
@@ -97,4 +102,24 @@ TEST_CASE("Work-balanced slabs even out the work of a drum that a count cut does
     const Balance again = run_banded(SlabBalance::work);
     CHECK(again.work == work.work);
     CHECK(again.x == work.x);
+}
+
+// decomposition.tolerance: the faces of the last rebuild stay while the largest slab's weight
+// is within the tolerance above the mean (fewer faces cut, so fewer particles change owner for a
+// face's drift: on the turning paper bed 21× fewer, docs/PERFORMANCE.md; here particles fly
+// through the faces, so the owner changes are shown, not bounded); the work stays within the
+// tolerance's reach of the even cut (the same 6 % bound as above: a kept count cut is 12 % off).
+TEST_CASE("A tolerance keeps the faces while the slabs' work stays even", "[mpi]") {
+    const Balance every = run_banded(SlabBalance::work, 0.0);
+    const Balance kept = run_banded(SlabBalance::work, 0.02);
+    INFO("tolerance 0: cuts " << every.cuts << " of " << every.rebuilds << ", owner changes "
+                              << every.migrations << ", max/mean " << imbalance(every)
+                              << "; 0.02: cuts " << kept.cuts << " of " << kept.rebuilds
+                              << ", owner changes " << kept.migrations << ", max/mean "
+                              << imbalance(kept));
+    CHECK(every.cuts == every.rebuilds);
+    CHECK(kept.cuts < kept.rebuilds);
+    CHECK(imbalance(kept) < 1.06);
+    // the count cut ignores the tolerance: new faces at every rebuild
+    CHECK(run_banded(SlabBalance::count, 0.5).cuts == kept.rebuilds);
 }

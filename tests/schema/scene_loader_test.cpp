@@ -125,6 +125,11 @@ TEST_CASE("decomposition.balance reads count and work", "[unit]") {
     doc["decomposition"] = json::object(); // the object alone: the default
     CHECK(SceneLoader::parse(doc, "dir/minimal.json").decomposition.balance ==
           drumbeat::schema::SlabBalance::work);
+    CHECK(SceneLoader::parse(doc, "dir/minimal.json").decomposition.tolerance == 0.02);
+    doc["decomposition"] = {{"tolerance", 0.0}};
+    CHECK(SceneLoader::parse(doc, "dir/minimal.json").decomposition.tolerance == 0.0);
+    doc["decomposition"] = {{"tolerance", 1.0}};
+    CHECK(SceneLoader::parse(doc, "dir/minimal.json").decomposition.tolerance == 1.0);
 }
 
 TEST_CASE("Explicit particles load with their velocities", "[unit]") {

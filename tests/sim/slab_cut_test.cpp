@@ -15,6 +15,7 @@
 namespace {
 
 using drumbeat::sim::slab_boundaries;
+using drumbeat::sim::slab_imbalance;
 using drumbeat::sim::slab_of;
 
 /// `weight` in units of 1/8 (integers); empty: unit weights.
@@ -157,4 +158,32 @@ TEST_CASE("Bad slab-cut input is refused", "[unit][slab_cut]") {
                     std::invalid_argument);
     CHECK_THROWS_AS(slab_boundaries(std::vector<double>{0.1, HUGE_VAL}, {}, 2),
                     std::invalid_argument);
+}
+
+TEST_CASE("slab_imbalance is the largest slab's weight over the mean", "[unit][slab_cut]") {
+    // z = 0 … 9, one face at 2.5: slabs of 3 and 7 particles, mean 5 → 7/5
+    std::vector<double> z(10);
+    for (std::size_t i = 0; i < z.size(); ++i) {
+        z[i] = static_cast<double>(i);
+    }
+    CHECK(slab_imbalance(z, {}, std::vector<double>{2.5}) == Approx(1.4).epsilon(1e-15));
+    // a particle on a face lies above it (slab_of): face 3 → 3 and 7 again
+    CHECK(slab_imbalance(z, {}, std::vector<double>{3.0}) == Approx(1.4).epsilon(1e-15));
+    // weights: the four lowest weigh 4 each (16), the six others 1 (6); face 3.5 → 16 / 11
+    std::vector<double> w{4, 4, 4, 4, 1, 1, 1, 1, 1, 1};
+    CHECK(slab_imbalance(z, w, std::vector<double>{3.5}) == Approx(16.0 / 11.0).epsilon(1e-15));
+    // four slabs of 2, 3, 3, 2 particles: the largest 3 over the mean 2.5
+    CHECK(slab_imbalance(z, {}, std::vector<double>{1.5, 4.5, 7.5}) == Approx(1.2).epsilon(1e-15));
+    // an even cut: 1
+    CHECK(slab_imbalance(z, {}, std::vector<double>{4.5}) == 1.0);
+    // the faces slab_boundaries cuts for these weights (W = 22, target 11: W(z ≤ 1) = 8,
+    // W(z ≤ 2) = 12 > 11 → face 2): slabs of 8 and 14 → 14 / 11
+    const auto faces = slab_boundaries(z, w, 2);
+    REQUIRE(faces == std::vector<double>{2.0});
+    CHECK(slab_imbalance(z, w, faces) == Approx(14.0 / 11.0).epsilon(1e-15));
+    // no weight at all, no particle, no face
+    CHECK(slab_imbalance(z, std::vector<double>(10, 0.0), std::vector<double>{4.5}) == 1.0);
+    CHECK(slab_imbalance({}, {}, std::vector<double>{0.0}) == 1.0);
+    CHECK(slab_imbalance(z, {}, {}) == 1.0);
+    CHECK_THROWS_AS(slab_imbalance(z, std::vector<double>{1.0}, {}), std::invalid_argument);
 }

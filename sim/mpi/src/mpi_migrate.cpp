@@ -106,10 +106,17 @@ bool MpiDomain::gather_z(const DomainView& view) {
 void MpiDomain::cut_slabs(const DomainView& view) {
     const std::size_t n = m_z.size();
     // At the count quantiles, or the work weights' (slab_cut.hpp; by id, every rank the same
-    // values: the same faces).
-    m_bounds = slab_boundaries(
-        m_z, m_weighted ? std::span<const double>(m_weight) : std::span<const double>(),
-        static_cast<std::size_t>(m_size));
+    // values: the same faces). With the work balance the last faces stay while the largest
+    // slab's weight is within the tolerance above the mean.
+    const std::span<const double> weight =
+        m_weighted ? std::span<const double>(m_weight) : std::span<const double>();
+    const bool keep = m_weighted && m_tolerance > 0.0 &&
+                      m_bounds.size() + 1 == static_cast<std::size_t>(m_size) &&
+                      slab_imbalance(m_z, weight, m_bounds) <= 1.0 + m_tolerance;
+    if (!keep) {
+        m_bounds = slab_boundaries(m_z, weight, static_cast<std::size_t>(m_size));
+        ++m_stats.cuts;
+    }
     m_weighted = false;
     m_old_owner.swap(m_owner); // by id: the last rebuild's
     m_owner.assign(n, -1);
@@ -119,7 +126,8 @@ void MpiDomain::cut_slabs(const DomainView& view) {
     }
     if (m_old_owner.size() == n) {
         for (std::size_t id = 0; id < n; ++id) {
-            m_stats.migrations += m_old_owner[id] != m_owner[id] ? 1 : 0;
+            // (each rank counts those it takes over: the sum over the ranks is the run's)
+            m_stats.migrations += m_old_owner[id] != m_owner[id] && m_owner[id] == m_rank ? 1 : 0;
         }
     }
     const double halo = (2.0 * m_r_max + view.neighbours.skin()) * (1.0 + 1e-9);

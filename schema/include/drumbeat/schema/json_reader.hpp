@@ -29,6 +29,7 @@ struct Range {
     static Range non_negative() { return {0.0, std::nullopt, false, false}; }
     static Range open_closed(double a, double b) { return {a, b, true, false}; }
     static Range open(double a, double b) { return {a, b, true, true}; }
+    static Range closed(double a, double b) { return {a, b, false, false}; }
     static Range any() { return {}; }
 
     [[nodiscard]] bool contains(double x) const;

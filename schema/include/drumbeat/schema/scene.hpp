@@ -78,6 +78,9 @@ enum class SlabBalance : std::uint8_t { count, work };
 
 struct DecompositionSpec {
     SlabBalance balance = SlabBalance::work; ///< the default of scene files too
+    /// With the work balance: the faces of the last rebuild are kept while the largest slab's
+    /// work weight stays within this fraction above the mean (0: cut anew at every rebuild).
+    double tolerance = 0.02;
 };
 
 struct TimeSpec {

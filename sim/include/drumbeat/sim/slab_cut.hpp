@@ -33,6 +33,15 @@ namespace drumbeat::sim {
 [[nodiscard]] std::vector<double>
 slab_boundaries(std::span<const double> z, std::span<const double> weight, std::size_t slabs);
 
+/// The largest slab's weight over the mean slab's, W_max / (W / R), for the faces `boundaries`
+/// (R − 1 of them; the particles' slabs by slab_of): 1 for an even cut, 1 with no weight at
+/// all. `weight` empty: unit weights (the counts). The sums are made in index order (the same
+/// inputs give the same bits). MpiDomain keeps the last rebuild's faces while this stays
+/// within 1 + `decomposition.tolerance` (no sort, and no particle changes owner for a face's
+/// drift), and cuts anew with slab_boundaries past it.
+[[nodiscard]] double slab_imbalance(std::span<const double> z, std::span<const double> weight,
+                                    std::span<const double> boundaries);
+
 /// The slab of a particle at `z`: the number of faces ≤ z.
 [[nodiscard]] std::size_t slab_of(std::span<const double> boundaries, double z) noexcept;
 

@@ -61,8 +61,9 @@ struct MpiDomainStats {
     /// Σ over rebuilds: particles this rank does not own but one of its pairs reaches (its
     /// ghosts)
     std::uint64_t ghost_particles = 0;
-    std::uint64_t straddling_pairs = 0;   ///< Σ over rebuilds: candidate pairs across two slabs
-    std::uint64_t migrations = 0;         ///< particles whose owner changed at a rebuild
+    std::uint64_t straddling_pairs = 0; ///< Σ over rebuilds: candidate pairs across two slabs
+    std::uint64_t migrations = 0;       ///< particles this rank took over from another at a rebuild
+    std::uint64_t cuts = 0; ///< rebuilds that cut new faces (the others kept the last ones)
     std::uint64_t moved_pair_records = 0; ///< open pair records received from another rank
     std::uint64_t moved_wall_records = 0; ///< particles' wall records received
     /// Σ over force samples: what this rank evaluated (the work of its slab; the counts of each
@@ -118,6 +119,10 @@ public:
     /// gathered at each rebuild from their owners (the first cut, with no list before it, is
     /// the count one). The same on every rank.
     void set_balance(schema::SlabBalance balance) noexcept { m_balance = balance; }
+    /// With the work balance: the last faces are kept while the largest slab's weight stays
+    /// within `tolerance` above the mean (slab_imbalance; scene key
+    /// `decomposition.tolerance`); 0 (this class's default) cuts anew at every rebuild.
+    void set_tolerance(double tolerance) noexcept { m_tolerance = tolerance; }
     /// Whether to time the step's phases (times(); off by default).
     void set_timed(bool on) noexcept { m_timed = on; }
 
@@ -182,6 +187,7 @@ private:
     int m_drop_collected = -1;
     std::vector<double> m_bounds;
     schema::SlabBalance m_balance = schema::SlabBalance::count;
+    double m_tolerance = 0.0;
     std::vector<double> m_weight; ///< by id: gather_work_weights()
     bool m_weighted = false;      ///< m_weight is this rebuild's
     struct {
