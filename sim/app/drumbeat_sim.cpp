@@ -183,6 +183,14 @@ int main(int argc, char** argv) {
                    "seconds of wall time between progress lines when stderr is not a terminal "
                    "(a log file, mpirun; default 60; 0 = at every frame); on a terminal the "
                    "line is redrawn four times a second")
+        ->check(CLI::Validator(
+            [](const std::string& text) {
+                // (CLI::Range lets NaN through: no comparison with it is true)
+                const double v = std::strtod(text.c_str(), nullptr);
+                return std::isfinite(v) ? std::string()
+                                        : "value " + text + " is not a finite number";
+            },
+            "FINITE"))
         ->check(CLI::Range(0.0, 1e9));
     app.add_option("--balance", o.balance,
                    "the threads' shares of the work: fixed (default; a run is reproducible for "

@@ -64,6 +64,10 @@ add_test(NAME cli:sim-run:bad-threads
          COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--threads;0"
                  -DRC=2 "-DMATCH=--threads: Value 0 not in range 1 to 1024"
                  -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
+add_test(NAME cli:sim-run:progress-every-nan
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:drumbeat-sim>;${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json;--progress-every;nan"
+                 -DRC=2 "-DMATCH=--progress-every: value nan is not a finite number"
+                 -P ${CMAKE_CURRENT_LIST_DIR}/expect_exit.cmake)
 
 # Where the methods fail (docs/VALIDATION.md, "Failure cases"): the stability guard stops the
 # run with exit code 3 and says what to change.
