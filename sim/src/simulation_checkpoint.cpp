@@ -138,9 +138,14 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
 }
 
 void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp, int threads) {
+    restore_state(sim, cp, threads, false);
+}
+
+void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoint& cp, int threads,
+                                         bool any_step) {
     const std::size_t n = sim.m_p.size();
     const double dt = cp.get_value<double>("time_step");
-    if (dt != sim.m_dt) {
+    if (!any_step && dt != sim.m_dt) {
         throw SchemaMismatch(fmt::format("checkpoint array time_step: {} s where the scene gives "
                                          "{} s",
                                          dt, sim.m_dt));
@@ -260,15 +265,8 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
 
 void SimulationCheckpoint::restore_as_start(Simulation& sim, const schema::Checkpoint& cp,
                                             int threads) {
-    const double dt = sim.m_dt; // a branch may run on another time step
-    schema::Checkpoint same_step = cp;
-    for (auto& a : same_step.arrays) {
-        if (a.name == "time_step") {
-            std::memcpy(a.bytes.data(), &dt, sizeof(dt));
-        }
-    }
     const double omega = sim.m_omega_target; // the scene's speed
-    restore(sim, same_step, threads);
+    restore_state(sim, cp, threads, true);   // a branch may run on another time step
     // As at the end of Simulation::settle().
     sim.m_time = sim.m_time_origin = 0;
     sim.m_steps_since_origin = 0;

@@ -75,6 +75,10 @@ private:
     };
     /// Under a domain (collective): true on the rank that collected `whole`.
     static bool collect_whole(Simulation& sim, Whole& whole);
+    /// restore(); `any_step`: the checkpoint's time step need not be the scene's (a branch,
+    /// which goes on with the scene's: no copy of the checkpoint with it replaced).
+    static void restore_state(Simulation& sim, const schema::Checkpoint& cp, int threads,
+                              bool any_step);
     /// This process's sums, in Whole::sums's order.
     static std::vector<double> local_sums(const Simulation& sim);
 };
