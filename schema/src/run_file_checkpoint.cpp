@@ -196,8 +196,8 @@ void keep_copy(hid_t file, hid_t group, const char* name, std::uint64_t sequence
     flush(file, path);
 }
 
-/// The checkpoint in group `slot` (its clock, counts and, with_arrays, its arrays).
-Checkpoint read_slot(hid_t slot, bool with_arrays, const std::string& w) {
+/// The checkpoint in group `slot` (its clock, counts and the arrays `wanted`).
+Checkpoint read_slot(hid_t slot, const CheckpointArraysWanted& wanted, const std::string& w) {
     Checkpoint cp;
     cp.sequence = h5_read_attribute<std::uint64_t>(slot, kSequence, w);
     cp.time = h5_read_attribute<double>(slot, kTime, w);
@@ -205,21 +205,24 @@ Checkpoint read_slot(hid_t slot, bool with_arrays, const std::string& w) {
     cp.event_count = h5_read_attribute<std::uint64_t>(slot, kEventCount, w);
     cp.frame_count = h5_read_attribute<std::uint64_t>(slot, kFrameCount, w);
     cp.ledger_count = h5_read_attribute<std::uint64_t>(slot, kLedgerCount, w);
-    if (with_arrays) {
+    if (wanted.arrays && (wanted.sequence == 0 || wanted.sequence == cp.sequence)) {
         std::vector<std::string> names;
         hsize_t index = 0;
         h5_check(H5Literate(slot, H5_INDEX_NAME, H5_ITER_INC, &index, collect_name, &names),
                  "H5Literate", w);
         for (const auto& n : names) {
-            cp.arrays.push_back(read_array(slot, n, w));
+            if (wanted.names == nullptr || wanted.names->empty() ||
+                std::find(wanted.names->begin(), wanted.names->end(), n) != wanted.names->end()) {
+                cp.arrays.push_back(read_array(slot, n, w));
+            }
         }
     }
     return cp;
 }
 
 /// The whole kept checkpoints of sequence <= committed not in `out` already.
-void read_kept(hid_t group, std::uint64_t committed, bool with_arrays, const std::string& path,
-               std::vector<Checkpoint>& out) {
+void read_kept(hid_t group, std::uint64_t committed, const CheckpointArraysWanted& wanted,
+               const std::string& path, std::vector<Checkpoint>& out) {
     const std::string where = fmt::format("file {}, group {}/{}", path, kGroup, kKept);
     if (!h5_has_link(group, kKept, where)) {
         return;
@@ -244,7 +247,7 @@ void read_kept(hid_t group, std::uint64_t committed, bool with_arrays, const std
         if (h5_read_attribute<std::uint64_t>(slot.get(), kSequence, w) != sequence) {
             continue;
         }
-        out.push_back(read_slot(slot.get(), with_arrays, w));
+        out.push_back(read_slot(slot.get(), wanted, w));
     }
 }
 
@@ -306,6 +309,13 @@ void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
 }
 
 std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path, bool with_arrays) {
+    CheckpointArraysWanted wanted;
+    wanted.arrays = with_arrays;
+    return h5_read_checkpoints(file, path, wanted);
+}
+
+std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
+                                            const CheckpointArraysWanted& wanted) {
     const std::string where = fmt::format("file {}, group {}", path, kGroup);
     std::vector<Checkpoint> out;
     if (!h5_has_link(file, kGroup, where)) {
@@ -330,9 +340,9 @@ std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
             std::string(slot_name(sequence)) != name) {
             continue;
         }
-        out.push_back(read_slot(slot.get(), with_arrays, w));
+        out.push_back(read_slot(slot.get(), wanted, w));
     }
-    read_kept(group.get(), committed, with_arrays, path, out);
+    read_kept(group.get(), committed, wanted, path, out);
     std::sort(out.begin(), out.end(),
               [](const Checkpoint& a, const Checkpoint& b) { return a.sequence < b.sequence; });
     return out;
@@ -348,6 +358,22 @@ std::vector<Checkpoint> read_checkpoints(const std::filesystem::path& path, bool
     const H5Handle file(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
                         "H5Fopen (read checkpoints)", "file " + p);
     return h5_read_checkpoints(file.get(), p, with_arrays);
+}
+
+Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
+                           const std::vector<std::string>& names) {
+    h5_quiet_errors();
+    const std::string p = path.string();
+    const H5Handle file(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                        "H5Fopen (read a checkpoint)", "file " + p);
+    const CheckpointArraysWanted wanted{true, sequence, &names};
+    for (auto& cp : h5_read_checkpoints(file.get(), p, wanted)) {
+        if (cp.sequence == sequence && sequence != 0) {
+            return std::move(cp);
+        }
+    }
+    throw SchemaMismatch(
+        fmt::format("file {}, group {}: no valid checkpoint of sequence {}", p, kGroup, sequence));
 }
 
 } // namespace drumbeat::schema

@@ -17,9 +17,20 @@ namespace drumbeat::schema {
 /// its arrays and attributes, then its sequence and /checkpoint committed.
 void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path);
 
-/// The valid checkpoints of `file` (at most two), oldest first; empty when there are none.
-/// `with_arrays`: read the arrays too (else only the clock and the counts).
+/// Which arrays a read of checkpoints takes: none (`arrays` false), or those of the checkpoint
+/// of `sequence` (0: of every one), only the ones named in `names` (empty: all).
+struct CheckpointArraysWanted {
+    bool arrays = true;
+    std::uint64_t sequence = 0;
+    const std::vector<std::string>* names = nullptr;
+};
+
+/// The valid checkpoints of `file` (the last two committed slots and the kept ones), oldest
+/// first; empty when there are none. `with_arrays`: read the arrays too (else only the clock
+/// and the counts).
 std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path, bool with_arrays);
+std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
+                                            const CheckpointArraysWanted& wanted);
 
 /// Test hook: DRUMBEAT_TEST_KILL_IN_CHECKPOINT=N makes the process SIGKILL itself in the middle
 /// of writing checkpoint number N (after half of its arrays, nothing committed).

@@ -253,6 +253,9 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
                                               "scene: {}",
                                               options.source->path, e.what()));
         }
+        // The state is the simulation's now: the checkpoint keeps its clock and counts alone
+        // (its arrays held about 1 kB a particle for the whole run).
+        options.source->checkpoint.arrays = {};
         if (root) {
             fmt::print(stderr, "drumbeat-sim: {} {} at t = {:.6g} s (checkpoint {}, step {})\n",
                        options.start == Start::resume ? "resuming" : "branching from",

@@ -33,9 +33,10 @@ struct RunOptions {
     RankGroup* ranks = nullptr;
     /// Where the run starts: a fill and settling (none), the same run on in its file
     /// (--resume: `source` is that file, `out` its path) or a new run from a saved state
-    /// (--from). run_source.hpp made every check.
+    /// (--from). run_source.hpp made every check; run_job drops the checkpoint's arrays once
+    /// the simulation holds its state.
     enum class Start : std::uint8_t { fill, resume, branch } start = Start::fill;
-    const RunSource* source = nullptr;
+    RunSource* source = nullptr;
     bool threads_given = false; ///< --threads was given (a resume keeps the saved count)
 };
 

@@ -14,16 +14,11 @@ namespace drumbeat::sim::app {
 
 namespace {
 
-/// The file's meta and checkpoints (with their arrays), every failure as one ConfigError.
-RunSource read_source(const std::string& path, std::vector<schema::Checkpoint>& all) {
-    RunSource source;
-    source.path = path;
+/// Runs `read` (which reads the file `path`), every failure as one ConfigError.
+template <class Read>
+auto read_file(const std::string& path, Read read) {
     try {
-        {
-            const auto reader = schema::RunFileReader::open(path);
-            source.meta = reader.meta();
-        }
-        all = schema::read_checkpoints(path, true);
+        return read();
     } catch (const SchemaMismatch& e) {
         throw ConfigError("", fmt::format("{}: {}", path, e.what()));
     } catch (const IoError& e) {
@@ -31,6 +26,21 @@ RunSource read_source(const std::string& path, std::vector<schema::Checkpoint>& 
                                           "held by another process): {}",
                                           path, e.what()));
     }
+}
+
+/// The file's meta and its checkpoints' clocks (their arrays unread: each checkpoint of a large
+/// bed holds about 1 kB a particle, and a run reads the one it starts from alone).
+RunSource read_source(const std::string& path, std::vector<schema::Checkpoint>& all) {
+    RunSource source;
+    source.path = path;
+    read_file(path, [&] {
+        {
+            const auto reader = schema::RunFileReader::open(path);
+            source.meta = reader.meta();
+        }
+        all = schema::read_checkpoints(path, false);
+        return 0;
+    });
     if (all.empty()) {
         throw ConfigError("", fmt::format("{}: the run file has no checkpoint (it was written "
                                           "with output.checkpoint_interval = 0, or killed "
@@ -38,6 +48,12 @@ RunSource read_source(const std::string& path, std::vector<schema::Checkpoint>& 
                                           path));
     }
     return source;
+}
+
+/// The checkpoint of `sequence` with its arrays (`names`: only those).
+schema::Checkpoint read_one(const std::string& path, std::uint64_t sequence,
+                            const std::vector<std::string>& names = {}) {
+    return read_file(path, [&] { return schema::read_checkpoint(path, sequence, names); });
 }
 
 nlohmann::json parent_scene(const RunSource& source) {
@@ -68,7 +84,7 @@ RunSource open_resume(const std::string& path, std::optional<double> duration,
                       schema::Scene& scene) {
     std::vector<schema::Checkpoint> all;
     RunSource source = read_source(path, all);
-    source.checkpoint = std::move(all.back());
+    source.checkpoint = read_one(path, all.back().sequence);
     nlohmann::json doc = parent_scene(source);
     if (duration) {
         if (*duration < source.checkpoint.time) {
@@ -91,7 +107,11 @@ RunSource open_branch(const std::string& path, std::optional<double> at,
     // A checkpoint for time T is taken at the first step at or after T, so it lies up to one
     // time step after T: `--at T` takes it (the one kept at 25 s of a run is at 25.0000027 s).
     for (const auto& cp : all) { // oldest first
-        const double slack = cp.has("time_step") ? cp.get_value<double>("time_step") : 0.0;
+        double slack = 0.0;
+        if (at && cp.time > *at) { // within a step after T? (its time step alone is read)
+            const auto step = read_one(path, cp.sequence, {"time_step"});
+            slack = step.has("time_step") ? step.get_value<double>("time_step") : 0.0;
+        }
         if (!at || cp.time <= *at + slack) {
             pick = &cp;
         }
@@ -105,7 +125,7 @@ RunSource open_branch(const std::string& path, std::optional<double> at,
                                           "{})",
                                           path, *at, times));
     }
-    source.checkpoint = *pick;
+    source.checkpoint = read_one(path, pick->sequence);
     const nlohmann::json parent = parent_scene(source);
     const nlohmann::json& child = scene.source;
     for (const char* key : {"/species", "/materials", "/drum/diameter", "/drum/length",

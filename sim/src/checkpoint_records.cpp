@@ -1,5 +1,7 @@
 #include "checkpoint_records.hpp"
 
+#include <cstring>
+
 namespace drumbeat::sim {
 
 namespace {
@@ -12,21 +14,44 @@ constexpr std::size_t kEpisodeValues = 10;
 constexpr std::size_t kPairValues = kHistoryValues + kEpisodeValues;
 constexpr std::size_t kWallValues = kHistoryValues + 3 + kEpisodeValues;
 
+// Written into and read from the checkpoint array's bytes in place (native f8): a copy of the
+// records as doubles would cost as much again (about 0.8 kB a particle for the walls).
 struct Values {
-    std::vector<double>& out;
-    void vec(const Vec3& v) { out.insert(out.end(), {v[0], v[1], v[2]}); }
-    void num(double x) { out.push_back(x); }
+    std::uint8_t* at;
+    void vec(const Vec3& v) {
+        num(v[0]);
+        num(v[1]);
+        num(v[2]);
+    }
+    void num(double x) {
+        std::memcpy(at, &x, sizeof x);
+        at += sizeof x;
+    }
 };
 
 struct Reader {
-    const double* at;
+    const std::uint8_t* at;
     Vec3 vec() {
-        const Vec3 v(at[0], at[1], at[2]);
-        at += 3;
-        return v;
+        const double x = num();
+        const double y = num();
+        return {x, y, num()};
     }
-    double num() { return *at++; }
+    double num() {
+        double x = 0;
+        std::memcpy(&x, at, sizeof x);
+        at += sizeof x;
+        return x;
+    }
 };
+
+/// A new f8 array `name` of `rows` rows of `cols` values, unfilled (its bytes).
+std::uint8_t* add_array(schema::Checkpoint& cp, const std::string& name, std::size_t rows,
+                        std::size_t cols) {
+    cp.arrays.push_back({name, schema::CheckpointType::f64, cols, {}});
+    auto& bytes = cp.arrays.back().bytes;
+    bytes.resize(rows * cols * sizeof(double));
+    return bytes.data();
+}
 
 void put_history(Values& o, const ContactHistory& h) {
     o.vec(h.tangential);
@@ -80,21 +105,18 @@ void get_episode(Reader& r, ContactEpisode& e) {
 
 void put_pair_records(schema::Checkpoint& cp, const std::string& name,
                       const std::vector<TrackedContact>& records) {
-    std::vector<double> values;
-    values.reserve(records.size() * kPairValues);
-    Values o{values};
+    Values o{add_array(cp, name, records.size(), kPairValues)};
     for (const auto& c : records) {
         put_history(o, c.history);
         put_episode(o, c.episode);
     }
-    cp.put<double>(name, values, kPairValues);
 }
 
 std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
                                              const std::string& name) {
-    const auto values = cp.get<double>(name, kPairValues);
-    std::vector<TrackedContact> out(values.size() / kPairValues);
-    Reader r{values.data()};
+    const auto& a = cp.array(name, schema::CheckpointType::f64, kPairValues);
+    std::vector<TrackedContact> out(a.rows());
+    Reader r{a.bytes.data()};
     for (auto& c : out) {
         get_history(r, c.history);
         get_episode(r, c.episode);
@@ -104,9 +126,7 @@ std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
 
 void put_wall_records(schema::Checkpoint& cp, const std::string& name,
                       const std::vector<WallRecords>& walls) {
-    std::vector<double> values;
-    values.reserve(walls.size() * kWallCount * kWallValues);
-    Values o{values};
+    Values o{add_array(cp, name, walls.size(), kWallCount * kWallValues)};
     for (const auto& w : walls) {
         for (const auto& c : w) {
             put_history(o, c.history);
@@ -114,13 +134,16 @@ void put_wall_records(schema::Checkpoint& cp, const std::string& name,
             put_episode(o, c.episode);
         }
     }
-    cp.put<double>(name, values, kWallCount * kWallValues);
+}
+
+std::size_t wall_record_rows(const schema::Checkpoint& cp, const std::string& name) {
+    return cp.array(name, schema::CheckpointType::f64, kWallCount * kWallValues).rows();
 }
 
 std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp, const std::string& name) {
-    const auto values = cp.get<double>(name, kWallCount * kWallValues);
-    std::vector<WallRecords> out(values.size() / (kWallCount * kWallValues));
-    Reader r{values.data()};
+    const auto& a = cp.array(name, schema::CheckpointType::f64, kWallCount * kWallValues);
+    std::vector<WallRecords> out(a.rows());
+    Reader r{a.bytes.data()};
     for (auto& w : out) {
         for (auto& c : w) {
             get_history(r, c.history);

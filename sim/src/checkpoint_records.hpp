@@ -19,6 +19,8 @@ void put_pair_records(schema::Checkpoint& cp, const std::string& name,
                                                            const std::string& name);
 void put_wall_records(schema::Checkpoint& cp, const std::string& name,
                       const std::vector<WallRecords>& walls);
+/// The rows of the wall records `name` (SchemaMismatch when absent or not of 99 columns).
+[[nodiscard]] std::size_t wall_record_rows(const schema::Checkpoint& cp, const std::string& name);
 [[nodiscard]] std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp,
                                                         const std::string& name);
 

@@ -173,12 +173,12 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
         contact_tables[t].records = get_pair_records(cp, fmt::format("contact_records_{}", t));
         contact_tables[t].released = cp.get<std::uint32_t>(fmt::format("contact_released_{}", t));
     }
-    auto walls = get_wall_records(cp, "wall_records");
     auto wall_active = get_rows<std::uint8_t>(cp, "wall_active", n);
-    if (walls.size() != n) {
+    const auto wall_rows = wall_record_rows(cp, "wall_records");
+    if (wall_rows != n) {
         throw SchemaMismatch(fmt::format("checkpoint array wall_records: {} rows where {} are "
                                          "expected",
-                                         walls.size(), n));
+                                         wall_rows, n));
     }
     auto slot = get_rows<std::int32_t>(cp, "contact_slot", pairs.size());
     const auto ledger = cp.get<double>("ledger_sums", 7);
@@ -190,6 +190,10 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
         throw SchemaMismatch("checkpoint: ledger_sums, partition_reach or partition_shares "
                              "of the wrong size");
     }
+    // Everything fits: the wall records (0.8 kB a particle) are decoded last, in place of the
+    // simulation's, so that the two sets are not held at once.
+    sim.m_contacts.walls = {};
+    auto walls = get_wall_records(cp, "wall_records");
 
     sim.m_p = std::move(p);
     NeighbourList& nl = sim.m_neighbours;

@@ -146,6 +146,26 @@ TEST_CASE("Checkpoints: those marked keep stay after the slots moved on", "[unit
     CHECK(all[0].get<double>("x", 3) == std::vector<double>{0.02, 1.5, -2.25, 3e-300, 4, 5});
     CHECK(all[1].get<double>("x", 3)[0] == 0.04);
     CHECK(all[2].get<double>("x", 3)[0] == 0.05);
+    // One of them alone, from a slot and from /checkpoint/kept: the clock and arrays it was
+    // written with (state()), the others' arrays unread; with names, only those arrays.
+    const Checkpoint kept = read_checkpoint(path, 2);
+    CHECK(kept.sequence == 2);
+    CHECK(kept.time == 0.02);
+    CHECK(kept.event_count == 20);
+    CHECK(kept.arrays.size() == 4);
+    CHECK(kept.get<double>("x", 3) == std::vector<double>{0.02, 1.5, -2.25, 3e-300, 4, 5});
+    CHECK(kept.get<std::int32_t>("slot") == std::vector<std::int32_t>{-1, 7, -1});
+    const Checkpoint last = read_checkpoint(path, 5);
+    CHECK(last.time == 0.05);
+    CHECK(last.get_value<std::uint64_t>("n") == 12345678901234ULL);
+    const Checkpoint some = read_checkpoint(path, 4, {"n", "missing"});
+    REQUIRE(some.arrays.size() == 1);
+    CHECK(some.get_value<std::uint64_t>("n") == 12345678901234ULL);
+    CHECK_FALSE(some.has("x"));
+    // 3 was overwritten (a slot, not kept), 6 never written, 0 is no sequence.
+    CHECK_THROWS_AS(read_checkpoint(path, 3), drumbeat::SchemaMismatch);
+    CHECK_THROWS_AS(read_checkpoint(path, 6), drumbeat::SchemaMismatch);
+    CHECK_THROWS_AS(read_checkpoint(path, 0), drumbeat::SchemaMismatch);
     // Without keep, only the latest two (as above).
     const auto path2 = dir / "run2.h5";
     {

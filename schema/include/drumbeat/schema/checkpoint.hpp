@@ -113,5 +113,10 @@ private:
 /// cannot be opened, e.g. while another process writes it). `with_arrays`: read the state too.
 [[nodiscard]] std::vector<Checkpoint> read_checkpoints(const std::filesystem::path& path,
                                                        bool with_arrays = true);
+/// Of the valid checkpoints of `path` (read_checkpoints), the one of `sequence` with its arrays
+/// (`names`: only those, empty: all), the others' left unread: a run started from a saved state
+/// holds that one alone. SchemaMismatch naming the file when none has that sequence.
+[[nodiscard]] Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
+                                         const std::vector<std::string>& names = {});
 
 } // namespace drumbeat::schema
