@@ -192,7 +192,7 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
     }
     // Everything fits: the wall records (0.8 kB a particle) are decoded last, in place of the
     // simulation's, so that the two sets are not held at once.
-    sim.m_contacts.walls = {};
+    std::vector<WallRecords>().swap(sim.m_contacts.walls); // (= {} would keep its capacity)
     auto walls = get_wall_records(cp, "wall_records");
 
     sim.m_p = std::move(p);
