@@ -2,10 +2,11 @@
 /// @file domain_hooks.hpp
 /// DomainHooks: where a decomposition of the work among processes (ranks) enters the step of
 /// Simulation (docs/MPI.md). Without hooks (the default) the step is the single-process one,
-/// bit for bit. With hooks, every rank holds arrays of all particles but advances only those
-/// it owns (particle_mask); the hooks decide which pairs and which particles' walls this rank
-/// evaluates (the masks) and make the ranks agree. A rank's copies of particles outside its
-/// list region may be stale: nothing of its step may read them (its list leaves them out).
+/// bit for bit. With hooks, every rank holds arrays of all particles (its memory does not fall
+/// with the ranks) but advances only those it owns (particle_mask); the hooks decide which
+/// pairs and which particles' walls this rank evaluates (the masks) and make the ranks agree.
+/// A rank's copies of particles outside its list region may be stale: nothing of its step may
+/// read them (its list leaves them out).
 ///   before_rebuild   at a neighbour rebuild, before the re-sort: the new slabs, and the
 ///                    current state of the particles of this rank's list region from their
 ///                    owners

@@ -38,7 +38,9 @@
 /// the agreements; per rebuild 8 N B gathered by each rank, 72 B per particle of another
 /// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
 /// per particle that changes owner for the walls). Memory per rank: arrays of all N particles
-/// (docs/MPI.md "Limits").
+/// (about 1.5 kB a particle during the steps, the same on any number of ranks), and at a start
+/// from a checkpoint the whole checkpoint beside them until it is restored (docs/MPI.md
+/// "Limits").
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
