@@ -1,6 +1,7 @@
 #include "run_file_checkpoint.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "h5_file_open.hpp"
 #include "h5_io.hpp"
 
 #include <algorithm>
@@ -345,8 +346,8 @@ namespace drumbeat::schema {
 std::vector<Checkpoint> read_checkpoints(const std::filesystem::path& path, bool with_arrays) {
     h5_quiet_errors();
     const std::string p = path.string();
-    const H5Handle file(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                        "H5Fopen (read checkpoints)", "file " + p);
+    const H5Handle file =
+        h5_open_file(path, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen (read checkpoints)", "file " + p);
     return h5_read_checkpoints(file.get(), p, with_arrays);
 }
 

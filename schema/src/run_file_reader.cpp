@@ -6,6 +6,7 @@
 #include "h5_chunk_reader.hpp"
 #include "h5_column.hpp"
 #include "h5_event_tail.hpp"
+#include "h5_file_open.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
 #include "h5_meta.hpp"
@@ -257,8 +258,8 @@ RunFileReader RunFileReader::open(const std::filesystem::path& path) {
                                   "drumbeat run files are HDF5, schema version {}",
                                   impl->path, kSchemaVersion));
     }
-    impl->file = H5Handle(H5Fopen(impl->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                          "H5Fopen (open run file)", fmt::format("file {}", impl->path));
+    impl->file = h5_open_file(impl->file_path, H5F_ACC_RDONLY, H5P_DEFAULT,
+                              "H5Fopen (open run file)", fmt::format("file {}", impl->path));
     impl->meta = h5_read_meta(impl->file.get(), impl->path);
     impl->check_meta();
     impl->checks = EventRowChecks(impl->path, impl->meta.pairs.size(), energy_floors(impl->meta));

@@ -4,6 +4,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
+#include "h5_file_open.hpp"
 #include "h5_handle.hpp"
 #include "h5_io.hpp"
 #include "h5_layout.hpp"
@@ -102,10 +103,10 @@ constexpr std::array<const char*, 1> kCopiedGroups = {"checkpoint"};
 /// attributes it lacks (a branch's parent_run_id, parent_path, branch_time).
 void copy_rest(const std::filesystem::path& in, const std::filesystem::path& out) {
     const std::string where = fmt::format("repack {} -> {}", in.string(), out.string());
-    const H5Handle src(H5Fopen(in.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                       "H5Fopen (repack source)", where);
-    const H5Handle dst(H5Fopen(out.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose,
-                       "H5Fopen (repack target)", where);
+    const H5Handle src =
+        h5_open_file(in, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen (repack source)", where);
+    const H5Handle dst =
+        h5_open_file(out, H5F_ACC_RDWR, H5P_DEFAULT, "H5Fopen (repack target)", where);
     for (const char* name : kCopiedGroups) {
         if (h5_has_link(src.get(), name, where) && !h5_has_link(dst.get(), name, where)) {
             h5_check(H5Ocopy(src.get(), name, dst.get(), name, H5P_DEFAULT, H5P_DEFAULT), "H5Ocopy",
@@ -129,8 +130,8 @@ void copy_rest(const std::filesystem::path& in, const std::filesystem::path& out
 std::vector<std::string> missing(const std::filesystem::path& in,
                                  const std::filesystem::path& out) {
     const std::string where = fmt::format("repack check {} -> {}", in.string(), out.string());
-    const H5Handle a(H5Fopen(in.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen", where);
-    const H5Handle b(H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen", where);
+    const H5Handle a = h5_open_file(in, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen", where);
+    const H5Handle b = h5_open_file(out, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen", where);
     std::vector<std::string> lacking;
     for (const char* name : kCopiedGroups) {
         if (h5_has_link(a.get(), name, where) && !h5_has_link(b.get(), name, where)) {
@@ -169,8 +170,8 @@ void compare_checkpoints(const std::filesystem::path& in, const std::filesystem:
 /// /meta stop_reason of the run at `path`, empty when it has none.
 std::string stop_reason_of(const std::filesystem::path& path) {
     const std::string where = fmt::format("file {}, group {}", path.string(), h5_layout::kMeta);
-    const H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                        "H5Fopen (read stop_reason)", where);
+    const H5Handle file =
+        h5_open_file(path, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen (read stop_reason)", where);
     const H5Handle meta =
         H5Handle::group(H5Gopen2(file.get(), h5_layout::kMeta, H5P_DEFAULT), where);
     return h5_has_attribute(meta.get(), h5_layout::kStopReason, where)

@@ -1,5 +1,6 @@
 // RunFileWriter: resume from a checkpoint, write checkpoints, edit /meta (the rest:
 // run_file_writer.cpp; the state both share: run_file_writer_impl.hpp).
+#include "h5_file_open.hpp"
 #include "run_file_writer_impl.hpp"
 
 namespace drumbeat::schema {
@@ -31,8 +32,8 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
     {
         // What reopen() needs to know: the particle count, whether /events/ids exists, the
         // chunk rows and index stride the file was made with, its compression.
-        const H5Handle file(H5Fopen(s.path.c_str(), H5F_ACC_RDWR, s.fapl.get()), H5Fclose,
-                            "H5Fopen (resume run file)", s.where());
+        const H5Handle file = h5_open_file(s.path, H5F_ACC_RDWR, s.fapl.get(),
+                                           "H5Fopen (resume run file)", s.where());
         const H5Handle events = H5Handle::group(H5Gopen2(file.get(), L::kEvents, H5P_DEFAULT),
                                                 s.where() + ", group /events");
         const H5Handle meta = H5Handle::group(H5Gopen2(file.get(), L::kMeta, H5P_DEFAULT),

@@ -53,8 +53,36 @@ def load_json(path, subcommand, required):
     return items
 
 
+def being_written(path):
+    """True when another process holds the exclusive file lock HDF5 takes while it writes a file
+    (a run in progress); HDF5 then refuses to open it ("unable to lock file, errno = 11")."""
+    import fcntl
+
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        return False
+    except BlockingIOError:
+        return True
+    except OSError:
+        return False
+    finally:
+        os.close(fd)  # releases the lock just taken, if it was
+
+
+def fail_being_written(path):
+    fail(f"the run file {path} is open for writing in another process (a run in progress; "
+         "HDF5's file lock is held): wait until it is closed, follow the run on its live stream "
+         "(drumbeat-analyze live), or read it now with HDF5_USE_FILE_LOCKING=FALSE in the "
+         "environment at your own risk (a file being written may read inconsistent)")
+
+
 def open_run(path):
-    """Open a drumbeat run file (HDF5) read-only; exit 2 if it is missing or not a run file."""
+    """Open a drumbeat run file (HDF5) read-only; exit 2 if it is missing or not a run file, or
+    another process is writing it."""
     import h5py
 
     if not os.path.isfile(path):
@@ -62,6 +90,8 @@ def open_run(path):
     try:
         f = h5py.File(path, "r")
     except OSError as e:
+        if being_written(path):
+            fail_being_written(path)
         fail(f"{path}: not an HDF5 file ({e}); expected a drumbeat run file")
     if "meta" not in f or "schema_version" not in f["meta"].attrs:
         fail(f"{path}: no /meta schema_version; expected a drumbeat run file (docs/HDF5_LAYOUT.md)")
@@ -88,6 +118,8 @@ def open_module_run(path):
     try:
         return drumbeat.open(path)
     except OSError as e:
+        if being_written(path):
+            fail(str(e))  # the module's own line names the file and what to do
         fail(f"{path}: {e}; expected a drumbeat run file (docs/HDF5_LAYOUT.md)")
 
 
