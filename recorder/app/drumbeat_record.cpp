@@ -15,6 +15,7 @@
 #include "drumbeat/recorder/stream_sink.hpp"
 #include "drumbeat/schema/compression.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/run_file_writer.hpp"
 
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -57,6 +58,9 @@ std::chrono::milliseconds seconds_option(double s, const char* name, bool allow_
 /// The output must be creatable: an existing directory we may write, and no directory at `out`.
 void check_output(const std::filesystem::path& out) {
     namespace fs = std::filesystem;
+    if (out.empty()) {
+        throw ConfigError("--out", "empty; allowed: the path of the run file to write");
+    }
     const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) {
@@ -70,6 +74,9 @@ void check_output(const std::filesystem::path& out) {
         (fs::exists(out, ec) && ::access(out.c_str(), W_OK) != 0)) {
         throw IoError(fmt::format("{}: not writable", out.string()));
     }
+    // Another process writing (or reading) the file there: refused now, not at the hello, when
+    // the sender would be stopped and its run lost.
+    schema::RunFileWriter::check_not_in_use(out);
 }
 
 int run(int argc, char** argv) {

@@ -54,13 +54,31 @@ public:
             }
             return false;
         }
-        if (m.header.sequence > m_expected) {
-            ++m_result.gaps;
-            m_result.missed += m.header.sequence - m_expected;
-            log("sequence gap: " + std::to_string(m.header.sequence - m_expected) +
-                " messages missing before sequence " + std::to_string(m.header.sequence));
+        const std::uint64_t seq = m.header.sequence;
+        if (seq < m_expected) {
+            if (!m_missing.fill(seq)) {
+                // Already handled: written once, not twice.
+                ++m_result.duplicates;
+                log("a second message with sequence " + std::to_string(seq) +
+                    " (a duplicate): not written again");
+                return false;
+            }
+            // Late, after later ones: counted missed when its gap opened; written now if its
+            // contents still fit (the time-order checks refuse it otherwise).
+            --m_result.missed;
+            ++m_result.late;
+            log("sequence " + std::to_string(seq) + " arrived late (after " +
+                std::to_string(m_expected - 1) + ")");
+        } else {
+            if (seq > m_expected) {
+                ++m_result.gaps;
+                m_result.missed += seq - m_expected;
+                m_missing.open(m_expected, seq);
+                log("sequence gap: " + std::to_string(seq - m_expected) +
+                    " messages missing before sequence " + std::to_string(seq));
+            }
+            m_expected = seq + 1;
         }
-        m_expected = std::max(m_expected, m.header.sequence + 1);
         return std::visit([this](const auto& body) { return write(body); }, m.body);
     }
 
@@ -80,6 +98,38 @@ public:
     }
 
 private:
+    /// The sequence numbers still missing, as half-open ranges [lo, hi) in arrival order. At
+    /// most kMaxRanges are kept (the oldest go first): a message of a forgotten range counts as
+    /// a duplicate, and the run stays incomplete through its count in `missed`.
+    struct MissingRanges {
+        static constexpr std::size_t kMaxRanges = 4096;
+        std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;
+        void open(std::uint64_t lo, std::uint64_t hi) {
+            if (ranges.size() == kMaxRanges) {
+                ranges.erase(ranges.begin());
+            }
+            ranges.emplace_back(lo, hi);
+        }
+        /// Takes `seq` out of its range; false if no range holds it (already handled).
+        bool fill(std::uint64_t seq) {
+            for (auto it = ranges.begin(); it != ranges.end(); ++it) {
+                const auto [lo, hi] = *it;
+                if (seq < lo || seq >= hi) {
+                    continue;
+                }
+                ranges.erase(it);
+                if (seq + 1 < hi) {
+                    ranges.emplace_back(seq + 1, hi);
+                }
+                if (lo < seq) {
+                    ranges.emplace_back(lo, seq);
+                }
+                return true;
+            }
+            return false;
+        }
+    };
+
     /// A tiny set of run ids (the number of strangers is small, and only the first counts).
     struct RunIdSet {
         std::vector<schema::RunId> ids;
@@ -206,6 +256,7 @@ private:
     std::size_t m_particles = 0;
     std::size_t m_pairs = 0;
     std::uint64_t m_expected = 0;
+    MissingRanges m_missing;
     bool m_any_events = false;
     bool m_ids = false;
     double m_last_event = 0;
@@ -333,6 +384,10 @@ std::string summary_line(const RecordResult& r) {
     s += "; gaps " + std::to_string(r.gaps) + " (" + std::to_string(r.missed) + " messages missed)";
     if (r.refused > 0) {
         s += "; not written " + std::to_string(r.refused);
+    }
+    if (r.duplicates > 0 || r.late > 0) {
+        s += "; duplicates dropped " + std::to_string(r.duplicates) + ", late " +
+             std::to_string(r.late);
     }
     if (r.other_runs > 0 || r.other_run_messages > 0) {
         s += "; other runs ignored " + std::to_string(r.other_runs) + " (" +

@@ -3,6 +3,7 @@
 // exit code, stderr and the file. The executable is built next to this suite
 // (tests/scripts/recorder_stream.cmake makes the suite depend on it).
 #include "drumbeat/schema/run_file_reader.hpp"
+#include "drumbeat/schema/run_file_writer.hpp"
 #include "stream_test_support.hpp"
 #include "test_paths.hpp"
 
@@ -233,6 +234,30 @@ TEST_CASE("drumbeat-record: SIGTERM closes the file incomplete (exit 1), bad opt
                                (dir / "z.h5").string(), "--timeout", "0"},
                               dir / "stderr4.txt");
     CHECK(bad_timeout.wait_exit() == 2);
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("drumbeat-record refuses at start an empty --out and one another process holds",
+          "[integration]") {
+    // Both used to be found only at the hello, when the sender is stopped and its run lost.
+    const auto dir = test::fresh_temp_dir("record-proc-out");
+    RecordProcess empty(
+        {"--listen", test::ipc_endpoint(dir, "a.sock"), "--out", "", "--wait", "30"},
+        dir / "stderr1.txt");
+    CHECK(empty.wait_exit() == 2);
+    CHECK_THAT(empty.log(), Catch::StartsWith("drumbeat-record: error: --out: empty"));
+    const auto held = dir / "held.h5";
+    {
+        auto writer = schema::RunFileWriter::create(held, test::stream_meta(kSeed, kParticles));
+        RecordProcess busy(
+            {"--listen", test::ipc_endpoint(dir, "b.sock"), "--out", held.string(), "--wait", "30"},
+            dir / "stderr2.txt");
+        CHECK(busy.wait_exit() == 2);
+        CHECK_THAT(busy.log(), Catch::StartsWith("drumbeat-record: error: the run file " +
+                                                 held.string() + " is open in another process"));
+        writer.close();
+    }
+    CHECK(schema::RunFileReader::open(held).complete()); // the other's file, untouched
     std::filesystem::remove_all(dir);
 }
 

@@ -11,6 +11,10 @@
 ///                (pair index in the pair table, particle count, time order, ids throughout or
 ///                never); a message failing them is counted in `refused`, logged and not written.
 ///                Messages before the hello are counted (`before_hello`) and dropped.
+///   sequence     a jump counts a gap and its messages as `missed`; a message of a gap that
+///                comes later (`late`) is no longer missed and is written if it still passes the
+///                checks above; a sequence number handled already (`duplicates`) is dropped, so
+///                a repeated message is never written twice.
 ///   bye          ends the run and closes the receiver at once (a lossless StreamSink waits for
 ///                that before disconnecting, see StreamSink::end_run); complete only if the bye
 ///                says complete, its totals equal what was written, and no sequence gap or refusal
@@ -72,7 +76,9 @@ struct RecordResult {
     std::string last_rejection;              ///< the receiver's last error text
     std::uint64_t refused = 0;    ///< well-formed messages whose contents could not be written
     std::uint64_t gaps = 0;       ///< jumps in this run's sequence numbers
-    std::uint64_t missed = 0;     ///< messages lost in them
+    std::uint64_t missed = 0;     ///< messages lost in them (less those that came late)
+    std::uint64_t late = 0;       ///< messages of a gap that came after later ones
+    std::uint64_t duplicates = 0; ///< messages whose sequence number was handled already
     std::uint64_t other_runs = 0; ///< hellos of another run id (ignored)
     std::uint64_t other_run_messages = 0; ///< messages of another run id (ignored, hellos included)
     std::uint64_t before_hello = 0;       ///< messages that came before any hello (dropped)
