@@ -246,6 +246,9 @@ TEST_CASE("Service keeps runs inside the data directory", "[unit]") {
     }
     std::string nul = R"({"op":"info","run":"run.h5\u0000x"})";
     CHECK(error_code(s, nul) == "bad_path");
+    // The message shows the whole name, the NUL escaped (it used to end the message there).
+    CHECK_THAT(s.handle_json(nul)["error"]["message"].get<std::string>(),
+               Catch::Matchers::Contains("run 'run.h5\\u0000x': NUL or backslash in the name"));
     CHECK(error_code(s, json{{"op", "info"}, {"run", std::string(2000, 'a')}}.dump()) ==
           "bad_path");
     // A symlink that stays inside is fine, and "./" is harmless.
