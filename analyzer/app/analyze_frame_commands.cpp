@@ -216,7 +216,8 @@ void add_acnn_options(CLI::App& sub, FrameArgs& a) {
     sub.add_option("--method", a.method, "ACNN distance r1 (slab-weighted, default) or r2");
     sub.add_option("--slabs", a.slabs, "N' axial slabs (default round(L*N/D) of --grid)");
     sub.add_option("--repeats", a.repeats, "random relabellings for L_mix (default 20)");
-    sub.add_option("--seed", a.seed, "seed of the relabellings (default 20210716)");
+    sub.add_option("--seed", a.seed, "seed of the relabellings (default 20210716)")
+        ->check(unsigned_integer());
 }
 
 } // namespace

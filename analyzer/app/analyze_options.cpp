@@ -5,12 +5,28 @@
 #include "drumbeat/analyzer/output_file.hpp"
 #include "drumbeat/schema/error.hpp"
 
+#include <charconv>
 #include <cstdio>
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
+#include <limits>
 
 namespace drumbeat::analyzer::app {
+
+CLI::Validator unsigned_integer(std::uint64_t lo, std::uint64_t hi) {
+    return CLI::Validator(
+        [lo, hi](const std::string& text) {
+            std::uint64_t value = 0;
+            const char* end = text.data() + text.size();
+            const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+            if (text.empty() || ec != std::errc() || ptr != end || value < lo || value > hi) {
+                return fmt::format("'{}'; allowed: an integer from {} to {}", text, lo, hi);
+            }
+            return std::string();
+        },
+        "UINT");
+}
 
 void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
                         const std::string& formats) {
@@ -31,7 +47,17 @@ void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
         sub.add_option("--pairs", o.pairs,
                        "pair types, comma separated, or 'all' (default: the run's "
                        "media-abrasive pair)")
-            ->type_name("LIST");
+            ->type_name("LIST")
+            ->check(
+                [](const std::string& v) {
+                    // Given empty (an unset shell variable) it used to mean the default pair.
+                    return v.empty() ? std::string("empty; allowed: pair types, comma "
+                                                   "separated (e.g. abrasive-media), or 'all'; "
+                                                   "leave --pairs out for the run's "
+                                                   "media-abrasive pair")
+                                     : std::string();
+                },
+                "LIST");
     }
     if ((which & opt::normalize) != 0) {
         sub.add_option("--normalize", o.normalize,

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -28,6 +29,11 @@ inline constexpr unsigned all = 0x3Fu;
 
 /// Adds the options named in `which` to `sub`, storing into `o`. `formats` is the help text of
 /// --format ("json|csv|h5").
+/// A check for an unsigned option (CLI11 reads "-1" as 2^64 - 1 and 2^64 as 2^64 - 1): the
+/// text must be a decimal integer from `lo` to `hi`.
+CLI::Validator unsigned_integer(std::uint64_t lo = 0,
+                                std::uint64_t hi = std::numeric_limits<std::uint64_t>::max());
+
 void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
                         const std::string& formats);
 

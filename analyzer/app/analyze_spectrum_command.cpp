@@ -174,8 +174,9 @@ void add_spectrum_command(CLI::App& app) {
     sub->add_option("--estimator", a->estimator,
                     "exact (default) or mc (the paper's Monte "
                     "Carlo estimate of the regional energy)");
-    sub->add_option("--samples", a->samples, "mc: draws per region K (default 1000)");
-    sub->add_option("--seed", a->seed, "mc: seed (default 1)");
+    sub->add_option("--samples", a->samples, "mc: draws per region K (default 1000)")
+        ->check(unsigned_integer(1, kMaxMonteCarloSamples));
+    sub->add_option("--seed", a->seed, "mc: seed (default 1)")->check(unsigned_integer());
     sub->add_option("--cells", a->cells,
                     "only events in these cells of the first --grid: I0:I1,J0:J1,K0:K1 "
                     "(half-open index ranges, * = all), e.g. '*,*,0:2' for the first two "

@@ -11,9 +11,11 @@ namespace drumbeat::analyzer {
 LogBins::LogBins(double e_min, double e_max, int bins) : m_min(e_min), m_max(e_max), m_bins(bins) {
     if (!(e_min > 0.0) || !(e_max > e_min) || !std::isfinite(e_max) || bins < 1 ||
         bins > 1'000'000) {
-        throw ConfigError("--bins", fmt::format("log bins need 0 < min < max and 1 <= bins <= "
-                                                "1000000 (got min {} J, max {} J, {} bins)",
-                                                e_min, e_max, bins));
+        const bool bins_bad = bins < 1 || bins > 1'000'000;
+        const char* key = bins_bad ? "--bins" : !(e_min > 0.0) ? "--emin" : "--emax";
+        throw ConfigError(key, fmt::format("log bins need 0 < min < max and 1 <= bins <= "
+                                           "1000000 (got min {} J, max {} J, {} bins)",
+                                           e_min, e_max, bins));
     }
     m_scale = bins / std::log(e_max / e_min);
 }

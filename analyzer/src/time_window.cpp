@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -18,9 +19,11 @@ void TimeWindow::validate(const std::string& option) const {
 std::vector<TimeWindow> sliding_windows(double start, double end, double width, double step,
                                         std::size_t max_windows) {
     if (!(width > 0.0) || !(step > 0.0) || !std::isfinite(width) || !std::isfinite(step)) {
-        throw ConfigError("--width", fmt::format("sliding windows need width > 0 and step > 0 "
-                                                 "(got width {} s, step {} s)",
-                                                 width, step));
+        const bool width_bad = !(width > 0.0) || !std::isfinite(width);
+        throw ConfigError(width_bad ? "--width" : "--step",
+                          fmt::format("sliding windows need width > 0 and step > 0 "
+                                      "(got width {} s, step {} s)",
+                                      width, step));
     }
     if (!std::isfinite(start) || !std::isfinite(end) || !(end > start)) {
         throw ConfigError("--window", fmt::format("sliding windows need a range with end > start "
@@ -35,8 +38,14 @@ std::vector<TimeWindow> sliding_windows(double start, double end, double width, 
                                                  width, start, end, end - start));
     }
     if (count > static_cast<double>(max_windows)) {
-        throw ConfigError("--step", fmt::format("{:.0f} sliding windows; allowed: at most {}",
-                                                count, max_windows));
+        throw ConfigError(
+            "--step",
+            fmt::format("{} s gives {:.3g} sliding windows of [{}, {}) s; "
+                        "allowed: at most {} (a step of at least {:.3g} "
+                        "s)",
+                        step, count, start, end, max_windows,
+                        (end - start - width) /
+                            static_cast<double>(std::max<std::size_t>(max_windows, 2) - 1)));
     }
     std::vector<TimeWindow> out;
     for (std::size_t m = 0; static_cast<double>(m) < count; ++m) {

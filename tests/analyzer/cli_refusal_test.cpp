@@ -1,0 +1,122 @@
+// drumbeat-analyze refusing what it cannot answer truly, in one line with exit code 2: a run
+// file another process is writing (HDF5's file lock; every command that opens run files), and
+// option values that used to be taken silently as something else (an empty --pairs as the
+// default pair, --seed -1 as 2^64 - 1) or refused naming another option.
+#include "file_test_runs.hpp"
+#include "test_paths.hpp"
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <fcntl.h>
+#include <fstream>
+#include <sstream>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+using namespace drumbeat;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+    int rc = -1;
+    std::string out;
+    std::string err;
+};
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+const fs::path& dir() {
+    static const auto d = test::fresh_temp_dir("cli-refusal");
+    return d;
+}
+
+const fs::path& known() {
+    static const auto p = [] {
+        const auto path = dir() / "known.h5";
+        test::write_known_run(path);
+        return path;
+    }();
+    return p;
+}
+
+/// Runs drumbeat-analyze with `args`; `env` goes before it in the shell.
+Result analyze(const std::string& args, const std::string& env = "") {
+    const auto bin = fs::path(DRUMBEAT_BINARY_DIR) / "bin" / "drumbeat-analyze";
+    const auto out = dir() / "stdout.txt";
+    const auto err = dir() / "stderr.txt";
+    const std::string cmd =
+        env + " " + bin.string() + " " + args + " > " + out.string() + " 2> " + err.string();
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+void expect_refused(const std::string& args, const std::vector<std::string>& words) {
+    const auto r = analyze(args);
+    INFO(args << "\nstderr: " << r.err);
+    CHECK(r.rc == 2);
+    CHECK(r.err.rfind("drumbeat-analyze: error: ", 0) == 0);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    for (const auto& w : words) {
+        CHECK(r.err.find(w) != std::string::npos);
+    }
+    CHECK(r.out.empty());
+}
+
+} // namespace
+
+TEST_CASE("CLI refuses a run file another process is writing, saying what to do", "[integration]") {
+    // The lock a live drumbeat-sim holds on its run file (HDF5's flock LOCK_EX), held here by
+    // the test process for every drumbeat-analyze it starts.
+    const auto run = dir() / "live.h5";
+    fs::copy_file(known(), run, fs::copy_options::overwrite_existing);
+    const int fd = ::open(run.c_str(), O_RDONLY | O_CLOEXEC);
+    REQUIRE(fd >= 0);
+    REQUIRE(::flock(fd, LOCK_EX | LOCK_NB) == 0);
+    const std::string r = run.string();
+    const std::vector<std::string> words{r, "is open for writing in another process",
+                                         "a run in progress", "HDF5_USE_FILE_LOCKING=FALSE"};
+    for (const std::string& args :
+         {"info " + r, "rrte " + r, "si " + r, "lacey " + r, "spectrum " + r,
+          "timeseries " + r + " --width 0.3 --step 0.25", "repose " + r,
+          "compare " + known().string() + " " + r,
+          "repack " + r + " " + (dir() / "copy.h5").string() + " --compression lz4"}) {
+        expect_refused(args, words);
+    }
+    // With HDF5's locking off, as the message offers, the file reads.
+    const auto unlocked = analyze("info " + r, "HDF5_USE_FILE_LOCKING=FALSE");
+    CHECK(unlocked.rc == 0);
+    CHECK(unlocked.out.find("\"events\"") != std::string::npos);
+    ::close(fd);
+    CHECK(analyze("info " + r).rc == 0);
+}
+
+TEST_CASE("CLI refuses an empty --pairs and a negative --seed, naming the option",
+          "[integration]") {
+    const std::string k = known().string();
+    expect_refused("rrte " + k + " --pairs ''", {"--pairs", "empty", "'all'"});
+    expect_refused("spectrum " + k + " --pairs ''", {"--pairs", "empty"});
+    expect_refused("si " + k + " --seed -1", {"--seed", "'-1'", "0 to 18446744073709551615"});
+    expect_refused("si " + k + " --seed 18446744073709551616", {"--seed", "0 to"});
+    expect_refused("spectrum " + k + " --estimator mc --seed -1", {"--seed", "'-1'"});
+    expect_refused("spectrum " + k + " --estimator mc --samples -1",
+                   {"--samples", "'-1'", "from 1 to 1000000"});
+    CHECK(analyze("si " + k + " --seed 18446744073709551615").rc == 0);
+    // Each refusal names the option at fault, and a huge window count stays short.
+    expect_refused("spectrum " + k + " --emin 0", {"--emin"});
+    expect_refused("spectrum " + k + " --emax inf", {"--emax"});
+    expect_refused("timeseries " + k + " --width 0.3 --step -1", {"--step"});
+    expect_refused("timeseries " + k + " --width 0.3 --step 1e-300",
+                   {"--step", "sliding windows", "allowed: at most", "a step of at least"});
+    CHECK(analyze("timeseries " + k + " --width 0.3 --step 1e-300").err.size() < 300);
+}
