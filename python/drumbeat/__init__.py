@@ -11,6 +11,7 @@ ValueError, unreadable or corrupt files OSError, each with the CLI's one-line me
 """
 
 import math as _math
+import os as _os
 import warnings as _warnings
 
 from . import _core
@@ -37,7 +38,14 @@ def _windows(window, windows):
     if window is not None and windows is not None:
         raise ValueError("give window= or windows=, not both")
     if windows is not None:
-        return [_window_text(w) for w in windows]
+        if isinstance(windows, str):
+            windows = [windows]
+        texts = [_window_text(w) for w in windows]
+        if not texts:
+            # An empty list used to mean the whole run, as windows=None does.
+            raise ValueError("windows: empty; allowed: a list of (t0, t1) in seconds or 'T0:T1'; "
+                             "windows=None (and window=None) for the whole run")
+        return texts
     return [] if window is None else [_window_text(window)]
 
 
@@ -47,12 +55,37 @@ def _grid_text(grid):
     return str(grid)
 
 
+def _seed(seed):
+    """A seed as the CLI takes it: an integer from 0 to 2^64 - 1 (ValueError otherwise, instead
+    of the binding's TypeError)."""
+    try:
+        value = int(seed)
+    except (TypeError, ValueError, OverflowError):
+        value = None
+    if isinstance(seed, bool) or value is None or value != seed or not 0 <= value < 2**64:
+        raise ValueError(f"--seed: {seed!r}; allowed: an integer from 0 to {2**64 - 1}")
+    return value
+
+
+def _path_text(path):
+    """A run file path: str, bytes or os.PathLike (TypeError for anything else: None or 123
+    used to be looked for as the files 'None' and '123')."""
+    if isinstance(path, (str, bytes, _os.PathLike)):
+        return _os.fsdecode(path)
+    raise TypeError(f"path: {path!r} is not a file path; allowed: str, bytes or os.PathLike")
+
+
 def _pairs_text(pairs):
+    """None -> "" (the run's media-abrasive pair); an empty selection is refused (it used to mean
+    the default pair too)."""
     if pairs is None:
         return ""
-    if isinstance(pairs, str):
-        return pairs
-    return ",".join(pairs)
+    text = pairs if isinstance(pairs, str) else ",".join(pairs)
+    if not text:
+        raise ValueError(f"pairs: empty ({pairs!r}); allowed: pair names (a list or a comma "
+                         f"string, e.g. 'abrasive-media') or 'all'; pairs=None for the run's "
+                         f"media-abrasive pair")
+    return text
 
 
 class RrteMap:
@@ -90,7 +123,7 @@ class Run:
     """
 
     def __init__(self, path):
-        self._core = _core.CoreRun(str(path))
+        self._core = _core.CoreRun(_path_text(path))
         self._meta = self._core.meta()
         if not self._meta["complete"]:
             _warnings.warn(f"run {path} is incomplete (/meta complete = 0: its writer was killed "
@@ -156,7 +189,7 @@ class Run:
 
         Returns a dict of numpy arrays: time, si, l_now, l_seg, l_mix (m), media_fraction
         (frames x slabs, NaN for empty slabs); and slabs (int)."""
-        return self._core.si(_grid_text(grid), method, slabs, int(repeats), int(seed),
+        return self._core.si(_grid_text(grid), method, slabs, int(repeats), _seed(seed),
                              _windows(window, windows))
 
     def lacey(self, grid=20, window=None, cylindrical=False, min_particles=5, windows=None):
@@ -183,7 +216,7 @@ class Run:
         Returns a dict of numpy arrays t0, t1, events, energy (J), total_rrte, si, si_time;
         and pairs (names)."""
         return self._core.timeseries(float(width), float(step), _pairs_text(pairs), time_norm,
-                                     _grid_text(grid), method, slabs, int(repeats), int(seed))
+                                     _grid_text(grid), method, slabs, int(repeats), _seed(seed))
 
     def repose(self, window=None, z_lo=0.1, z_hi=0.9, column_width=0.0, wall_margin=0.0,
                windows=None):
@@ -205,6 +238,8 @@ class Run:
         if columns is None:
             columns = ["position", "pair", "energy", "energy_parts", "impact_speed", "kind",
                        "ids"]
+        elif isinstance(columns, str):
+            columns = [columns]  # one column (it used to be read letter by letter)
         return self._core.events(_windows(window, windows), list(columns))
 
     def frames(self, window=None, velocities=False, windows=None):
