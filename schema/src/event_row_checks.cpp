@@ -126,26 +126,6 @@ void EventRowChecks::check_at_least(const float* v, std::size_t n, std::uint64_t
     }
 }
 
-void EventRowChecks::check_positions(const float* xyz, std::size_t values, std::uint64_t row0,
-                                     const std::string& dataset_path) const {
-    constexpr float kMax = std::numeric_limits<float>::max();
-    int bad = 0; // a vectorised pass; the scan below runs only on failure
-    for (std::size_t k = 0; k < values; ++k) {
-        bad |= static_cast<int>(!(std::fabs(xyz[k]) <= kMax)); // NaN and +-inf fail
-    }
-    if (bad == 0) {
-        return;
-    }
-    for (std::size_t k = 0; k < values; ++k) {
-        if (!(std::fabs(xyz[k]) <= kMax)) {
-            throw SchemaMismatch(fmt::format("file {}: {} row {}: coordinate {} is {}; allowed: "
-                                             "finite positions (m; the file is corrupt)",
-                                             m_path, dataset_path, row0 + k / 3, "xyz"[k % 3],
-                                             xyz[k]));
-        }
-    }
-}
-
 void EventRowChecks::check_kinds(const std::uint8_t* v, std::size_t n, std::uint64_t row0) const {
     std::uint8_t largest = 0;
     for (std::size_t k = 0; k < n; ++k) {

@@ -3,8 +3,7 @@
 /// What RunFileReader checks in every row it delivers (docs/ANALYZER_CLI.md "Corrupt and
 /// incomplete runs"): event times finite and non-decreasing, also across consecutive reads; pair
 /// indices inside /meta/pairs; energies finite and above the run's round-off floor
-/// (energy_floor.hpp), speeds finite and >= 0; positions (of events and frames) finite;
-/// kinds EventKind values; and,
+/// (energy_floor.hpp), speeds finite and >= 0; kinds EventKind values; and,
 /// at open, the numbers of /meta and /particles. Each check is a branch-free pass over the block
 /// (a compare per value); only when it fails does a scan find the first bad row, and the
 /// SchemaMismatch names the file, the dataset and that row.
@@ -46,10 +45,6 @@ public:
     void check_parts(const float* v, std::size_t n, std::uint64_t row0, const char* name) const {
         check_at_least(v, n, row0, name, "J", static_cast<float>(m_floors.part));
     }
-    /// Positions (`values` floats, 3 a row, of rows from row0 of dataset `dataset_path`, m)
-    /// finite: a NaN or infinite coordinate used to fall outside every grid cell unnoticed.
-    void check_positions(const float* xyz, std::size_t values, std::uint64_t row0,
-                         const std::string& dataset_path) const;
     /// Kinds of rows [row0, row0 + n) at most kMaxEventKind.
     void check_kinds(const std::uint8_t* v, std::size_t n, std::uint64_t row0) const;
 

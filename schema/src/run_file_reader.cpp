@@ -23,11 +23,6 @@ namespace drumbeat::schema {
 namespace L = h5_layout;
 namespace C = event_columns;
 
-namespace {
-/// The dataset named in a position refusal.
-const std::string kEventPosition = std::string(L::kEvents) + "/" + L::kPosition;
-} // namespace
-
 struct RunFileReader::Impl {
     std::filesystem::path file_path;
     std::string path;
@@ -367,7 +362,6 @@ void RunFileReader::read_events(std::uint64_t row0, std::size_t count, ColumnSet
     if ((columns & C::position) != 0) {
         s.r_position.resize(3 * count);
         s.position.read(row0, count, H5T_NATIVE_FLOAT, s.r_position.data());
-        s.checks.check_positions(s.r_position.data(), 3 * count, row0, kEventPosition);
         for (std::size_t k = 0; k < count; ++k) {
             std::memcpy(out.events[k].position, &s.r_position[3 * k], 3 * sizeof(float));
         }
@@ -516,7 +510,6 @@ RunFileReader::take_column_batches(double t0, double t1, std::size_t batch_rows,
             s.energy.read(row, rows, H5T_NATIVE_FLOAT, batch.energy.data());
             s.checks.check_pairs(batch.pair.data(), rows, row);
             s.checks.check_totals(batch.energy.data(), rows, row, L::kEnergy);
-            s.checks.check_positions(batch.position.data(), 3 * rows, row, kEventPosition);
             callback(batch);
         });
 }
@@ -538,7 +531,6 @@ void RunFileReader::read_column_rows(std::uint64_t row0, std::size_t count, Even
     checks.check_times(out.time.data(), count, row0);
     s.checks.check_pairs(out.pair.data(), count, row0);
     s.checks.check_totals(out.energy.data(), count, row0, L::kEnergy);
-    s.checks.check_positions(out.position.data(), 3 * count, row0, kEventPosition);
 }
 
 std::vector<double> RunFileReader::frame_times() const {
@@ -571,10 +563,6 @@ Frame RunFileReader::read_frame(std::uint64_t k) const {
     s.frame_time.read(k, 1, H5T_NATIVE_DOUBLE, &frame.time);
     s.frame_position.read(k, 1, H5T_NATIVE_FLOAT, frame.position.data());
     s.frame_velocity.read(k, 1, H5T_NATIVE_FLOAT, frame.velocity.data());
-    // Row k of the frame: particle = value / 3 (the message names the frame and the particle).
-    s.checks.check_positions(
-        frame.position.data(), values, 0,
-        fmt::format("/frames/position frame {} (t = {} s), particle", k, frame.time));
     return frame;
 }
 
