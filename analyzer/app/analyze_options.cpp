@@ -21,7 +21,8 @@ CLI::Validator unsigned_integer(std::uint64_t lo, std::uint64_t hi) {
             const char* end = text.data() + text.size();
             const auto [ptr, ec] = std::from_chars(text.data(), end, value);
             if (text.empty() || ec != std::errc() || ptr != end || value < lo || value > hi) {
-                return fmt::format("'{}'; allowed: an integer from {} to {}", text, lo, hi);
+                return fmt::format("'{}' is not a decimal integer in range; allowed: {}..{}", text,
+                                   lo, hi);
             }
             return std::string();
         },

@@ -106,11 +106,12 @@ TEST_CASE("CLI refuses an empty --pairs and a negative --seed, naming the option
     const std::string k = known().string();
     expect_refused("rrte " + k + " --pairs ''", {"--pairs", "empty", "'all'"});
     expect_refused("spectrum " + k + " --pairs ''", {"--pairs", "empty"});
-    expect_refused("si " + k + " --seed -1", {"--seed", "'-1'", "0 to 18446744073709551615"});
-    expect_refused("si " + k + " --seed 18446744073709551616", {"--seed", "0 to"});
+    expect_refused("si " + k + " --seed -1",
+                   {"--seed", "'-1'", "allowed: 0..18446744073709551615"});
+    expect_refused("si " + k + " --seed 18446744073709551616", {"--seed", "allowed: 0.."});
     expect_refused("spectrum " + k + " --estimator mc --seed -1", {"--seed", "'-1'"});
     expect_refused("spectrum " + k + " --estimator mc --samples -1",
-                   {"--samples", "'-1'", "from 1 to 1000000"});
+                   {"--samples", "'-1'", "allowed: 1..1000000"});
     CHECK(analyze("si " + k + " --seed 18446744073709551615").rc == 0);
     // Each refusal names the option at fault, and a huge window count stays short.
     expect_refused("spectrum " + k + " --emin 0", {"--emin"});
