@@ -181,8 +181,9 @@ std::vector<std::string> CsvTable::unused() const {
 
 void CsvTable::fail(const Row& row, std::size_t column, std::string_view allowed) const {
     throw ConfigError(fmt::format("{}:{}", m_name, row.line),
-                      fmt::format("column '{}': bad value '{}'; allowed: {}", m_header.at(column),
-                                  row.cells.at(column), allowed));
+                      fmt::format("column '{}': bad value '{}'; allowed: {}",
+                                  printable(m_header.at(column)), printable(row.cells.at(column)),
+                                  allowed));
 }
 
 double CsvTable::number(const Row& row, std::size_t column, std::string_view allowed) const {

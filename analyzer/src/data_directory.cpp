@@ -15,20 +15,6 @@ namespace {
 
 constexpr std::size_t kMaxNameBytes = 1024;
 
-/// `name` for a message: its first 200 bytes, control characters written \u00XX (a NUL would
-/// end the message there).
-std::string printable(std::string_view name) {
-    std::string out;
-    for (const char c : name.substr(0, 200)) {
-        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
-            out += fmt::format("\\u{:04x}", static_cast<unsigned char>(c));
-        } else {
-            out += c;
-        }
-    }
-    return out;
-}
-
 [[noreturn]] void reject(std::string_view name, const std::string& why) {
     throw ServiceError(ServiceErrorCode::bad_path,
                        fmt::format("run '{}': {}; allowed: a relative name inside the data "

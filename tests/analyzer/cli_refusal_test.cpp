@@ -121,3 +121,20 @@ TEST_CASE("CLI refuses an empty --pairs and a negative --seed, naming the option
                    {"--step", "sliding windows", "allowed: at most", "a step of at least"});
     CHECK(analyze("timeseries " + k + " --width 0.3 --step 1e-300").err.size() < 300);
 }
+
+TEST_CASE("CLI import shows a control character in a bad cell escaped", "[integration]") {
+    // A NUL in a cell used to end the message there ("bad value 'closed").
+    const auto csv = dir() / "nul.csv";
+    {
+        std::ofstream f(csv, std::ios::binary);
+        f << "time,x,y,z,pair,energy,kind\n0.1,0,0,0.01,abrasive-media,1e-9,closed";
+        f.put('\0');
+        f << "x\n";
+    }
+    expect_refused("import " + csv.string() +
+                       " --drum 0.1:0.04:60 --species abrasive:abrasive:0.006:2500 --species "
+                       "media:media:0.012:2500 --out " +
+                       (dir() / "nul.h5").string(),
+                   {"nul.csv:2", "column 'kind': bad value 'closed\\u0000x'; allowed:"});
+    CHECK_FALSE(fs::exists(dir() / "nul.h5"));
+}

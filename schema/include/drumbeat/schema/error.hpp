@@ -7,8 +7,10 @@
 ///   ├─ IoError       — a file or socket could not be read or written (exit code 2 for inputs)
 ///   ├─ SchemaMismatch— a file or message of another schema version, or malformed contents
 ///   └─ InternalError — a broken invariant: a bug, please report it (exit code 1)
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace drumbeat {
 
@@ -58,6 +60,27 @@ public:
         message.pop_back();
     }
     return message;
+}
+
+/// `text` quoted in a message: its first `limit` bytes, control characters written \u00XX (a
+/// NUL would end the message there, a newline split it).
+[[nodiscard]] inline std::string printable(std::string_view text, std::size_t limit = 200) {
+    constexpr char kHex[] = "0123456789abcdef";
+    std::string out;
+    for (const char c : text.substr(0, limit)) {
+        const auto u = static_cast<unsigned char>(c);
+        if (u < 0x20 || u == 0x7f) {
+            out += "\\u00";
+            out += kHex[u >> 4];
+            out += kHex[u & 0xf];
+        } else {
+            out += c;
+        }
+    }
+    if (text.size() > limit) {
+        out += "...";
+    }
+    return out;
 }
 
 } // namespace drumbeat
