@@ -8,6 +8,7 @@
 #include "drumbeat/schema/error.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -66,6 +67,13 @@ void run_live(const LiveArgs& a) {
                                        "stream) or --listen ENDPOINT (PULL, lossless)");
     }
     (void)parse_format(a.options.format, {OutputFormat::json});
+    if (!std::isfinite(a.idle_timeout)) {
+        // NaN compared false with every idle time: it waited forever, like 0.
+        throw ConfigError("--idle-timeout",
+                          fmt::format("{} s; allowed: a finite number (<= 0: wait until the bye "
+                                      "or Ctrl-C)",
+                                      a.idle_timeout));
+    }
     LiveSource live(live_options(a));
     live.on_progress([](const LiveProgress& p) {
         std::cerr << fmt::format("drumbeat-analyze live: t = {:.3f} s  total RRTE = {} W/particle"

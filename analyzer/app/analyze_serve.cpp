@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <fmt/format.h>
@@ -108,7 +109,17 @@ void add_serve_command(CLI::App& app) {
                                 "memory, here {:.0f})",
                                 static_cast<double>(QueryServiceOptions::default_cache_bytes()) /
                                     (1024.0 * 1024.0)))
-        ->check(CLI::PositiveNumber);
+        ->check(CLI::Validator(
+            [](const std::string& text) {
+                // CLI::PositiveNumber printed its range's upper end, 1.8e308, in 300 digits.
+                double v = 0.0;
+                const char* end = text.data() + text.size();
+                const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+                return ec == std::errc() && ptr == end && std::isfinite(v) && v > 0.0
+                           ? std::string()
+                           : fmt::format("'{}'; allowed: a positive number of MiB", text);
+            },
+            "MIB"));
     sub->add_option("--cache-memory", a->cache_memory,
                     "memory for loaded runs with a unit, e.g. 8GiB, 512MiB (binary units K, M, G, "
                     "T; overrides --cache-mib); a run that does not fit is refused (too_large)")

@@ -120,6 +120,15 @@ TEST_CASE("CLI refuses an empty --pairs and a negative --seed, naming the option
     expect_refused("timeseries " + k + " --width 0.3 --step 1e-300",
                    {"--step", "sliding windows", "allowed: at most", "a step of at least"});
     CHECK(analyze("timeseries " + k + " --width 0.3 --step 1e-300").err.size() < 300);
+    // A NaN idle timeout waited forever (NaN compares false): refused before listening.
+    expect_refused("live --listen ipc://" + (dir() / "live.sock").string() + " --idle-timeout nan",
+                   {"--idle-timeout", "nan s; allowed: a finite number"});
+    // CLI11's positive-number check printed 1.8e308 in 300 digits.
+    for (const char* v : {"-1", "0", "nan", "x"}) {
+        expect_refused("serve --data-dir " + dir().string() + " --cache-mib " + v,
+                       {"--cache-mib", "allowed: a positive number of MiB"});
+        CHECK(analyze("serve --data-dir " + dir().string() + " --cache-mib " + v).err.size() < 200);
+    }
 }
 
 TEST_CASE("CLI import shows a control character in a bad cell escaped", "[integration]") {
