@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "h5_filters.hpp"
+#include "h5_io.hpp"
 
 #include <algorithm>
 #include <fmt/format.h>
@@ -84,6 +85,13 @@ H5Column H5Column::open(hid_t parent, const std::string& parent_path, const std:
                         std::vector<hsize_t> shape, const std::string& file, bool for_reading) {
     H5Column column;
     column.m_where = where_of(file, parent_path, name);
+    if (!h5_has_link(parent, name.c_str(), column.m_where)) {
+        // HDF5 says only "object 'position' doesn't exist", after "dataset open/create failed".
+        throw SchemaMismatch(fmt::format("file {}, {}: dataset '{}' is missing; allowed: the "
+                                         "layout of docs/HDF5_LAYOUT.md (the file is corrupt or "
+                                         "not a drumbeat run file)",
+                                         file, parent_path, name));
+    }
     const H5Handle dapl = no_cache_access(column.m_where);
     column.m_dataset =
         H5Handle::dataset(H5Dopen2(parent, name.c_str(), dapl.get()), column.m_where);

@@ -71,9 +71,22 @@ struct RunFileReader::Impl {
     /// The numbers of /meta and /particles a reader computes with are finite.
     void check_meta() const { EventRowChecks::check_meta(meta, path); }
 
+    /// Opens the group `name`; SchemaMismatch naming it when the file has none (HDF5 says only
+    /// "object 'ledger' doesn't exist").
+    H5Handle group(const char* name) const {
+        const std::string w = where(name);
+        if (!h5_has_link(file.get(), name, w)) {
+            throw SchemaMismatch(fmt::format("file {}: group '{}' is missing; allowed: the layout "
+                                             "of docs/HDF5_LAYOUT.md (the file is corrupt or not "
+                                             "a drumbeat run file)",
+                                             path, name));
+        }
+        return H5Handle::group(H5Gopen2(file.get(), name, H5P_DEFAULT), w);
+    }
+
     void open_events() {
         const std::string w = where(L::kEvents);
-        const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kEvents, H5P_DEFAULT), w);
+        const H5Handle g = group(L::kEvents);
         const hid_t e = g.get();
         time = H5Column::open(e, L::kEvents, L::kTime, {}, path, true);
         position = H5Column::open(e, L::kEvents, L::kPosition, {3}, path, true);
@@ -201,8 +214,7 @@ struct RunFileReader::Impl {
 
     void open_frames_and_ledger() {
         {
-            const std::string w = where(L::kFrames);
-            const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kFrames, H5P_DEFAULT), w);
+            const H5Handle g = group(L::kFrames);
             const hsize_t n = meta.particles.size();
             frame_time = H5Column::open(g.get(), L::kFrames, L::kTime, {}, path, true);
             frame_position = H5Column::open(g.get(), L::kFrames, L::kPosition, {n, 3}, path, true);
@@ -218,8 +230,7 @@ struct RunFileReader::Impl {
                 }
             }
         }
-        const std::string w = where(L::kLedger);
-        const H5Handle g = H5Handle::group(H5Gopen2(file.get(), L::kLedger, H5P_DEFAULT), w);
+        const H5Handle g = group(L::kLedger);
         ledger_rows = std::numeric_limits<std::uint64_t>::max();
         for (std::size_t k = 0; k < kLedgerColumns.size(); ++k) {
             ledger_columns[k] =

@@ -1,7 +1,8 @@
 // Run files that HDF5 cannot open, refused in one line that names the file, says why and what
 // the user can do: one another process holds HDF5's file lock on (a live run writing it; HDF5
-// says only "unable to lock file, errno = 11"), and one cut short. The lock is taken here with
-// flock() on a second open file description, which conflicts as another process's would.
+// says only "unable to lock file, errno = 11"), one cut short, one lacking part of the layout. The
+// lock is taken here with flock() on a second open file description, which conflicts as another
+// process's would.
 #include "drumbeat/schema/checkpoint.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_reader.hpp"
@@ -15,6 +16,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <functional>
+#include <hdf5.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -108,4 +110,26 @@ TEST_CASE("A truncated run file is refused naming its size and the size it shoul
     CHECK_THAT(what, Contains(path.string()) && Contains("is truncated") &&
                          Contains(fmt::format("it has {} bytes", cut)) &&
                          Contains(fmt::format("records {}", whole)));
+}
+
+TEST_CASE("A run file without a group or a column of the layout is refused naming it", "[unit]") {
+    // HDF5 said only "dataset open/create failed (...): object 'position' doesn't exist".
+    for (const auto& [link, words] :
+         {std::pair{"/ledger", "group '/ledger' is missing"},
+          std::pair{"/frames/position", "/frames: dataset 'position' is missing"},
+          std::pair{"/events/index_time", "/events: dataset 'index_time' is missing"}}) {
+        INFO(link);
+        const auto path = write_tiny("missing");
+        const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+        REQUIRE(file >= 0);
+        REQUIRE(H5Ldelete(file, link, H5P_DEFAULT) >= 0);
+        REQUIRE(H5Fclose(file) >= 0);
+        try {
+            (void)RunFileReader::open(path);
+            FAIL("no exception");
+        } catch (const drumbeat::SchemaMismatch& e) {
+            CHECK_THAT(e.what(), Contains(path.string()) && Contains(words) &&
+                                     Contains("docs/HDF5_LAYOUT.md"));
+        }
+    }
 }
