@@ -2,10 +2,22 @@
 (running totals of a streaming run, the analyzer's live source)."""
 
 import json
+import math
 
 import numpy as np
 
 from . import _core
+
+
+def _seconds(value, name, allowed):
+    """A finite, positive number of seconds, else ValueError naming `name`."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name}: {value!r}; allowed: {allowed}")
+    return v
 
 
 class ServiceError(Exception):
@@ -44,8 +56,12 @@ class Client:
 
         self._zmq = zmq
         self._ctx = zmq.Context.instance()
+        # Checked here, not at the first request (ZeroMQ said only "Invalid argument").
+        if not isinstance(endpoint, str) or not endpoint.startswith(("tcp://", "ipc://")):
+            raise ValueError(f"endpoint: {endpoint!r}; allowed: tcp://HOST:PORT or ipc://PATH "
+                             f"(the --bind of drumbeat-analyze serve)")
         self.endpoint = endpoint
-        self.timeout = timeout
+        self.timeout = _seconds(timeout, "timeout", "a finite number of seconds > 0")
         self._socket = None
         self._id = 0
 
@@ -136,10 +152,14 @@ def live(endpoint, every=0.5, listen=True, grid=20, pairs=None, timeout=None):
     ``drumbeat-analyze live`` writes it), and "complete". `timeout` (s): stop after that long
     without a message (default: wait for bye). The endpoint is bound when live() returns, so
     the sender may start right after."""
-    stream = _core.LiveStream(endpoint, bool(listen), float(every), str(grid),
-                              "" if pairs is None else (pairs if isinstance(pairs, str)
-                                                        else ",".join(pairs)),
-                              0.0 if timeout is None else float(timeout))
+    pair_text = "" if pairs is None else (pairs if isinstance(pairs, str) else ",".join(pairs))
+    if pairs is not None and not pair_text:
+        raise ValueError(f"pairs: empty ({pairs!r}); allowed: pair names (a list or a comma "
+                         f"string) or 'all'; pairs=None for the run's media-abrasive pair")
+    stream = _core.LiveStream(endpoint, bool(listen), float(every), str(grid), pair_text,
+                              0.0 if timeout is None else _seconds(
+                                  timeout, "timeout", "a finite number of seconds > 0, or None "
+                                  "to wait for the bye"))
     return _Live(stream)
 
 

@@ -68,3 +68,17 @@ def test_one_column_by_name_and_seeds_in_range(tiny_run):
     top = run.si(seed=2**64 - 1, repeats=1)
     cli, _ = run_cli("si", tiny_run, "--seed", str(2**64 - 1), "--repeats", "1")
     assert list(top["si"]) == pytest.approx([f["si"] for f in cli["frames"]], nan_ok=True)
+
+
+def test_client_and_live_check_their_arguments_at_once():
+    # ZeroMQ said "Invalid argument" at the first request, or float('nan') failed in int().
+    for endpoint in ("bogus", "", None, "udp://127.0.0.1:1"):
+        with pytest.raises(ValueError, match="endpoint: .*allowed: tcp://HOST:PORT or ipc://PATH"):
+            drumbeat.Client(endpoint)
+    for timeout in (0, -1, float("nan"), float("inf"), "x"):
+        with pytest.raises(ValueError, match="timeout: .*allowed: a finite number of seconds > 0"):
+            drumbeat.Client("tcp://127.0.0.1:1", timeout=timeout)
+    with pytest.raises(ValueError, match="timeout: nan"):
+        drumbeat.live("ipc:///nonexistent-dir/x.sock", timeout=float("nan"))
+    with pytest.raises(ValueError, match="pairs: empty"):
+        drumbeat.live("ipc:///nonexistent-dir/x.sock", pairs=[])
