@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -146,4 +147,26 @@ TEST_CASE("CLI import shows a control character in a bad cell escaped", "[integr
                        (dir() / "nul.h5").string(),
                    {"nul.csv:2", "column 'kind': bad value 'closed\\u0000x'; allowed:"});
     CHECK_FALSE(fs::exists(dir() / "nul.h5"));
+}
+
+TEST_CASE("CLI --out on a named pipe writes into the pipe and leaves it a pipe", "[integration]") {
+    // The output used to go to a temporary renamed onto the destination: the FIFO was replaced
+    // by a plain file and its reader never saw a byte (for root, --out /dev/null or /dev/stdout
+    // replaced the device node the same way; not tried here for that reason).
+    const auto fifo = dir() / "pipe";
+    fs::remove(fifo);
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    const auto got = dir() / "from-pipe.json";
+    const auto r =
+        analyze("info " + known().string() + " --out " + fifo.string(),
+                "timeout 10 cat " + fifo.string() + " > " + got.string() + " 2>/dev/null & ");
+    // the shell's "cat &" runs beside drumbeat-analyze; wait for it to see the end of the pipe
+    for (int k = 0; k < 100 && slurp(got).find('\n') == std::string::npos; ++k) {
+        ::usleep(50000);
+    }
+    CHECK(r.rc == 0);
+    CHECK(fs::is_fifo(fifo));
+    CHECK(slurp(got).rfind("{\"complete\":true", 0) == 0);
+    CHECK(slurp(got).find("\"events\"") != std::string::npos);
+    fs::remove(fifo);
 }

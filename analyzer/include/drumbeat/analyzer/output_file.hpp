@@ -9,6 +9,10 @@
 ///   OutputFile out("maps.h5");
 ///   write_everything(out.temp_path()); // throws on failure: the temporary is removed
 ///   out.commit();                      // maps.h5 appears complete
+///
+/// A destination that exists and is neither a regular file nor a directory (a FIFO, a terminal,
+/// /dev/null, /dev/stdout, also through a symlink) is written through as given: temp_path() is
+/// the destination itself, commit() does nothing and nothing is ever removed.
 #include <filesystem>
 
 namespace drumbeat::analyzer {
@@ -29,6 +33,7 @@ private:
     std::filesystem::path m_dest;
     std::filesystem::path m_temp;
     bool m_committed = false;
+    bool m_direct = false; ///< written through: temp_path() is the destination
 };
 
 } // namespace drumbeat::analyzer
