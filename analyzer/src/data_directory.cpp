@@ -19,7 +19,7 @@ constexpr std::size_t kMaxNameBytes = 1024;
     throw ServiceError(ServiceErrorCode::bad_path,
                        fmt::format("run '{}': {}; allowed: a relative name inside the data "
                                    "directory, without '..'",
-                                   name.substr(0, 200), why));
+                                   printable(name), why));
 }
 
 double mtime_of(const fs::path& p) {
