@@ -365,8 +365,8 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequ
                            const std::vector<std::string>& names) {
     h5_quiet_errors();
     const std::string p = path.string();
-    const H5Handle file(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
-                        "H5Fopen (read a checkpoint)", "file " + p);
+    const H5Handle file =
+        h5_open_file(path, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen (read a checkpoint)", "file " + p);
     const CheckpointArraysWanted wanted{true, sequence, &names};
     for (auto& cp : h5_read_checkpoints(file.get(), p, wanted)) {
         if (cp.sequence == sequence && sequence != 0) {
