@@ -1,4 +1,4 @@
-// Repeated-query latency of the query service on a 10 M-event run (issue 5 item 8: a repeated
+// Repeated-query latency of the query service on a 10 M-event run (the target: a repeated
 // query on another grid or window answers in < 1 s). Hidden ([.slow]): writes a ~300 MB file.
 //   drumbeat_analyzer_tests "[.slow]" -c "Service repeated-query latency"
 #include "drumbeat/analyzer/query_service.hpp"

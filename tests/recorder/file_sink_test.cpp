@@ -64,7 +64,8 @@ TEST_CASE("FileSink: options are checked at construction", "[unit]") {
     recorder::FileSinkOptions zero_queue;
     zero_queue.queue_bytes = 0;
     CHECK_THROWS_AS(recorder::FileSink("x.h5", zero_queue), ConfigError);
-    CHECK(recorder::FileSinkOptions{}.flush_interval <= 1000ms); // the documented default bound (1 s)
+    CHECK(recorder::FileSinkOptions{}.flush_interval <=
+          1000ms); // the documented default bound (1 s)
 }
 
 TEST_CASE("FileSink: bad input is refused at the call, and the run goes on", "[unit]") {

@@ -1,4 +1,4 @@
-// StreamRecorder, the logic of drumbeat-record (issue 4 items 4 and 5): a run streamed
+// StreamRecorder, the logic of drumbeat-record: a run streamed
 // StreamSink -> StreamReceiver -> StreamRecorder -> FileSink gives the same file, dataset by
 // dataset, as the same run through FileSink directly; bye totals are checked; a sender that dies
 // leaves a valid file marked incomplete; another run's hello is ignored and counted; garbage is

@@ -1,4 +1,4 @@
-// drumbeat-record as a process (issue 4 items 4 and 5): it is spawned (posix_spawn) listening on
+// drumbeat-record as a process: it is spawned (posix_spawn) listening on
 // ipc in a temp dir; the test sends a run with a StreamSink or a raw ZeroMQ PUSH and checks the
 // exit code, stderr and the file. The executable is built next to this suite
 // (tests/scripts/recorder_stream.cmake makes the suite depend on it).

@@ -1,4 +1,4 @@
-// One round-trip body over every sink kind (issue 4 item 5): the same seeded synthetic run is
+// One round-trip body over every sink kind: the same seeded synthetic run is
 // played into a sink, read back, and compared bit for bit (memcmp) with the events, frames and
 // ledger rebuilt independently from the generator (synthetic_run.hpp).
 //

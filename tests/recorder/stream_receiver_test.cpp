@@ -1,4 +1,4 @@
-// StreamReceiver (issue 4 items 3 and 5): gaps counted exactly from sequence numbers (a test-only
+// StreamReceiver: gaps counted exactly from sequence numbers (a test-only
 // sender drops known messages, on PUSH/PULL and on PUB/SUB), and malformed, truncated and
 // wrong-version messages rejected, counted and logged while later valid messages still arrive.
 #include "drumbeat/schema/error.hpp"

@@ -1,4 +1,4 @@
-// StreamSink -> StreamReceiver (issue 4 items 3 and 5): endpoint specs, the round trip bit for
+// StreamSink -> StreamReceiver: endpoint specs, the round trip bit for
 // bit over ipc and tcp loopback, re-batching, backpressure with a slow consumer (nothing lost),
 // and PUB mode (repeated hello for late joiners). Expected values come from the synthetic
 // generator (synthetic_run.hpp), never from the code under test.

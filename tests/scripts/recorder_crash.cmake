@@ -1,4 +1,4 @@
-# File-sink crash safety (issue 4 item 2; docs/RECORDER.md "File sink"): fake_run writes a
+# File-sink crash safety (docs/RECORDER.md "File sink"): fake_run writes a
 # synthetic run through recorder::FileSink; check_run_file verifies what is left against the
 # generator; check_xdmf.py (h5py) verifies the ParaView sidecar.
 #
