@@ -271,7 +271,7 @@ void add_info_command(CLI::App& app) {
                              a);
     sub->add_option("run", a->runs, "run file (HDF5)")->required()->expected(1);
     sub->add_option("--format", a->options.format, "json|text (default json)");
-    sub->add_option("--out", a->options.out, "output file (default stdout)");
+    sub->add_option("--out", a->options.out, "output file (default stdout)")->check(output_path());
     sub->callback([a] { run_info(*a); });
 }
 

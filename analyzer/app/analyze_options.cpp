@@ -7,6 +7,7 @@
 
 #include <charconv>
 #include <cstdio>
+#include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
@@ -27,6 +28,29 @@ CLI::Validator unsigned_integer(std::uint64_t lo, std::uint64_t hi) {
             return std::string();
         },
         "UINT");
+}
+
+CLI::Validator output_path() {
+    return CLI::Validator(
+        [](const std::string& text) {
+            namespace fs = std::filesystem;
+            if (text.empty()) {
+                return std::string(); // stdout
+            }
+            std::error_code ec;
+            const fs::path path(text);
+            if (fs::is_directory(path, ec)) {
+                return fmt::format("{} is a folder; allowed: a file path", text);
+            }
+            const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+            if (!fs::is_directory(folder, ec)) {
+                return fmt::format("the folder {} does not exist; allowed: a file in an existing "
+                                   "folder",
+                                   folder.string());
+            }
+            return std::string();
+        },
+        "FILE");
 }
 
 void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
@@ -77,7 +101,9 @@ void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
     if ((which & opt::output) != 0) {
         sub.add_option("--format", o.format, "output format " + formats + " (default json)")
             ->type_name("FMT");
-        sub.add_option("--out", o.out, "output file (default stdout)")->type_name("FILE");
+        sub.add_option("--out", o.out, "output file (default stdout)")
+            ->type_name("FILE")
+            ->check(output_path());
     }
 }
 

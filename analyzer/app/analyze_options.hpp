@@ -27,13 +27,16 @@ inline constexpr unsigned output = 1u << 5;    ///< --format and --out
 inline constexpr unsigned all = 0x3Fu;
 } // namespace opt
 
-/// Adds the options named in `which` to `sub`, storing into `o`. `formats` is the help text of
-/// --format ("json|csv|h5").
+/// An --out path checked before the work: not a folder, in a folder that exists (an analysis
+/// that fails only when it writes its result loses the work; empty: stdout).
+CLI::Validator output_path();
 /// A check for an unsigned option (CLI11 reads "-1" as 2^64 - 1 and 2^64 as 2^64 - 1): the
 /// text must be a decimal integer from `lo` to `hi`.
 CLI::Validator unsigned_integer(std::uint64_t lo = 0,
                                 std::uint64_t hi = std::numeric_limits<std::uint64_t>::max());
 
+/// Adds the options named in `which` to `sub`, storing into `o`. `formats` is the help text of
+/// --format ("json|csv|h5").
 void add_common_options(CLI::App& sub, AnalysisOptions& o, unsigned which,
                         const std::string& formats);
 

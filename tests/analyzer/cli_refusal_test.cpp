@@ -170,3 +170,17 @@ TEST_CASE("CLI --out on a named pipe writes into the pipe and leaves it a pipe",
     CHECK(slurp(got).find("\"events\"") != std::string::npos);
     fs::remove(fifo);
 }
+
+TEST_CASE("CLI refuses an --out that is a folder or in a missing folder before the analysis",
+          "[integration]") {
+    // (it failed only when the result was renamed onto the folder, after the whole analysis)
+    const std::string k = known().string();
+    const std::string d = dir().string();
+    expect_refused("rrte " + k + " --out " + d, {"--out", d + " is a folder", "a file path"});
+    expect_refused("info " + k + " --out " + d, {"--out", "is a folder"});
+    expect_refused("si " + k + " --out " + d + "/missing/si.json",
+                   {"--out", d + "/missing does not exist", "an existing folder"});
+    const auto fine = analyze("info " + k + " --out " + d + "/info.json");
+    CHECK(fine.rc == 0);
+    CHECK(fs::exists(dir() / "info.json"));
+}
