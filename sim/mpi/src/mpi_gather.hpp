@@ -6,6 +6,9 @@
 /// rank other than 0 sent.
 /// all_gather: the same onto every rank (MPI_Allgather, MPI_Allgatherv); `counts` gets the
 /// items of each rank, `bytes_sent` adds the bytes this rank sent.
+/// all_to_all: `out[r]` to rank r alone (MPI_Alltoall of the byte counts, then MPI_Alltoallv
+/// of the bytes); returns what the ranks sent this one, concatenated in rank order;
+/// `bytes_sent` adds the bytes this rank sent to the others.
 #include <cstdint>
 #include <mpi.h>
 #include <vector>
@@ -58,6 +61,38 @@ std::vector<T> all_gather(MPI_Comm comm, const std::vector<T>& mine, std::vector
         c /= static_cast<int>(sizeof(T));
     }
     return all;
+}
+
+template <class T>
+std::vector<T> all_to_all(MPI_Comm comm, const std::vector<std::vector<T>>& out,
+                          std::uint64_t& bytes_sent) {
+    int rank = 0;
+    int size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    const auto ranks = static_cast<std::size_t>(size);
+    std::vector<int> send_counts(ranks, 0), send_displs(ranks, 0);
+    std::vector<int> receive_counts(ranks, 0), receive_displs(ranks, 0);
+    std::vector<T> send;
+    for (std::size_t r = 0; r < ranks; ++r) {
+        send_displs[r] = static_cast<int>(send.size() * sizeof(T));
+        if (r < out.size()) {
+            send.insert(send.end(), out[r].begin(), out[r].end());
+            send_counts[r] = static_cast<int>(out[r].size() * sizeof(T));
+            if (static_cast<int>(r) != rank) {
+                bytes_sent += static_cast<std::uint64_t>(send_counts[r]);
+            }
+        }
+    }
+    MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, comm);
+    for (std::size_t r = 1; r < ranks; ++r) {
+        receive_displs[r] = receive_displs[r - 1] + receive_counts[r - 1];
+    }
+    std::vector<T> in(static_cast<std::size_t>(receive_displs.back() + receive_counts.back()) /
+                      sizeof(T));
+    MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_BYTE, in.data(),
+                  receive_counts.data(), receive_displs.data(), MPI_BYTE, comm);
+    return in;
 }
 
 } // namespace drumbeat::sim

@@ -19,30 +19,12 @@ struct WallRecord {
     std::array<TrackedWallContact, kWallCount> walls;
 };
 
-// Calls take(record) for each record that all_gather brought from a rank other than `rank`
-// (counts: the records of each rank, in rank order); returns how many there were.
-template <class T, class Take>
-std::size_t take_others(std::vector<T>& all, const std::vector<int>& counts, int rank, Take take) {
-    std::size_t at = 0;
-    std::size_t taken = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-        const auto count = static_cast<std::size_t>(counts[r]);
-        if (static_cast<int>(r) != rank) {
-            for (std::size_t m = at; m < at + count; ++m) {
-                take(all[m]);
-            }
-            taken += count;
-        }
-        at += count;
-    }
-    return taken;
-}
-
 } // namespace
 
 // Pairs are named by their particles' ids (a rank's index order is its own), the record
 // oriented from the smaller id to the larger. A record this rank holds for a pair another rank
-// evaluates now (one of its particles changed slab) goes to every rank, and the evaluating rank
+// evaluates now (one of its particles changed slab) goes to that rank alone (every rank knows
+// every owner by id, so the sender knows the evaluator: the owner of the smaller id), which
 // takes it into its new list, in its own orientation; the records are few (the pairs of the
 // particles that changed owner).
 std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
@@ -58,7 +40,7 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
     // Before the first rebuild's masks every rank holds every record (a start, a restore):
     // each keeps its own pairs' and nothing travels.
     const bool send = m_divided && m_move_records;
-    std::vector<PairRecord> out;
+    std::vector<std::vector<PairRecord>> out(static_cast<std::size_t>(m_size));
     std::vector<Missing> missing;
     auto named = [&](PairIJ q, const TrackedContact& c) {
         PairRecord r{p.id[q.i], p.id[q.j], c};
@@ -71,7 +53,8 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
     for (std::size_t k = 0; k < source.size(); ++k) {
         if (source[k] != nullptr && evaluator(pairs[k]) != m_rank) {
             if (send) {
-                out.push_back(named(pairs[k], *source[k]));
+                out[static_cast<std::size_t>(evaluator(pairs[k]))].push_back(
+                    named(pairs[k], *source[k]));
             }
             source[k] = nullptr;
         }
@@ -83,18 +66,20 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
         if (evaluator(old_pairs[q]) == m_rank) {
             missing.push_back({old_pairs[q], left[q]});
         } else if (send) {
-            out.push_back(named(old_pairs[q], *left[q]));
+            out[static_cast<std::size_t>(evaluator(old_pairs[q]))].push_back(
+                named(old_pairs[q], *left[q]));
         }
     }
     if (!send) {
         return missing;
     }
-    std::vector<int> counts;
-    m_received = all_gather(m_comm, out, counts, m_stats.bytes_sent);
+    m_received = all_to_all(m_comm, out, m_stats.bytes_sent);
     index_by_id(p);
-    take_others(m_received, counts, m_rank, [&](PairRecord& rec) {
+    for (PairRecord& rec : m_received) {
         if (m_owner[rec.first] != m_rank) {
-            return;
+            throw InternalError(fmt::format("particles {} and {}: a contact record sent to rank "
+                                            "{}, which does not evaluate their pair",
+                                            rec.first, rec.second, m_rank));
         }
         ++m_stats.moved_pair_records;
         const std::uint32_t a = m_index[rec.first];
@@ -106,7 +91,7 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
         const auto* at = std::lower_bound(pairs.data(), pairs.data() + pairs.size(), pair);
         if (at == pairs.data() + pairs.size() || !(*at == pair)) {
             missing.push_back({pair, &rec.record});
-            return;
+            continue;
         }
         TrackedContact*& slot = source[static_cast<std::size_t>(at - pairs.data())];
         if (slot != nullptr) {
@@ -114,7 +99,7 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
                                             rec.first, rec.second));
         }
         slot = &rec.record;
-    });
+    }
     return missing;
 }
 
