@@ -2,6 +2,7 @@
 // subcommands against values computed here from the synthetic run's chosen inputs, and the
 // exit code 2 with one clear line for bad input. Needs bin/drumbeat-analyze (built first:
 // tests/scripts/cli_analyze.cmake adds the dependency).
+#include "cli_process.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "file_test_runs.hpp"
 #include "test_paths.hpp"
@@ -22,18 +23,8 @@ using drumbeat::test::Cell;
 
 namespace {
 
-struct Result {
-    int rc = -1;
-    std::string out;
-    std::string err;
-};
-
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using Result = test::CliResult;
+using test::slurp;
 
 const std::filesystem::path& dir() {
     static const auto d = test::fresh_temp_dir("cli-analyze");
@@ -50,17 +41,7 @@ std::string known() {
 }
 
 Result analyze(const std::string& args) {
-    const auto bin = std::filesystem::path(DRUMBEAT_BINARY_DIR) / "bin" / "drumbeat-analyze";
-    const auto out = dir() / "stdout.txt";
-    const auto err = dir() / "stderr.txt";
-    const std::string cmd =
-        bin.string() + " " + args + " > " + out.string() + " 2> " + err.string();
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return test::run_analyze(dir(), args);
 }
 
 nlohmann::json json_of(const std::string& args) {

@@ -2,6 +2,7 @@
 // output that cannot be written whole (fork/exec through std::system, like cli_analyze_test).
 // A corrupt file is refused with exit 2 and one line naming the dataset and the first bad row;
 // an incomplete one is analysed with a warning and "complete": false in every result.
+#include "cli_process.hpp"
 #include "corrupt_runs.hpp"
 #include "file_test_runs.hpp"
 #include "test_paths.hpp"
@@ -21,18 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-    int rc = -1;
-    std::string out;
-    std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using Result = test::CliResult;
+using test::slurp;
 
 const fs::path& dir() {
     static const auto d = test::fresh_temp_dir("cli-corrupt");
@@ -53,17 +44,7 @@ fs::path known_copy(const std::string& name) {
 
 /// Runs drumbeat-analyze with `args`; `prefix` goes before it in the shell (ulimit, trap).
 Result analyze(const std::string& args, const std::string& prefix = "") {
-    const auto bin = fs::path(DRUMBEAT_BINARY_DIR) / "bin" / "drumbeat-analyze";
-    const auto out = dir() / "stdout.txt";
-    const auto err = dir() / "stderr.txt";
-    const std::string cmd =
-        prefix + bin.string() + " " + args + " > " + out.string() + " 2> " + err.string();
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return test::run_analyze(dir(), args, prefix);
 }
 
 void expect_refused(const std::string& args, const std::string& word1, const std::string& word2) {

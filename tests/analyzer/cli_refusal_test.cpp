@@ -2,6 +2,7 @@
 // file another process is writing (HDF5's file lock; every command that opens run files), and
 // option values that used to be taken silently as something else (an empty --pairs as the
 // default pair, --seed -1 as 2^64 - 1) or refused naming another option.
+#include "cli_process.hpp"
 #include "file_test_runs.hpp"
 #include "test_paths.hpp"
 
@@ -20,18 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-    int rc = -1;
-    std::string out;
-    std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using Result = test::CliResult;
+using test::slurp;
 
 const fs::path& dir() {
     static const auto d = test::fresh_temp_dir("cli-refusal");
@@ -49,17 +40,7 @@ const fs::path& known() {
 
 /// Runs drumbeat-analyze with `args`; `env` goes before it in the shell.
 Result analyze(const std::string& args, const std::string& env = "") {
-    const auto bin = fs::path(DRUMBEAT_BINARY_DIR) / "bin" / "drumbeat-analyze";
-    const auto out = dir() / "stdout.txt";
-    const auto err = dir() / "stderr.txt";
-    const std::string cmd =
-        env + " " + bin.string() + " " + args + " > " + out.string() + " 2> " + err.string();
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return test::run_analyze(dir(), args, env);
 }
 
 void expect_refused(const std::string& args, const std::vector<std::string>& words) {
