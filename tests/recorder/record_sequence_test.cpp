@@ -12,6 +12,18 @@ using namespace std::chrono_literals;
 
 namespace {
 
+/// The bye of a run that its sender ends complete: `events` events and `frames` frames sent, the
+/// last time 2 s.
+template <class Encoder>
+auto complete_bye(Encoder& enc, std::uint64_t events, std::uint64_t frames) {
+    schema::StreamTotals totals;
+    totals.complete = true;
+    totals.events = events;
+    totals.frames = frames;
+    totals.end_time = 2;
+    return enc.bye(totals);
+}
+
 constexpr std::uint64_t kSeed = 777;
 
 recorder::RecordResult record(const std::function<void(test::RawSender&)>& send,
@@ -45,12 +57,7 @@ TEST_CASE("A duplicated message is written once and the run stays complete", "[i
             tx.send(frame);
             tx.send(frame); // a frame at the same time as the last: the same
             tx.send(enc.events(test::synthetic_batch(kSeed, 1, 9, false, 3)));
-            schema::StreamTotals totals;
-            totals.complete = true;
-            totals.events = 10;
-            totals.frames = 1;
-            totals.end_time = 2;
-            tx.send(enc.bye(totals));
+            tx.send(complete_bye(enc, 10, 1));
         },
         sink, "record-dup");
     INFO(recorder::summary_line(r));
@@ -78,12 +85,7 @@ TEST_CASE("A late message is no longer missed, and written where it still fits",
             tx.send(a);
             tx.send(b); // f is missing here: a gap of one
             tx.send(f); // ... and comes now: frames have their own time order
-            schema::StreamTotals totals;
-            totals.complete = true;
-            totals.events = 10;
-            totals.frames = 1;
-            totals.end_time = 2;
-            tx.send(enc.bye(totals));
+            tx.send(complete_bye(enc, 10, 1));
         },
         sink, "record-late");
     INFO(recorder::summary_line(r));
@@ -109,11 +111,7 @@ TEST_CASE("A late message that no longer fits is refused and the run is incomple
             tx.send(b); // a is missing here ...
             tx.send(a); // ... and its events are earlier than b's: not written
             tx.send(a); // and once more: a duplicate now
-            schema::StreamTotals totals;
-            totals.complete = true;
-            totals.events = 10;
-            totals.end_time = 2;
-            tx.send(enc.bye(totals));
+            tx.send(complete_bye(enc, 10, 0));
         },
         sink, "record-late-refused");
     INFO(recorder::summary_line(r));
