@@ -30,18 +30,23 @@ void MpiFunnelSink::write_events(const schema::EventBatch& batch) {
 }
 
 void MpiFunnelSink::gather_events() {
-    auto events = gather_to_root(m_comm, m_kept.events);
-    auto ids = gather_to_root(m_comm, m_kept.ids);
+    // (the buffers are members: their memory is kept from one frame to the next)
+    auto& events = m_all.events;
+    auto& ids = m_all.ids;
+    gather_to_root(m_comm, m_kept.events, events);
+    gather_to_root(m_comm, m_kept.ids, ids);
     m_kept.clear();
     if (m_rank != 0) {
         return;
     }
     const bool with_ids = ids.size() == events.size() && !ids.empty();
-    std::vector<std::size_t> order(events.size());
+    std::vector<std::size_t>& order = m_order;
+    order.resize(events.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return events[a].time < events[b].time; });
-    schema::EventBatch batch;
+    schema::EventBatch& batch = m_batch;
+    batch.clear();
     for (std::size_t m = 0; m < order.size(); ++m) {
         batch.events.push_back(events[order[m]]);
         if (with_ids) {

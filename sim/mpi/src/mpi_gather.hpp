@@ -15,9 +15,11 @@
 
 namespace drumbeat::sim {
 
+/// gather_to_root into `all` (resized; its memory kept from call to call: a buffer gathered at
+/// every frame is not mapped and faulted in anew each time).
 template <class T>
-std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& mine,
-                              std::uint64_t* bytes_sent = nullptr) {
+void gather_to_root(MPI_Comm comm, const std::vector<T>& mine, std::vector<T>& all,
+                    std::uint64_t* bytes_sent = nullptr) {
     int rank = 0;
     int size = 1;
     MPI_Comm_rank(comm, &rank);
@@ -29,14 +31,23 @@ std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& mine,
     for (std::size_t r = 1; r < counts.size(); ++r) {
         displs[r] = displs[r - 1] + counts[r - 1];
     }
-    std::vector<T> all;
     if (rank == 0) {
         all.resize(static_cast<std::size_t>(displs.back() + counts.back()) / sizeof(T));
-    } else if (bytes_sent != nullptr) {
-        *bytes_sent += static_cast<std::uint64_t>(bytes);
+    } else {
+        all.clear();
+        if (bytes_sent != nullptr) {
+            *bytes_sent += static_cast<std::uint64_t>(bytes);
+        }
     }
     MPI_Gatherv(mine.data(), bytes, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0,
                 comm);
+}
+
+template <class T>
+std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& mine,
+                              std::uint64_t* bytes_sent = nullptr) {
+    std::vector<T> all;
+    gather_to_root(comm, mine, all, bytes_sent);
     return all;
 }
 

@@ -19,6 +19,7 @@
 
 #include <cstddef>
 #include <mpi.h>
+#include <vector>
 
 namespace drumbeat::sim {
 
@@ -47,6 +48,9 @@ private:
     recorder::EventSink* m_downstream;
     std::size_t m_batch_size;
     schema::EventBatch m_kept;
+    schema::EventBatch m_all;         ///< gather_events(): every rank's, on rank 0
+    std::vector<std::size_t> m_order; ///< gather_events(): m_all by time
+    schema::EventBatch m_batch;       ///< gather_events(): the batch forwarded
     bool m_with_ids = false;
     std::uint64_t m_forwarded = 0;
 };
