@@ -249,6 +249,7 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
     sim.m_frames_written = cp.get_value<std::uint64_t>("frames_written");
     sim.m_sorts = cp.get_value<std::uint64_t>("sorts");
     sim.m_forces_ready = cp.get_value<std::uint8_t>("forces_ready") != 0;
+    sim.m_next_stale_agreed = false; // the next drift tests, and the ranks reduce its answer
     sim.m_omega = cp.get_value<double>("drum_omega");
     sim.m_omega_target = cp.get_value<double>("drum_omega_target");
     // (absent in the checkpoints of older files: their runs spun up from rest)

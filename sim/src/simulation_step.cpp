@@ -50,6 +50,11 @@ void Simulation::step() {
     bool stale = !built; // before a first build the list is stale anyway
     const bool timed = m_options.balance_by_time && threads > 1;
     const bool owned = m_domain != nullptr && m_domain->particle_mask() != nullptr;
+    // With a domain the last agree said whether this drift makes the list stale on any rank
+    // (Integrator::NextDrift): the drift need not test, and no reduction waits for it.
+    const bool agreed = owned && m_next_stale_agreed;
+    m_next_stale_agreed = false;
+    stale = stale || (agreed && m_next_stale);
     std::optional<PhaseTimer> drift_timer(std::in_place, times_of(m_domain), DomainPhase::drift);
 #pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : stale)
     {
@@ -61,7 +66,7 @@ void Simulation::step() {
                 stale | Integrator::kick_drift(m_p, begin, end, m_dt, m_gravity, x_build, limit2);
         } else {
             stale = stale | Integrator::kick_drift_owned(m_p, owned_in(begin, end), m_dt, m_gravity,
-                                                         x_build, limit2);
+                                                         agreed ? nullptr : x_build, limit2);
         }
         if (timed) {
             m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
@@ -73,7 +78,7 @@ void Simulation::step() {
     m_time = m_time_origin + static_cast<double>(m_steps_since_origin) * m_dt;
     m_omega = spun_up_omega();
     if (m_domain != nullptr) {
-        stale = m_domain->after_drift(domain_view(), stale);
+        stale = m_domain->after_drift(domain_view(), stale, agreed);
     }
     const bool outside = sample_forces(m_dt, stale, AfterForces::second_half_kick);
     // Partial sums added in thread order (reproducible for a fixed thread count).
@@ -110,7 +115,7 @@ void Simulation::prepare_forces() {
         }
         bool stale = m_neighbours.needs_rebuild(m_p.x);
         if (m_domain != nullptr) { // every rank's test: a rank's copies of others' particles differ
-            stale = m_domain->after_drift(domain_view(), stale);
+            stale = m_domain->after_drift(domain_view(), stale, false);
         }
         sample_forces(0.0, stale, AfterForces::nothing);
         m_forces_ready = true;
@@ -149,17 +154,28 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
     }
     // Decomposed: the forces on ghosts added to their owners' before the second half kick;
     // the kinetic energy and the guard's test are the run's (in the accounts: thread 0's).
+    // The next step's stale test (Integrator::NextDrift) goes with the agreement.
     bool outside = force_region(dt, AfterForces::nothing);
     m_domain->exchange_forces(domain_view());
     double kinetic = 0;
-    if (after == AfterForces::second_half_kick) {
+    bool next_stale = false;
+    {
         const PhaseTimer timer(times_of(m_domain), DomainPhase::kick);
-        outside = kick_region();
-        for (const ForceAccount& a : m_accounts) {
-            kinetic += a.kinetic;
+        const Vec3* x_build = m_neighbours.build_positions().data();
+        const double limit2 = m_neighbours.displacement_limit2();
+        if (after == AfterForces::second_half_kick) {
+            outside = kick_region(x_build, limit2, next_stale);
+            for (const ForceAccount& a : m_accounts) {
+                kinetic += a.kinetic;
+            }
+        } else {
+            next_stale = Integrator::next_drift_stale(m_p, m_domain->owned_particles(), m_dt,
+                                                      x_build, limit2);
         }
     }
-    m_domain->agree(domain_view(), outside, kinetic);
+    m_domain->agree(domain_view(), outside, kinetic, next_stale);
+    m_next_stale = next_stale;
+    m_next_stale_agreed = true;
     for (ForceAccount& a : m_accounts) {
         a.kinetic = &a == &m_accounts.front() ? kinetic : 0.0;
     }
@@ -171,18 +187,22 @@ DomainView Simulation::domain_view() {
     return {m_p, m_neighbours, m_contacts, m_partition, m_accounts, m_gravity, clock(), &m_walls};
 }
 
-bool Simulation::kick_region() {
+bool Simulation::kick_region(const Vec3* x_build, double limit2, bool& next_stale) {
     const int threads = m_partition.threads();
     const std::size_t n = m_p.size();
     bool outside = false;
-#pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : outside)
+    bool stale = false;
+#pragma omp parallel num_threads(threads) if (threads > 1) reduction(|| : outside, stale)
     {
         const int t = threads > 1 ? omp_get_thread_num() : 0;
         ForceAccount& a = m_accounts[static_cast<std::size_t>(t)];
         const auto [i0, i1] = m_partition.particles(t, n);
-        outside = outside |
-                  Integrator::second_kick_owned(m_p, m_walls, owned_in(i0, i1), m_dt, a.kinetic);
+        Integrator::NextDrift next{x_build, limit2};
+        outside = outside | Integrator::second_kick_owned(m_p, m_walls, owned_in(i0, i1), m_dt,
+                                                          a.kinetic, &next);
+        stale = stale || next.stale;
     }
+    next_stale = stale;
     return outside;
 }
 

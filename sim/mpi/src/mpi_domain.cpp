@@ -86,15 +86,18 @@ void MpiDomain::forces_reset(const DomainView& view) {
     }
 }
 
-// The stale test's reduction overlaps the ghosts' exchange, which is made at every step: at a
-// stale one the gather of the rebuild brings the same values again.
-bool MpiDomain::after_drift(const DomainView& view, bool stale) {
+// The stale test is known from the last agree at every step but the first after a restore;
+// there its reduction overlaps the ghosts' exchange, which is made at every step (at a stale
+// step the gather of the rebuild brings the same values again).
+bool MpiDomain::after_drift(const DomainView& view, bool stale, bool agreed) {
     const PhaseTimer timer(times(), DomainPhase::ghost_forward);
     int mine = stale ? 1 : 0;
-    int any = 0;
+    int any = mine;
     MPI_Request request = MPI_REQUEST_NULL;
-    MPI_Iallreduce(&mine, &any, 1, MPI_INT, MPI_MAX, m_comm, &request);
-    m_stats.bytes_sent += 4ULL * static_cast<std::uint64_t>(m_size - 1);
+    if (!agreed) {
+        MPI_Iallreduce(&mine, &any, 1, MPI_INT, MPI_MAX, m_comm, &request);
+        m_stats.bytes_sent += 4ULL * static_cast<std::uint64_t>(m_size - 1);
+    }
     if (!m_particle_mask.empty()) {
         m_ghosts.forward(view.particles, request);
     } else {
@@ -157,9 +160,9 @@ MpiDomainStats MpiDomain::stats() const noexcept {
     return s;
 }
 
-// Every rank's {kinetic, outside, failure, stop}, added in rank order on every rank (the same
-// bits everywhere, whatever MPI's reduction order).
-void MpiDomain::agree(const DomainView& view, bool& outside, double& kinetic) {
+// Every rank's {kinetic, outside, failure, stop, next_stale}, added in rank order on every rank
+// (the same bits everywhere, whatever MPI's reduction order).
+void MpiDomain::agree(const DomainView& view, bool& outside, double& kinetic, bool& next_stale) {
     const PhaseTimer timer(times(), DomainPhase::agree);
     std::exception_ptr failure;
     for (const ForceAccount& a : view.accounts) {
@@ -167,19 +170,22 @@ void MpiDomain::agree(const DomainView& view, bool& outside, double& kinetic) {
             failure = a.failure;
         }
     }
-    const double mine[4] = {kinetic, outside ? 1.0 : 0.0, failure ? 1.0 : 0.0,
-                            m_local_stop != nullptr && m_local_stop->load() ? 1.0 : 0.0};
-    m_agreed.resize(4 * static_cast<std::size_t>(m_size));
-    MPI_Allgather(mine, 4, MPI_DOUBLE, m_agreed.data(), 4, MPI_DOUBLE, m_comm);
-    m_stats.bytes_sent += 32ULL * static_cast<std::uint64_t>(m_size - 1);
-    double sum[4] = {0, 0, 0, 0};
+    constexpr std::size_t kValues = 5;
+    const double mine[kValues] = {kinetic, outside ? 1.0 : 0.0, failure ? 1.0 : 0.0,
+                                  m_local_stop != nullptr && m_local_stop->load() ? 1.0 : 0.0,
+                                  next_stale ? 1.0 : 0.0};
+    m_agreed.resize(kValues * static_cast<std::size_t>(m_size));
+    MPI_Allgather(mine, kValues, MPI_DOUBLE, m_agreed.data(), kValues, MPI_DOUBLE, m_comm);
+    m_stats.bytes_sent += 8ULL * kValues * static_cast<std::uint64_t>(m_size - 1);
+    double sum[kValues] = {0, 0, 0, 0, 0};
     for (std::size_t r = 0; r < static_cast<std::size_t>(m_size); ++r) {
-        for (std::size_t c = 0; c < 4; ++c) {
-            sum[c] += m_agreed[4 * r + c];
+        for (std::size_t c = 0; c < kValues; ++c) {
+            sum[c] += m_agreed[kValues * r + c];
         }
     }
     kinetic = sum[0];
     outside = sum[1] > 0.0;
+    next_stale = sum[4] > 0.0;
     if (sum[3] > 0.0) {
         m_stop_all.store(true);
     }

@@ -22,12 +22,15 @@
 ///   forces_reset     after Integrator::reset_forces: the particles this rank does not own
 ///                    start from zero (their owner holds gravity)
 ///   after_drift      after the first half kick and drift of the owned particles: whether the
-///                    list is stale on any rank, and the ghosts' new state from their owners
+///                    list is stale on any rank (unless the last agree said it already), and the
+///                    ghosts' new state from their owners
 ///   exchange_forces  after the pair and wall loops: the forces on ghosts added to their
 ///                    owners' particles
 ///   agree            after the second half kick: the kinetic energy and the guard's
 ///                    out-of-drum test summed over the ranks, a failure on any rank rethrown on
-///                    every rank, the stop request shared
+///                    every rank, the stop request shared, and whether the next step's drift
+///                    makes the list stale on any rank (Integrator::NextDrift): so the next
+///                    after_drift needs no reduction of its own
 ///   gather           every particle's state from its owner, onto every rank (before the whole
 ///                    state is read by every rank: the guard, settle()) or onto rank 0 alone
 ///                    (before a frame, a ledger row, a checkpoint: rank 0 writes them)
@@ -105,11 +108,14 @@ public:
                                                          std::span<const PairIJ> old_pairs) = 0;
     virtual void after_rebuild(const DomainView& view) = 0;
     virtual void forces_reset(const DomainView& view) = 0;
-    /// `stale`: this rank's test; returns every rank's.
-    [[nodiscard]] virtual bool after_drift(const DomainView& view, bool stale) = 0;
+    /// `stale`: this rank's test; returns every rank's. `agreed`: `stale` is every rank's
+    /// already (from the last agree), returned as it is.
+    [[nodiscard]] virtual bool after_drift(const DomainView& view, bool stale, bool agreed) = 0;
     virtual void exchange_forces(const DomainView& view) = 0;
-    /// `outside`, `kinetic`: this rank's, replaced by the run's (the same on every rank).
-    virtual void agree(const DomainView& view, bool& outside, double& kinetic) = 0;
+    /// `outside`, `kinetic`, `next_stale`: this rank's, replaced by the run's (the same on every
+    /// rank).
+    virtual void agree(const DomainView& view, bool& outside, double& kinetic,
+                       bool& next_stale) = 0;
     /// `everywhere`: onto every rank; false: onto rank 0 (the writer) alone.
     virtual void gather(const DomainView& view, bool everywhere) = 0;
     /// Collective: every rank's `share` onto one rank's, concatenated in rank order, the sums

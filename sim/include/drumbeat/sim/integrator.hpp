@@ -35,12 +35,25 @@ struct Integrator {
     static bool second_kick(ParticleState& p, const DrumWalls& walls, std::size_t begin,
                             std::size_t end, double dt, double& kinetic) noexcept;
     /// kick_drift and second_kick of the particles `owned` (indices: those a rank owns,
-    /// domain_hooks.hpp); the others are left as they are.
+    /// domain_hooks.hpp); the others are left as they are. kick_drift_owned tests the
+    /// displacement only when x_build is not null (otherwise it returns false).
     static bool kick_drift_owned(ParticleState& p, std::span<const std::uint32_t> owned, double dt,
                                  const Vec3& gravity, const Vec3* x_build, double limit2) noexcept;
+    /// With `next`: also whether the next step's kick_drift (the same two lines, on these
+    /// velocities and forces, which nothing changes before it) takes a particle more than
+    /// √next.limit2 from next.x_build: the stale test of the next step, known one step early.
+    struct NextDrift {
+        const Vec3* x_build = nullptr;
+        double limit2 = 0;
+        bool stale = false; ///< the answer
+    };
     static bool second_kick_owned(ParticleState& p, const DrumWalls& walls,
-                                  std::span<const std::uint32_t> owned, double dt,
-                                  double& kinetic) noexcept;
+                                  std::span<const std::uint32_t> owned, double dt, double& kinetic,
+                                  NextDrift* next = nullptr) noexcept;
+    /// The test of NextDrift alone, on the current velocities and forces (after a force sample
+    /// without a kick: the first one after a change of the state).
+    static bool next_drift_stale(const ParticleState& p, std::span<const std::uint32_t> owned,
+                                 double dt, const Vec3* x_build, double limit2) noexcept;
 };
 
 } // namespace drumbeat::sim

@@ -249,7 +249,8 @@ private:
     void add_thread_forces(std::size_t begin, std::size_t end);
     /// With a domain: the second half kick of this rank's particles, after the forces were
     /// exchanged.
-    bool kick_region();
+    /// next_stale: whether the next drift makes this rank's list stale (Integrator::NextDrift).
+    bool kick_region(const Vec3* x_build, double limit2, bool& next_stale);
     [[nodiscard]] DomainView domain_view();
     /// With a domain: the owned particles of [begin, end).
     [[nodiscard]] std::span<const std::uint32_t> owned_in(std::size_t begin, std::size_t end) const;
@@ -334,6 +335,10 @@ private:
     std::uint64_t m_steps = 0;
     std::uint64_t m_steps_since_origin = 0;
     bool m_forces_ready = false;
+    /// With a domain: the run's stale test of the next drift, from the last agree, and whether
+    /// it holds for the next step (nothing changed the state since; a restore clears it).
+    bool m_next_stale = false;
+    bool m_next_stale_agreed = false;
     std::uint64_t m_frames_written = 0;
     std::uint64_t m_sorts = 0;
     std::vector<std::string> m_warnings;

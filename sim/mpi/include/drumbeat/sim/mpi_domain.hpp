@@ -92,9 +92,9 @@ public:
                                                  std::span<const PairIJ> old_pairs) override;
     void after_rebuild(const DomainView& view) override;
     void forces_reset(const DomainView& view) override;
-    [[nodiscard]] bool after_drift(const DomainView& view, bool stale) override;
+    [[nodiscard]] bool after_drift(const DomainView& view, bool stale, bool agreed) override;
     void exchange_forces(const DomainView& view) override;
-    void agree(const DomainView& view, bool& outside, double& kinetic) override;
+    void agree(const DomainView& view, bool& outside, double& kinetic, bool& next_stale) override;
     void gather(const DomainView& view, bool everywhere) override;
     /// Onto rank 0.
     [[nodiscard]] bool collect(RankShare& share) override;
@@ -211,7 +211,7 @@ private:
     std::vector<std::uint8_t> m_particle_mask;    ///< by particle index
     std::vector<std::uint32_t> m_pairs;           ///< the pairs this rank evaluates
     std::vector<std::uint32_t> m_owned;           ///< the particles this rank owns
-    std::vector<double> m_agreed;                 ///< agree(): 4 values a rank
+    std::vector<double> m_agreed;                 ///< agree(): 5 values a rank
     GhostExchange m_ghosts;
     MpiDomainStats m_stats;
     bool m_timed = false;
