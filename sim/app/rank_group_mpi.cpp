@@ -1,5 +1,6 @@
 // RankGroup in a build with MPI: MPI_Init only under a launcher, so that a plain
 // `drumbeat-sim` run stays the single-process one (no MPI runtime started).
+#include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/mpi_funnel_sink.hpp"
 #include "rank_group.hpp"
@@ -28,6 +29,7 @@ struct RankGroup::Impl {
     bool initialised = false;
     int rank = 0;
     int size = 1;
+    int thread_level = MPI_THREAD_SINGLE; ///< what MPI_Init_thread provided
     std::unique_ptr<MpiDomain> domain;
     std::unique_ptr<MpiFunnelSink> funnel;
 };
@@ -38,7 +40,9 @@ RankGroup::RankGroup(int& argc, char**& argv) : m(std::make_unique<Impl>()) {
     if (!launched_by_mpi()) {
         return;
     }
-    MPI_Init(&argc, &argv);
+    // Threads inside a rank: the hooks' messages are sent by the thread that runs the step,
+    // some from inside its parallel regions (MpiDomain::post_ghosts) while the others wait.
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &m->thread_level);
     m->initialised = true;
     MPI_Comm_rank(MPI_COMM_WORLD, &m->rank);
     MPI_Comm_size(MPI_COMM_WORLD, &m->size);
@@ -64,6 +68,11 @@ recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& dow
                                        const schema::DecompositionSpec& decomposition) {
     if (m->size <= 1) {
         return downstream;
+    }
+    if (sim.threads() > 1 && m->thread_level < MPI_THREAD_FUNNELED) {
+        throw ConfigError("--threads", fmt::format("this MPI library runs one thread a process "
+                                                   "(MPI_THREAD_FUNNELED not provided): give "
+                                                   "--threads 1, or one rank per core"));
     }
     m->domain = std::make_unique<MpiDomain>(MPI_COMM_WORLD, &local_stop);
     m->domain->set_balance(decomposition.balance);

@@ -22,6 +22,14 @@ namespace {
 DomainTimes* times_of(DomainHooks* domain) noexcept {
     return domain != nullptr ? domain->times() : nullptr;
 }
+
+/// The entries of `all` (ascending indices) in [begin, end).
+std::span<const std::uint32_t> indices_in(std::span<const std::uint32_t> all, std::size_t begin,
+                                          std::size_t end) noexcept {
+    const auto* first = std::lower_bound(all.data(), all.data() + all.size(), begin);
+    const auto* last = std::lower_bound(first, all.data() + all.size(), end);
+    return {first, last};
+}
 } // namespace
 
 // One step, in order (velocity Verlet, integrator.hpp):
@@ -64,9 +72,19 @@ void Simulation::step() {
         if (!owned) {
             stale =
                 stale | Integrator::kick_drift(m_p, begin, end, m_dt, m_gravity, x_build, limit2);
-        } else {
-            stale = stale | Integrator::kick_drift_owned(m_p, owned_in(begin, end), m_dt, m_gravity,
-                                                         agreed ? nullptr : x_build, limit2);
+        } else { // the particles other ranks hold as ghosts first: they travel while the rest drift
+            const Vec3* test = agreed ? nullptr : x_build;
+            stale = stale | Integrator::kick_drift_owned(
+                                m_p, indices_in(m_domain->boundary_particles(), begin, end), m_dt,
+                                m_gravity, test, limit2);
+            if (threads > 1) {
+#pragma omp barrier
+            }
+#pragma omp master
+            m_domain->post_ghosts(domain_view());
+            stale = stale | Integrator::kick_drift_owned(
+                                m_p, indices_in(m_domain->inner_particles(), begin, end), m_dt,
+                                m_gravity, test, limit2);
         }
         if (timed) {
             m_accounts[static_cast<std::size_t>(thread)].busy += omp_get_wtime() - start;
@@ -93,10 +111,7 @@ void Simulation::step() {
 }
 
 std::span<const std::uint32_t> Simulation::owned_in(std::size_t begin, std::size_t end) const {
-    const auto all = m_domain->owned_particles();
-    const auto* first = std::lower_bound(all.data(), all.data() + all.size(), begin);
-    const auto* last = std::lower_bound(first, all.data() + all.size(), end);
-    return {first, last};
+    return indices_in(m_domain->owned_particles(), begin, end);
 }
 
 void Simulation::gather_state(bool everywhere) {
@@ -338,9 +353,16 @@ bool Simulation::force_region(double dt, AfterForces after) {
 #pragma omp barrier
         }
         start = timed ? omp_get_wtime() : 0.0;
-        phase.emplace(t == 0 ? profile : nullptr, DomainPhase::wall_loop);
         const auto [i0, i1] = m_partition.particles(t, n);
         add_thread_forces(i0, i1);
+        if (m_domain != nullptr) { // the ghosts' forces are whole: they travel during the walls
+            if (threads > 1) {
+#pragma omp barrier
+            }
+#pragma omp master
+            m_domain->post_ghost_forces(domain_view());
+        }
+        phase.emplace(t == 0 ? profile : nullptr, DomainPhase::wall_loop);
         if (!a.failure) {
             wall_range(i0, i1, a, dt);
         }

@@ -64,6 +64,12 @@ void GhostExchange::build(std::span<const int> owner, std::span<const std::uint3
     for (auto& l : m_from) {
         std::sort(l.begin(), l.end(), by_id);
     }
+    m_sent.clear();
+    for (const auto& l : m_to) {
+        m_sent.insert(m_sent.end(), l.begin(), l.end());
+    }
+    std::sort(m_sent.begin(), m_sent.end());
+    m_sent.erase(std::unique(m_sent.begin(), m_sent.end()), m_sent.end());
     std::fill(m_counts.begin(), m_counts.end(), 0);
     for (const int o : m_owner) {
         m_counts[static_cast<std::size_t>(o)] += static_cast<int>(kState);
@@ -74,11 +80,10 @@ void GhostExchange::build(std::span<const int> owner, std::span<const std::uint3
 }
 
 template <class Pack>
-void GhostExchange::exchange(const std::vector<std::vector<std::uint32_t>>& send,
-                             const std::vector<std::vector<std::uint32_t>>& receive,
-                             std::size_t width, MPI_Request also, Pack pack) {
+void GhostExchange::post(const std::vector<std::vector<std::uint32_t>>& send,
+                         const std::vector<std::vector<std::uint32_t>>& receive, std::size_t width,
+                         Pack pack) {
     m_requests.clear();
-    m_requests.push_back(also);
     for (int s = 0; s < m_size; ++s) {
         const auto us = static_cast<std::size_t>(s);
         if (s == m_rank || receive[us].empty()) {
@@ -104,15 +109,24 @@ void GhostExchange::exchange(const std::vector<std::vector<std::uint32_t>>& send
                   &m_requests.back());
         m_bytes_sent += 8ULL * out.size();
     }
-    MPI_Waitall(static_cast<int>(m_requests.size()), m_requests.data(), MPI_STATUSES_IGNORE);
 }
 
-void GhostExchange::forward(ParticleState& p, MPI_Request also) {
-    exchange(m_to, m_from, kState, also, [&](std::uint32_t i, double* out) {
+void GhostExchange::wait(MPI_Request also) {
+    m_requests.push_back(also);
+    MPI_Waitall(static_cast<int>(m_requests.size()), m_requests.data(), MPI_STATUSES_IGNORE);
+    m_requests.clear();
+}
+
+void GhostExchange::post_forward(const ParticleState& p) {
+    post(m_to, m_from, kState, [&](std::uint32_t i, double* out) {
         put_vec3(out, p.x[i]);
         put_vec3(out + 3, p.v[i]);
         put_vec3(out + 6, p.w[i]);
     });
+}
+
+void GhostExchange::finish_forward(ParticleState& p, MPI_Request also) {
+    wait(also);
     bool dropped = !m_drop_forward;
     for (std::size_t s = 0; s < m_from.size(); ++s) {
         const auto& from = m_from[s];
@@ -126,11 +140,20 @@ void GhostExchange::forward(ParticleState& p, MPI_Request also) {
     }
 }
 
-void GhostExchange::reverse(ParticleState& p) {
-    exchange(m_from, m_to, kForce, MPI_REQUEST_NULL, [&](std::uint32_t i, double* out) {
+void GhostExchange::forward(ParticleState& p, MPI_Request also) {
+    post_forward(p);
+    finish_forward(p, also);
+}
+
+void GhostExchange::post_reverse(const ParticleState& p) {
+    post(m_from, m_to, kForce, [&](std::uint32_t i, double* out) {
         put_vec3(out, p.f[i]);
         put_vec3(out + 3, p.t[i]);
     });
+}
+
+void GhostExchange::finish_reverse(ParticleState& p) {
+    wait(MPI_REQUEST_NULL);
     bool dropped = !m_drop_reverse;
     for (std::size_t s = 0; s < m_to.size(); ++s) { // rank order: reproducible sums
         const auto& to = m_to[s];
@@ -148,6 +171,11 @@ void GhostExchange::reverse(ParticleState& p) {
             p.t[g] = zero;
         }
     }
+}
+
+void GhostExchange::reverse(ParticleState& p) {
+    post_reverse(p);
+    finish_reverse(p);
 }
 
 // Each owner's particles in id order (both sides know the owners by id; no id travels).

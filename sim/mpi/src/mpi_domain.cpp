@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <iterator>
 #include <optional>
 #include <string>
 
@@ -61,6 +62,9 @@ void MpiDomain::after_rebuild(const DomainView& view) {
     }
     m_stats.rebuild_bytes += m_stats.bytes_sent + m_ghosts.bytes_sent() - m_rebuild_mark;
     m_ghosts.build(owner, p.id, pairs, evaluator);
+    m_inner.clear();
+    std::set_difference(m_owned.begin(), m_owned.end(), m_ghosts.sent().begin(),
+                        m_ghosts.sent().end(), std::back_inserter(m_inner));
     count_work(view);
     m_stats.ghost_particles += m_ghosts.ghosts();
     ++m_stats.rebuilds;
@@ -98,12 +102,30 @@ bool MpiDomain::after_drift(const DomainView& view, bool stale, bool agreed) {
         MPI_Iallreduce(&mine, &any, 1, MPI_INT, MPI_MAX, m_comm, &request);
         m_stats.bytes_sent += 4ULL * static_cast<std::uint64_t>(m_size - 1);
     }
-    if (!m_particle_mask.empty()) {
+    if (m_ghosts_posted) {
+        m_ghosts.finish_forward(view.particles, request);
+    } else if (!m_particle_mask.empty()) {
         m_ghosts.forward(view.particles, request);
     } else {
         MPI_Wait(&request, MPI_STATUS_IGNORE);
     }
+    m_ghosts_posted = false;
     return any != 0;
+}
+
+// (timed as part of the drift, and of the wall loop: the calls come inside those phases)
+void MpiDomain::post_ghosts(const DomainView& view) {
+    if (!m_particle_mask.empty()) {
+        m_ghosts.post_forward(view.particles);
+        m_ghosts_posted = true;
+    }
+}
+
+void MpiDomain::post_ghost_forces(const DomainView& view) {
+    if (!m_particle_mask.empty()) {
+        m_ghosts.post_reverse(view.particles);
+        m_forces_posted = true;
+    }
 }
 
 void MpiDomain::exchange_forces(const DomainView& view) {
@@ -113,9 +135,12 @@ void MpiDomain::exchange_forces(const DomainView& view) {
     m_stats.touching_samples += m_work.touching;
     m_stats.wall_samples += m_work.walls;
     const PhaseTimer timer(times(), DomainPhase::ghost_reverse);
-    if (!m_particle_mask.empty()) {
+    if (m_forces_posted) {
+        m_ghosts.finish_reverse(view.particles);
+    } else if (!m_particle_mask.empty()) {
         m_ghosts.reverse(view.particles);
     }
+    m_forces_posted = false;
 }
 
 void MpiDomain::gather(const DomainView& view, bool everywhere) {

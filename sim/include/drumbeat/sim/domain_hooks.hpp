@@ -21,9 +21,13 @@
 ///                    ghosts, and the forces of the step restarted (gravity on owned particles)
 ///   forces_reset     after Integrator::reset_forces: the particles this rank does not own
 ///                    start from zero (their owner holds gravity)
+///   post_ghosts      after the drift of boundary_particles(), before that of
+///                    inner_particles(): their new state sent (after_drift completes it)
 ///   after_drift      after the first half kick and drift of the owned particles: whether the
 ///                    list is stale on any rank (unless the last agree said it already), and the
 ///                    ghosts' new state from their owners
+///   post_ghost_forces  after the pair loop, before the wall loop: the forces on ghosts sent
+///                    (exchange_forces completes it)
 ///   exchange_forces  after the pair and wall loops: the forces on ghosts added to their
 ///                    owners' particles
 ///   agree            after the second half kick: the kinetic energy and the guard's
@@ -112,6 +116,10 @@ public:
     /// already (from the last agree), returned as it is.
     [[nodiscard]] virtual bool after_drift(const DomainView& view, bool stale, bool agreed) = 0;
     virtual void exchange_forces(const DomainView& view) = 0;
+    /// The first halves of after_drift's and exchange_forces' messages (called by the thread
+    /// that calls the other hooks, inside a parallel region whose other threads wait).
+    virtual void post_ghosts(const DomainView& view) = 0;
+    virtual void post_ghost_forces(const DomainView& view) = 0;
     /// `outside`, `kinetic`, `next_stale`: this rank's, replaced by the run's (the same on every
     /// rank).
     virtual void agree(const DomainView& view, bool& outside, double& kinetic,
@@ -132,6 +140,10 @@ public:
     /// The particles this rank owns, ascending (those particle_mask() marks); empty before the
     /// first rebuild.
     [[nodiscard]] virtual std::span<const std::uint32_t> owned_particles() const noexcept = 0;
+    /// owned_particles() in two, ascending: those another rank holds as ghosts (the drift
+    /// moves them first, and post_ghosts sends them) and the others.
+    [[nodiscard]] virtual std::span<const std::uint32_t> boundary_particles() const noexcept = 0;
+    [[nodiscard]] virtual std::span<const std::uint32_t> inner_particles() const noexcept = 0;
     /// By pair of the neighbour list: 1 where this rank evaluates the pair; null before the
     /// first rebuild (then every pair).
     [[nodiscard]] virtual const std::uint8_t* pair_mask() const noexcept = 0;

@@ -49,6 +49,17 @@ public:
     /// Sends the force and torque on each ghost to its owner, adds those received to this
     /// rank's particles (in rank order), and zeroes the ghosts' force and torque.
     void reverse(ParticleState& p);
+    /// forward and reverse in two halves: post_* sends (the values are packed: the caller may
+    /// go on changing them) and posts the receives; finish_* waits and applies what came.
+    /// Between the two halves the caller works on what the messages neither carry nor change
+    /// (the drift of particles not in sent(); the wall contacts of its own particles).
+    void post_forward(const ParticleState& p);
+    void finish_forward(ParticleState& p, MPI_Request also);
+    void post_reverse(const ParticleState& p);
+    void finish_reverse(ParticleState& p);
+    /// This rank's particles that are ghosts on another rank (the union of the to lists), by
+    /// index, ascending.
+    [[nodiscard]] std::span<const std::uint32_t> sent() const noexcept { return m_sent; }
     /// Every rank's owned particles' x, v, ω (the owners of build()) to every rank, or to rank
     /// 0 alone (`everywhere` false).
     void gather(ParticleState& p, bool everywhere);
@@ -64,12 +75,12 @@ public:
 
 private:
     /// Posts the receives and sends of one exchange of `width` doubles a particle, packed by
-    /// `pack(index, out)` from the `send` lists, and waits for them and `also`; the received
-    /// values by rank are then in m_in[s].
+    /// `pack(index, out)` from the `send` lists; wait() completes them (and `also`), the
+    /// received values by rank then in m_in[s].
     template <class Pack>
-    void exchange(const std::vector<std::vector<std::uint32_t>>& send,
-                  const std::vector<std::vector<std::uint32_t>>& receive, std::size_t width,
-                  MPI_Request also, Pack pack);
+    void post(const std::vector<std::vector<std::uint32_t>>& send,
+              const std::vector<std::vector<std::uint32_t>>& receive, std::size_t width, Pack pack);
+    void wait(MPI_Request also);
 
     MPI_Comm m_comm;
     int m_rank = 0;
@@ -78,6 +89,7 @@ private:
     std::vector<std::uint32_t> m_index;             ///< gather: by id, the particle's index
     std::vector<std::vector<std::uint32_t>> m_to;   ///< by rank: own particles it needs
     std::vector<std::vector<std::uint32_t>> m_from; ///< by rank: its particles this rank needs
+    std::vector<std::uint32_t> m_sent;              ///< the union of m_to, ascending
     std::vector<std::vector<double>> m_out, m_in;   ///< by rank: message buffers
     std::vector<MPI_Request> m_requests;
     std::vector<int> m_counts, m_displs; ///< gather: doubles by rank

@@ -94,6 +94,8 @@ public:
     void forces_reset(const DomainView& view) override;
     [[nodiscard]] bool after_drift(const DomainView& view, bool stale, bool agreed) override;
     void exchange_forces(const DomainView& view) override;
+    void post_ghosts(const DomainView& view) override;
+    void post_ghost_forces(const DomainView& view) override;
     void agree(const DomainView& view, bool& outside, double& kinetic, bool& next_stale) override;
     void gather(const DomainView& view, bool everywhere) override;
     /// Onto rank 0.
@@ -104,6 +106,12 @@ public:
     }
     [[nodiscard]] std::span<const std::uint32_t> owned_particles() const noexcept override {
         return m_owned;
+    }
+    [[nodiscard]] std::span<const std::uint32_t> boundary_particles() const noexcept override {
+        return m_ghosts.sent();
+    }
+    [[nodiscard]] std::span<const std::uint32_t> inner_particles() const noexcept override {
+        return m_inner;
     }
     [[nodiscard]] const std::uint8_t* pair_mask() const noexcept override {
         return m_divided ? m_pair_mask.data() : nullptr;
@@ -211,6 +219,9 @@ private:
     std::vector<std::uint8_t> m_particle_mask;    ///< by particle index
     std::vector<std::uint32_t> m_pairs;           ///< the pairs this rank evaluates
     std::vector<std::uint32_t> m_owned;           ///< the particles this rank owns
+    std::vector<std::uint32_t> m_inner;           ///< m_owned less m_ghosts.sent()
+    bool m_ghosts_posted = false;                 ///< post_ghosts before after_drift
+    bool m_forces_posted = false;                 ///< post_ghost_forces before exchange_forces
     std::vector<double> m_agreed;                 ///< agree(): 5 values a rank
     GhostExchange m_ghosts;
     MpiDomainStats m_stats;
