@@ -26,16 +26,18 @@
 /// evaluates now to that rank, named by the particles' ids, and sends the three wall records
 /// (open or not: a closed wall record still shapes the next contact) of each of its particles
 /// that changes owner. So a pair or particle whose owner changes carries its history to the new
-/// owner. Per step (GhostExchange): after the drift, one MPI_Iallreduce of the stale test (every
-/// rank rebuilds at the same step) overlapping the ghosts' x, v, ω from their owners; after the
-/// pair and wall loops, the forces on ghosts back to their owners; after the second half kick, one
-/// MPI_Allgather of 32 B a rank: the kinetic energy and the out-of-drum test (summed in rank order,
-/// the same bits on every rank), a failure (an overlap above the limit) and a stop request
-/// (SIGINT/SIGTERM on any rank): every rank then throws the failing rank's message, or stops after
-/// the same step.
+/// owner. Per step (GhostExchange): the ghosts' x, v, ω from their owners, sent once the owners'
+/// boundary particles have drifted (post_ghosts) and received after the rest's drift; the
+/// forces on ghosts back to their owners, sent after the pair loop and received after the wall
+/// loop; after the second half kick, one MPI_Allgather of 40 B a rank: the kinetic energy and the
+/// out-of-drum test (summed in rank order, the same bits on every rank), a failure (an overlap
+/// above the limit), a stop request (SIGINT/SIGTERM on any rank), and whether the next drift
+/// makes the list stale (Integrator::NextDrift: every rank rebuilds at the same step): every rank
+/// then throws the failing rank's message, or stops after the same step. The first step after a
+/// restore tests its drift instead (one MPI_Iallreduce overlapping the ghosts' exchange).
 ///
-/// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
-/// the agreements; per rebuild 8 N B gathered by each rank, 72 B per particle of another
+/// Communication per step: 72 B per ghost forward, 48 B per ghost back, 40 B a rank for the
+/// agreement; per rebuild 8 N B gathered by each rank, 72 B per particle of another
 /// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
 /// per particle that changes owner for the walls). Memory per rank: arrays of all N particles
 /// (about 1.5 kB a particle during the steps, the same on any number of ranks), and at a start
