@@ -26,10 +26,6 @@ void Simulation::set_drum_omega(double omega) {
     update_energy_reference();
 }
 
-void Simulation::update_energy_reference() {
-    m_guard.set_reference(m_p, m_gravity, m_scene.drum.diameter, m_omega_target);
-}
-
 void Simulation::run(double duration, const std::function<void(const RunProgress&)>& progress) {
     const auto n = static_cast<std::uint64_t>(std::llround(std::max(duration, 0.0) / m_dt));
     const double end_time = m_time + static_cast<double>(n) * m_dt;
@@ -67,16 +63,14 @@ double Simulation::settle(double max_time, double speed_threshold) {
     while (m_time - start < max_time && !stop_requested()) {
         step();
         if (m_steps % check_every == 0 && m_time - start > 0.05) {
-            gather_state();
-            double speed = 0;
-            for (const auto& v : m_p.v) {
-                speed += v.norm();
-            }
+            const double speed = speed_sum(); // decomposed: the run's, the same on every rank
             if (speed <= speed_threshold * static_cast<double>(std::max<std::size_t>(size(), 1))) {
                 break;
             }
         }
     }
+    // Decomposed: every rank's copies current again before the run's first force sample (its
+    // stale test, prepare_forces, reads every copy; the energy reference is summed by owner).
     gather_state();
     const double settled = m_time - start;
     // Reset the clock and the account: the run starts at t = 0 from the settled state.

@@ -81,10 +81,7 @@ void Simulation::step() {
     for (const ForceAccount& a : m_accounts) {
         kinetic += a.kinetic;
     }
-    if (outside || !(kinetic <= m_guard.energy_limit())) {
-        gather_state(); // the same on every rank: outside and kinetic are the run's
-        m_guard.check(m_p, kinetic, clock());
-    }
+    check_stability(outside, kinetic); // simulation_guard.cpp
 }
 
 std::span<const std::uint32_t> Simulation::owned_in(std::size_t begin, std::size_t end) const {
@@ -168,7 +165,8 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
 }
 
 DomainView Simulation::domain_view() {
-    return {m_p, m_neighbours, m_contacts, m_partition, m_accounts, m_gravity, clock(), &m_walls};
+    return {m_p,       m_neighbours, m_contacts, m_partition, m_accounts,
+            m_gravity, clock(),      &m_walls,   &m_guard};
 }
 
 bool Simulation::kick_region() {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <optional>
 
 namespace drumbeat::sim {
 
@@ -15,6 +16,11 @@ void StabilityGuard::set_reference(const ParticleState& p, const Vec3& gravity, 
         kinetic +=
             0.5 * p.mass[i] * p.v[i].squaredNorm() + 0.5 / p.inv_inertia[i] * p.w[i].squaredNorm();
     }
+    set_reference(mass, kinetic, gravity, diameter, omega_target);
+}
+
+void StabilityGuard::set_reference(double mass, double kinetic, const Vec3& gravity,
+                                   double diameter, double omega_target) {
     const double shell = 0.5 * std::abs(omega_target) * diameter;
     const double reference = mass * (gravity.norm() * diameter + 0.5 * shell * shell) + kinetic;
     m_energy_limit = m_factor * std::max(reference, 1e-300);
@@ -22,17 +28,8 @@ void StabilityGuard::set_reference(const ParticleState& p, const Vec3& gravity, 
 
 void StabilityGuard::check(const ParticleState& p, double kinetic, const StepClock& clock) const {
     for (std::size_t i = 0; i < p.size(); ++i) {
-        if (!p.x[i].allFinite() || !p.v[i].allFinite() || !p.w[i].allFinite()) {
-            fail(StabilityFailure::non_finite, p.id[i],
-                 fmt::format("particle {} has a non-finite position or velocity", p.id[i]),
-                 "lower /time/step_fraction (the integration diverged)", clock);
-        }
-        if (!m_walls.contains(p.x[i])) {
-            fail(StabilityFailure::escaped, p.id[i],
-                 fmt::format("particle {} at ({:.4g}, {:.4g}, {:.4g}) m left the drum", p.id[i],
-                             p.x[i].x(), p.x[i].y(), p.x[i].z()),
-                 "lower /time/step_fraction or raise the stiffness; check explicit positions",
-                 clock);
+        if (const auto failure = test(p, i)) {
+            fail_particle(*failure, p.id[i], p.x[i], clock);
         }
     }
     if (kinetic > m_energy_limit) {
@@ -43,13 +40,41 @@ void StabilityGuard::check(const ParticleState& p, double kinetic, const StepClo
             }
         }
         const bool none = p.size() == 0;
-        fail(StabilityFailure::runaway_energy, none ? -1 : static_cast<std::int64_t>(p.id[fastest]),
-             fmt::format("kinetic energy {:.4g} J exceeds the bound {:.4g} J (fastest particle {} "
-                         "at {:.3g} m/s)",
-                         kinetic, m_energy_limit, none ? 0 : p.id[fastest],
-                         none ? 0.0 : p.v[fastest].norm()),
-             "lower /time/step_fraction (energy is being created by the integration)", clock);
+        fail_runaway(kinetic, none ? -1 : static_cast<std::int64_t>(p.id[fastest]),
+                     none ? 0.0 : p.v[fastest].norm(), clock);
     }
+}
+
+std::optional<StabilityFailure> StabilityGuard::test(const ParticleState& p, std::size_t i) const {
+    if (!p.x[i].allFinite() || !p.v[i].allFinite() || !p.w[i].allFinite()) {
+        return StabilityFailure::non_finite;
+    }
+    if (!m_walls.contains(p.x[i])) {
+        return StabilityFailure::escaped;
+    }
+    return std::nullopt;
+}
+
+void StabilityGuard::fail_particle(StabilityFailure failure, std::uint32_t id, const Vec3& x,
+                                   const StepClock& clock) const {
+    if (failure == StabilityFailure::non_finite) {
+        fail(StabilityFailure::non_finite, id,
+             fmt::format("particle {} has a non-finite position or velocity", id),
+             "lower /time/step_fraction (the integration diverged)", clock);
+    }
+    fail(StabilityFailure::escaped, id,
+         fmt::format("particle {} at ({:.4g}, {:.4g}, {:.4g}) m left the drum", id, x.x(), x.y(),
+                     x.z()),
+         "lower /time/step_fraction or raise the stiffness; check explicit positions", clock);
+}
+
+void StabilityGuard::fail_runaway(double kinetic, std::int64_t fastest, double speed,
+                                  const StepClock& clock) const {
+    fail(StabilityFailure::runaway_energy, fastest,
+         fmt::format("kinetic energy {:.4g} J exceeds the bound {:.4g} J (fastest particle {} "
+                     "at {:.3g} m/s)",
+                     kinetic, m_energy_limit, std::max<std::int64_t>(fastest, 0), speed),
+         "lower /time/step_fraction (energy is being created by the integration)", clock);
 }
 
 void StabilityGuard::fail_overlap(schema::EventIds ids, double overlap, double r_min,

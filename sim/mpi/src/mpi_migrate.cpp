@@ -16,8 +16,9 @@
 // ghost list and no sum.
 //
 // A particle that the stability guard would stop at (a non-finite state, or outside the drum)
-// is sent as a NaN z: every rank then sees it and gathers the whole state instead, so that the
-// guard's check that follows stops every rank alike.
+// is sent as a NaN z: every rank then sees it and the guard's test of the ranks
+// (check_stability, mpi_guard.cpp) stops every rank alike, naming it from its owner's state.
+#include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/slab_cut.hpp"
 #include "vec3_pack.hpp"
@@ -40,8 +41,8 @@ void MpiDomain::before_rebuild(const DomainView& view) {
     index_by_id(p);
     bool whole = !m_divided; // the first build (a start, a restore): every rank holds it all
     if (!whole && !gather_z(view)) {
-        m_ghosts.gather(p, true); // for the guard's check, the same on every rank
-        whole = true;
+        check_stability(view, 0.0); // throws on every rank: an owner's particle fails
+        throw InternalError("a rank sent a failing particle's z that no guard test fails");
     }
     if (whole) {
         m_z.resize(n);

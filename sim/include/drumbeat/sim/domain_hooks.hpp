@@ -28,9 +28,16 @@
 ///   agree            after the second half kick: the kinetic energy and the guard's
 ///                    out-of-drum test summed over the ranks, a failure on any rank rethrown on
 ///                    every rank, the stop request shared
-///   gather           every particle's state from its owner, onto every rank (before the whole
-///                    state is read by every rank: the guard, settle()) or onto rank 0 alone
-///                    (before a frame, a ledger row, a checkpoint: rank 0 writes them)
+///   check_stability  after agree's out-of-drum test or kinetic energy above the guard's
+///                    bound, and at a rebuild whose z names a failing particle: each rank tests
+///                    its own particles, the ranks agree on the one to name (the lowest failing
+///                    id, its values from its owner) and every rank throws the same
+///                    StabilityError
+///   sum              values summed over the ranks in rank order (settle()'s speed test, the
+///                    guard's energy reference): the same bits on every rank
+///   gather           every particle's state from its owner, onto every rank (settle()'s end)
+///                    or onto rank 0 alone (before a frame, a ledger row, a checkpoint: rank 0
+///                    writes them)
 ///   collect          for a checkpoint: every rank's records, forces and running sums onto one
 ///                    rank (SimulationCheckpoint::capture assembles the one-process layout)
 /// A rank's ledger sums and events then cover its own contacts only: the run's totals are
@@ -61,7 +68,8 @@ struct DomainView {
     std::span<ForceAccount> accounts;
     Vec3 gravity;
     StepClock clock;
-    const DrumWalls* walls = nullptr; ///< the drum (StabilityGuard's containment test)
+    const DrumWalls* walls = nullptr;      ///< the drum (StabilityGuard's containment test)
+    const StabilityGuard* guard = nullptr; ///< its tests and messages (check_stability)
 };
 
 /// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
@@ -110,6 +118,13 @@ public:
     virtual void exchange_forces(const DomainView& view) = 0;
     /// `outside`, `kinetic`: this rank's, replaced by the run's (the same on every rank).
     virtual void agree(const DomainView& view, bool& outside, double& kinetic) = 0;
+    /// Collective: StabilityGuard::check of the run, each rank testing the particles it owns
+    /// (`kinetic`: the run's, J). Throws the same StabilityError on every rank: the lowest
+    /// failing id's non-finite state or escape, else (kinetic above the bound) the fastest
+    /// particle (the lowest id of the largest |v|); returns when nothing fails.
+    virtual void check_stability(const DomainView& view, double kinetic) = 0;
+    /// Collective: each value replaced by its sum over the ranks, added in rank order.
+    virtual void sum(std::span<double> values) = 0;
     /// `everywhere`: onto every rank; false: onto rank 0 (the writer) alone.
     virtual void gather(const DomainView& view, bool everywhere) = 0;
     /// Collective: every rank's `share` onto one rank's, concatenated in rank order, the sums

@@ -112,10 +112,9 @@ public:
     /// With a domain, each rank advances only its own particles between neighbour rebuilds:
     /// this gives every rank (`everywhere`) or rank 0 alone (false: the writer) every
     /// particle's current state from its owner (collective: every rank calls it at the same
-    /// step). settle() gathers onto every rank before it reads the whole state and before it
-    /// returns; run() onto rank 0 before each frame and ledger row and before it returns. Call
-    /// it before reading positions(), frame() or ledger() after step(). Without a domain it
-    /// does nothing.
+    /// step). settle() gathers onto every rank before it returns; run() onto rank 0 before each
+    /// frame and ledger row and before it returns. Call it before reading positions(), frame() or
+    /// ledger() after step(). Without a domain it does nothing.
     void gather_state(bool everywhere = true);
     /// A flag polled once per step by run() and settle(): when it becomes true they return early
     /// (after handing pending events to the sink). Used for SIGINT/SIGTERM.
@@ -296,6 +295,14 @@ private:
 
     // The run loop (simulation_run.cpp).
     void write_output();
+    // The guard's tests and sums (simulation_guard.cpp).
+    /// The end of a step: the guard's check when a particle left the drum (`outside`) or the
+    /// kinetic energy (J) is not within the bound; decomposed, the ranks' (every rank throws
+    /// the same StabilityError).
+    void check_stability(bool outside, double kinetic);
+    /// Σ |v| over the particles (m/s); decomposed, the run's (collective).
+    [[nodiscard]] double speed_sum();
+    /// The guard's E_ref from the particles now (decomposed: collective).
     void update_energy_reference();
     /// ω_0 + (ω_target − ω_0) · min(1, t / drum.spin_up), t from the time origin (the start of
     /// rotation after settling, or of a branch), ω_0 = m_omega_start; ω_target when spin_up is 0.

@@ -12,7 +12,9 @@
 #include "drumbeat/sim/stability_error.hpp"
 #include "drumbeat/sim/vec3.hpp"
 
+#include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace drumbeat::sim {
@@ -43,9 +45,26 @@ public:
     /// (m) and its speed after spin-up (rad/s).
     void set_reference(const ParticleState& p, const Vec3& gravity, double diameter,
                        double omega_target);
+    /// The same from the sums: M (kg) and the kinetic energy now (J) (a decomposed run adds
+    /// the ranks' shares first).
+    void set_reference(double mass, double kinetic, const Vec3& gravity, double diameter,
+                       double omega_target);
 
     /// Every particle finite and inside the drum, and kinetic (J, the total) within the bound.
+    /// Throws for the first particle (by index) that test() fails, then for kinetic above the
+    /// bound (naming the fastest particle, the first by index of the largest |v|).
     void check(const ParticleState& p, double kinetic, const StepClock& clock) const;
+    /// Which test particle i fails: non_finite (x, v or ω), else escaped (its centre outside
+    /// the drum); none.
+    [[nodiscard]] std::optional<StabilityFailure> test(const ParticleState& p, std::size_t i) const;
+    /// check()'s message for particle `id` that failed test() (`x`: its position, named when it
+    /// escaped).
+    [[noreturn]] void fail_particle(StabilityFailure failure, std::uint32_t id, const Vec3& x,
+                                    const StepClock& clock) const;
+    /// check()'s message for kinetic (J) above the bound: the fastest particle's id (−1: none)
+    /// and speed (m/s).
+    [[noreturn]] void fail_runaway(double kinetic, std::int64_t fastest, double speed,
+                                   const StepClock& clock) const;
     [[noreturn]] void fail_overlap(schema::EventIds ids, double overlap, double r_min,
                                    const StepClock& clock) const;
     [[noreturn]] void fail(StabilityFailure failure, std::int64_t particle, const std::string& what,

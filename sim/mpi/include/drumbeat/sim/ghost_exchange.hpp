@@ -21,7 +21,7 @@
 ///            s (48 B a particle), which adds them to its own; the ghosts' sums restart from
 ///            zero
 /// Wherever the whole state is read:
-///   gather   every rank's owned particles' x, v and ω, in id order, to every rank (the guard,
+///   gather   every rank's owned particles' x, v and ω, in id order, to every rank (the end of
 ///            settle(): MPI_Allgatherv, 72 N B received by each rank) or to rank 0 alone
 ///            (frames, ledger rows, checkpoints: MPI_Gatherv)
 #include "drumbeat/sim/pair_ij.hpp"

@@ -33,6 +33,10 @@
 /// the same bits on every rank), a failure (an overlap above the limit) and a stop request
 /// (SIGINT/SIGTERM on any rank): every rank then throws the failing rank's message, or stops after
 /// the same step.
+/// When the guard's test trips (a particle out of the drum, the kinetic energy above the bound,
+/// or a rebuild's z naming a failing particle) each rank tests the particles it owns and the
+/// ranks agree on the one to name, the lowest failing id, with its owner's values
+/// (check_stability, mpi_guard.cpp): no rank reads the state of another rank's particles for it.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 8 B + 32 B a rank for
 /// the agreements; per rebuild 8 N B gathered by each rank, 72 B per particle of another
@@ -95,6 +99,9 @@ public:
     [[nodiscard]] bool after_drift(const DomainView& view, bool stale) override;
     void exchange_forces(const DomainView& view) override;
     void agree(const DomainView& view, bool& outside, double& kinetic) override;
+    /// (mpi_guard.cpp)
+    void check_stability(const DomainView& view, double kinetic) override;
+    void sum(std::span<double> values) override;
     void gather(const DomainView& view, bool everywhere) override;
     /// Onto rank 0.
     [[nodiscard]] bool collect(RankShare& share) override;
@@ -146,6 +153,9 @@ public:
     /// For tests: at a rebuild, the state of a particle that changes owner does not reach its
     /// new owner (which goes on from its stale copy).
     void set_drop_migrants(bool on) noexcept { m_drop_migrants = on; }
+    /// For tests: check_stability() names the failing particle with this rank's copy of its
+    /// position and speed instead of its owner's (a stale copy on the other ranks).
+    void set_local_guard_values(bool on) noexcept { m_local_guard_values = on; }
     /// For tests: GhostExchange::set_drop_forward, set_drop_reverse.
     void set_drop_forward(bool on) noexcept { m_ghosts.set_drop_forward(on); }
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
@@ -184,6 +194,7 @@ private:
     std::atomic<bool> m_stop_all{false};
     bool m_move_records = true;
     bool m_drop_migrants = false;
+    bool m_local_guard_values = false;
     /// After the first rebuild (the masks exist; the list may have no pair: a sparse bed).
     bool m_divided = false;
     int m_drop_collected = -1;
