@@ -69,8 +69,10 @@ double Simulation::settle(double max_time, double speed_threshold) {
             }
         }
     }
-    // Decomposed: every rank's copies current again before the run's first force sample (its
-    // stale test, prepare_forces, reads every copy; the energy reference is summed by owner).
+    // Decomposed: every rank's copies current again before the run's first force sample: its
+    // ghosts' v and ω as the owners' after the second half kick (a step's forward sends them
+    // after the first), and its stale test (prepare_forces) reads every copy. The energy
+    // reference is summed by owner.
     gather_state();
     const double settled = m_time - start;
     // Reset the clock and the account: the run starts at t = 0 from the settled state.
