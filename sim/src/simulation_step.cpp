@@ -104,10 +104,7 @@ void Simulation::step() {
     for (const ForceAccount& a : m_accounts) {
         kinetic += a.kinetic;
     }
-    if (outside || !(kinetic <= m_guard.energy_limit())) {
-        gather_state(); // the same on every rank: outside and kinetic are the run's
-        m_guard.check(m_p, kinetic, clock());
-    }
+    check_stability(outside, kinetic); // simulation_guard.cpp
 }
 
 std::span<const std::uint32_t> Simulation::owned_in(std::size_t begin, std::size_t end) const {
@@ -129,7 +126,15 @@ void Simulation::prepare_forces() {
             m_domain->forces_reset(domain_view());
         }
         bool stale = m_neighbours.needs_rebuild(m_p.x);
-        if (m_domain != nullptr) { // every rank's test: a rank's copies of others' particles differ
+        if (m_domain != nullptr) { // every rank's test of its own particles: others' copies differ
+            if (m_domain->particle_mask() != nullptr && m_neighbours.built_for(m_p.size())) {
+                const Vec3* x_build = m_neighbours.build_positions().data();
+                const double limit2 = m_neighbours.displacement_limit2();
+                stale = false;
+                for (const std::uint32_t i : m_domain->owned_particles()) {
+                    stale = stale || (m_p.x[i] - x_build[i]).squaredNorm() > limit2;
+                }
+            }
             stale = m_domain->after_drift(domain_view(), stale, false);
         }
         sample_forces(0.0, stale, AfterForces::nothing);
@@ -199,7 +204,8 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
 }
 
 DomainView Simulation::domain_view() {
-    return {m_p, m_neighbours, m_contacts, m_partition, m_accounts, m_gravity, clock(), &m_walls};
+    return {m_p,       m_neighbours, m_contacts, m_partition, m_accounts,
+            m_gravity, clock(),      &m_walls,   &m_guard};
 }
 
 bool Simulation::kick_region(const Vec3* x_build, double limit2, bool& next_stale) {
@@ -302,13 +308,9 @@ void Simulation::sort_particles() {
     if (m_p.size() < 2 || !std::isfinite(r_min)) {
         return;
     }
-    auto order = spatial_order(m_p.x, r_min);
-    if (m_domain != nullptr) {
-        if (const auto group = m_domain->sort_groups(domain_view()); !group.empty()) {
-            std::stable_sort(order.begin(), order.end(),
-                             [&](std::uint32_t a, std::uint32_t b) { return group[a] < group[b]; });
-        }
-    }
+    const auto group = m_domain != nullptr ? m_domain->sort_groups(domain_view())
+                                           : std::span<const std::uint8_t>();
+    const auto order = group.empty() ? spatial_order(m_p.x, r_min) : grouped_order(group, r_min);
     const auto relabel = new_index_of_old(order);
     const int threads = m_partition.threads();
     m_p.permute(order, threads);
@@ -319,6 +321,35 @@ void Simulation::sort_particles() {
         m_partition.find_reach(t, m_neighbours.pairs(), m_p.size()); // new labels
     }
     ++m_sorts;
+}
+
+// With a domain: the Morton order of the particles of groups below kStaleGroup, on a grid over
+// them alone, then by group; the stale copies after them in index order.
+std::vector<std::uint32_t> Simulation::grouped_order(std::span<const std::uint8_t> group,
+                                                     double cell_size) const {
+    std::vector<std::uint32_t> kept;
+    std::vector<Vec3> x;
+    for (std::size_t i = 0; i < m_p.size(); ++i) {
+        if (group[i] < DomainHooks::kStaleGroup) {
+            kept.push_back(static_cast<std::uint32_t>(i));
+            x.push_back(m_p.x[i]);
+        }
+    }
+    std::vector<std::uint32_t> order;
+    order.reserve(m_p.size());
+    if (!x.empty()) {
+        for (const std::uint32_t k : spatial_order(x, cell_size)) {
+            order.push_back(kept[k]);
+        }
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return group[a] < group[b]; });
+    for (std::size_t i = 0; i < m_p.size(); ++i) {
+        if (group[i] >= DomainHooks::kStaleGroup) {
+            order.push_back(static_cast<std::uint32_t>(i));
+        }
+    }
+    return order;
 }
 
 // Parallel structure (force_account.hpp): the pair list split into one range per thread, then
