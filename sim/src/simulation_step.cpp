@@ -152,8 +152,12 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
         }
         // A position made non-finite (or thrown out) by this step's drift would reach the sort
         // and the neighbour build before the end-of-step check: name it here (O(N) per rebuild).
+        // A divided domain's before_rebuild made this test on each rank's own particles (their z
+        // gather), and the copies of others' particles enter neither the sort's grid nor the list.
         const PhaseTimer timer(times_of(m_domain), DomainPhase::guard_sort);
-        m_guard.check(m_p, 0.0, clock());
+        if (m_domain == nullptr || m_domain->pair_mask() == nullptr) {
+            m_guard.check(m_p, 0.0, clock());
+        }
         const unsigned every = m_options.sort_every_rebuilds;
         const auto builds = m_neighbours.builds();
         if (every > 0 && builds > 0 && builds % every == 0) {
