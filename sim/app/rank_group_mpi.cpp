@@ -87,6 +87,7 @@ recorder::EventSink& RankGroup::attach(Simulation& sim, recorder::EventSink& dow
         m->domain->set_timed(true);
     }
     m->funnel = std::make_unique<MpiFunnelSink>(MPI_COMM_WORLD, &downstream);
+    m->domain->set_event_drain([funnel = m->funnel.get()] { funnel->drain(); });
     sim.set_domain(m->domain.get());
     sim.set_stop_flag(&m->domain->stop_flag());
     return *m->funnel;

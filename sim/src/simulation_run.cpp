@@ -36,6 +36,10 @@ void Simulation::run(double duration, const std::function<void(const RunProgress
     const double interval = m_scene.output.frame_interval;
     for (std::uint64_t s = 0; s < n && !stop_requested(); ++s) {
         step();
+        if (m_domain != nullptr && m_steps % DomainHooks::kDrainSteps == 0) {
+            m_events.flush(); // every rank's events up to this step reach the writer together
+            m_domain->drain_events();
+        }
         const double next_frame = m_time_origin + static_cast<double>(m_frames_written) * interval;
         if (interval > 0.0 && m_time >= next_frame - 0.5 * m_dt) {
             write_output();

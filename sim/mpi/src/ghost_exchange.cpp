@@ -10,6 +10,12 @@ namespace {
 constexpr int kTag = 0x6768; // the ghost messages (forward and reverse; each completes in turn)
 constexpr std::size_t kForce = 6;              // f, t
 constexpr std::size_t kState = kParticleState; // x, v, ω
+// Each message in pieces of at most this many bytes: under Open MPI's shared-memory eager limit
+// (4 KiB with its header), so a piece is copied into the receiver's queue as it is sent and
+// the receiver needs no handshake with the sender; one message of 10-16 kB (the ghosts of
+// paper-F10-n40) went by rendezvous and cost twice the time (tools/bench/mpi_exchange_bench.cpp,
+// docs/PERFORMANCE.md "Fewer waits per step").
+constexpr std::size_t kPieceBytes = 3968;
 } // namespace
 
 GhostExchange::GhostExchange(MPI_Comm comm) : m_comm(comm) {
@@ -79,6 +85,20 @@ void GhostExchange::build(std::span<const int> owner, std::span<const std::uint3
     }
 }
 
+namespace {
+/// A message of `total` doubles (`width` a particle) in pieces of whole particles of at most
+/// kPieceBytes (0: one piece), in order: `f(first double, count)`. The pieces of one message
+/// share its tag and arrive in order (MPI's non-overtaking rule).
+template <class F>
+void for_each_piece(std::size_t total, std::size_t width, F f) {
+    const std::size_t piece =
+        kPieceBytes == 0 ? total : std::max<std::size_t>(1, kPieceBytes / (8 * width)) * width;
+    for (std::size_t at = 0; at < total; at += piece) {
+        f(at, std::min(piece, total - at));
+    }
+}
+} // namespace
+
 template <class Pack>
 void GhostExchange::post(const std::vector<std::vector<std::uint32_t>>& send,
                          const std::vector<std::vector<std::uint32_t>>& receive, std::size_t width,
@@ -90,9 +110,11 @@ void GhostExchange::post(const std::vector<std::vector<std::uint32_t>>& send,
             continue;
         }
         m_in[us].resize(width * receive[us].size());
-        m_requests.emplace_back();
-        MPI_Irecv(m_in[us].data(), static_cast<int>(m_in[us].size()), MPI_DOUBLE, s, kTag, m_comm,
-                  &m_requests.back());
+        for_each_piece(m_in[us].size(), width, [&](std::size_t at, std::size_t count) {
+            m_requests.emplace_back();
+            MPI_Irecv(m_in[us].data() + at, static_cast<int>(count), MPI_DOUBLE, s, kTag, m_comm,
+                      &m_requests.back());
+        });
     }
     for (int s = 0; s < m_size; ++s) {
         const auto us = static_cast<std::size_t>(s);
@@ -104,9 +126,11 @@ void GhostExchange::post(const std::vector<std::vector<std::uint32_t>>& send,
         for (std::size_t m = 0; m < send[us].size(); ++m) {
             pack(send[us][m], out.data() + width * m);
         }
-        m_requests.emplace_back();
-        MPI_Isend(out.data(), static_cast<int>(out.size()), MPI_DOUBLE, s, kTag, m_comm,
-                  &m_requests.back());
+        for_each_piece(out.size(), width, [&](std::size_t at, std::size_t count) {
+            m_requests.emplace_back();
+            MPI_Isend(out.data() + at, static_cast<int>(count), MPI_DOUBLE, s, kTag, m_comm,
+                      &m_requests.back());
+        });
         m_bytes_sent += 8ULL * out.size();
     }
 }

@@ -33,26 +33,22 @@ void MpiFunnelSink::gather_events() {
     // (the buffers are members: their memory is kept from one frame to the next)
     auto& events = m_all.events;
     auto& ids = m_all.ids;
-    gather_to_root(m_comm, m_kept.events, events);
+    gather_to_root(m_comm, m_kept.events, events, nullptr, &m_counts);
     gather_to_root(m_comm, m_kept.ids, ids);
     m_kept.clear();
     if (m_rank != 0) {
         return;
     }
     const bool with_ids = ids.size() == events.size() && !ids.empty();
-    std::vector<std::size_t>& order = m_order;
-    order.resize(events.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return events[a].time < events[b].time; });
+    merge_by_time();
     schema::EventBatch& batch = m_batch;
     batch.clear();
-    for (std::size_t m = 0; m < order.size(); ++m) {
-        batch.events.push_back(events[order[m]]);
+    for (std::size_t m = 0; m < m_order.size(); ++m) {
+        batch.events.push_back(events[m_order[m]]);
         if (with_ids) {
-            batch.ids.push_back(ids[order[m]]);
+            batch.ids.push_back(ids[m_order[m]]);
         }
-        if (batch.size() >= m_batch_size || m + 1 == order.size()) {
+        if (batch.size() >= m_batch_size || m + 1 == m_order.size()) {
             m_forwarded += batch.size();
             if (m_downstream != nullptr) {
                 m_downstream->write_events(batch);
@@ -60,6 +56,62 @@ void MpiFunnelSink::gather_events() {
             batch.clear();
         }
     }
+}
+
+// Each rank's events come in time order (its collector's batches are, as a run file's rows
+// must be): a merge of the ranks' runs, the lower rank first at equal times, gives the order
+// of a stable sort of the concatenation in rank order. A run out of order (not expected) is
+// sorted so.
+void MpiFunnelSink::merge_by_time() {
+    const auto& events = m_all.events;
+    m_order.clear();
+    m_order.reserve(events.size());
+    std::vector<std::size_t> at(m_counts.size() + 1, 0);
+    for (std::size_t r = 0; r < m_counts.size(); ++r) {
+        at[r + 1] = at[r] + static_cast<std::size_t>(m_counts[r]);
+    }
+    bool sorted = true;
+    for (std::size_t r = 0; r < m_counts.size() && sorted; ++r) {
+        for (std::size_t k = at[r] + 1; k < at[r + 1] && sorted; ++k) {
+            sorted = !(events[k].time < events[k - 1].time);
+        }
+    }
+    if (!sorted) {
+        m_order.resize(events.size());
+        std::iota(m_order.begin(), m_order.end(), std::size_t{0});
+        std::stable_sort(m_order.begin(), m_order.end(), [&](std::size_t a, std::size_t b) {
+            return events[a].time < events[b].time;
+        });
+        return;
+    }
+    std::vector<std::size_t> next(at.begin(), at.end() - 1); // each rank's head
+    // A heap of the ranks' heads by (time, rank): the smallest on top.
+    const auto later = [&](std::size_t a, std::size_t b) {
+        const double ta = events[next[a]].time;
+        const double tb = events[next[b]].time;
+        return ta > tb || (ta == tb && a > b);
+    };
+    std::vector<std::size_t> heap;
+    for (std::size_t r = 0; r < m_counts.size(); ++r) {
+        if (next[r] < at[r + 1]) {
+            heap.push_back(r);
+        }
+    }
+    std::make_heap(heap.begin(), heap.end(), later);
+    while (!heap.empty()) {
+        std::pop_heap(heap.begin(), heap.end(), later);
+        const std::size_t r = heap.back();
+        m_order.push_back(next[r]++);
+        if (next[r] < at[r + 1]) {
+            std::push_heap(heap.begin(), heap.end(), later);
+        } else {
+            heap.pop_back();
+        }
+    }
+}
+
+void MpiFunnelSink::drain() {
+    gather_events();
 }
 
 void MpiFunnelSink::write_frame(const schema::Frame& frame) {

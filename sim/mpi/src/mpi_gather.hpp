@@ -9,27 +9,54 @@
 /// all_to_all: `out[r]` to rank r alone (MPI_Alltoall of the byte counts, then MPI_Alltoallv
 /// of the bytes); returns what the ranks sent this one, concatenated in rank order;
 /// `bytes_sent` adds the bytes this rank sent to the others.
+#include "drumbeat/schema/error.hpp"
+
 #include <cstdint>
+#include <fmt/format.h>
+#include <limits>
 #include <mpi.h>
 #include <vector>
 
 namespace drumbeat::sim {
 
+/// MPI's counts are int: a gather of more bytes than an int holds is refused on every rank
+/// alike (InternalError, the sizes agreed by one MPI_Allreduce first) rather than sent with a
+/// wrapped count.
+inline void check_gather_bytes(MPI_Comm comm, std::size_t mine, const char* what) {
+    std::uint64_t bytes = mine;
+    std::uint64_t total = 0;
+    MPI_Allreduce(&bytes, &total, 1, MPI_UINT64_T, MPI_SUM, comm);
+    if (total > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+        throw InternalError(fmt::format("{}: {} B gathered in one MPI call, more than the {} B "
+                                        "an int count holds",
+                                        what, total, std::numeric_limits<int>::max()));
+    }
+}
+
 /// gather_to_root into `all` (resized; its memory kept from call to call: a buffer gathered at
-/// every frame is not mapped and faulted in anew each time).
+/// every frame is not mapped and faulted in anew each time). `items_by_rank`, when given, gets
+/// on rank 0 the items each rank sent.
 template <class T>
 void gather_to_root(MPI_Comm comm, const std::vector<T>& mine, std::vector<T>& all,
-                    std::uint64_t* bytes_sent = nullptr) {
+                    std::uint64_t* bytes_sent = nullptr,
+                    std::vector<int>* items_by_rank = nullptr) {
     int rank = 0;
     int size = 1;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
+    check_gather_bytes(comm, mine.size() * sizeof(T), "gather_to_root");
     const int bytes = static_cast<int>(mine.size() * sizeof(T));
     std::vector<int> counts(static_cast<std::size_t>(size), 0);
     MPI_Gather(&bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
     std::vector<int> displs(counts.size(), 0);
     for (std::size_t r = 1; r < counts.size(); ++r) {
         displs[r] = displs[r - 1] + counts[r - 1];
+    }
+    if (items_by_rank != nullptr) {
+        items_by_rank->assign(counts.size(), 0);
+        for (std::size_t r = 0; r < counts.size(); ++r) {
+            (*items_by_rank)[r] = counts[r] / static_cast<int>(sizeof(T));
+        }
     }
     if (rank == 0) {
         all.resize(static_cast<std::size_t>(displs.back() + counts.back()) / sizeof(T));

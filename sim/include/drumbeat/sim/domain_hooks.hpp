@@ -42,6 +42,7 @@
 ///                    StabilityError
 ///   sum              values summed over the ranks in rank order (settle()'s speed test, the
 ///                    guard's energy reference): the same bits on every rank
+///   drain_events     every kDrainSteps steps of a run: the ranks' events to the writer
 ///   gather           every particle's state from its owner, onto every rank (settle()'s end)
 ///                    or onto rank 0 alone (before a frame, a ledger row, a checkpoint: rank 0
 ///                    writes them)
@@ -139,6 +140,11 @@ public:
     virtual void check_stability(const DomainView& view, double kinetic) = 0;
     /// Collective: each value replaced by its sum over the ranks, added in rank order.
     virtual void sum(std::span<double> values) = 0;
+    /// Collective, between steps, after each rank's events were handed to its sink: the events
+    /// the ranks keep for the writer go to it now (Simulation::run, every kDrainSteps steps,
+    /// so that what a rank keeps between frames stays bounded). Nothing by default.
+    virtual void drain_events() {}
+    static constexpr std::uint64_t kDrainSteps = 128;
     /// `everywhere`: onto every rank; false: onto rank 0 (the writer) alone.
     virtual void gather(const DomainView& view, bool everywhere) = 0;
     /// Collective: every rank's `share` onto one rank's, concatenated in rank order, the sums

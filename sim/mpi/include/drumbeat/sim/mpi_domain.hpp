@@ -54,6 +54,7 @@
 #include <atomic>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <mpi.h>
 #include <span>
 #include <vector>
@@ -106,6 +107,13 @@ public:
     /// (mpi_guard.cpp)
     void check_stability(const DomainView& view, double kinetic) override;
     void sum(std::span<double> values) override;
+    /// Calls the drain set_event_drain gave (the event funnel's).
+    void drain_events() override {
+        if (m_drain) {
+            m_drain();
+        }
+    }
+    void set_event_drain(std::function<void()> drain) { m_drain = std::move(drain); }
     void gather(const DomainView& view, bool everywhere) override;
     /// Onto rank 0.
     [[nodiscard]] bool collect(RankShare& share) override;
@@ -240,6 +248,7 @@ private:
     MpiDomainStats m_stats;
     bool m_timed = false;
     DomainTimes m_times;
+    std::function<void()> m_drain; ///< drain_events()
 };
 
 } // namespace drumbeat::sim

@@ -3,7 +3,10 @@
 /// MpiFunnelSink: the one run of many ranks (MpiDomain) into one set of sinks on rank 0
 /// (docs/MPI.md). Every rank's Simulation writes into its own funnel; rank 0's funnel forwards
 /// to the real sinks (the HDF5 run file, the summary's watch), the others' to nothing.
-///   write_events   kept on this rank until the next frame (not collective)
+///   write_events   kept on this rank until the next drain or frame (not collective)
+///   drain          collective: every rank's kept events gathered to rank 0, merged by time
+///                  and forwarded (Simulation::run calls it through the domain every
+///                  kDrainSteps steps, so that what a rank keeps stays bounded)
 ///   write_frame    collective: every rank's kept events gathered to rank 0, ordered by time
 ///                  (stable: rank order within one time), forwarded in batches, then rank 0's
 ///                  frame (the state is the same on every rank: it holds every particle)
@@ -35,12 +38,16 @@ public:
     void flush() override;
     void end_run(const recorder::RunStatus& status) override;
 
+    /// Collective: the kept events gathered and forwarded now (without the downstream flush).
+    void drain();
     /// Events forwarded to the downstream sinks so far (rank 0; 0 elsewhere).
     [[nodiscard]] std::uint64_t forwarded() const noexcept { return m_forwarded; }
 
 private:
     /// Collective: every rank's kept events to rank 0, forwarded there in time order.
     void gather_events();
+    /// m_order: m_all's events by time (m_counts: each rank's, in rank order).
+    void merge_by_time();
 
     MPI_Comm m_comm;
     int m_rank = 0;
@@ -50,6 +57,7 @@ private:
     schema::EventBatch m_kept;
     schema::EventBatch m_all;         ///< gather_events(): every rank's, on rank 0
     std::vector<std::size_t> m_order; ///< gather_events(): m_all by time
+    std::vector<int> m_counts;        ///< gather_events(): m_all's events of each rank
     schema::EventBatch m_batch;       ///< gather_events(): the batch forwarded
     bool m_with_ids = false;
     std::uint64_t m_forwarded = 0;
