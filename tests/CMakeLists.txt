@@ -6,7 +6,7 @@
 #   [.slow]       hidden: long validation runs, run by hand: drumbeat_sim_tests "[.slow]"
 include(Catch)
 
-add_library(drumbeat_catch_main OBJECT support/catch_main.cpp)
+add_library(drumbeat_catch_main OBJECT support/catch_main.cpp support/scratch_dirs.cpp)
 target_link_libraries(drumbeat_catch_main PUBLIC Catch2::Catch2)
 target_compile_definitions(drumbeat_catch_main PUBLIC
   DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRUMBEAT_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -27,7 +27,7 @@ using Result = test::CliResult;
 using test::slurp;
 
 const std::filesystem::path& dir() {
-    static const auto d = test::fresh_temp_dir("cli-analyze");
+    static const auto d = test::shared_temp_dir("cli-analyze");
     return d;
 }
 

@@ -26,7 +26,7 @@ using Result = test::CliResult;
 using test::slurp;
 
 const fs::path& dir() {
-    static const auto d = test::fresh_temp_dir("cli-corrupt");
+    static const auto d = test::shared_temp_dir("cli-corrupt");
     return d;
 }
 

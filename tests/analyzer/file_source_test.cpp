@@ -23,7 +23,7 @@ namespace {
 
 std::filesystem::path known_run() {
     static const auto path = [] {
-        const auto p = test::fresh_temp_dir("file-source") / "known.h5";
+        const auto p = test::shared_temp_dir("file-source") / "known.h5";
         test::write_known_run(p);
         return p;
     }();
