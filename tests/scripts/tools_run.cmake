@@ -3,7 +3,7 @@
 # that links each of them. And the plot scripts (tools/plots/*.py) refuse a
 # missing or wrong input file with exit 2 and one clear stderr line.
 #
-# Script mode is the checker: cmake -DMODE=run|check|plots -DROOT=... [-DBUILD_DIR=... -DRUNS_DIR=...
+# Script mode is the checker: cmake -DMODE=run|check|refused|plots -DROOT=... [-DBUILD_DIR=... -DRUNS_DIR=...
 # -DSCENE=...] -DPYTHON=... -P tools_run.cmake
 if(CMAKE_SCRIPT_MODE_FILE)
   if(MODE STREQUAL "run" OR MODE STREQUAL "check") # check: a run folder already in RUNS_DIR
@@ -143,6 +143,27 @@ if(CMAKE_SCRIPT_MODE_FILE)
       message(FATAL_ERROR "live total RRTE ${_a} differs from the file's ${_b}")
     endif()
     message(STATUS "tools/run ok: ${_dirs}")
+  elseif(MODE STREQUAL "refused")
+    # SIM-ARGS drumbeat-sim refuses (exit 2): tools/run exits 2 too, names the bad argument and
+    # leaves no run folder and nothing in its TMPDIR; so does a scene file that does not exist.
+    file(REMOVE_RECURSE ${RUNS_DIR} ${RUNS_DIR}-tmp)
+    file(MAKE_DIRECTORY ${RUNS_DIR}-tmp)
+    foreach(_case "${SCENE};--set;drum.no_such_key=1" "${RUNS_DIR}/no-such-scene.json")
+      execute_process(COMMAND ${CMAKE_COMMAND} -E env SKIP_BUILD=1 BUILD_DIR=${BUILD_DIR}
+                              RUNS_DIR=${RUNS_DIR} PYTHON=${PYTHON} TMPDIR=${RUNS_DIR}-tmp
+                              ${ROOT}/tools/run ${_case}
+                      RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _err)
+      file(GLOB _left LIST_DIRECTORIES true ${RUNS_DIR}/* ${RUNS_DIR}-tmp/*)
+      if(NOT _rc EQUAL 2 OR _left)
+        message(FATAL_ERROR "tools/run ${_case}: exit '${_rc}' (expected 2), left behind: "
+                            "'${_left}'\nstderr: ${_err}")
+      endif()
+    endforeach()
+    if(NOT _err MATCHES "tools/run: error: scene file not found: ${RUNS_DIR}/no-such-scene.json")
+      message(FATAL_ERROR "tools/run on a missing scene: stderr ${_err}")
+    endif()
+    file(REMOVE_RECURSE ${RUNS_DIR} ${RUNS_DIR}-tmp)
+    message(STATUS "tools/run refused: ok")
   elseif(MODE STREQUAL "plots")
     set(_missing /nonexistent-dir/none.json)
     foreach(_s rrte_maps si spectrum ledger profile rrte_vs_si radial_axial cross_section)
@@ -178,6 +199,14 @@ add_test(NAME tools:integration:run-tiny-drum
                  -P ${CMAKE_CURRENT_LIST_FILE})
 set_tests_properties(tools:integration:run-tiny-drum PROPERTIES
   LABELS "integration;tools" TIMEOUT 900 RUN_SERIAL TRUE)
+
+add_test(NAME tools:integration:run-refused-sim-args
+         COMMAND ${CMAKE_COMMAND} -DMODE=refused -DROOT=${PROJECT_SOURCE_DIR}
+                 -DBUILD_DIR=${PROJECT_BINARY_DIR} -DRUNS_DIR=${CMAKE_CURRENT_BINARY_DIR}/tools_run_refused
+                 -DSCENE=${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json -DPYTHON=${DRUMBEAT_PYTHON}
+                 -P ${CMAKE_CURRENT_LIST_FILE})
+set_tests_properties(tools:integration:run-refused-sim-args PROPERTIES
+  LABELS "integration;tools" TIMEOUT 120)
 
 add_test(NAME tools:integration:plot-scripts-bad-input
          COMMAND ${CMAKE_COMMAND} -DMODE=plots -DROOT=${PROJECT_SOURCE_DIR}

@@ -29,8 +29,14 @@ for f in ("rrte.json", "si.json", "timeseries.json", "report.md", "plots/rrte-ma
     p = os.path.join(d, f)
     assert os.path.getmtime(p) >= os.path.getmtime(os.path.join(d, "logs", "sim-resume.log")) - 1, f"{f} was not redone"
 PY
-if "$root/tools/run" --resume "$work" >"$work/bad.log" 2>&1; then
-    echo "FAIL: --resume of a folder without run.h5 succeeded"; exit 1
-fi
+rc=0
+"$root/tools/run" --resume "$work" >"$work/bad.log" 2>&1 || rc=$?
+[ "$rc" -eq 2 ] || { echo "FAIL: --resume of a folder without run.h5: exit $rc, not 2"; exit 1; }
 grep -q "not a tools/run folder" "$work/bad.log" || { cat "$work/bad.log"; exit 1; }
+# SIM-ARGS drumbeat-sim refuses: exit 2, and the folder it did not make is kept as it was.
+cp "$dir/run.h5" "$work/before.h5"
+rc=0
+"$root/tools/run" --resume "$dir" --set drum.no_such_key=1 >"$work/bad-args.log" 2>&1 || rc=$?
+[ "$rc" -eq 2 ] || { cat "$work/bad-args.log"; echo "FAIL: refused SIM-ARGS: exit $rc, not 2"; exit 1; }
+cmp -s "$dir/run.h5" "$work/before.h5" || { echo "FAIL: the refused resume changed run.h5"; exit 1; }
 echo "tools_run_resume: ok"
