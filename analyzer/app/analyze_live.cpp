@@ -67,11 +67,12 @@ void run_live(const LiveArgs& a) {
                                        "stream) or --listen ENDPOINT (PULL, lossless)");
     }
     (void)parse_format(a.options.format, {OutputFormat::json});
-    if (!std::isfinite(a.idle_timeout)) {
-        // NaN compared false with every idle time: it waited forever, like 0.
+    if (!std::isfinite(a.idle_timeout) || a.idle_timeout < 0.0) {
+        // NaN compared false with every idle time, and a negative one was never exceeded: both
+        // waited forever, like 0.
         throw ConfigError("--idle-timeout",
-                          fmt::format("{} s; allowed: a finite number (<= 0: wait until the bye "
-                                      "or Ctrl-C)",
+                          fmt::format("{} s; allowed: a finite number of seconds >= 0 (0: wait "
+                                      "until the bye or Ctrl-C)",
                                       a.idle_timeout));
     }
     LiveSource live(live_options(a));

@@ -25,7 +25,7 @@ using Result = test::CliResult;
 using test::slurp;
 
 const fs::path& dir() {
-    static const auto d = test::fresh_temp_dir("cli-refusal");
+    static const auto d = test::shared_temp_dir("cli-refusal");
     return d;
 }
 
@@ -43,8 +43,10 @@ Result analyze(const std::string& args, const std::string& env = "") {
     return test::run_analyze(dir(), args, env);
 }
 
-void expect_refused(const std::string& args, const std::vector<std::string>& words) {
-    const auto r = analyze(args);
+/// `env` as for analyze() (a `timeout 10` there makes a command that would wait fail instead).
+void expect_refused(const std::string& args, const std::vector<std::string>& words,
+                    const std::string& env = "") {
+    const auto r = analyze(args, env);
     INFO(args << "\nstderr: " << r.err);
     CHECK(r.rc == 2);
     CHECK(r.err.rfind("drumbeat-analyze: error: ", 0) == 0);
@@ -102,9 +104,18 @@ TEST_CASE("CLI refuses an empty --pairs and a negative --seed, naming the option
     expect_refused("timeseries " + k + " --width 0.3 --step 1e-300",
                    {"--step", "sliding windows", "allowed: at most", "a step of at least"});
     CHECK(analyze("timeseries " + k + " --width 0.3 --step 1e-300").err.size() < 300);
-    // A NaN idle timeout waited forever (NaN compares false): refused before listening.
+    // A NaN idle timeout waited forever (NaN compares false), a negative one too (never
+    // exceeded, as 0): refused before listening, naming the range and what 0 means.
     expect_refused("live --listen ipc://" + (dir() / "live.sock").string() + " --idle-timeout nan",
-                   {"--idle-timeout", "nan s; allowed: a finite number"});
+                   {"--idle-timeout", "nan s; allowed: a finite number of seconds >= 0"},
+                   "timeout 10");
+    for (const char* v : {"-1", "-1e-300"}) {
+        expect_refused("live --listen ipc://" + (dir() / "live.sock").string() +
+                           " --idle-timeout " + v,
+                       {"--idle-timeout", "allowed: a finite number of seconds >= 0",
+                        "0: wait until the bye or Ctrl-C"},
+                       "timeout 10");
+    }
     // CLI11's positive-number check printed 1.8e308 in 300 digits.
     for (const char* v : {"-1", "0", "nan", "x"}) {
         expect_refused("serve --data-dir " + dir().string() + " --cache-mib " + v,
