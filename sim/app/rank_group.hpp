@@ -45,6 +45,9 @@ public:
     [[nodiscard]] std::uint64_t sum(std::uint64_t mine) const;
     /// The same for several values in one collective: each replaced by its sum.
     void sum(std::span<std::uint64_t> values) const;
+    /// Collective: the largest `mine` of the ranks, on every rank (`mine` with one). For the
+    /// signal that stopped the run, which may have reached one rank alone.
+    [[nodiscard]] int max(int mine) const;
     /// One line on the decomposition (empty with one rank).
     [[nodiscard]] std::string report() const;
 

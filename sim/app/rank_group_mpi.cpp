@@ -105,6 +105,13 @@ void RankGroup::sum(std::span<std::uint64_t> values) const {
     }
 }
 
+int RankGroup::max(int mine) const {
+    if (m->initialised && m->size > 1) {
+        MPI_Allreduce(MPI_IN_PLACE, &mine, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    }
+    return mine;
+}
+
 std::string RankGroup::report() const {
     if (!m->domain) {
         return {};

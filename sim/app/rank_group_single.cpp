@@ -32,6 +32,10 @@ std::uint64_t RankGroup::sum(std::uint64_t mine) const {
 
 void RankGroup::sum(std::span<std::uint64_t>) const {}
 
+int RankGroup::max(int mine) const {
+    return mine;
+}
+
 std::string RankGroup::report() const {
     return {};
 }

@@ -354,10 +354,12 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         }
         code = 3;
     }
+    // Collective: a signal sent to one rank alone stops every rank; rank 0 names that signal.
+    const int signal = ranks.max(static_cast<int>(g_signal));
     if (code == 0 && stop.load()) {
         status.complete = false;
-        status.reason = fmt::format("stopped by signal {} at t = {:.6g} s (step {})",
-                                    static_cast<int>(g_signal), sim.time(), sim.steps());
+        status.reason = fmt::format("stopped by signal {} at t = {:.6g} s (step {})", signal,
+                                    sim.time(), sim.steps());
         if (root) {
             fmt::print(stderr, "drumbeat-sim: {}; everything up to there is written\n",
                        status.reason);
