@@ -6,6 +6,7 @@ Run by tools/test after ctest: PYTHONPATH=build/python /usr/bin/python3 -m pytes
 import json
 import os
 import pathlib
+import shutil
 import subprocess
 
 import pytest
@@ -43,6 +44,17 @@ def run_cli(*args, expect=0):
         return json.loads(r.stdout), r.stderr
     except json.JSONDecodeError:
         return r.stdout, r.stderr
+
+
+@pytest.fixture(scope="session", autouse=True)
+def remove_scratch_when_passed(request, tmp_path_factory):
+    """The scratch folders (tmp_path) of a session whose tests all passed are removed at its end,
+    as the C++ tests' are; a failure keeps them (pytest names the folder in its report), and so
+    does DRUMBEAT_KEEP_TEST_FILES=1."""
+    yield
+    keep = os.environ.get("DRUMBEAT_KEEP_TEST_FILES", "") not in ("", "0")
+    if request.session.testsfailed == 0 and not keep:
+        shutil.rmtree(tmp_path_factory.getbasetemp(), ignore_errors=True)
 
 
 @pytest.fixture(scope="session")
