@@ -158,6 +158,10 @@ if(CMAKE_SCRIPT_MODE_FILE)
         message(FATAL_ERROR "tools/run ${_case}: exit '${_rc}' (expected 2), left behind: "
                             "'${_left}'\nstderr: ${_err}")
       endif()
+      if(_case MATCHES "no_such_key" AND NOT _err MATCHES
+         "step 'simulate' failed \\(exit 2: bad input\\)\n +drumbeat-sim: error: [^\n]*unknown key \"no_such_key\"")
+        message(FATAL_ERROR "tools/run did not pass drumbeat-sim's error line on: ${_err}")
+      endif()
     endforeach()
     if(NOT _err MATCHES "tools/run: error: scene file not found: ${RUNS_DIR}/no-such-scene.json")
       message(FATAL_ERROR "tools/run on a missing scene: stderr ${_err}")
