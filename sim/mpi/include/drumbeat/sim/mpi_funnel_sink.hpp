@@ -40,6 +40,8 @@ public:
 
     /// Collective: the kept events gathered and forwarded now (without the downstream flush).
     void drain();
+    /// Events this rank keeps for the next drain or frame.
+    [[nodiscard]] std::size_t kept() const noexcept { return m_kept.events.size(); }
     /// Events forwarded to the downstream sinks so far (rank 0; 0 elsewhere).
     [[nodiscard]] std::uint64_t forwarded() const noexcept { return m_forwarded; }
 
