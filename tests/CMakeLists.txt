@@ -85,16 +85,16 @@ if(DRUMBEAT_WITH_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_signal.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:drumbeat-sim> $<TARGET_FILE:drumbeat-analyze>
                    ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
-                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-signal.h5)
-  drumbeat_mpi_test_properties(${_name} 120)
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-signal.h5 mpirun)
+  drumbeat_mpi_test_properties(${_name} 120 "mpi_signal \\(mpirun\\): ok")
   # SIGTERM to one rank alone: every rank stops, rank 0 names the signal that rank got.
   set(_name "mpi: SIGTERM to one rank stops every rank and names the signal")
   add_test(NAME ${_name}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_signal_rank.sh ${MPIEXEC_EXECUTABLE}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_signal.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:drumbeat-sim> $<TARGET_FILE:drumbeat-analyze>
                    ${PROJECT_SOURCE_DIR}/tests/scenes/tiny-drum.json
-                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-signal-rank.h5)
-  drumbeat_mpi_test_properties(${_name} 120 "mpi_signal_rank: ok")
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi-signal-rank.h5 rank1)
+  drumbeat_mpi_test_properties(${_name} 120 "mpi_signal \\(rank1\\): ok")
   # Bad input: exit code 2 on every rank, the error line from rank 0 only.
   set(_name "mpi: bad input is refused with one error line and exit code 2")
   add_test(NAME ${_name}

@@ -5,12 +5,11 @@
 // contact histories have to move between ranks; a run that leaves the histories behind is
 // shown to fail the same comparison. Every rank runs every test (collective).
 #include "drumbeat/recorder/memory_sink.hpp"
-#include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/schema/scene_loader.hpp"
-#include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/mpi_funnel_sink.hpp"
 #include "drumbeat/sim/simulation.hpp"
+#include "scene_fill.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -55,16 +54,7 @@ const Settled& settled() {
     static const Settled s = [] {
         const auto scene = test_scene();
         Simulation sim(scene, one_thread());
-        const drumbeat::schema::SceneFigures figures(scene);
-        std::vector<double> diameters;
-        std::vector<std::size_t> counts;
-        for (std::size_t k = 0; k < scene.species.size(); ++k) {
-            diameters.push_back(scene.species[k].diameter);
-            counts.push_back(figures.species()[k].count);
-        }
-        const auto placed = drumbeat::sim::DrumFiller().fill(scene.drum.diameter, scene.drum.length,
-                                                             diameters, counts, scene.seed);
-        for (const auto& p : placed) {
+        for (const auto& p : drumbeat::test::fill_from_seed(scene)) {
             sim.add_particle(p.species, p.position);
         }
         sim.settle(0.05);

@@ -3,12 +3,11 @@
 // one process's StabilityError (the same text, kind, step and particle) for a particle owned
 // by a rank other than 0, and settle() ends at the step one process ends at. Every rank runs
 // every test (collective); the one-process runs are each rank's own.
-#include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/schema/scene_loader.hpp"
-#include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
+#include "scene_fill.hpp"
 
 #include <catch2/catch.hpp>
 #include <cstdint>
@@ -33,15 +32,7 @@ drumbeat::schema::Scene guard_scene() {
 /// The tiny drum filled from its seed (the same on every rank), at rest but for the particle
 /// of largest z (the last rank's slab), which gets `kick`. Returns that particle's id.
 std::uint32_t fill(Simulation& sim, const drumbeat::schema::Scene& scene, const Vec3& kick) {
-    const drumbeat::schema::SceneFigures figures(scene);
-    std::vector<double> diameters;
-    std::vector<std::size_t> counts;
-    for (std::size_t k = 0; k < scene.species.size(); ++k) {
-        diameters.push_back(scene.species[k].diameter);
-        counts.push_back(figures.species()[k].count);
-    }
-    const auto placed = drumbeat::sim::DrumFiller().fill(scene.drum.diameter, scene.drum.length,
-                                                         diameters, counts, scene.seed);
+    const auto placed = drumbeat::test::fill_from_seed(scene);
     std::size_t top = 0;
     for (std::size_t k = 1; k < placed.size(); ++k) {
         top = placed[k].position.z() > placed[top].position.z() ? k : top;
@@ -68,6 +59,16 @@ struct Stop {
     std::uint32_t kicked = 0;
     int owner = -1; ///< decomposed: the rank that owned the kicked particle when the run stopped
 };
+
+/// The decomposed run stopped as one process did: the same failure, step, particle and message.
+void check_same_stop(const Stop& one, const Stop& many) {
+    INFO("one process: " << one.what);
+    INFO("this rank:   " << many.what);
+    CHECK(many.failure == one.failure);
+    CHECK(many.step == one.step);
+    CHECK(many.particle == one.particle);
+    CHECK(many.what == one.what);
+}
 
 /// A bed's state by id.
 struct Bed {
@@ -143,12 +144,7 @@ TEST_CASE("A particle of another rank that leaves the drum stops every rank as o
     MpiDomain domain(MPI_COMM_WORLD);
     const Stop many = run_to_stop(&domain, kick, 10.0);
     REQUIRE(many.owner > 0); // not rank 0's: its copy there is stale
-    INFO("one process: " << one.what);
-    INFO("this rank:   " << many.what);
-    CHECK(many.failure == one.failure);
-    CHECK(many.step == one.step);
-    CHECK(many.particle == one.particle);
-    CHECK(many.what == one.what);
+    check_same_stop(one, many);
 }
 
 // The bound below the kicked particle's own kinetic energy: the step's end finds the run's
@@ -162,12 +158,7 @@ TEST_CASE("Runaway kinetic energy names the same fastest particle on every rank 
     MpiDomain domain(MPI_COMM_WORLD);
     const Stop many = run_to_stop(&domain, kick, 0.01);
     REQUIRE(many.owner > 0);
-    INFO("one process: " << one.what);
-    INFO("this rank:   " << many.what);
-    CHECK(many.failure == one.failure);
-    CHECK(many.step == one.step);
-    CHECK(many.particle == one.particle);
-    CHECK(many.what == one.what);
+    check_same_stop(one, many);
 }
 
 // The same escape named from each rank's own copy of the particle (stale on rank 0): the ranks'
