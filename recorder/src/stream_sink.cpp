@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cstring>
 #include <span>
 #include <thread>
 
@@ -48,7 +49,7 @@ struct StreamSink::Impl {
     StreamSinkOptions options;
     zmq::context_t context{1};
     zmq::socket_t socket;
-    zmq::socket_t monitor; // PUSH only: connection events of `socket` (ZMQ_EVENT_DISCONNECTED)
+    zmq::socket_t monitor; // PUSH only: connection events of `socket` (CONNECTED, DISCONNECTED)
     std::string bound;
     StreamSinkStats stats;
 
@@ -58,6 +59,7 @@ struct StreamSink::Impl {
     bool stopped = false;       // PUSH: gave up after the stop flag (StreamSinkOptions::stop)
     bool failed = false;        // a send threw IoError: end_run only closes
     bool receiver_left = false; // PUSH: the monitor saw the receiver close its connection
+    bool receiver_came = false; // PUSH: the monitor saw a receiver connect
     Clock::time_point last_hello{};
 
     schema::EventBatch pending;
@@ -85,7 +87,8 @@ struct StreamSink::Impl {
                 // Watch for the receiver closing its end: after the bye that is the only sign
                 // that everything arrived (see end_run).
                 constexpr const char* kMonitor = "inproc://drumbeat-stream-sink-monitor";
-                if (zmq_socket_monitor(socket.handle(), kMonitor, ZMQ_EVENT_DISCONNECTED) != 0) {
+                if (zmq_socket_monitor(socket.handle(), kMonitor,
+                                       ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED) != 0) {
                     throw zmq::error_t();
                 }
                 monitor = zmq::socket_t(context, zmq::socket_type::pair);
@@ -174,11 +177,7 @@ struct StreamSink::Impl {
     /// PUSH: throws IoError once the receiver has closed its connection (a disconnection seen
     /// by the monitor): it stopped recording, so nothing sent from now on would be recorded.
     void require_receiver() {
-        std::vector<zmq::message_t> parts;
-        while (!receiver_left &&
-               detail::receive_message(monitor, parts, std::chrono::milliseconds(0))) {
-            receiver_left = true;
-            socket.set(zmq::sockopt::linger, 0); // nothing queued can reach it any more
+        while (!receiver_left && read_monitor(std::chrono::milliseconds(0))) {
         }
         if (receiver_left) {
             throw IoError("stream sink '" + spec.to_string() +
@@ -186,6 +185,27 @@ struct StreamSink::Impl {
                           "stops recording on a full disk, a signal or a silence timeout: see "
                           "its log); the stream is incomplete");
         }
+    }
+
+    /// PUSH: reads one event of the monitor, waiting up to `wait`; false if none came. A
+    /// connection sets receiver_came, a disconnection receiver_left (and no linger: nothing
+    /// queued can reach that receiver any more).
+    bool read_monitor(std::chrono::milliseconds wait) {
+        std::vector<zmq::message_t> parts;
+        if (!detail::receive_message(monitor, parts, wait)) {
+            return false;
+        }
+        std::uint16_t event = 0;
+        if (!parts.empty() && parts[0].size() >= sizeof(event)) {
+            std::memcpy(&event, parts[0].data(), sizeof(event)); // (the event id, then a value)
+        }
+        if (event == ZMQ_EVENT_CONNECTED) {
+            receiver_came = true;
+        } else {
+            receiver_left = true;
+            socket.set(zmq::sockopt::linger, 0);
+        }
+        return true;
     }
 
     /// PUSH: queues `message`, waiting at the high-water mark for room, up to `timeout`
@@ -235,12 +255,16 @@ struct StreamSink::Impl {
     /// Waits up to `wait` for the receiver to close its end; true if it did. A signal ends the
     /// wait early (false).
     bool receiver_closes(std::chrono::milliseconds wait) {
-        if (receiver_left) {
-            return true;
-        }
-        std::vector<zmq::message_t> parts;
+        const auto end = Clock::now() + wait;
         try {
-            return detail::receive_message(monitor, parts, wait);
+            while (!receiver_left) {
+                const auto left =
+                    std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now());
+                if (left.count() <= 0 || !read_monitor(left)) {
+                    return false;
+                }
+            }
+            return true;
         } catch (const zmq::error_t& e) {
             if (e.num() == EINTR) {
                 return false;
@@ -422,6 +446,12 @@ void StreamSink::end_run(const RunStatus& status) {
             s.stats.bytes += bytes;
         }
         return;
+    }
+    if (push && !s.receiver_came) {
+        throw IoError("stream sink '" + s.spec.to_string() +
+                      "': no receiver connected during the run, so nothing of it was delivered "
+                      "(start the receiver first: drumbeat-record --listen ADDRESS, or "
+                      "drumbeat-analyze live --listen ADDRESS)");
     }
     if (!queued) {
         throw IoError("stream sink '" + s.spec.to_string() +

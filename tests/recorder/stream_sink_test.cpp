@@ -207,6 +207,22 @@ TEST_CASE("StreamSink options and meta are checked", "[unit]") {
     CHECK_THROWS_AS(sink.write_events(test::synthetic_batch(kSeed, 0, 3, false, 3)), InternalError);
 }
 
+TEST_CASE("A PUSH stream that no receiver ever connected to ends with an IoError",
+          "[integration]") {
+    // Nothing listens at the address: the messages wait in ZeroMQ's queue and are dropped when
+    // the socket closes, so the run must not end as if it had been delivered.
+    const auto dir = test::fresh_temp_dir("stream-nobody");
+    recorder::StreamSink sink(test::ipc_endpoint(dir, "nobody.sock"),
+                              {.linger = 100ms, .bye_timeout = 100ms});
+    sink.begin_run(test::stream_meta(kSeed, 3));
+    sink.write_events(test::synthetic_batch(kSeed, 0, 10, false, 3));
+    recorder::RunStatus status;
+    status.complete = true;
+    CHECK_THROWS_WITH(sink.end_run(status), Catch::Contains("no receiver connected"));
+    CHECK_FALSE(sink.stats().receiver_closed);
+    std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("A run streams PUSH -> PULL over ipc bit for bit, re-batched", "[integration]") {
     const auto dir = test::fresh_temp_dir("stream-ipc");
     // Uneven engine batches: 5000 splits into 4096 + 904, small ones are merged, a frame forces

@@ -115,7 +115,8 @@ public:
     /// up to `linger` for the receiver to close its end (drumbeat-record does once it has read
     /// the bye): a PULL that is behind loses what it had buffered if the sender disconnects
     /// first (libzmq 4.3), so closing early could cost the tail of the run. stats()
-    /// .receiver_closed says whether that confirmation came.
+    /// .receiver_closed says whether that confirmation came. PUSH: if no receiver connected
+    /// during the run (nor while it waited), nothing was delivered: IoError after closing.
     void end_run(const RunStatus& status) override;
 
     [[nodiscard]] const StreamEndpoint& endpoint_spec() const noexcept;
