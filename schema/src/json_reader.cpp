@@ -114,8 +114,8 @@ double JsonReader::as_number(const nlohmann::json& v, const std::string& source,
                              std::string_view unit) {
     if (!v.is_number()) {
         fail(source, pointer,
-             fmt::format("expected a number, got {} {}; allowed: {}{}", type_name(v), show(v),
-                         range.describe(), with_unit(unit)));
+             fmt::format("expected a number, got {}; allowed: {}{}", got(v), range.describe(),
+                         with_unit(unit)));
     }
     const double x = v.get<double>();
     if (!range.contains(x)) {
@@ -130,8 +130,8 @@ Vec3d JsonReader::as_vec3(const nlohmann::json& v, const std::string& source,
                           const std::string& pointer, std::string_view unit) {
     if (!v.is_array() || v.size() != 3) {
         fail(source, pointer,
-             fmt::format("expected an array of 3 numbers, got {} {}; allowed: [x, y, z]{}",
-                         type_name(v), show(v), with_unit(unit)));
+             fmt::format("expected an array of 3 numbers, got {}; allowed: [x, y, z]{}", got(v),
+                         with_unit(unit)));
     }
     Vec3d out{};
     for (std::size_t k = 0; k < 3; ++k) {
@@ -143,8 +143,7 @@ Vec3d JsonReader::as_vec3(const nlohmann::json& v, const std::string& source,
 const nlohmann::json& JsonReader::as_object(const nlohmann::json& v, const std::string& source,
                                             const std::string& pointer) {
     if (!v.is_object()) {
-        fail(source, pointer,
-             fmt::format("expected an object, got {} {}; allowed: {{...}}", type_name(v), show(v)));
+        fail(source, pointer, fmt::format("expected an object, got {}; allowed: {{...}}", got(v)));
     }
     return v;
 }
@@ -170,8 +169,7 @@ std::optional<double> JsonReader::optional_number(std::string_view key, const Ra
 std::string JsonReader::string(std::string_view key) {
     const auto& v = require(key, "a string");
     if (!v.is_string()) {
-        fail(child(key),
-             fmt::format("expected a string, got {} {}; allowed: a string", type_name(v), show(v)));
+        fail(child(key), fmt::format("expected a string, got {}; allowed: a string", got(v)));
     }
     return v.get<std::string>();
 }
@@ -186,8 +184,7 @@ bool JsonReader::boolean_or(std::string_view key, bool fallback) {
     }
     const auto& v = m_value.at(std::string(key));
     if (!v.is_boolean()) {
-        fail(child(key), fmt::format("expected a boolean, got {} {}; allowed: true or false",
-                                     type_name(v), show(v)));
+        fail(child(key), fmt::format("expected a boolean, got {}; allowed: true or false", got(v)));
     }
     return v.get<bool>();
 }
@@ -199,8 +196,7 @@ std::uint64_t JsonReader::unsigned_or(std::string_view key, std::uint64_t fallba
     const auto& v = m_value.at(std::string(key));
     if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0)) {
         fail(child(key),
-             fmt::format("expected a non-negative integer, got {} {}; allowed: 0 to 2^64-1",
-                         type_name(v), show(v)));
+             fmt::format("expected a non-negative integer, got {}; allowed: 0 to 2^64-1", got(v)));
     }
     return v.get<std::uint64_t>();
 }
@@ -227,8 +223,7 @@ std::optional<JsonReader> JsonReader::optional_object(std::string_view key) {
 const nlohmann::json& JsonReader::array(std::string_view key, std::string_view what) {
     const auto& v = require(key, what);
     if (!v.is_array()) {
-        fail(child(key),
-             fmt::format("expected an array, got {} {}; allowed: {}", type_name(v), show(v), what));
+        fail(child(key), fmt::format("expected an array, got {}; allowed: {}", got(v), what));
     }
     return v;
 }
@@ -258,6 +253,10 @@ std::string JsonReader::show(const nlohmann::json& v) {
 
 std::string JsonReader::type_name(const nlohmann::json& v) {
     return v.type_name();
+}
+
+std::string JsonReader::got(const nlohmann::json& v) {
+    return v.is_null() ? std::string("null") : type_name(v) + " " + show(v);
 }
 
 std::string JsonReader::escape(std::string_view token) {

@@ -86,6 +86,8 @@ public:
     /// Short rendering of a value for messages (at most ~60 characters).
     static std::string show(const nlohmann::json& v);
     static std::string type_name(const nlohmann::json& v);
+    /// "TYPE VALUE" of a value that has the wrong type ("null" alone for null).
+    static std::string got(const nlohmann::json& v);
     /// `text` with control characters written as JSON escapes ("\n", "\u0001"), so that a key
     /// or value from the input cannot break a one-line message.
     static std::string printable(std::string_view text);
