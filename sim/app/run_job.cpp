@@ -6,7 +6,6 @@
 #include "drumbeat/recorder/fan_out_sink.hpp"
 #include "drumbeat/recorder/null_sink.hpp"
 #include "drumbeat/schema/error.hpp"
-#include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/simulation_checkpoint.hpp"
@@ -77,16 +76,7 @@ void place_particles(Simulation& sim, const schema::Scene& scene) {
         sim.add_scene_particles();
         return;
     }
-    const schema::SceneFigures figures(scene);
-    std::vector<double> diameters;
-    std::vector<std::size_t> counts;
-    for (std::size_t s = 0; s < scene.species.size(); ++s) {
-        diameters.push_back(scene.species[s].diameter);
-        counts.push_back(figures.species()[s].count);
-    }
-    const auto placed =
-        DrumFiller().fill(scene.drum.diameter, scene.drum.length, diameters, counts, scene.seed);
-    for (const auto& p : placed) {
+    for (const auto& p : DrumFiller().fill(scene)) {
         sim.add_particle(p.species, p.position);
     }
 }

@@ -1,6 +1,8 @@
 #include "drumbeat/sim/drum_filler.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "drumbeat/schema/scene.hpp"
+#include "drumbeat/schema/scene_figures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -230,6 +232,17 @@ std::vector<Placement> DrumFiller::fill(double D, double L, const std::vector<do
         }
     }
     return out;
+}
+
+std::vector<Placement> DrumFiller::fill(const schema::Scene& scene) const {
+    const schema::SceneFigures figures(scene);
+    std::vector<double> diameters;
+    std::vector<std::size_t> counts;
+    for (std::size_t s = 0; s < scene.species.size(); ++s) {
+        diameters.push_back(scene.species[s].diameter);
+        counts.push_back(figures.species()[s].count);
+    }
+    return fill(scene.drum.diameter, scene.drum.length, diameters, counts, scene.seed);
 }
 
 } // namespace drumbeat::sim

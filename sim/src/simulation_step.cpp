@@ -125,16 +125,21 @@ void Simulation::prepare_forces() {
         if (m_domain != nullptr) {
             m_domain->forces_reset(domain_view());
         }
-        bool stale = m_neighbours.needs_rebuild(m_p.x);
-        if (m_domain != nullptr) { // every rank's test of its own particles: others' copies differ
-            if (m_domain->particle_mask() != nullptr && m_neighbours.built_for(m_p.size())) {
-                const Vec3* x_build = m_neighbours.build_positions().data();
-                const double limit2 = m_neighbours.displacement_limit2();
-                stale = false;
-                for (const std::uint32_t i : m_domain->owned_particles()) {
-                    stale = stale || (m_p.x[i] - x_build[i]).squaredNorm() > limit2;
-                }
+        // With a domain each rank tests its own particles (others' copies differ), and the ranks
+        // combine their answers.
+        const bool own = m_domain != nullptr && m_domain->particle_mask() != nullptr &&
+                         m_neighbours.built_for(m_p.size());
+        bool stale = false;
+        if (own) {
+            const Vec3* x_build = m_neighbours.build_positions().data();
+            const double limit2 = m_neighbours.displacement_limit2();
+            for (const std::uint32_t i : m_domain->owned_particles()) {
+                stale = stale || (m_p.x[i] - x_build[i]).squaredNorm() > limit2;
             }
+        } else {
+            stale = m_neighbours.needs_rebuild(m_p.x);
+        }
+        if (m_domain != nullptr) {
             stale = m_domain->after_drift(domain_view(), stale, false);
         }
         sample_forces(0.0, stale, AfterForces::nothing);

@@ -6,10 +6,10 @@
 // shown to fail the same comparison. Every rank runs every test (collective).
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/schema/scene_loader.hpp"
+#include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/mpi_funnel_sink.hpp"
 #include "drumbeat/sim/simulation.hpp"
-#include "scene_fill.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -54,7 +54,7 @@ const Settled& settled() {
     static const Settled s = [] {
         const auto scene = test_scene();
         Simulation sim(scene, one_thread());
-        for (const auto& p : drumbeat::test::fill_from_seed(scene)) {
+        for (const auto& p : drumbeat::sim::DrumFiller().fill(scene)) {
             sim.add_particle(p.species, p.position);
         }
         sim.settle(0.05);

@@ -4,10 +4,10 @@
 // by a rank other than 0, and settle() ends at the step one process ends at. Every rank runs
 // every test (collective); the one-process runs are each rank's own.
 #include "drumbeat/schema/scene_loader.hpp"
+#include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/stability_error.hpp"
-#include "scene_fill.hpp"
 
 #include <catch2/catch.hpp>
 #include <cstdint>
@@ -32,7 +32,7 @@ drumbeat::schema::Scene guard_scene() {
 /// The tiny drum filled from its seed (the same on every rank), at rest but for the particle
 /// of largest z (the last rank's slab), which gets `kick`. Returns that particle's id.
 std::uint32_t fill(Simulation& sim, const drumbeat::schema::Scene& scene, const Vec3& kick) {
-    const auto placed = drumbeat::test::fill_from_seed(scene);
+    const auto placed = drumbeat::sim::DrumFiller().fill(scene);
     std::size_t top = 0;
     for (std::size_t k = 1; k < placed.size(); ++k) {
         top = placed[k].position.z() > placed[top].position.z() ? k : top;

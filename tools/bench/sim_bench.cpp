@@ -30,7 +30,6 @@
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/recorder/null_sink.hpp"
 #include "drumbeat/schema/error.hpp"
-#include "drumbeat/schema/scene_figures.hpp"
 #include "drumbeat/schema/scene_loader.hpp"
 #include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
@@ -121,21 +120,16 @@ void fill_like_cli(Simulation& sim, const drumbeat::schema::Scene& scene, bool s
         sim.add_scene_particles();
         return;
     }
-    const drumbeat::schema::SceneFigures figures(scene);
-    std::vector<double> diameters;
-    std::vector<std::size_t> counts;
-    for (std::size_t s = 0; s < scene.species.size(); ++s) {
-        diameters.push_back(scene.species[s].diameter);
-        counts.push_back(figures.species()[s].count);
-    }
-    auto placed = drumbeat::sim::DrumFiller().fill(scene.drum.diameter, scene.drum.length,
-                                                   diameters, counts, scene.seed);
+    auto placed = drumbeat::sim::DrumFiller().fill(scene);
     if (sort) { // an experiment, not what drumbeat-sim does: Morton order of the fill
         std::vector<Eigen::Vector3d> x;
         for (const auto& p : placed) {
             x.push_back(p.position);
         }
-        const double d_max = *std::max_element(diameters.begin(), diameters.end());
+        double d_max = 0;
+        for (const auto& species : scene.species) {
+            d_max = std::max(d_max, species.diameter);
+        }
         placed = drumbeat::sim::gather_in_order(placed, drumbeat::sim::spatial_order(x, d_max));
     }
     for (const auto& p : placed) {

@@ -40,6 +40,10 @@
 #include <utility>
 #include <vector>
 
+namespace drumbeat::schema {
+struct Scene;
+}
+
 namespace drumbeat::sim {
 
 struct Placement {
@@ -71,6 +75,10 @@ public:
                                               const std::vector<double>& diameters,
                                               const std::vector<std::size_t>& counts,
                                               std::uint64_t seed) const;
+
+    /// fill() for a scene's drum, its species' counts (schema::SceneFigures) and its seed: the
+    /// placement drumbeat-sim starts from when the scene lists no particles.
+    [[nodiscard]] std::vector<Placement> fill(const schema::Scene& scene) const;
 
     [[nodiscard]] const FillOptions& options() const { return m_options; }
 
