@@ -197,11 +197,6 @@ void GhostExchange::finish_reverse(ParticleState& p) {
     }
 }
 
-void GhostExchange::reverse(ParticleState& p) {
-    post_reverse(p);
-    finish_reverse(p);
-}
-
 // Each owner's particles in id order (both sides know the owners by id; no id travels).
 void GhostExchange::gather(ParticleState& p, bool everywhere) {
     const std::size_t n = m_owner.size();

@@ -135,10 +135,8 @@ void MpiDomain::exchange_forces(const DomainView& view) {
     m_stats.touching_samples += m_work.touching;
     m_stats.wall_samples += m_work.walls;
     const PhaseTimer timer(times(), DomainPhase::ghost_reverse);
-    if (m_forces_posted) {
+    if (m_forces_posted) { // (the force region posts them whenever this rank has ghost lists)
         m_ghosts.finish_reverse(view.particles);
-    } else if (!m_particle_mask.empty()) {
-        m_ghosts.reverse(view.particles);
     }
     m_forces_posted = false;
 }

@@ -46,10 +46,9 @@ public:
     /// and takes its ghosts' from their owners; `also`: a request of the caller's to complete
     /// in the same wait (or MPI_REQUEST_NULL).
     void forward(ParticleState& p, MPI_Request also);
-    /// Sends the force and torque on each ghost to its owner, adds those received to this
-    /// rank's particles (in rank order), and zeroes the ghosts' force and torque.
-    void reverse(ParticleState& p);
-    /// forward and reverse in two halves: post_* sends (the values are packed: the caller may
+    /// forward in two halves, and the reverse exchange (the force and torque on each ghost to
+    /// its owner, which adds them to its own in rank order; the ghosts' sums restart from zero),
+    /// which has only the two: post_* sends (the values are packed: the caller may
     /// go on changing them) and posts the receives; finish_* waits and applies what came.
     /// Between the two halves the caller works on what the messages neither carry nor change
     /// (the drift of particles not in sent(); the wall contacts of its own particles).
