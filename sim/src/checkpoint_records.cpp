@@ -125,10 +125,13 @@ std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
 }
 
 void put_wall_records(schema::Checkpoint& cp, const std::string& name,
-                      const std::vector<WallRecords>& walls) {
+                      const WallContactStore& walls) {
     Values o{add_array(cp, name, walls.size(), kWallCount * kWallValues)};
-    for (const auto& w : walls) {
-        for (const auto& c : w) {
+    const TrackedWallContact none{}; // a wall without an open contact: a zero record
+    for (std::size_t i = 0; i < walls.size(); ++i) {
+        for (std::size_t w = 0; w < kWallCount; ++w) {
+            const TrackedWallContact* found = walls.find(i, w);
+            const TrackedWallContact& c = found != nullptr ? *found : none;
             put_history(o, c.history);
             o.vec(c.history.torque_2);
             put_episode(o, c.episode);
@@ -140,18 +143,24 @@ std::size_t wall_record_rows(const schema::Checkpoint& cp, const std::string& na
     return cp.array(name, schema::CheckpointType::f64, kWallCount * kWallValues).rows();
 }
 
-std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp, const std::string& name) {
+void get_wall_records(const schema::Checkpoint& cp, const std::string& name,
+                      std::span<const std::uint8_t> active, WallContactStore& out) {
     const auto& a = cp.array(name, schema::CheckpointType::f64, kWallCount * kWallValues);
-    std::vector<WallRecords> out(a.rows());
-    Reader r{a.bytes.data()};
-    for (auto& w : out) {
-        for (auto& c : w) {
+    out.reset(active.size());
+    constexpr std::size_t kRecordBytes = kWallValues * sizeof(double);
+    for (std::size_t i = 0; i < active.size() && i < a.rows(); ++i) {
+        for (std::size_t w = 0; w < kWallCount; ++w) {
+            if ((active[i] & (1U << w)) == 0) {
+                continue; // (an older checkpoint's closed record: zero but for its signs)
+            }
+            Reader r{a.bytes.data() + (kWallCount * i + w) * kRecordBytes};
+            TrackedWallContact c;
             get_history(r, c.history);
             c.history.torque_2 = r.vec();
             get_episode(r, c.episode);
+            out.put(i, w, c);
         }
     }
-    return out;
 }
 
 } // namespace drumbeat::sim

@@ -6,22 +6,24 @@
 #include "drumbeat/sim/contact_store.hpp"
 
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace drumbeat::sim {
 
-using WallRecords = std::array<TrackedWallContact, kWallCount>;
-
 void put_pair_records(schema::Checkpoint& cp, const std::string& name,
                       const std::vector<TrackedContact>& records);
 [[nodiscard]] std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
                                                            const std::string& name);
+/// Every particle's three records, a zero record for a wall without an open contact.
 void put_wall_records(schema::Checkpoint& cp, const std::string& name,
-                      const std::vector<WallRecords>& walls);
+                      const WallContactStore& walls);
 /// The rows of the wall records `name` (SchemaMismatch when absent or not of 99 columns).
 [[nodiscard]] std::size_t wall_record_rows(const schema::Checkpoint& cp, const std::string& name);
-[[nodiscard]] std::vector<WallRecords> get_wall_records(const schema::Checkpoint& cp,
-                                                        const std::string& name);
+/// `out` reset to active.size() particles, holding the records of the walls `active` marks
+/// (rows checked by wall_record_rows first).
+void get_wall_records(const schema::Checkpoint& cp, const std::string& name,
+                      std::span<const std::uint8_t> active, WallContactStore& out);
 
 } // namespace drumbeat::sim

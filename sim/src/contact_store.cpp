@@ -25,8 +25,7 @@ std::uint32_t ContactTable::acquire() {
 }
 
 void ContactStore::add_particle() {
-    walls.emplace_back();
-    wall_active.push_back(0);
+    walls.add_particle();
 }
 
 TrackedContact* ContactStore::pair_record(std::size_t k, const Partition& partition) {
@@ -140,17 +139,7 @@ void ContactStore::flip(TrackedContact& c) {
 }
 
 void ContactStore::permute_walls(std::span<const std::uint32_t> order, int threads) {
-    const std::size_t n = walls.size();
-    m_walls_scratch.resize(n);
-    m_active_scratch.resize(n);
-#pragma omp parallel num_threads(threads) if (threads > 1)
-    {
-        const auto [k0, k1] = thread_range(n, threads > 1 ? omp_get_thread_num() : 0, threads);
-        gather_range(walls, order, m_walls_scratch, k0, k1);
-        gather_range(wall_active, order, m_active_scratch, k0, k1);
-    }
-    walls.swap(m_walls_scratch);
-    wall_active.swap(m_active_scratch);
+    walls.permute(order, threads);
 }
 
 std::size_t ContactStore::open_contacts() const {
@@ -160,12 +149,7 @@ std::size_t ContactStore::open_contacts() const {
             n += c.history.active ? 1 : 0;
         }
     }
-    for (const auto& w : walls) {
-        for (const auto& c : w) {
-            n += c.history.active ? 1 : 0;
-        }
-    }
-    return n;
+    return n + walls.open_contacts();
 }
 
 double ContactStore::open_energy() const {
@@ -175,12 +159,7 @@ double ContactStore::open_energy() const {
             e += c.history.active ? c.episode.energy() : 0.0;
         }
     }
-    for (const auto& w : walls) {
-        for (const auto& c : w) {
-            e += c.history.active ? c.episode.energy() : 0.0;
-        }
-    }
-    return e;
+    return walls.open_energy(e);
 }
 
 void ContactStore::restart_episodes(double t) {
@@ -189,11 +168,7 @@ void ContactStore::restart_episodes(double t) {
             c.episode.begin(t, 0.0);
         }
     }
-    for (auto& w : walls) {
-        for (auto& c : w) {
-            c.episode.begin(t, 0.0);
-        }
-    }
+    walls.restart_episodes(t);
 }
 
 } // namespace drumbeat::sim

@@ -14,8 +14,8 @@ namespace drumbeat::sim {
 // Walls: most particles touch none. The gates below are the overlap tests of
 // DrumWalls::contact without its square root (cylinder: ρ + r > R ⇔ ρ² > (R − r)²), so only
 // touching particles and open contacts (which must see their separation) are evaluated. As for
-// the pairs, the particles to evaluate are listed first and their wall records (one per wall,
-// 280 bytes, scattered through a 12 MB array on the paper scene) prefetched a few ahead.
+// the pairs, the particles to evaluate are listed first and the records of their open contacts
+// (280 bytes each, in the pool of wall_contact_store.hpp) prefetched a few ahead.
 DRUMBEAT_HOT_CLONES
 void Simulation::wall_range(std::size_t begin, std::size_t end, ForceAccount& a,
                             double dt) noexcept {
@@ -37,7 +37,7 @@ inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccou
         const Vec3& x = m_p.x[k];
         const double r = m_p.radius[k];
         const double reach = big_r - r;
-        const unsigned open = m_contacts.wall_active[k];
+        const unsigned open = m_contacts.walls.active[k];
         const bool cylinder =
             (open & 1U) != 0 || reach <= 0.0 || x.x() * x.x() + x.y() * x.y() > reach * reach;
         const bool low = (open & 2U) != 0 || x.z() < r;
@@ -58,13 +58,14 @@ inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccou
     }
     constexpr std::size_t kAhead = 4;
     constexpr std::size_t kRecordLines = (sizeof(TrackedWallContact) + 63) / 64;
+    WallContactStore& store = m_contacts.walls;
     for (std::size_t m = 0; m < todo.size(); ++m) {
         if (m + kAhead < todo.size()) {
             const std::uint32_t next = todo[m + kAhead];
-            const auto& w = m_contacts.walls[next / 8];
             for (std::size_t wall = 0; wall < kWallCount; ++wall) {
-                if ((next & (1U << wall)) != 0) {
-                    const char* record = reinterpret_cast<const char*>(&w[wall]);
+                const std::int32_t s = store.slot(next / 8, wall);
+                if ((next & (1U << wall)) != 0 && s != WallContactStore::kNone) {
+                    const char* record = reinterpret_cast<const char*>(&store.record(s));
                     for (std::size_t line = 0; line <= kRecordLines; ++line) {
                         __builtin_prefetch(record + 64 * line, 1);
                     }
@@ -73,17 +74,30 @@ inline void Simulation::wall_loop(std::size_t begin, std::size_t end, ForceAccou
         }
         const std::uint32_t i = todo[m] / 8;
         const unsigned mask = todo[m] % 8;
-        // A wall left out of the mask was not open, and stays closed: only the evaluated
-        // records are read (the others may not be in cache).
-        auto& w = m_contacts.walls[i];
+        // A wall left out of the mask was not open, and stays closed. An open contact is
+        // updated in its record; a wall without one is evaluated in the zeroed fresh_wall,
+        // which is kept aside when it opened (WallContactStore::settle stores it).
         unsigned still_open = 0;
         for (std::size_t wall = 0; wall < kWallCount; ++wall) {
-            if ((mask & (1U << wall)) != 0) {
-                process_wall(i, static_cast<WallKind>(wall), w[wall], dt, a);
-                still_open |= w[wall].history.active ? 1U << wall : 0U;
+            if ((mask & (1U << wall)) == 0) {
+                continue;
+            }
+            const std::int32_t s = store.slot(i, wall);
+            const bool was_open = s != WallContactStore::kNone;
+            TrackedWallContact& c = was_open ? store.record(s) : a.fresh_wall;
+            process_wall(i, static_cast<WallKind>(wall), c, dt, a);
+            if (c.history.active) {
+                still_open |= 1U << wall;
+                if (!was_open) {
+                    a.opened_walls.push_back({i, static_cast<std::uint32_t>(wall), c});
+                    c = TrackedWallContact{};
+                }
+            } else if (was_open) {
+                store.forget(i, wall);
+                a.closed_walls.push_back(s);
             }
         }
-        m_contacts.wall_active[i] = static_cast<std::uint8_t>(still_open);
+        store.active[i] = static_cast<std::uint8_t>(still_open);
     }
 }
 

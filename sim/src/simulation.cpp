@@ -200,9 +200,9 @@ std::vector<schema::EventIds> Simulation::open_contact_ids() const {
             out.push_back({std::min(a, b), std::max(a, b)});
         }
     }
-    for (std::size_t i = 0; i < m_contacts.wall_active.size(); ++i) {
+    for (std::size_t i = 0; i < m_contacts.walls.active.size(); ++i) {
         for (std::uint32_t w = 0; w < kWallCount; ++w) {
-            if ((m_contacts.wall_active[i] & (1U << w)) != 0 &&
+            if ((m_contacts.walls.active[i] & (1U << w)) != 0 &&
                 (particle_mask == nullptr || particle_mask[i] != 0)) {
                 out.push_back({m_p.id[i], schema::kWallId - w});
             }

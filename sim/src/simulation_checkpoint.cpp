@@ -127,7 +127,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
         cp.put<std::uint32_t>(fmt::format("contact_released_{}", t), c.tables[t].released);
     }
     put_wall_records(cp, "wall_records", c.walls);
-    cp.put<std::uint8_t>("wall_active", c.wall_active);
+    cp.put<std::uint8_t>("wall_active", c.walls.active);
     // The accounts.
     cp.put<double>("ledger_sums", std::span<const double>(sums.data(), 7), 7);
     cp.put_value<std::uint64_t>("event_count", static_cast<std::uint64_t>(sums[7]));
@@ -196,10 +196,9 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
         throw SchemaMismatch("checkpoint: ledger_sums, partition_reach or partition_shares "
                              "of the wrong size");
     }
-    // Everything fits: the wall records (0.8 kB a particle) are decoded last, in place of the
-    // simulation's, so that the two sets are not held at once.
-    std::vector<WallRecords>().swap(sim.m_contacts.walls); // (= {} would keep its capacity)
-    auto walls = get_wall_records(cp, "wall_records");
+    // Everything fits: the records of the open wall contacts.
+    WallContactStore walls;
+    get_wall_records(cp, "wall_records", wall_active, walls);
 
     sim.m_p = std::move(p);
     NeighbourList& nl = sim.m_neighbours;
@@ -229,7 +228,6 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
     c.slot = std::move(slot);
     c.tables = std::move(contact_tables);
     c.walls = std::move(walls);
-    c.wall_active = std::move(wall_active);
 
     EnergyLedger& l = sim.m_ledger;
     l.dissipated = {ledger[0], ledger[1], ledger[2]};

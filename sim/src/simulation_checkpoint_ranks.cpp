@@ -53,8 +53,12 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     for (std::size_t i = 0; i < n; ++i) {
         if (particle_mask != nullptr ? particle_mask[i] != 0 : all) {
             share.particles.push_back(sim.m_p.id[i]);
-            share.walls.push_back(c.walls[i]);
-            share.wall_active.push_back(c.wall_active[i]);
+            auto& walls = share.walls.emplace_back();
+            for (std::size_t w = 0; w < kWallCount; ++w) {
+                const TrackedWallContact* found = c.walls.find(i, w);
+                walls[w] = found != nullptr ? *found : TrackedWallContact{};
+            }
+            share.wall_active.push_back(c.walls.active[i]);
             share.force.push_back(sim.m_p.f[i]);
             share.torque.push_back(sim.m_p.t[i]);
             if (sim.m_neighbours.m_built) {
@@ -122,14 +126,16 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
         whole.contacts.slot[k] = static_cast<std::int32_t>(records.size());
         records.push_back(share.pair_records[m]);
     }
-    whole.contacts.walls.resize(n);
-    whole.contacts.wall_active.assign(n, 0);
+    whole.contacts.walls.reset(n);
     whole.force.assign(n, Vec3::Zero());
     whole.torque.assign(n, Vec3::Zero());
     for (std::size_t m = 0; m < share.particles.size(); ++m) {
         const std::uint32_t i = index[share.particles[m]];
-        whole.contacts.walls[i] = share.walls[m];
-        whole.contacts.wall_active[i] = share.wall_active[m];
+        for (std::size_t w = 0; w < kWallCount; ++w) {
+            if ((share.wall_active[m] & (1U << w)) != 0) {
+                whole.contacts.walls.put(i, w, share.walls[m][w]);
+            }
+        }
         whole.force[i] = share.force[m];
         whole.torque[i] = share.torque[m];
     }

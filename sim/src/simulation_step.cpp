@@ -413,6 +413,10 @@ bool Simulation::force_region(double dt, AfterForces after) {
             a.busy += omp_get_wtime() - start;
         }
     }
+    for (ForceAccount& a : m_accounts) { // the wall contacts opened and closed, in thread order
+        m_contacts.walls.settle(a.opened_walls, a.closed_walls);
+        a.fresh_wall = TrackedWallContact{}; // (a failure may have left it half evaluated)
+    }
     return outside;
 }
 

@@ -104,15 +104,20 @@ TEST_CASE("contact store: wall records move with their particles", "[unit]") {
     for (int i = 0; i < 3; ++i) {
         s.add_particle();
     }
-    s.walls[0][1].history.active = true;
-    s.walls[0][1].history.fn_elastic = 5.0;
-    s.walls[0][1].episode.add(1.0, 0.5, 0.25, Vec3::Zero());
-    s.wall_active[0] = 2;
+    TrackedWallContact c;
+    c.history.active = true;
+    c.history.fn_elastic = 5.0;
+    c.episode.add(1.0, 0.5, 0.25, Vec3::Zero());
+    s.walls.put(0, 1, c);
+    CHECK(s.walls.active[0] == 2);
     const std::vector<std::uint32_t> order = {2, 0, 1}; // new index k holds old order[k]
     s.permute_walls(order, 2);
-    CHECK(s.walls[1][1].history.fn_elastic == 5.0);
-    CHECK(s.wall_active[1] == 2);
-    CHECK(s.wall_active[0] == 0);
+    REQUIRE(s.walls.find(1, 1) != nullptr);
+    CHECK(s.walls.find(1, 1)->history.fn_elastic == 5.0);
+    CHECK(s.walls.find(0, 1) == nullptr);
+    CHECK(s.walls.find(1, 0) == nullptr);
+    CHECK(s.walls.active[1] == 2);
+    CHECK(s.walls.active[0] == 0);
     CHECK(s.open_contacts() == 1);
     CHECK(s.open_energy() == Approx(1.75).epsilon(1e-15));
     s.restart_episodes(0.0);

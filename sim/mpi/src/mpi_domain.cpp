@@ -21,7 +21,8 @@ MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
 }
 
 // The masks of the new list (a pair goes with its particle of smaller id), the ghost lists,
-// the wall records of the particles that changed owner.
+// the wall records of the particles that changed owner (and a rank's records of the particles
+// it does not own released).
 void MpiDomain::after_rebuild(const DomainView& view) {
     std::optional<PhaseTimer> timer(std::in_place, times(), DomainPhase::slab_cut);
     ParticleState& p = view.particles;
@@ -37,6 +38,8 @@ void MpiDomain::after_rebuild(const DomainView& view) {
         m_particle_mask[i] = m_owner[p.id[i]] == m_rank ? 1 : 0;
         if (m_particle_mask[i] != 0) {
             m_owned.push_back(static_cast<std::uint32_t>(i));
+        } else if (view.contacts.walls.active[i] != 0) {
+            view.contacts.walls.clear(i); // its owner holds them (sent above, or kept)
         }
     }
     m_stats.owned_particles += m_owned.size();

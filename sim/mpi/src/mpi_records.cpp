@@ -6,7 +6,6 @@
 #include "mpi_gather.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <fmt/format.h>
 
 namespace drumbeat::sim {
@@ -112,9 +111,10 @@ void MpiDomain::index_by_id(const ParticleState& p) {
 
 // The wall records of the particles whose owner changed at this rebuild, from the old owner to
 // the new one alone (point to point, in id order: both know the old and new owners by id, so
-// the receiver knows how many come and which), named by the particle's id: every record, open
-// or not, as a closed wall record still shapes the next contact (the equality test fails when
-// only the open ones travel).
+// the receiver knows how many come and which), named by the particle's id: its three walls,
+// the open ones' records (a zero record for the others), which replace whatever the receiver
+// held for it; the old owner releases its own in after_rebuild. (The equality test fails when
+// nothing travels, or when the receiver keeps its old records.)
 void MpiDomain::move_wall_records(const DomainView& view) {
     ContactStore& store = view.contacts;
     const ParticleState& p = view.particles;
@@ -132,8 +132,11 @@ void MpiDomain::move_wall_records(const DomainView& view) {
             const std::uint32_t i = m_index[id];
             WallRecord r{};
             r.particle = id;
-            r.active = store.wall_active[i];
-            std::memcpy(static_cast<void*>(r.walls.data()), store.walls[i].data(), sizeof(r.walls));
+            r.active = store.walls.active[i];
+            for (std::size_t w = 0; w < kWallCount; ++w) {
+                const TrackedWallContact* found = store.walls.find(i, w);
+                r.walls[w] = found != nullptr ? *found : TrackedWallContact{};
+            }
             out[static_cast<std::size_t>(to)].push_back(r);
         } else if (to == m_rank) {
             in[static_cast<std::size_t>(from)].emplace_back();
@@ -161,9 +164,12 @@ void MpiDomain::move_wall_records(const DomainView& view) {
     for (const auto& from : in) {
         for (const WallRecord& rec : from) {
             const std::uint32_t i = m_index[rec.particle];
-            store.wall_active[i] = static_cast<std::uint8_t>(rec.active);
-            std::memcpy(static_cast<void*>(store.walls[i].data()), rec.walls.data(),
-                        sizeof(rec.walls));
+            store.walls.clear(i);
+            for (std::size_t w = 0; w < kWallCount; ++w) {
+                if ((rec.active & (1U << w)) != 0) {
+                    store.walls.put(i, w, rec.walls[w]);
+                }
+            }
             ++m_stats.moved_wall_records;
         }
     }

@@ -34,7 +34,7 @@ void MpiDomain::gather_work_weights(const DomainView& view) {
         if (m_owner[id] == m_rank) {
             const std::uint32_t i = m_index[id];
             mine.push_back(WorkWeight::of(candidates[i], touching[i],
-                                          std::popcount(view.contacts.wall_active[i])));
+                                          std::popcount(view.contacts.walls.active[i])));
         }
     }
     std::vector<int> counts;
@@ -71,7 +71,7 @@ void MpiDomain::count_work(const DomainView& view) {
         m_work.touching += slot[k] >= 0 ? 1 : 0;
     }
     for (const std::uint32_t i : m_owned) {
-        m_work.walls += static_cast<std::uint64_t>(std::popcount(view.contacts.wall_active[i]));
+        m_work.walls += static_cast<std::uint64_t>(std::popcount(view.contacts.walls.active[i]));
     }
 }
 

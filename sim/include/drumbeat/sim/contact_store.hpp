@@ -14,13 +14,14 @@
 /// its owner, or −1: the pair loop rejects the many candidates that neither touch nor were
 /// touching without loading any record.
 ///
-/// Wall contacts are per particle (walls[i][w], wall_active bit w) and move with the particles
-/// (permute_walls).
+/// Wall contacts are per particle and wall, sparse (walls, wall_contact_store.hpp); their slots
+/// move with the particles (permute_walls).
 #include "drumbeat/sim/contact_episode.hpp"
 #include "drumbeat/sim/contact_model.hpp"
 #include "drumbeat/sim/drum_walls.hpp"
 #include "drumbeat/sim/pair_ij.hpp"
 #include "drumbeat/sim/partition.hpp"
+#include "drumbeat/sim/wall_contact_store.hpp"
 
 #include <array>
 #include <cstdint>
@@ -33,11 +34,6 @@ namespace drumbeat::sim {
 /// loop prefetches.
 struct alignas(64) TrackedContact {
     ContactHistory history;
-    ContactEpisode episode;
-};
-/// A wall contact adds the drum's torque history (its drive work).
-struct TrackedWallContact {
-    WallContactHistory history;
     ContactEpisode episode;
 };
 
@@ -56,8 +52,7 @@ class ContactStore {
 public:
     std::vector<std::int32_t> slot;   ///< by pair: the slot in its owner's table, or −1
     std::vector<ContactTable> tables; ///< one per owner (Partition thread)
-    std::vector<std::array<TrackedWallContact, kWallCount>> walls; ///< by particle
-    std::vector<std::uint8_t> wall_active; ///< by particle: bit w set, wall contact w open
+    WallContactStore walls;           ///< by particle and wall: the open contacts' records
 
     /// The wall records of one more particle (none open).
     void add_particle();
@@ -111,8 +106,6 @@ private:
     std::vector<std::size_t> m_old_bounds;
     std::vector<TrackedContact*> m_source;
     std::vector<TrackedContact*> m_old_records;
-    std::vector<std::array<TrackedWallContact, kWallCount>> m_walls_scratch;
-    std::vector<std::uint8_t> m_active_scratch;
 };
 
 } // namespace drumbeat::sim

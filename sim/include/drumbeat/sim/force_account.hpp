@@ -15,6 +15,7 @@
 #include "drumbeat/schema/collision_event.hpp"
 #include "drumbeat/sim/contact_batch.hpp"
 #include "drumbeat/sim/vec3.hpp"
+#include "drumbeat/sim/wall_contact_store.hpp"
 
 #include <cstdint>
 #include <exception>
@@ -59,6 +60,12 @@ struct ForceAccount {
     std::vector<std::uint32_t> touching; ///< scratch: pairs of this thread's range to evaluate
     std::vector<std::uint32_t> at_walls; ///< scratch: 8·particle + wall mask (bit k: wall k)
     ContactBatch batch;                  ///< scratch: the pairs being evaluated together
+    /// The wall contacts this thread opened and the slots of those it closed, this evaluation
+    /// (WallContactStore::settle takes them after the loop); fresh_wall: a zeroed record a new
+    /// contact is evaluated in.
+    std::vector<OpenedWall> opened_walls;
+    std::vector<std::int32_t> closed_walls;
+    TrackedWallContact fresh_wall;
     std::exception_ptr failure; ///< the first error this thread met (its loop then stopped)
 
     void clear_sums() noexcept {
