@@ -21,6 +21,26 @@ std::size_t checkpoint_type_size(CheckpointType type) noexcept {
     return 1;
 }
 
+std::vector<std::uint8_t> CheckpointArray::dense() const {
+    if (!sparse) {
+        return bytes;
+    }
+    const std::uint64_t row = row_bytes();
+    if (held.size() * row != bytes.size()) {
+        throw InternalError(fmt::format("checkpoint array {}: {} bytes for {} held rows of {}",
+                                        name, bytes.size(), held.size(), row));
+    }
+    std::vector<std::uint8_t> out(total_rows * row, 0);
+    for (std::size_t k = 0; k < held.size(); ++k) {
+        if (held[k] >= total_rows) {
+            throw InternalError(
+                fmt::format("checkpoint array {}: held row {} of {}", name, held[k], total_rows));
+        }
+        std::memcpy(out.data() + held[k] * row, bytes.data() + k * row, row);
+    }
+    return out;
+}
+
 const CheckpointArray& Checkpoint::array(const std::string& name, CheckpointType type,
                                          std::uint64_t cols) const {
     for (const auto& a : arrays) {

@@ -1,5 +1,6 @@
 #include "run_file_checkpoint.hpp"
 
+#include "checkpoint_array_io.hpp"
 #include "drumbeat/schema/error.hpp"
 #include "h5_file_open.hpp"
 #include "h5_io.hpp"
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <fmt/format.h>
 
 namespace drumbeat::schema {
@@ -23,70 +25,11 @@ constexpr const char* kStep = "step";                ///< u8
 constexpr const char* kEventCount = "event_count";   ///< u8
 constexpr const char* kFrameCount = "frame_count";   ///< u8
 constexpr const char* kLedgerCount = "ledger_count"; ///< u8
-constexpr hsize_t kChunkBytes = hsize_t{1} << 20;
-constexpr const char* kKept = "kept";        ///< group of the checkpoints kept for good
-constexpr const char* kKeptCopy = "copying"; ///< a copy under way (invalid until renamed)
+constexpr const char* kKept = "kept";                ///< group of the checkpoints kept for good
+constexpr const char* kKeptCopy = "copying";         ///< a copy under way (invalid until renamed)
 
 const char* slot_name(std::uint64_t sequence) {
     return (sequence - 1) % 2 == 0 ? "slot_0" : "slot_1";
-}
-
-hid_t file_type(CheckpointType t) {
-    switch (t) {
-    case CheckpointType::f64:
-        return H5T_IEEE_F64LE;
-    case CheckpointType::u64:
-        return H5T_STD_U64LE;
-    case CheckpointType::i64:
-        return H5T_STD_I64LE;
-    case CheckpointType::u32:
-        return H5T_STD_U32LE;
-    case CheckpointType::i32:
-        return H5T_STD_I32LE;
-    case CheckpointType::u8:
-        return H5T_STD_U8LE;
-    }
-    return H5T_STD_U8LE;
-}
-
-hid_t memory_type(CheckpointType t) {
-    switch (t) {
-    case CheckpointType::f64:
-        return H5T_NATIVE_DOUBLE;
-    case CheckpointType::u64:
-        return H5T_NATIVE_UINT64;
-    case CheckpointType::i64:
-        return H5T_NATIVE_INT64;
-    case CheckpointType::u32:
-        return H5T_NATIVE_UINT32;
-    case CheckpointType::i32:
-        return H5T_NATIVE_INT32;
-    case CheckpointType::u8:
-        return H5T_NATIVE_UINT8;
-    }
-    return H5T_NATIVE_UINT8;
-}
-
-std::optional<CheckpointType> type_of_file(hid_t type) {
-    const H5T_class_t c = H5Tget_class(type);
-    const std::size_t size = H5Tget_size(type);
-    if (c == H5T_FLOAT && size == 8) {
-        return CheckpointType::f64;
-    }
-    if (c != H5T_INTEGER) {
-        return std::nullopt;
-    }
-    const bool is_signed = H5Tget_sign(type) == H5T_SGN_2;
-    switch (size) {
-    case 8:
-        return is_signed ? CheckpointType::i64 : CheckpointType::u64;
-    case 4:
-        return is_signed ? CheckpointType::i32 : CheckpointType::u32;
-    case 1:
-        return is_signed ? std::nullopt : std::optional(CheckpointType::u8);
-    default:
-        return std::nullopt;
-    }
 }
 
 std::string slot_where(const std::string& path, const char* slot) {
@@ -97,78 +40,9 @@ void flush(hid_t file, const std::string& path) {
     h5_check(H5Fflush(file, H5F_SCOPE_GLOBAL), "H5Fflush (checkpoint)", "file " + path);
 }
 
-/// Writes one array into `slot`, reusing a dataset of the same type and columns in place (its
-/// chunks are overwritten where they are, so the file does not grow checkpoint by checkpoint).
-void write_array(hid_t slot, const CheckpointArray& a, const std::string& where) {
-    const std::string w = fmt::format("{}, dataset {}", where, a.name);
-    const hsize_t rows = a.rows();
-    const hsize_t cols = std::max<hsize_t>(a.cols, 1);
-    H5Handle dataset;
-    if (h5_has_link(slot, a.name.c_str(), w)) {
-        dataset = H5Handle::dataset(H5Dopen2(slot, a.name.c_str(), H5P_DEFAULT), w);
-        const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
-        const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
-        hsize_t dims[2] = {0, 0};
-        const bool same =
-            type_of_file(type.get()) == a.type && H5Sget_simple_extent_ndims(space.get()) == 2 &&
-            H5Sget_simple_extent_dims(space.get(), dims, nullptr) == 2 && dims[1] == cols;
-        if (!same) {
-            dataset.reset();
-            h5_check(H5Ldelete(slot, a.name.c_str(), H5P_DEFAULT), "H5Ldelete", w);
-        }
-    }
-    if (!dataset.valid()) {
-        const hsize_t dims[2] = {0, cols};
-        const hsize_t max_dims[2] = {H5S_UNLIMITED, cols};
-        const hsize_t row_bytes = cols * checkpoint_type_size(a.type);
-        // At most 1 MiB a chunk, and no more rows than the array has (a one-value array is one
-        // 8-byte chunk): every chunk is allocated whole.
-        const hsize_t chunk_rows =
-            std::clamp<hsize_t>(rows, 1, std::max<hsize_t>(1, kChunkBytes / row_bytes));
-        const hsize_t chunk[2] = {chunk_rows, cols};
-        const H5Handle space = H5Handle::space(H5Screate_simple(2, dims, max_dims), w);
-        const H5Handle dcpl = H5Handle::plist(H5Pcreate(H5P_DATASET_CREATE), w);
-        h5_check(H5Pset_chunk(dcpl.get(), 2, chunk), "H5Pset_chunk", w);
-        h5_check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), "H5Pset_fill_time", w);
-        dataset = H5Handle::dataset(H5Dcreate2(slot, a.name.c_str(), file_type(a.type), space.get(),
-                                               H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
-                                    w);
-    }
-    const hsize_t extent[2] = {rows, cols};
-    h5_check(H5Dset_extent(dataset.get(), extent), "H5Dset_extent", w);
-    if (rows == 0) {
-        return;
-    }
-    const H5Handle memory = H5Handle::space(H5Screate_simple(2, extent, nullptr), w);
-    h5_check(H5Dwrite(dataset.get(), memory_type(a.type), memory.get(), H5S_ALL, H5P_DEFAULT,
-                      a.bytes.data()),
-             "H5Dwrite", w);
-}
-
 herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* out) {
     static_cast<std::vector<std::string>*>(out)->emplace_back(name);
     return 0;
-}
-
-CheckpointArray read_array(hid_t slot, const std::string& name, const std::string& where) {
-    const std::string w = fmt::format("{}, dataset {}", where, name);
-    const H5Handle dataset = H5Handle::dataset(H5Dopen2(slot, name.c_str(), H5P_DEFAULT), w);
-    const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
-    const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
-    const auto t = type_of_file(type.get());
-    hsize_t dims[2] = {0, 0};
-    if (!t || H5Sget_simple_extent_ndims(space.get()) != 2) {
-        throw SchemaMismatch(fmt::format("{}: not a 2-D array of f8, u8, i8, u4, i4 or u1", w));
-    }
-    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-    CheckpointArray a{name, *t, dims[1], {}};
-    a.bytes.resize(dims[0] * dims[1] * checkpoint_type_size(*t));
-    if (!a.bytes.empty()) {
-        h5_check(
-            H5Dread(dataset.get(), memory_type(*t), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.bytes.data()),
-            "H5Dread", w);
-    }
-    return a;
 }
 
 /// Copies the committed slot `name` to kept/<sequence>: first to kept/copying, flushed, then
@@ -211,11 +85,34 @@ Checkpoint read_slot(hid_t slot, const CheckpointArraysWanted& wanted, const std
         hsize_t index = 0;
         h5_check(H5Literate(slot, H5_INDEX_NAME, H5_ITER_INC, &index, collect_name, &names),
                  "H5Literate", w);
+        const auto sparse_mask = [&](const std::string& n) -> const std::string* {
+            if (wanted.sparse != nullptr) {
+                for (const SparseRows& s : *wanted.sparse) {
+                    if (s.array == n) {
+                        return &s.mask;
+                    }
+                }
+            }
+            return nullptr;
+        };
+        std::vector<std::string> later; // the sparse ones, once their masks are read
         for (const auto& n : names) {
             if (wanted.names == nullptr || wanted.names->empty() ||
                 std::find(wanted.names->begin(), wanted.names->end(), n) != wanted.names->end()) {
-                cp.arrays.push_back(read_array(slot, n, w));
+                if (sparse_mask(n) != nullptr) {
+                    later.push_back(n);
+                } else {
+                    cp.arrays.push_back(h5_read_checkpoint_array(slot, n, w));
+                }
             }
+        }
+        for (const auto& n : later) {
+            const std::string& mask = *sparse_mask(n);
+            const auto found =
+                std::find_if(cp.arrays.begin(), cp.arrays.end(),
+                             [&](const CheckpointArray& a) { return a.name == mask; });
+            cp.arrays.push_back(
+                h5_read_checkpoint_array(slot, n, w, found != cp.arrays.end() ? &*found : nullptr));
         }
     }
     return cp;
@@ -292,7 +189,7 @@ void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
         if (kill && *kill == cp.sequence && k == cp.arrays.size() / 2) {
             std::raise(SIGKILL);
         }
-        write_array(slot.get(), cp.arrays[k], w);
+        h5_write_checkpoint_array(slot.get(), cp.arrays[k], w);
     }
     h5_write_attribute<double>(slot.get(), kTime, cp.time, w);
     h5_write_attribute<std::uint64_t>(slot.get(), kStep, cp.step, w);
@@ -362,12 +259,13 @@ std::vector<Checkpoint> read_checkpoints(const std::filesystem::path& path, bool
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
-                           const std::vector<std::string>& names) {
+                           const std::vector<std::string>& names,
+                           const std::vector<SparseRows>& sparse) {
     h5_quiet_errors();
     const std::string p = path.string();
     const H5Handle file =
         h5_open_file(path, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen (read a checkpoint)", "file " + p);
-    const CheckpointArraysWanted wanted{true, sequence, &names};
+    const CheckpointArraysWanted wanted{true, sequence, &names, &sparse};
     for (auto& cp : h5_read_checkpoints(file.get(), p, wanted)) {
         if (cp.sequence == sequence && sequence != 0) {
             return std::move(cp);

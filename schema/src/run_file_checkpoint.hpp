@@ -18,11 +18,13 @@ namespace drumbeat::schema {
 void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path);
 
 /// Which arrays a read of checkpoints takes: none (`arrays` false), or those of the checkpoint
-/// of `sequence` (0: of every one), only the ones named in `names` (empty: all).
+/// of `sequence` (0: of every one), only the ones named in `names` (empty: all), those of
+/// `sparse` by their masks' rows.
 struct CheckpointArraysWanted {
     bool arrays = true;
     std::uint64_t sequence = 0;
     const std::vector<std::string>* names = nullptr;
+    const std::vector<SparseRows>* sparse = nullptr; ///< arrays read sparse (read_checkpoint)
 };
 
 /// The valid checkpoints of `file` (the last two committed slots and the kept ones), oldest

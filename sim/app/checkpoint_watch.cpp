@@ -73,7 +73,7 @@ void CheckpointWatch::write(Simulation& sim) {
     }
     m_bytes = 0;
     for (const auto& a : cp.arrays) {
-        m_bytes += a.bytes.size();
+        m_bytes += a.rows() * a.row_bytes(); // as in the file (a sparse array's zeros too)
     }
     start = std::chrono::steady_clock::now();
     m_file->write_checkpoint(std::move(cp)); // returns once it is in the file

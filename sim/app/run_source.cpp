@@ -53,7 +53,10 @@ RunSource read_source(const std::string& path, std::vector<schema::Checkpoint>& 
 /// The checkpoint of `sequence` with its arrays (`names`: only those).
 schema::Checkpoint read_one(const std::string& path, std::uint64_t sequence,
                             const std::vector<std::string>& names = {}) {
-    return read_file(path, [&] { return schema::read_checkpoint(path, sequence, names); });
+    return read_file(path, [&] {
+        return schema::read_checkpoint(path, sequence, names,
+                                       SimulationCheckpoint::sparse_arrays());
+    });
 }
 
 nlohmann::json parent_scene(const RunSource& source) {

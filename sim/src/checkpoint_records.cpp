@@ -47,7 +47,7 @@ struct Reader {
 /// A new f8 array `name` of `rows` rows of `cols` values, unfilled (its bytes).
 std::uint8_t* add_array(schema::Checkpoint& cp, const std::string& name, std::size_t rows,
                         std::size_t cols) {
-    cp.arrays.push_back({name, schema::CheckpointType::f64, cols, {}});
+    cp.arrays.push_back({name, schema::CheckpointType::f64, cols, {}, false, {}, 0});
     auto& bytes = cp.arrays.back().bytes;
     bytes.resize(rows * cols * sizeof(double));
     return bytes.data();
@@ -124,11 +124,22 @@ std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
     return out;
 }
 
+// Sparse (schema::CheckpointArray): the rows of the particles with an open wall contact alone,
+// the file's other rows zeros (their walls have no record).
 void put_wall_records(schema::Checkpoint& cp, const std::string& name,
                       const WallContactStore& walls) {
-    Values o{add_array(cp, name, walls.size(), kWallCount * kWallValues)};
-    const TrackedWallContact none{}; // a wall without an open contact: a zero record
+    std::vector<std::uint64_t> held;
     for (std::size_t i = 0; i < walls.size(); ++i) {
+        if (walls.active[i] != 0) {
+            held.push_back(i);
+        }
+    }
+    Values o{add_array(cp, name, held.size(), kWallCount * kWallValues)};
+    schema::CheckpointArray& a = cp.arrays.back();
+    a.sparse = true;
+    a.total_rows = walls.size();
+    const TrackedWallContact none{}; // a wall without an open contact: a zero record
+    for (const std::uint64_t i : held) {
         for (std::size_t w = 0; w < kWallCount; ++w) {
             const TrackedWallContact* found = walls.find(i, w);
             const TrackedWallContact& c = found != nullptr ? *found : none;
@@ -137,6 +148,7 @@ void put_wall_records(schema::Checkpoint& cp, const std::string& name,
             put_episode(o, c.episode);
         }
     }
+    a.held = std::move(held);
 }
 
 std::size_t wall_record_rows(const schema::Checkpoint& cp, const std::string& name) {
@@ -148,12 +160,17 @@ void get_wall_records(const schema::Checkpoint& cp, const std::string& name,
     const auto& a = cp.array(name, schema::CheckpointType::f64, kWallCount * kWallValues);
     out.reset(active.size());
     constexpr std::size_t kRecordBytes = kWallValues * sizeof(double);
-    for (std::size_t i = 0; i < active.size() && i < a.rows(); ++i) {
+    const std::size_t rows = a.sparse ? a.held.size() : a.rows();
+    for (std::size_t k = 0; k < rows; ++k) {
+        const std::size_t i = a.sparse ? a.held[k] : k; // particle k's row, or the k-th held
+        if (i >= active.size()) {
+            break;
+        }
         for (std::size_t w = 0; w < kWallCount; ++w) {
             if ((active[i] & (1U << w)) == 0) {
                 continue; // (an older checkpoint's closed record: zero but for its signs)
             }
-            Reader r{a.bytes.data() + (kWallCount * i + w) * kRecordBytes};
+            Reader r{a.bytes.data() + (kWallCount * k + w) * kRecordBytes};
             TrackedWallContact c;
             get_history(r, c.history);
             c.history.torque_2 = r.vec();

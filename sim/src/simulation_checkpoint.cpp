@@ -137,6 +137,10 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     return cp;
 }
 
+std::vector<schema::SparseRows> SimulationCheckpoint::sparse_arrays() {
+    return {{"wall_records", "wall_active"}};
+}
+
 void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp, int threads) {
     restore_state(sim, cp, threads, false);
 }

@@ -42,15 +42,37 @@ constexpr CheckpointType checkpoint_type_of() {
     }
 }
 
+/// Rows × cols values of one type. Sparse: of its `total_rows` rows, `bytes` holds those listed
+/// in `held` (ascending) and every other row is zeros; the file holds the same dataset as for the
+/// dense array (RunFileWriter writes the zeros), so sparseness is a matter of memory alone (a
+/// checkpoint's wall records: a row a particle, non-zero for the few against a wall).
 struct CheckpointArray {
     std::string name;
     CheckpointType type = CheckpointType::f64;
     std::uint64_t cols = 1;
-    std::vector<std::uint8_t> bytes; ///< rows × cols values, native byte order
+    std::vector<std::uint8_t> bytes; ///< rows × cols values (sparse: the held rows'), native order
+    bool sparse = false;
+    std::vector<std::uint64_t> held; ///< sparse: the rows in bytes, ascending
+    std::uint64_t total_rows = 0;    ///< sparse: the rows of the array
 
     [[nodiscard]] std::uint64_t rows() const noexcept {
+        if (sparse) {
+            return total_rows;
+        }
         return cols == 0 ? 0 : bytes.size() / (cols * checkpoint_type_size(type));
     }
+    [[nodiscard]] std::uint64_t row_bytes() const noexcept {
+        return cols * checkpoint_type_size(type);
+    }
+    /// Every row's values (a sparse array's zero rows filled in).
+    [[nodiscard]] std::vector<std::uint8_t> dense() const;
+};
+
+/// A read of a checkpoint that keeps an array sparse: of `array`, the rows where a value of the
+/// array `mask` (of as many rows) is not zero (read_checkpoint).
+struct SparseRows {
+    std::string array;
+    std::string mask;
 };
 
 struct Checkpoint {
@@ -68,7 +90,7 @@ struct Checkpoint {
     /// Adds an array of `values.size() / cols` rows (values.size() must be a multiple of cols).
     template <class T>
     void put(const std::string& name, std::span<const T> values, std::uint64_t cols = 1) {
-        CheckpointArray a{name, checkpoint_type_of<T>(), cols, {}};
+        CheckpointArray a{name, checkpoint_type_of<T>(), cols, {}, false, {}, 0};
         a.bytes.resize(values.size_bytes());
         if (!values.empty()) {
             std::memcpy(a.bytes.data(), values.data(), values.size_bytes());
@@ -87,9 +109,12 @@ struct Checkpoint {
     template <class T>
     [[nodiscard]] std::vector<T> get(const std::string& name, std::uint64_t cols = 1) const {
         const CheckpointArray& a = array(name, checkpoint_type_of<T>(), cols);
-        std::vector<T> out(a.bytes.size() / sizeof(T));
+        const std::vector<std::uint8_t> expanded =
+            a.sparse ? a.dense() : std::vector<std::uint8_t>();
+        const std::vector<std::uint8_t>& bytes = a.sparse ? expanded : a.bytes;
+        std::vector<T> out(bytes.size() / sizeof(T));
         if (!out.empty()) {
-            std::memcpy(out.data(), a.bytes.data(), a.bytes.size());
+            std::memcpy(out.data(), bytes.data(), bytes.size());
         }
         return out;
     }
@@ -115,8 +140,11 @@ private:
                                                        bool with_arrays = true);
 /// Of the valid checkpoints of `path` (read_checkpoints), the one of `sequence` with its arrays
 /// (`names`: only those, empty: all), the others' left unread: a run started from a saved state
-/// holds that one alone. SchemaMismatch naming the file when none has that sequence.
+/// holds that one alone. `sparse`: arrays read sparse, the rows their mask marks alone (a mask
+/// that is absent or of other rows: the array is read whole). SchemaMismatch naming the file when
+/// none has that sequence.
 [[nodiscard]] Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
-                                         const std::vector<std::string>& names = {});
+                                         const std::vector<std::string>& names = {},
+                                         const std::vector<SparseRows>& sparse = {});
 
 } // namespace drumbeat::schema

@@ -54,6 +54,11 @@ public:
     /// scene's contact properties. For a branch (drumbeat-sim --from).
     static void restore_as_start(Simulation& sim, const schema::Checkpoint& cp, int threads = 0);
 
+    /// The arrays a reader of a checkpoint file may keep sparse (schema::read_checkpoint): the
+    /// wall records, of the particles with an open wall contact alone; restore() reads them
+    /// sparse or whole.
+    [[nodiscard]] static std::vector<schema::SparseRows> sparse_arrays();
+
     /// The saved thread count and spatial-sort period (for a resume on the same settings).
     [[nodiscard]] static int saved_threads(const schema::Checkpoint& cp);
     [[nodiscard]] static unsigned saved_sort_every(const schema::Checkpoint& cp);
