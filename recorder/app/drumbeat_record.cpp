@@ -117,6 +117,7 @@ int run(int argc, char** argv) {
 
     std::unique_ptr<recorder::StreamReceiver> receiver;
     recorder::FanOutSink sinks;
+    recorder::StreamSink* forward_sink = nullptr; // owned by `sinks`
     recorder::StreamRecorderOptions options;
     try {
         options.silence_timeout = seconds_option(timeout_s, "--timeout", false);
@@ -149,6 +150,7 @@ int run(int argc, char** argv) {
             fo.allow_remote = allow_remote;
             auto pub = std::make_unique<recorder::StreamSink>(spec, fo);
             fmt::print(stderr, "drumbeat-record: forwarding on pub:{}\n", pub->endpoint());
+            forward_sink = pub.get();
             sinks.add(std::move(pub));
         }
     } catch (const ConfigError& e) {
@@ -177,6 +179,11 @@ int run(int argc, char** argv) {
                        "drumbeat-record: wrote INCOMPLETE {} (what was flushed before the "
                        "failure)\n",
                        out);
+        }
+        // No destructor runs: close the sockets here (their ipc socket files go with them).
+        receiver->close();
+        if (forward_sink != nullptr) {
+            forward_sink->close();
         }
         std::fflush(nullptr);
         std::_Exit(2);

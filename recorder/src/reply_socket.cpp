@@ -1,6 +1,7 @@
 #include "drumbeat/recorder/reply_socket.hpp"
 
 #include "drumbeat/schema/error.hpp"
+#include "ipc_socket_file.hpp"
 #include "zmq_transport.hpp"
 
 #include <fmt/format.h>
@@ -8,6 +9,7 @@
 namespace drumbeat::recorder {
 
 struct ReplySocket::Impl {
+    detail::IpcSocketFile ipc_file; // on ipc://PATH: removed after the socket closes (last)
     zmq::context_t context{1};
     zmq::socket_t socket{context, zmq::socket_type::rep};
 };
@@ -21,12 +23,14 @@ ReplySocket::ReplySocket(const std::string& address, std::int64_t max_message_by
     if (address.starts_with("tcp://[")) {
         s.set(zmq::sockopt::ipv6, 1);
     }
+    const std::string context = fmt::format("cannot bind '{}'", shown.empty() ? address : shown);
+    m_impl->ipc_file = detail::IpcSocketFile(address, context);
     try {
         s.bind(address);
     } catch (const zmq::error_t& e) {
-        throw IoError(
-            fmt::format("cannot bind '{}': {}", shown.empty() ? address : shown, e.what()));
+        throw IoError(fmt::format("{}: {}", context, e.what()));
     }
+    m_impl->ipc_file.bound();
 }
 
 ReplySocket::~ReplySocket() = default;

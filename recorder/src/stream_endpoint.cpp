@@ -3,6 +3,7 @@
 #include "drumbeat/schema/error.hpp"
 
 #include <charconv>
+#include <sys/un.h>
 
 namespace drumbeat::recorder {
 
@@ -25,6 +26,15 @@ void StreamEndpoint::check_address(std::string_view address, bool binds, std::st
     if (address.starts_with("ipc://")) {
         if (address.size() == 6) {
             refuse(what, address, "ipc:// needs a socket path");
+        }
+        // The path goes into sockaddr_un::sun_path with its terminating NUL (libzmq:
+        // "File name too long").
+        constexpr std::size_t kMaxPath = sizeof(sockaddr_un::sun_path) - 1;
+        if (address.size() - 6 > kMaxPath) {
+            refuse(what, address,
+                   "the socket path has " + std::to_string(address.size() - 6) +
+                       " bytes, more than a unix socket address holds (" +
+                       std::to_string(kMaxPath) + "); choose a shorter path");
         }
         return;
     }

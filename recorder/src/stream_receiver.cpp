@@ -2,6 +2,7 @@
 
 #include "drumbeat/recorder/stream_endpoint.hpp"
 #include "drumbeat/schema/error.hpp"
+#include "ipc_socket_file.hpp"
 #include "zmq_transport.hpp"
 
 #include <algorithm>
@@ -29,6 +30,7 @@ struct StreamReceiver::Impl {
 
     StreamReceiverOptions options;
     schema::WireDecoder decoder;
+    detail::IpcSocketFile ipc_file; // pull_bind on ipc://PATH: removed after the socket closes
     zmq::context_t context{1};
     zmq::socket_t socket;
     zmq::socket_t monitor; // sub_connect only: ZMQ_EVENT_CONNECTED of `socket` (wait_connected)
@@ -64,7 +66,10 @@ struct StreamReceiver::Impl {
                 socket.set(zmq::sockopt::ipv6, 1);
             }
             if (pull) {
+                ipc_file = detail::IpcSocketFile(
+                    options.endpoint, "stream receiver: cannot bind '" + options.endpoint + "'");
                 socket.bind(StreamEndpoint::bind_address(options.endpoint));
+                ipc_file.bound();
             } else {
                 if (options.subscriptions.empty()) {
                     socket.set(zmq::sockopt::subscribe, "");
@@ -217,6 +222,7 @@ void StreamReceiver::close() {
     if (m_impl->socket.handle() != nullptr) {
         m_impl->socket.close();
     }
+    m_impl->ipc_file.remove();
 }
 bool StreamReceiver::is_open() const noexcept {
     return m_impl->socket.handle() != nullptr;

@@ -3,6 +3,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/version.hpp"
 #include "drumbeat/schema/wire_encoder.hpp"
+#include "ipc_socket_file.hpp"
 #include "zmq_transport.hpp"
 
 #include <array>
@@ -15,6 +16,7 @@ namespace drumbeat::recorder {
 
 namespace {
 
+constexpr int kNoLinger = 0;
 constexpr std::size_t kMaxBatchEvents = std::size_t{1} << 24; // the decoder's default limit
 
 void check_options(const StreamSinkOptions& o) {
@@ -47,6 +49,7 @@ struct StreamSink::Impl {
 
     StreamEndpoint spec;
     StreamSinkOptions options;
+    detail::IpcSocketFile ipc_file; // PUB on ipc://PATH: removed after the socket closes
     zmq::context_t context{1};
     zmq::socket_t socket;
     zmq::socket_t monitor; // PUSH only: connection events of `socket` (CONNECTED, DISCONNECTED)
@@ -82,7 +85,10 @@ struct StreamSink::Impl {
                 socket.set(zmq::sockopt::ipv6, 1);
             }
             if (pub) {
+                ipc_file = detail::IpcSocketFile(spec.address,
+                                                 "stream sink: cannot bind '" + spec.address + "'");
                 socket.bind(StreamEndpoint::bind_address(spec.address));
+                ipc_file.bound();
             } else {
                 // Watch for the receiver closing its end: after the bye that is the only sign
                 // that everything arrived (see end_run).
@@ -105,7 +111,7 @@ struct StreamSink::Impl {
     }
 
     /// Closes the monitor, the socket and the context (the last waits up to ZMQ_LINGER while
-    /// ZeroMQ delivers what is queued).
+    /// ZeroMQ delivers what is queued), then removes the socket file of a PUB on ipc://PATH.
     void close() {
         if (monitor.handle() != nullptr) {
             zmq_socket_monitor(socket.handle(), nullptr, 0);
@@ -113,6 +119,7 @@ struct StreamSink::Impl {
         }
         socket.close();
         context.close();
+        ipc_file.remove();
     }
 
     void require_open(const char* what) const {
@@ -462,6 +469,15 @@ void StreamSink::end_run(const RunStatus& status) {
     }
     ++s.stats.messages;
     s.stats.bytes += bytes;
+}
+
+void StreamSink::close() noexcept {
+    Impl& s = *m_impl;
+    s.ended = true;
+    if (s.socket.handle() != nullptr) {
+        (void)zmq_setsockopt(s.socket.handle(), ZMQ_LINGER, &kNoLinger, sizeof(kNoLinger));
+    }
+    s.close();
 }
 
 const StreamEndpoint& StreamSink::endpoint_spec() const noexcept {

@@ -28,7 +28,8 @@ struct StreamEndpoint {
 
     /// Parses a spec. Throws ConfigError (empty pointer) naming the spec and what is allowed when
     /// the prefix, transport or address is not one of the forms above (a tcp:// address needs
-    /// HOST:PORT with PORT 1..65535, or '*' where the socket binds; ipc:// needs a path).
+    /// HOST:PORT with PORT 1..65535, or '*' where the socket binds; ipc:// needs a path of at
+    /// most 107 bytes, the most a unix socket address holds).
     [[nodiscard]] static StreamEndpoint parse(std::string_view spec);
 
     /// Checks a plain ZeroMQ address (no prefix) for a socket that binds (`binds` true: '*' port

@@ -118,6 +118,11 @@ public:
     /// .receiver_closed says whether that confirmation came. PUSH: if no receiver connected
     /// during the run (nor while it waited), nothing was delivered: IoError after closing.
     void end_run(const RunStatus& status) override;
+    /// Ends the stream at once, without a bye and without lingering: closes the socket and
+    /// removes the socket file of a PUB on ipc://PATH (what the destructor does, for a caller
+    /// about to leave by std::_Exit). Every later call but this one and the destructor throws
+    /// InternalError.
+    void close() noexcept;
 
     [[nodiscard]] const StreamEndpoint& endpoint_spec() const noexcept;
     /// The address bound or connected; for a PUB on tcp://HOST:* the port chosen.
