@@ -351,6 +351,9 @@ void StreamSink::begin_run(const schema::RunMeta& meta) {
     if (s.encoder) {
         throw InternalError("StreamSink::begin_run called twice");
     }
+    if (s.ended) {
+        throw InternalError("StreamSink::begin_run after close");
+    }
     if (meta.schema_version != schema::kSchemaVersion) {
         throw SchemaMismatch(
             "stream sink: run meta schema_version " + std::to_string(meta.schema_version) +

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <sys/wait.h>
 #include <thread>
 #include <zmq.hpp>
 
@@ -62,6 +63,7 @@ struct LiveResult {
     int rc = -1;
     nlohmann::json out;
     std::string err;
+    bool socket_left = true; ///< the --listen socket file is still there after the exit
 };
 
 LiveResult run_live(const std::string& name, const std::vector<schema::WireMessage>& wire) {
@@ -99,6 +101,7 @@ LiveResult run_live(const std::string& name, const std::vector<schema::WireMessa
     LiveResult r;
     r.rc = std::stoi(slurp(rc));
     r.err = slurp(err);
+    r.socket_left = fs::exists(fs::symlink_status(dir / "live.ipc"));
     const std::string out = slurp(dir / "live.json");
     r.out = nlohmann::json::parse(out.empty() ? "null" : out);
     return r;
@@ -112,6 +115,7 @@ TEST_CASE("CLI live: a whole stream exits 0 and says complete", "[integration]")
     CHECK(r.rc == 0);
     CHECK(r.out["complete"] == true);
     CHECK(r.out["events"] == 1000);
+    CHECK_FALSE(r.socket_left);
 }
 
 TEST_CASE("CLI live: a stream without bye is incomplete and exits 1", "[integration]") {
@@ -121,6 +125,7 @@ TEST_CASE("CLI live: a stream without bye is incomplete and exits 1", "[integrat
     CHECK(r.out["complete"] == false);
     CHECK(r.err.find("drumbeat-analyze: error: live: the stream from") != std::string::npos);
     CHECK(r.err.find("(no bye)") != std::string::npos);
+    CHECK_FALSE(r.socket_left);
 }
 
 TEST_CASE("CLI live: a stream with pair index 200 is incomplete and exits 1", "[integration]") {
@@ -131,4 +136,36 @@ TEST_CASE("CLI live: a stream with pair index 200 is incomplete and exits 1", "[
     CHECK(r.out["events"] == 900); // the bad message is dropped whole
     CHECK(r.err.find("pair index 200") != std::string::npos);
     CHECK(r.err.find("1 messages refused") != std::string::npos);
+}
+
+TEST_CASE("CLI live --listen ipc: leaves no socket file and keeps a file it did not make",
+          "[integration]") {
+    const auto dir = test::fresh_temp_dir("cli-live-ipc-file");
+    const auto bin = fs::path(DRUMBEAT_BINARY_DIR) / "bin" / "drumbeat-analyze";
+    // `then`: what the shell does next (empty: wait for the end).
+    const auto run = [&](const fs::path& socket, const std::string& options,
+                         const std::string& then = "") {
+        const std::string cmd = bin.string() + " live --listen ipc://" + socket.string() +
+                                " --every 0 --grid 2 --out " + (dir / "live.json").string() + " " +
+                                options + " 2> " + (dir / "stderr.txt").string() + then;
+        const int status = std::system(cmd.c_str());
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    };
+    // Nothing arrives within --idle-timeout: "no hello received" (exit 2), the file is gone.
+    CHECK(run(dir / "idle.ipc", "--idle-timeout 0.3") == 2);
+    CHECK_THAT(slurp(dir / "stderr.txt"), Catch::Contains("no hello received"));
+    CHECK_FALSE(fs::exists(fs::symlink_status(dir / "idle.ipc")));
+    // Ctrl-C (SIGINT, handled): the same.
+    const auto socket = dir / "int.ipc";
+    CHECK(run(socket, "",
+              " & pid=$!; for i in $(seq 100); do [ -S " + socket.string() +
+                  " ] && break; sleep 0.1; done; kill -INT $pid; wait $pid") == 2);
+    CHECK_THAT(slurp(dir / "stderr.txt"), Catch::Contains("no hello received"));
+    CHECK_FALSE(fs::exists(fs::symlink_status(socket)));
+    // A regular file at the path: refused (exit 2), and kept as it was.
+    std::ofstream(dir / "notes.txt") << "keep me";
+    CHECK(run(dir / "notes.txt", "--idle-timeout 0.3") == 2);
+    CHECK_THAT(slurp(dir / "stderr.txt"),
+               Catch::Contains("exists and is a regular file, not a socket; it is never replaced"));
+    CHECK(slurp(dir / "notes.txt") == "keep me");
 }

@@ -7,6 +7,7 @@
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
+#include <fstream>
 #include <thread>
 #include <zmq.hpp>
 
@@ -44,5 +45,33 @@ TEST_CASE("QueryServer binds tcp://localhost as 127.0.0.1 and answers on it", "[
                       Catch::StartsWith("--bind: 'tcp://0.0.0.0:*' is reachable from other "
                                         "machines") &&
                           Catch::Contains("--allow-remote"));
+    std::filesystem::remove_all(data);
+}
+
+TEST_CASE("QueryServer on ipc removes its socket file and keeps a file it did not make",
+          "[integration]") {
+    const auto data = test::fresh_temp_dir("service-ipc-file");
+    test::write_service_run(data / "run.h5");
+    QueryServiceOptions o;
+    o.data_dir = data;
+    QueryService service(o);
+    const auto socket = data / "serve.ipc";
+    {
+        QueryServer server(service,
+                           {"ipc://" + socket.string(), false, std::chrono::milliseconds(20)});
+        CHECK(std::filesystem::is_socket(socket));
+        std::thread thread([&] { (void)server.serve(); });
+        server.stop();
+        thread.join();
+    }
+    CHECK_FALSE(std::filesystem::exists(std::filesystem::symlink_status(socket)));
+    // libzmq unlinked a file there and bound its socket in its place.
+    { std::ofstream(data / "notes.txt") << "keep me"; }
+    CHECK_THROWS_WITH(QueryServer(service, {"ipc://" + (data / "notes.txt").string(), false}),
+                      Catch::Contains("exists and is a regular file, not a socket"));
+    std::ifstream in(data / "notes.txt");
+    std::string text;
+    std::getline(in, text);
+    CHECK(text == "keep me");
     std::filesystem::remove_all(data);
 }

@@ -122,6 +122,7 @@ TEST_CASE("drumbeat-record records a streamed run into a complete file (exit 0)"
     const int rc = rec.wait_exit();
     INFO(rec.log());
     CHECK(rc == 0);
+    CHECK_FALSE(std::filesystem::exists(dir / "rec.sock")); // its socket file goes with it
     CHECK_THAT(rec.log(), Catch::Contains("complete") && Catch::Contains("7000 events"));
     const auto reader = schema::RunFileReader::open(dir / "run.h5");
     CHECK(reader.complete());
@@ -218,6 +219,7 @@ TEST_CASE("drumbeat-record: SIGTERM closes the file incomplete (exit 1), bad opt
     INFO(rec.log());
     CHECK(rc == 1);
     CHECK_THAT(rec.log(), Catch::Contains("stopped by a signal"));
+    CHECK_FALSE(std::filesystem::exists(dir / "rec.sock"));
     const auto reader = schema::RunFileReader::open(dir / "run.h5");
     CHECK_FALSE(reader.complete());
     CHECK(reader.event_count() == 1234);
@@ -295,6 +297,8 @@ TEST_CASE("drumbeat-record --forward pub: passes the run on to a live viewer", "
         }
     }
     CHECK(rec.wait_exit() == 0);
+    CHECK_FALSE(std::filesystem::exists(dir / "rec.sock"));
+    CHECK_FALSE(std::filesystem::exists(dir / "live.sock")); // the --forward PUB's
     CHECK(hello);
     CHECK(bye);
     CHECK(events == 3000); // nothing dropped: the viewer keeps up with 3 small messages
@@ -327,5 +331,44 @@ TEST_CASE("drumbeat-record binds other interfaces only with --allow-remote", "[i
         dir / "stderr4.txt");
     CHECK(localhost.wait_exit() == 1);
     CHECK_THAT(localhost.log(), Catch::Contains("listening on tcp://127.0.0.1:"));
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("drumbeat-record: an ipc path it did not create is refused and kept (exit 2)",
+          "[integration]") {
+    // libzmq unlinked whatever was at --listen's path and left its own socket file there.
+    const auto dir = test::fresh_temp_dir("record-proc-ipc-path");
+    const auto notes = dir / "notes.txt";
+    std::ofstream(notes) << "keep me\n";
+    RecordProcess file({"--listen", test::ipc_endpoint(dir, "notes.txt"), "--out",
+                        (dir / "a.h5").string(), "--wait", "0.2"},
+                       dir / "stderr1.txt");
+    CHECK(file.wait_exit() == 2);
+    CHECK_THAT(file.log(), Catch::StartsWith("drumbeat-record: error: stream receiver: cannot bind "
+                                             "'ipc://" +
+                                             notes.string() + "': " + notes.string() +
+                                             " exists and is a regular file, not a socket"));
+    std::ifstream in(notes);
+    std::string line;
+    std::getline(in, line);
+    CHECK(line == "keep me");
+    CHECK_FALSE(std::filesystem::exists(dir / "a.h5"));
+    // --forward on a folder: refused before anything is bound; --listen's file goes again.
+    std::filesystem::create_directory(dir / "folder");
+    RecordProcess forward({"--listen", test::ipc_endpoint(dir, "rec.sock"), "--out",
+                           (dir / "b.h5").string(), "--forward",
+                           "pub:" + test::ipc_endpoint(dir, "folder"), "--wait", "0.2"},
+                          dir / "stderr2.txt");
+    CHECK(forward.wait_exit() == 2);
+    CHECK_THAT(forward.log(), Catch::Contains("is a folder, not a socket"));
+    CHECK(std::filesystem::is_directory(dir / "folder"));
+    CHECK_FALSE(std::filesystem::exists(dir / "rec.sock"));
+    // No hello within --wait (exit 1): the socket file goes too.
+    RecordProcess idle({"--listen", test::ipc_endpoint(dir, "idle.sock"), "--out",
+                        (dir / "c.h5").string(), "--wait", "0.2"},
+                       dir / "stderr3.txt");
+    CHECK(idle.wait_exit() == 1);
+    CHECK_THAT(idle.log(), Catch::Contains("no hello within 0.2 s"));
+    CHECK_FALSE(std::filesystem::exists(dir / "idle.sock"));
     std::filesystem::remove_all(dir);
 }
