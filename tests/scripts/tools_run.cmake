@@ -146,6 +146,7 @@ if(CMAKE_SCRIPT_MODE_FILE)
   elseif(MODE STREQUAL "refused")
     # SIM-ARGS drumbeat-sim refuses (exit 2): tools/run exits 2 too, names the bad argument and
     # leaves no run folder and nothing in its TMPDIR; so does a scene file that does not exist.
+    # And a simulation the stability guard stops (below).
     file(REMOVE_RECURSE ${RUNS_DIR} ${RUNS_DIR}-tmp)
     file(MAKE_DIRECTORY ${RUNS_DIR}-tmp)
     foreach(_case "${SCENE};--set;drum.no_such_key=1" "${RUNS_DIR}/no-such-scene.json")
@@ -162,9 +163,29 @@ if(CMAKE_SCRIPT_MODE_FILE)
          "step 'simulate' failed \\(exit 2: bad input\\)\n +drumbeat-sim: error: [^\n]*unknown key \"no_such_key\"")
         message(FATAL_ERROR "tools/run did not pass drumbeat-sim's error line on: ${_err}")
       endif()
+      # Only the simulation's error: not the live analyzer's "no hello received" after it.
+      if(_err MATCHES "drumbeat-analyze: error|no hello")
+        message(FATAL_ERROR "tools/run ${_case} printed the live analyzer's error: ${_err}")
+      endif()
     endforeach()
     if(NOT _err MATCHES "tools/run: error: scene file not found: ${RUNS_DIR}/no-such-scene.json")
       message(FATAL_ERROR "tools/run on a missing scene: stderr ${_err}")
+    endif()
+    # drumbeat-sim stopped by its stability guard (exit 3; a time step of 2 T_R overshoots while
+    # settling, tests/scripts/cli_sim_run.cmake): tools/run exits 1, says so and prints the
+    # guard's line, not the live analyzer's; the run folder stays, without the live socket file.
+    execute_process(COMMAND ${CMAKE_COMMAND} -E env SKIP_BUILD=1 BUILD_DIR=${BUILD_DIR}
+                            RUNS_DIR=${RUNS_DIR} PYTHON=${PYTHON} TMPDIR=${RUNS_DIR}-tmp
+                            ${ROOT}/tools/run ${SCENE} --set time.step=1.03e-4
+                    RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _err)
+    file(GLOB _dirs LIST_DIRECTORIES true ${RUNS_DIR}/tiny-drum-*)
+    list(LENGTH _dirs _n)
+    file(GLOB _left ${RUNS_DIR}-tmp/* ${_dirs}/live.ipc)
+    if(NOT _n EQUAL 1 OR NOT _rc EQUAL 1 OR NOT _err MATCHES
+       "step 'simulate' failed \\(exit 3: stopped by the stability guard\\); log: .* +drumbeat-sim: error: stopped by the stability guard"
+       OR _err MATCHES "drumbeat-analyze: error|no hello" OR _left)
+      message(FATAL_ERROR "tools/run on an unstable time step: exit '${_rc}' (expected 1), left "
+                          "behind '${_left}'\nstderr: ${_err}")
     endif()
     file(REMOVE_RECURSE ${RUNS_DIR} ${RUNS_DIR}-tmp)
     message(STATUS "tools/run refused: ok")
