@@ -88,6 +88,9 @@ void run_live(const LiveArgs& a) {
         a.connect.empty() ? recorder::ReceiveMode::pull_bind : recorder::ReceiveMode::sub_connect;
     ro.log_name = "drumbeat-analyze live";
     ro.allow_remote = a.allow_remote;
+    // The option named in the message (the receiver would say "stream receiver endpoint").
+    recorder::StreamEndpoint::check_address(ro.endpoint, !a.listen.empty(),
+                                            a.listen.empty() ? "--connect" : "--listen");
     if (!a.listen.empty()) {
         recorder::StreamEndpoint::check_bind(a.listen, a.allow_remote, "--listen");
     }

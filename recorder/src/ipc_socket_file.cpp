@@ -79,7 +79,7 @@ IpcSocketFile::IpcSocketFile(std::string_view address, const std::string& contex
         }
         const int listener = probe_listener(path);
         if (listener > 0) {
-            refuse(fmt::format("another process is listening on {} (address in use)", path));
+            refuse(fmt::format("a process is already listening on {} (address in use)", path));
         }
         if (listener < 0) {
             refuse(fmt::format("{} is a socket whose use cannot be told ({}); remove it or choose "

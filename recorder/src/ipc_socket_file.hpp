@@ -13,10 +13,11 @@
 ///   file.remove();  // (also the destructor) unlinks it if it still is the file we bound
 ///
 /// The check before the bind refuses (IoError "CONTEXT: why"): a path that exists and is not a
-/// socket (a file, a folder, a link: never replaced), a socket some process accepts connections
-/// on (in use), and a path whose folder does not exist. A socket nobody listens on (left by a
-/// process that was killed) is replaced, as libzmq does. remove() leaves alone a file that took
-/// the path after the bind (another process bound it since): only the same device and inode go.
+/// socket (a file, a folder, a link: never replaced), a socket some process (this one included)
+/// accepts connections on (in use), and a path whose folder does not exist. A socket nobody listens
+/// on (left by a process that was killed) is replaced, as libzmq does. remove() leaves alone a file
+/// that took the path after the bind (another process bound it since): only the same device and
+/// inode go.
 ///
 /// Addresses other than ipc://PATH do nothing: tcp://, inproc://, ipc://* (libzmq's own
 /// temporary file, which it removes) and ipc://@NAME (Linux abstract namespace: no file).

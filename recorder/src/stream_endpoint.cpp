@@ -10,22 +10,26 @@ namespace drumbeat::recorder {
 namespace {
 
 constexpr std::string_view kPubPrefix = "pub:";
-constexpr std::string_view kAllowed =
+/// What a stream spec may be (parse), and a plain address where a socket binds or connects
+/// (check_address: drumbeat-record --listen, drumbeat-analyze live and serve).
+constexpr std::string_view kAllowedSpec =
     "allowed: tcp://HOST:PORT or ipc:///PATH (lossless PUSH that connects), or "
     "pub:tcp://HOST:PORT, "
     "pub:tcp://HOST:* or pub:ipc:///PATH (best-effort PUB that binds)";
+constexpr std::string_view kAllowedBind =
+    "allowed: tcp://HOST:PORT, tcp://HOST:* (the system picks the port) or ipc:///PATH";
+constexpr std::string_view kAllowedConnect = "allowed: tcp://HOST:PORT or ipc:///PATH";
 
-[[noreturn]] void refuse(std::string_view what, std::string_view spec, std::string_view why) {
+[[noreturn]] void refuse(std::string_view what, std::string_view spec, std::string_view why,
+                         std::string_view allowed) {
     throw ConfigError("", std::string(what) + " '" + std::string(spec) + "': " + std::string(why) +
-                              "; " + std::string(kAllowed));
+                              "; " + std::string(allowed));
 }
 
-} // namespace
-
-void StreamEndpoint::check_address(std::string_view address, bool binds, std::string_view what) {
+void check(std::string_view address, bool binds, std::string_view what, std::string_view allowed) {
     if (address.starts_with("ipc://")) {
         if (address.size() == 6) {
-            refuse(what, address, "ipc:// needs a socket path");
+            refuse(what, address, "ipc:// needs a socket path", allowed);
         }
         // The path goes into sockaddr_un::sun_path with its terminating NUL (libzmq:
         // "File name too long").
@@ -34,30 +38,37 @@ void StreamEndpoint::check_address(std::string_view address, bool binds, std::st
             refuse(what, address,
                    "the socket path has " + std::to_string(address.size() - 6) +
                        " bytes, more than a unix socket address holds (" +
-                       std::to_string(kMaxPath) + "); choose a shorter path");
+                       std::to_string(kMaxPath) + "); choose a shorter path",
+                   allowed);
         }
         return;
     }
     if (!address.starts_with("tcp://")) {
-        refuse(what, address, "unknown transport");
+        refuse(what, address, "unknown transport", allowed);
     }
     const std::string_view rest = address.substr(6);
     const auto colon = rest.rfind(':');
     if (colon == std::string_view::npos || colon == 0) {
-        refuse(what, address, "tcp:// needs HOST:PORT");
+        refuse(what, address, "tcp:// needs HOST:PORT", allowed);
     }
     const std::string_view port = rest.substr(colon + 1);
     if (port == "*") {
         if (!binds) {
-            refuse(what, address, "port '*' is only allowed where the socket binds");
+            refuse(what, address, "port '*' is only allowed where the socket binds", allowed);
         }
         return;
     }
     unsigned value = 0;
     const auto [end, ec] = std::from_chars(port.data(), port.data() + port.size(), value);
     if (ec != std::errc{} || end != port.data() + port.size() || value == 0 || value > 65535) {
-        refuse(what, address, "port '" + std::string(port) + "' is not in 1..65535");
+        refuse(what, address, "port '" + std::string(port) + "' is not in 1..65535", allowed);
     }
+}
+
+} // namespace
+
+void StreamEndpoint::check_address(std::string_view address, bool binds, std::string_view what) {
+    check(address, binds, what, binds ? kAllowedBind : kAllowedConnect);
 }
 
 bool StreamEndpoint::is_local(std::string_view address) {
@@ -135,7 +146,7 @@ StreamEndpoint StreamEndpoint::parse(std::string_view spec) {
         out.mode = StreamMode::pub_bind;
         address.remove_prefix(kPubPrefix.size());
     }
-    check_address(address, out.mode == StreamMode::pub_bind, "stream endpoint");
+    check(address, out.mode == StreamMode::pub_bind, "stream endpoint", kAllowedSpec);
     out.address = std::string(address);
     return out;
 }

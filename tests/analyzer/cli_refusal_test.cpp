@@ -176,3 +176,24 @@ TEST_CASE("CLI refuses an --out that is a folder or in a missing folder before t
     CHECK(fine.rc == 0);
     CHECK(fs::exists(dir() / "info.json"));
 }
+
+TEST_CASE("CLI live refuses a bad --listen or --connect address naming the option",
+          "[integration]") {
+    // They were refused as "stream receiver endpoint", with the forms of a sender's --stream
+    // spec (PUSH that connects, pub:...) as the allowed ones.
+    expect_refused("live --connect udp://127.0.0.1:5555 --idle-timeout 1",
+                   {"--connect 'udp://127.0.0.1:5555': unknown transport; allowed: "
+                    "tcp://HOST:PORT or ipc:///PATH"});
+    expect_refused("live --connect tcp://127.0.0.1:* --idle-timeout 1",
+                   {"--connect 'tcp://127.0.0.1:*': port '*' is only allowed where the socket "
+                    "binds"});
+    expect_refused("live --listen tcp://127.0.0.1:70000 --idle-timeout 1",
+                   {"--listen 'tcp://127.0.0.1:70000': port '70000' is not in 1..65535; "
+                    "allowed: tcp://HOST:PORT, tcp://HOST:* (the system picks the port) or "
+                    "ipc:///PATH"});
+    const std::string too_long = "ipc:///" + std::string(110, 'x');
+    expect_refused("live --listen " + too_long + " --idle-timeout 1",
+                   {"--listen '" + too_long + "': the socket path has 111 bytes"});
+    expect_refused("serve --data-dir " + dir().string() + " --bind " + too_long,
+                   {"--bind '" + too_long + "': the socket path has 111 bytes"});
+}

@@ -146,7 +146,7 @@ TEST_CASE("An ipc socket some process listens on is refused; a stale one is repl
     for (const auto& b : binders()) {
         INFO(b.name);
         CHECK_THROWS_WITH(b.bind(ep),
-                          Catch::Contains("another process is listening on " +
+                          Catch::Contains("a process is already listening on " +
                                           (dir / "busy.ipc").string() + " (address in use)"));
     }
     // The first still owns the address: what is sent there reaches it.

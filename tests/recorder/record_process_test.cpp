@@ -363,6 +363,16 @@ TEST_CASE("drumbeat-record: an ipc path it did not create is refused and kept (e
     CHECK_THAT(forward.log(), Catch::Contains("is a folder, not a socket"));
     CHECK(std::filesystem::is_directory(dir / "folder"));
     CHECK_FALSE(std::filesystem::exists(dir / "rec.sock"));
+    // --forward to --listen's own path: libzmq took the receiver's file over (the sender then
+    // reached the forwarder); refused now, and the receiver's file goes on the way out.
+    RecordProcess same({"--listen", test::ipc_endpoint(dir, "same.sock"), "--out",
+                        (dir / "s.h5").string(), "--forward",
+                        "pub:" + test::ipc_endpoint(dir, "same.sock"), "--wait", "0.2"},
+                       dir / "stderr4.txt");
+    CHECK(same.wait_exit() == 2);
+    CHECK_THAT(same.log(), Catch::Contains("a process is already listening on " +
+                                           (dir / "same.sock").string() + " (address in use)"));
+    CHECK_FALSE(std::filesystem::exists(dir / "same.sock"));
     // No hello within --wait (exit 1): the socket file goes too.
     RecordProcess idle({"--listen", test::ipc_endpoint(dir, "idle.sock"), "--out",
                         (dir / "c.h5").string(), "--wait", "0.2"},

@@ -33,7 +33,8 @@ struct StreamEndpoint {
     [[nodiscard]] static StreamEndpoint parse(std::string_view spec);
 
     /// Checks a plain ZeroMQ address (no prefix) for a socket that binds (`binds` true: '*' port
-    /// allowed) or connects. Throws ConfigError as parse() does; `what` names the option.
+    /// allowed) or connects. Throws ConfigError as parse() does, `what` naming the option, with
+    /// the plain address forms as the allowed ones (not the stream spec forms).
     static void check_address(std::string_view address, bool binds, std::string_view what);
 
     /// True for an address only this machine can reach: ipc://, inproc://, tcp://127.A.B.C:PORT
