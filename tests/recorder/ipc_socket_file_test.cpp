@@ -138,7 +138,7 @@ TEST_CASE("An ipc binder refuses a path that holds a file, a folder or a link, a
     }
 }
 
-TEST_CASE("An ipc socket some process listens on is refused; a stale one is replaced",
+TEST_CASE("An ipc socket some process listens on is refused, a stale one is replaced",
           "[integration]") {
     const auto dir = test::fresh_temp_dir("ipc-file-in-use");
     const std::string ep = test::ipc_endpoint(dir, "busy.ipc");
