@@ -53,12 +53,14 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     for (std::size_t i = 0; i < n; ++i) {
         if (particle_mask != nullptr ? particle_mask[i] != 0 : all) {
             share.particles.push_back(sim.m_p.id[i]);
-            auto& walls = share.walls.emplace_back();
-            for (std::size_t w = 0; w < kWallCount; ++w) {
-                const TrackedWallContact* found = c.walls.find(i, w);
-                walls[w] = found != nullptr ? *found : TrackedWallContact{};
-            }
             share.wall_active.push_back(c.walls.active[i]);
+            if (c.walls.active[i] != 0) {
+                auto& walls = share.walls.emplace_back();
+                for (std::size_t w = 0; w < kWallCount; ++w) {
+                    const TrackedWallContact* found = c.walls.find(i, w);
+                    walls[w] = found != nullptr ? *found : TrackedWallContact{};
+                }
+            }
             share.force.push_back(sim.m_p.f[i]);
             share.torque.push_back(sim.m_p.t[i]);
             if (sim.m_neighbours.m_built) {
@@ -129,12 +131,19 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     whole.contacts.walls.reset(n);
     whole.force.assign(n, Vec3::Zero());
     whole.torque.assign(n, Vec3::Zero());
+    std::size_t row = 0; // of share.walls
     for (std::size_t m = 0; m < share.particles.size(); ++m) {
         const std::uint32_t i = index[share.particles[m]];
-        for (std::size_t w = 0; w < kWallCount; ++w) {
-            if ((share.wall_active[m] & (1U << w)) != 0) {
-                whole.contacts.walls.put(i, w, share.walls[m][w]);
+        if (share.wall_active[m] != 0) {
+            if (row >= share.walls.size()) {
+                throw InternalError("checkpoint: fewer wall records than open wall contacts");
             }
+            for (std::size_t w = 0; w < kWallCount; ++w) {
+                if ((share.wall_active[m] & (1U << w)) != 0) {
+                    whole.contacts.walls.put(i, w, share.walls[row][w]);
+                }
+            }
+            ++row;
         }
         whole.force[i] = share.force[m];
         whole.torque[i] = share.torque[m];

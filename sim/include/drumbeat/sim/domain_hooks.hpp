@@ -85,9 +85,10 @@ struct DomainView {
 struct RankShare {
     std::vector<std::uint32_t> pairs; ///< by record: its pair's ids, smaller first (two values)
     std::vector<TrackedContact> pair_records;
-    std::vector<std::uint32_t> particles; ///< ids, by row of walls, wall_active, force, torque
-    std::vector<std::array<TrackedWallContact, kWallCount>> walls;
+    std::vector<std::uint32_t> particles; ///< ids, by row of wall_active, force, torque
     std::vector<std::uint8_t> wall_active;
+    /// the three wall records of each particle whose wall_active is not zero, in their order
+    std::vector<std::array<TrackedWallContact, kWallCount>> walls;
     std::vector<Vec3> force;
     std::vector<Vec3> torque;
     /// by row of particles: its position at the list's build (a rank's copies of other ranks'

@@ -44,7 +44,8 @@
 /// agreement; per rebuild 8 N B gathered by each rank, 72 B per particle of another
 /// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
 /// per particle that changes owner for the walls). Memory per rank: arrays of all N particles
-/// (about 1.5 kB a particle during the steps, the same on any number of ranks), and at a start
+/// (about 0.65 kB a particle during the steps, the same on any number of ranks; wall records
+/// for the particles it owns alone), and at a start
 /// from a checkpoint the whole checkpoint beside them until it is restored (docs/MPI.md
 /// "Limits").
 #include "drumbeat/schema/scene.hpp"
