@@ -57,7 +57,12 @@ void MpiDomain::before_rebuild(const DomainView& view) {
         }
     }
     if (!whole && m_balance == schema::SlabBalance::work) {
-        gather_work_weights(view); // (m_index is the last rebuild's, as its list)
+        // (m_index is the last rebuild's, as its list) The weights travel only for a new cut.
+        const std::vector<double> own = own_work_weights(view);
+        m_faces_hold = faces_hold(own);
+        if (!m_faces_hold) {
+            gather_work_weights(own);
+        }
     }
     cut_slabs(view);
     if (!whole) {
@@ -111,9 +116,8 @@ void MpiDomain::cut_slabs(const DomainView& view) {
     // slab's weight is within the tolerance above the mean.
     const std::span<const double> weight =
         m_weighted ? std::span<const double>(m_weight) : std::span<const double>();
-    const bool keep = m_weighted && m_tolerance > 0.0 &&
-                      m_bounds.size() + 1 == static_cast<std::size_t>(m_size) &&
-                      slab_imbalance(m_z, weight, m_bounds) <= 1.0 + m_tolerance;
+    const bool keep = m_faces_hold;
+    m_faces_hold = false;
     if (!keep) {
         m_bounds = slab_boundaries(m_z, weight, static_cast<std::size_t>(m_size));
         ++m_stats.cuts;

@@ -5,6 +5,7 @@
 #include "drumbeat/sim/slab_cut.hpp"
 #include "mpi_gather.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <fmt/format.h>
 
@@ -13,10 +14,8 @@ namespace drumbeat::sim {
 // Before the re-sort, after gather_z (so the particles' indices are the last rebuild's and
 // m_index maps ids to them): each rank weighs the particles it owns from the pairs it evaluated
 // in the last list (a pair counts for its particle of smaller id, which this rank owns) and
-// their open wall contacts, and every rank receives every rank's weights in id order (as
-// gather_z's z), which it places by the owners every rank holds alike (by id).
-void MpiDomain::gather_work_weights(const DomainView& view) {
-    const PhaseTimer timer(times(), DomainPhase::gather);
+// their open wall contacts, in id order.
+std::vector<double> MpiDomain::own_work_weights(const DomainView& view) const {
     const ParticleState& p = view.particles;
     const std::size_t n = m_owner.size();
     const auto pairs = view.neighbours.pairs();
@@ -37,6 +36,39 @@ void MpiDomain::gather_work_weights(const DomainView& view) {
                                           std::popcount(view.contacts.walls.active[i])));
         }
     }
+    return mine;
+}
+
+// The test slab_imbalance makes over every particle's weight, from the ranks' sums: each rank
+// adds its particles' weights into the slab of their new z (the last faces), the sums are
+// added in rank order (DomainHooks::sum: the same bits, so the same answer, on every rank).
+bool MpiDomain::faces_hold(std::span<const double> own_weights) {
+    const auto ranks = static_cast<std::size_t>(m_size);
+    if (!(m_tolerance > 0.0) || m_bounds.size() + 1 != ranks) {
+        return false;
+    }
+    std::vector<double> sums(ranks + 1, 0.0); // by slab, then the total
+    std::size_t m = 0;
+    for (std::size_t id = 0; id < m_owner.size(); ++id) {
+        if (m_owner[id] == m_rank) {
+            const double w = own_weights[m++];
+            sums[slab_of(m_bounds, m_z[id])] += w;
+            sums[ranks] += w;
+        }
+    }
+    sum(sums);
+    const double total = sums[ranks];
+    const double largest =
+        *std::max_element(sums.begin(), sums.begin() + static_cast<std::ptrdiff_t>(ranks));
+    const double imbalance = total > 0.0 ? largest * static_cast<double>(ranks) / total : 1.0;
+    return imbalance <= 1.0 + m_tolerance;
+}
+
+// Every rank receives every rank's weights in id order (as gather_z's z), which it places by the
+// owners every rank holds alike (by id).
+void MpiDomain::gather_work_weights(std::span<const double> own_weights) {
+    const std::size_t n = m_owner.size();
+    std::vector<double> mine(own_weights.begin(), own_weights.end());
     std::vector<int> counts;
     const std::vector<double> all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
     std::vector<std::size_t> at(counts.size(), 0);

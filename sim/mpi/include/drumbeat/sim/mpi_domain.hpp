@@ -188,8 +188,14 @@ private:
         TrackedContact record;
     };
     void move_wall_records(const DomainView& view);
-    /// The work weights of every particle onto every rank (mpi_work_weights.cpp).
-    void gather_work_weights(const DomainView& view);
+    /// The work weights of the particles this rank owns, in id order (mpi_work_weights.cpp).
+    [[nodiscard]] std::vector<double> own_work_weights(const DomainView& view) const;
+    /// Whether the last rebuild's faces still hold: the largest slab's work weight (each
+    /// particle at its new z) within the tolerance above the mean, from each rank's sums per
+    /// slab added in rank order (no weight travels).
+    [[nodiscard]] bool faces_hold(std::span<const double> own_weights);
+    /// The work weights of every particle onto every rank.
+    void gather_work_weights(std::span<const double> own_weights);
     /// This rank's work counts of the new list (m_work).
     void count_work(const DomainView& view);
     /// The rebuild before the re-sort (mpi_migrate.cpp): every particle's z by id into m_z,
@@ -222,6 +228,7 @@ private:
     double m_tolerance = 0.0;
     std::vector<double> m_weight; ///< by id: gather_work_weights()
     bool m_weighted = false;      ///< m_weight is this rebuild's
+    bool m_faces_hold = false;    ///< this rebuild keeps the last one's faces (faces_hold)
     struct {
         std::uint64_t particles, candidates, touching, walls;
     } m_work{};
