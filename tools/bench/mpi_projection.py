@@ -7,8 +7,8 @@ scaling, projected") and whose assumptions are printed with its table. Per step 
     t_step = n_own / r_core                       (the step's work on the rank's particles)
            + n_ghost * g / r_core                  (the ghosts' share of list builds and loops)
            + m * latency + n_ghost * B_ghost / bw  (forward positions, reverse forces)
-           + t_rebuild / k                         (replicated state: every rank gathers the
-                                                    whole state at each rebuild, every k steps)
+           + t_rebuild / k                         (replicated owners: every rank gathers every
+                                                    particle's z at each rebuild, every k steps)
 
 n_ghost: particles within the effective ghost width w_eff of a rank's faces, from the bed's
 number density n = N / (A_bed L) and the faces' area (slabs: 2 faces of the bed's cross-section
@@ -50,8 +50,12 @@ def main():
     p.add_argument("--latency", type=float, default=2e-6, help="s per message")
     p.add_argument("--bandwidth", type=float, default=12e9, help="B/s per rank")
     p.add_argument("--rebuild-every", type=float, default=50, help="k: steps per rebuild")
-    p.add_argument("--state-bytes", type=float, default=80,
-                   help="B per particle gathered at a rebuild (x, v, w, id)")
+    p.add_argument("--state-bytes", type=float, default=8,
+                   help="B per particle gathered onto every rank at a rebuild (its z; the work "
+                        "weights travel only when the faces are cut anew)")
+    p.add_argument("--memory-bytes", type=float, default=650,
+                   help="B per particle of the run held on every rank during the steps (the "
+                        "replicated arrays; measured on the 1 m mill)")
     p.add_argument("--ranks", default="1,2,4,8,16,32,64")
     p.add_argument("--ghosts", default=None,
                    help="JSON of tools/bench/decomposition_ghosts.py --json: the slowest rank's "
@@ -117,7 +121,7 @@ def main():
                     t += (n * a.state_bytes / a.bandwidth + r * a.latency) / a.rebuild_every
             return t
         ts, tg, tb = step(slab, False), step(slab, True), step(cube, False)
-        mem = n * 1.1e3 / 2**30
+        mem = n * a.memory_bytes / 2**30
         print(f"| {r} | {own:,.0f} | {slab:,.0f} ({slab / own:.3f}) | {cube:,.0f} | "
               f"{1e3 * ts:.3g} | {1e3 * tg:.3g} | {t1 / (r * ts):.2f} | {t1 / (r * tg):.2f} | "
               f"{t1 / (r * tb):.2f} | {mem:.2f} GiB |")
