@@ -73,11 +73,10 @@ double Simulation::settle(double max_time, double speed_threshold) {
             }
         }
     }
-    // Decomposed: every rank's copies current again before the run's first force sample: its
-    // ghosts' v and ω as the owners' after the second half kick (a step's forward sends them
-    // after the first), and its stale test (prepare_forces) reads every copy. The energy
-    // reference is summed by owner.
-    gather_state();
+    // Decomposed: nothing is gathered. The run's first force sample (prepare_forces) brings the
+    // ghosts' state after the second half kick from their owners (after_drift's forward), and
+    // nothing else of it reads another rank's particles (its stale test and the energy reference
+    // are the owners').
     const double settled = m_time - start;
     // Reset the clock and the account: the run starts at t = 0 from the settled state.
     m_time = m_time_origin = 0;

@@ -43,7 +43,7 @@
 ///   sum              values summed over the ranks in rank order (settle()'s speed test, the
 ///                    guard's energy reference): the same bits on every rank
 ///   drain_events     every kDrainSteps steps of a run: the ranks' events to the writer
-///   gather           every particle's state from its owner, onto every rank (settle()'s end)
+///   gather           every particle's state from its owner, onto every rank (tests)
 ///                    or onto rank 0 alone (before a frame, a ledger row, a checkpoint: rank 0
 ///                    writes them)
 ///   collect          for a checkpoint: every rank's records, forces and running sums onto one

@@ -112,8 +112,8 @@ public:
     /// With a domain, each rank advances only its own particles between neighbour rebuilds:
     /// this gives every rank (`everywhere`) or rank 0 alone (false: the writer) every
     /// particle's current state from its owner (collective: every rank calls it at the same
-    /// step). settle() gathers onto every rank before it returns; run() onto rank 0 before each
-    /// frame and ledger row and before it returns. Call it before reading positions(), frame() or
+    /// step). run() gathers onto rank 0 before each frame and ledger row and before it
+    /// returns. Call it before reading positions(), frame() or
     /// ledger() after step(). Without a domain it does nothing.
     void gather_state(bool everywhere = true);
     /// A flag polled once per step by run() and settle(): when it becomes true they return early
