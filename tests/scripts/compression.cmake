@@ -23,6 +23,8 @@ add_test(NAME cli:compression:record-unknown
                  -DRC=2 "-DMATCH=--compression: unknown compression \"zip\"; allowed: none" -P ${_expect})
 set_tests_properties(cli:compression:record-unknown PROPERTIES LABELS "integration;cli" TIMEOUT 60)
 
+# (found here too: this file is included before h5py_layout.cmake, which finds it as well)
+find_program(DRUMBEAT_H5DUMP h5dump)
 if(DRUMBEAT_H5DUMP)
   add_test(NAME scripts:integration:h5_layout_h5dump_data
            COMMAND ${DRUMBEAT_H5DUMP} -d /events/energy -d /events/position -d /frames/velocity
