@@ -92,6 +92,8 @@ struct Outcome {
     drumbeat::schema::LedgerRecord first{}, last{};
     double event_energy = 0; ///< J, Σ over the ranks
     std::uint64_t migrations = 0, moved_pairs = 0, ghosts = 0;
+    /// decomposed: on every rank, its wall records are those of its own open wall contacts
+    bool walls_own = true;
 };
 
 std::vector<Vec3> by_id(const Simulation& sim) {
@@ -134,6 +136,11 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
     }
     out.open = sim.open_contact_ids();
     out.event_energy = sim.event_energy();
+    const auto walls_open = static_cast<std::size_t>(
+        std::count_if(out.open.begin(), out.open.end(), [](const EventIds& e) {
+            return e.second > drumbeat::schema::kWallId - drumbeat::sim::kWallCount;
+        }));
+    int own = sim.wall_records() == walls_open ? 1 : 0;
     if (domain != nullptr) {
         // every rank's open contacts to rank 0; Σ event energy over the ranks
         int rank = 0, size = 1;
@@ -151,6 +158,7 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
                        MPI_BYTE, MPI_COMM_WORLD);
         out.open = all;
         MPI_Allreduce(MPI_IN_PLACE, &out.event_energy, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+        MPI_Allreduce(MPI_IN_PLACE, &own, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
         const auto stats = domain->stats();
         std::uint64_t moved[3] = {stats.migrations, stats.moved_pair_records,
                                   stats.ghost_particles};
@@ -159,6 +167,7 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
         out.moved_pairs = moved[1];
         out.ghosts = moved[2];
     }
+    out.walls_own = own != 0;
     return out;
 }
 
@@ -227,6 +236,10 @@ void require_equal(unsigned sort_every) {
     CHECK(many.open.size() == one.open.size());
     CHECK(same_open(one.open, many.open));
     CHECK(close(one.event_energy, many.event_energy, 1e-9));
+    // a rank keeps no wall record of a particle it handed over (nor, after the first cut, of
+    // the particles it never owned): memory for its own wall contacts alone
+    CHECK(one.walls_own);
+    CHECK(many.walls_own);
     if (rank() == 0) {
         const auto a = keyed(one);
         const auto b = keyed(many);

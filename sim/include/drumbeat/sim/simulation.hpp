@@ -227,6 +227,12 @@ public:
     /// (set_domain) only this rank's pairs and walls; the others' records it still holds are
     /// out of date until the next rebuild.
     [[nodiscard]] std::vector<schema::EventIds> open_contact_ids() const;
+    /// The wall contact records this process holds (WallContactStore): one per open wall
+    /// contact of its particles; with a domain, of the particles this rank owns alone (a rank
+    /// releases those of the particles it hands over).
+    [[nodiscard]] std::size_t wall_records() const noexcept {
+        return m_contacts.walls.open_contacts();
+    }
 
 private:
     /// What the force region does after the forces (step order in simulation_step.cpp).
