@@ -6,6 +6,8 @@
 /// rank other than 0 sent.
 /// all_gather: the same onto every rank (MPI_Allgather, MPI_Allgatherv); `counts` gets the
 /// items of each rank, `bytes_sent` adds the bytes this rank sent.
+/// all_gather_values: `k` doubles from every rank onto every rank, rank r's at [k r, k r + k)
+/// (MPI_Allgather); `bytes_sent` adds the bytes this rank sent to the others.
 /// all_to_all: `out[r]` to rank r alone (MPI_Alltoall of the byte counts, then MPI_Alltoallv
 /// of the bytes); returns what the ranks sent this one, concatenated in rank order;
 /// `bytes_sent` adds the bytes this rank sent to the others.
@@ -75,6 +77,17 @@ std::vector<T> gather_to_root(MPI_Comm comm, const std::vector<T>& mine,
                               std::uint64_t* bytes_sent = nullptr) {
     std::vector<T> all;
     gather_to_root(comm, mine, all, bytes_sent);
+    return all;
+}
+
+inline std::vector<double> all_gather_values(MPI_Comm comm, const double* mine, std::size_t k,
+                                             std::uint64_t& bytes_sent) {
+    int size = 1;
+    MPI_Comm_size(comm, &size);
+    std::vector<double> all(k * static_cast<std::size_t>(size));
+    MPI_Allgather(mine, static_cast<int>(k), MPI_DOUBLE, all.data(), static_cast<int>(k),
+                  MPI_DOUBLE, comm);
+    bytes_sent += 8ULL * k * static_cast<std::uint64_t>(size - 1);
     return all;
 }
 

@@ -17,6 +17,7 @@
 // sum: MPI_Allgather of the values, added in rank order on every rank (as agree()).
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
+#include "mpi_gather.hpp"
 #include "vec3_pack.hpp"
 
 #include <cstddef>
@@ -51,11 +52,7 @@ void MpiDomain::check_stability(const DomainView& view, double kinetic) {
         }
     }
     const auto ranks = static_cast<std::size_t>(m_size);
-    const auto others = static_cast<std::uint64_t>(m_size - 1);
-    std::vector<double> all(kFinding * ranks);
-    MPI_Allgather(mine, static_cast<int>(kFinding), MPI_DOUBLE, all.data(),
-                  static_cast<int>(kFinding), MPI_DOUBLE, m_comm);
-    m_stats.bytes_sent += 8ULL * kFinding * others;
+    std::vector<double> all = all_gather_values(m_comm, mine, kFinding, m_stats.bytes_sent);
     const double* first = nullptr;
     for (std::size_t r = 0; r < ranks; ++r) {
         const double* f = all.data() + kFinding * r;
@@ -86,10 +83,7 @@ void MpiDomain::check_stability(const DomainView& view, double kinetic) {
             fastest[2] = p.v[i].norm();
         }
     }
-    all.resize(kFastest * ranks);
-    MPI_Allgather(fastest, static_cast<int>(kFastest), MPI_DOUBLE, all.data(),
-                  static_cast<int>(kFastest), MPI_DOUBLE, m_comm);
-    m_stats.bytes_sent += 8ULL * kFastest * others;
+    all = all_gather_values(m_comm, fastest, kFastest, m_stats.bytes_sent);
     const double* top = nullptr;
     for (std::size_t r = 0; r < ranks; ++r) {
         const double* f = all.data() + kFastest * r;
@@ -112,10 +106,7 @@ void MpiDomain::check_stability(const DomainView& view, double kinetic) {
 void MpiDomain::sum(std::span<double> values) {
     const auto ranks = static_cast<std::size_t>(m_size);
     const std::size_t k = values.size();
-    std::vector<double> all(k * ranks);
-    MPI_Allgather(values.data(), static_cast<int>(k), MPI_DOUBLE, all.data(), static_cast<int>(k),
-                  MPI_DOUBLE, m_comm);
-    m_stats.bytes_sent += 8ULL * k * static_cast<std::uint64_t>(m_size - 1);
+    const std::vector<double> all = all_gather_values(m_comm, values.data(), k, m_stats.bytes_sent);
     for (std::size_t c = 0; c < k; ++c) {
         values[c] = 0.0;
         for (std::size_t r = 0; r < ranks; ++r) {

@@ -66,11 +66,10 @@ bool MpiDomain::faces_hold(std::span<const double> own_weights) {
 
 // Every rank receives every rank's weights in id order (as gather_z's z), which it places by the
 // owners every rank holds alike (by id).
-void MpiDomain::gather_work_weights(std::span<const double> own_weights) {
+void MpiDomain::gather_work_weights(const std::vector<double>& own_weights) {
     const std::size_t n = m_owner.size();
-    std::vector<double> mine(own_weights.begin(), own_weights.end());
     std::vector<int> counts;
-    const std::vector<double> all = all_gather(m_comm, mine, counts, m_stats.bytes_sent);
+    const std::vector<double> all = all_gather(m_comm, own_weights, counts, m_stats.bytes_sent);
     std::vector<std::size_t> at(counts.size(), 0);
     for (std::size_t r = 1; r < counts.size(); ++r) {
         at[r] = at[r - 1] + static_cast<std::size_t>(counts[r - 1]);

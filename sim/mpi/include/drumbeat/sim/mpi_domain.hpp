@@ -195,7 +195,7 @@ private:
     /// slab added in rank order (no weight travels).
     [[nodiscard]] bool faces_hold(std::span<const double> own_weights);
     /// The work weights of every particle onto every rank.
-    void gather_work_weights(std::span<const double> own_weights);
+    void gather_work_weights(const std::vector<double>& own_weights);
     /// This rank's work counts of the new list (m_work).
     void count_work(const DomainView& view);
     /// The rebuild before the re-sort (mpi_migrate.cpp): every particle's z by id into m_z,
