@@ -119,6 +119,7 @@ std::uint32_t Simulation::add_particle(int species, const Vec3& x, const Vec3& v
     const auto body = species_body(m_scene, static_cast<std::size_t>(species));
     const auto index =
         m_p.add(static_cast<std::uint8_t>(species), body.radius, body.mass, x, v, omega);
+    m_catalogue.add(static_cast<std::uint8_t>(species), body.radius, body.mass);
     m_contacts.add_particle();
     m_forces_ready = false;
     return index;

@@ -200,10 +200,13 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
         throw SchemaMismatch("checkpoint: ledger_sums, partition_reach or partition_shares "
                              "of the wrong size");
     }
+    ParticleCatalogue catalogue;
+    catalogue.assign(p);
     // Everything fits: the records of the open wall contacts.
     WallContactStore walls;
     get_wall_records(cp, "wall_records", wall_active, walls);
 
+    sim.m_catalogue = std::move(catalogue);
     sim.m_p = std::move(p);
     NeighbourList& nl = sim.m_neighbours;
     nl.set_threads(saved_threads);

@@ -39,6 +39,7 @@
 #include "drumbeat/sim/event_collector.hpp"
 #include "drumbeat/sim/force_account.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
+#include "drumbeat/sim/particle_catalogue.hpp"
 #include "drumbeat/sim/particle_state.hpp"
 #include "drumbeat/sim/partition.hpp"
 #include "drumbeat/sim/stability_guard.hpp"
@@ -165,6 +166,9 @@ public:
     [[nodiscard]] std::span<const Vec3> angular_velocities() const { return m_p.w; }
     [[nodiscard]] std::span<const double> radii() const { return m_p.radius; }
     [[nodiscard]] std::span<const double> masses() const { return m_p.mass; }
+    /// Every particle's species and static values, by id (a decomposed rank's arrays may not
+    /// hold them all).
+    [[nodiscard]] const ParticleCatalogue& catalogue() const noexcept { return m_catalogue; }
     /// The id of the particle at each index: index order changes when sorting is on
     /// (SimulationOptions::sort_every_rebuilds); ids are the order of add_particle().
     [[nodiscard]] std::span<const std::uint32_t> ids() const { return m_p.id; }
@@ -334,6 +338,7 @@ private:
 
     // The parts.
     ParticleState m_p;
+    ParticleCatalogue m_catalogue; ///< every particle's species and static values, by id
     NeighbourList m_neighbours;
     ContactStore m_contacts;
     Partition m_partition;

@@ -1,0 +1,64 @@
+#include "drumbeat/sim/particle_catalogue.hpp"
+
+#include "drumbeat/schema/error.hpp"
+
+#include <fmt/format.h>
+
+namespace drumbeat::sim {
+
+namespace {
+bool same(const ParticleCatalogue::Body& a, const ParticleCatalogue::Body& b) noexcept {
+    return a.radius == b.radius && a.mass == b.mass && a.inv_mass == b.inv_mass &&
+           a.inv_inertia == b.inv_inertia;
+}
+} // namespace
+
+void ParticleCatalogue::add(std::uint8_t species, double r, double m) {
+    const Body body{r, m, 1.0 / m, 1.0 / (0.4 * m * r * r)}; // as ParticleState::add
+    if (species >= m_bodies.size()) {
+        m_bodies.resize(species + 1U);
+        m_known.resize(species + 1U, 0);
+    }
+    if (m_known[species] != 0 && !same(m_bodies[species], body)) {
+        throw InternalError(fmt::format("particle {} of species {} has another radius or mass "
+                                        "than the species' earlier particles",
+                                        m_species.size(), species));
+    }
+    m_bodies[species] = body;
+    m_known[species] = 1;
+    m_species.push_back(species);
+}
+
+void ParticleCatalogue::assign(const ParticleState& p) {
+    const std::size_t n = p.size();
+    std::vector<std::uint8_t> species(n, 0);
+    std::vector<Body> bodies;
+    std::vector<std::uint8_t> known;
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t id = p.id[i];
+        if (id >= n) {
+            throw SchemaMismatch(fmt::format("particle_id {} out of range (0 to {})", id, n - 1));
+        }
+        const std::uint8_t s = p.species[i];
+        const Body body{p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i]};
+        if (s >= bodies.size()) {
+            bodies.resize(s + 1U);
+            known.resize(s + 1U, 0);
+        }
+        if (known[s] != 0 && !same(bodies[s], body)) {
+            throw SchemaMismatch(fmt::format(
+                "checkpoint arrays particle_radius, particle_mass, particle_inv_mass, "
+                "particle_inv_inertia: particle id {} of species {} differs from the species' "
+                "other particles (one body a species is expected)",
+                id, s));
+        }
+        bodies[s] = body;
+        known[s] = 1;
+        species[id] = s;
+    }
+    m_species = std::move(species);
+    m_bodies = std::move(bodies);
+    m_known = std::move(known);
+}
+
+} // namespace drumbeat::sim
