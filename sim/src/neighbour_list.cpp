@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/thread_range.hpp"
+#include "drumbeat/sim/vector_capacity.hpp"
 #include "hot_clones.hpp"
 
 #include <algorithm>
@@ -239,6 +240,9 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x, std::span<co
     m_cell_counts.assign(n_threads * n_cells, 0);
     m_cell_items.resize(n);
     m_cell_xr.resize(n);
+    release_spare(m_cell_of); // (a decomposed rank's particles fall from N to its region's)
+    release_spare(m_cell_items);
+    release_spare(m_cell_xr);
     m_thread_pairs.resize(n_threads);
     m_part_offset.assign(n_threads + 1, 0);
     std::vector<std::exception_ptr> errors(n_threads + 1);
@@ -384,6 +388,47 @@ void NeighbourList::apply_permutation(std::span<const std::uint32_t> new_index_o
         moved[new_index_of_old[old]] = m_x_at_build[old];
     }
     m_x_at_build.swap(moved);
+}
+
+void NeighbourList::apply_selection(std::span<const std::uint32_t> new_index_of_old,
+                                    std::size_t kept) {
+    if (!m_built) {
+        return;
+    }
+    const std::size_t n = m_x_at_build.size();
+    if (new_index_of_old.size() != n) {
+        throw InternalError("NeighbourList::apply_selection: a selection of " +
+                            std::to_string(new_index_of_old.size()) + " for " + std::to_string(n) +
+                            " particles of the last build");
+    }
+    for (const PairIJ& pair : m_pairs) { // (refused before anything changes)
+        if (new_index_of_old[pair.i] == kDropped || new_index_of_old[pair.j] == kDropped) {
+            throw InternalError("NeighbourList::apply_selection: the pair (" +
+                                std::to_string(pair.i) + ", " + std::to_string(pair.j) +
+                                ") reaches a particle the selection drops");
+        }
+    }
+    for (PairIJ& pair : m_pairs) {
+        const std::uint32_t a = new_index_of_old[pair.i];
+        const std::uint32_t b = new_index_of_old[pair.j];
+        pair = a < b ? PairIJ{a, b} : PairIJ{b, a};
+    }
+    m_pairs_sorted = std::is_sorted(m_pairs.begin(), m_pairs.end());
+    std::vector<Eigen::Vector3d> moved(kept);
+    for (std::size_t old = 0; old < n; ++old) {
+        if (new_index_of_old[old] != kDropped) {
+            moved.at(new_index_of_old[old]) = m_x_at_build[old];
+        }
+    }
+    m_x_at_build.swap(moved);
+    m_previous.clear(); // (its labels are gone; the next build() does not read it)
+}
+
+void NeighbourList::append_build_positions(std::span<const Eigen::Vector3d> x) {
+    if (m_built) {
+        reserve_more(m_x_at_build, x.size());
+        m_x_at_build.insert(m_x_at_build.end(), x.begin(), x.end());
+    }
 }
 
 std::vector<PairIJ> brute_force_pairs(std::span<const Eigen::Vector3d> x,

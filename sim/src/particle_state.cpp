@@ -1,6 +1,7 @@
 #include "drumbeat/sim/particle_state.hpp"
 
 #include "drumbeat/sim/thread_range.hpp"
+#include "drumbeat/sim/vector_capacity.hpp"
 
 #include <algorithm>
 #include <array>
@@ -23,6 +24,21 @@ std::uint32_t ParticleState::add(std::uint8_t species_index, double r, double m,
     inv_inertia.push_back(1.0 / (0.4 * m * r * r));
     species.push_back(species_index);
     id.push_back(index);
+    return index;
+}
+
+std::uint32_t ParticleState::append(std::uint32_t particle_id, std::uint8_t species_index, double r,
+                                    double m, double inverse_mass, double inverse_inertia) {
+    const auto index = static_cast<std::uint32_t>(x.size());
+    for (std::vector<Vec3>* a : {&x, &v, &w, &f, &t}) {
+        a->emplace_back(Vec3::Zero());
+    }
+    radius.push_back(r);
+    mass.push_back(m);
+    inv_mass.push_back(inverse_mass);
+    inv_inertia.push_back(inverse_inertia);
+    species.push_back(species_index);
+    id.push_back(particle_id);
     return index;
 }
 
@@ -67,6 +83,40 @@ void ParticleState::permute(std::span<const std::uint32_t> order, int threads) {
     }
     species.swap(s.species);
     id.swap(s.id);
+}
+
+template <class F>
+void ParticleState::for_each_array(F visit) {
+    for (std::vector<Vec3>* a : {&x, &v, &w, &f, &t}) {
+        visit(*a);
+    }
+    for (std::vector<double>* a : {&radius, &mass, &inv_mass, &inv_inertia}) {
+        visit(*a);
+    }
+    visit(species);
+    visit(id);
+}
+
+void ParticleState::keep(std::span<const std::uint32_t> order) {
+    for_each_array([order](auto& a) { keep_rows(a, order); });
+}
+
+void ParticleState::reserve_more(std::size_t more) {
+    for_each_array([more](auto& a) { sim::reserve_more(a, more); });
+}
+
+void ParticleState::release_spare() {
+    for_each_array([](auto& a) { sim::release_spare(a); });
+    const std::size_t n = size();
+    Scratch& s = m_scratch;
+    for (auto& a : s.vec3) {
+        release_scratch(a, n);
+    }
+    for (auto& a : s.real) {
+        release_scratch(a, n);
+    }
+    release_scratch(s.species, n);
+    release_scratch(s.id, n);
 }
 
 } // namespace drumbeat::sim

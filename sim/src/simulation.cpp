@@ -138,8 +138,8 @@ schema::LedgerRecord Simulation::ledger() const {
 schema::Frame Simulation::frame() const {
     schema::Frame f;
     f.time = m_time;
-    f.position.resize(3 * m_p.x.size());
-    f.velocity.resize(3 * m_p.x.size());
+    f.position.resize(3 * size()); // (a decomposed rank holds fewer: the rest stay zero)
+    f.velocity.resize(3 * size());
     for (std::size_t i = 0; i < m_p.x.size(); ++i) {
         const std::size_t at = 3 * static_cast<std::size_t>(m_p.id[i]); // frames are in id order
         for (int k = 0; k < 3; ++k) {
@@ -168,11 +168,11 @@ schema::RunMeta Simulation::run_meta() const {
     }
     m.pairs = m_pair_table;
     // The particle table in id order (the order of the frames).
-    m.particles.species.resize(m_p.species.size());
-    m.particles.radius.resize(m_p.radius.size());
-    for (std::size_t i = 0; i < m_p.id.size(); ++i) {
-        m.particles.species[m_p.id[i]] = m_p.species[i];
-        m.particles.radius[m_p.id[i]] = static_cast<float>(m_p.radius[i]);
+    const auto species = m_catalogue.species();
+    m.particles.species.assign(species.begin(), species.end());
+    m.particles.radius.resize(species.size());
+    for (std::uint32_t id = 0; id < species.size(); ++id) {
+        m.particles.radius[id] = static_cast<float>(m_catalogue.body(id).radius);
     }
     return m;
 }

@@ -8,6 +8,7 @@
 #include "drumbeat/sim/omp_team.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/spatial_order.hpp"
+#include "drumbeat/sim/vector_capacity.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -213,8 +214,17 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
 }
 
 DomainView Simulation::domain_view() {
-    return {m_p,       m_neighbours, m_contacts, m_partition, m_accounts,
-            m_gravity, clock(),      &m_walls,   &m_guard};
+    return {m_p,
+            m_neighbours,
+            m_contacts,
+            m_partition,
+            m_accounts,
+            m_gravity,
+            clock(),
+            &m_walls,
+            &m_guard,
+            &m_catalogue,
+            [this](std::span<const std::uint32_t> ids) { append_particles(ids); }};
 }
 
 bool Simulation::kick_region(const Vec3* x_build, double limit2, bool& next_stale) {
@@ -237,19 +247,29 @@ bool Simulation::kick_region(const Vec3* x_build, double limit2, bool& next_stal
 }
 
 void Simulation::clear_thread_sums() {
+    for (ForceAccount& a : m_accounts) {
+        a.clear_sums();
+        a.events.clear();
+    }
+    point_force_buffers();
+}
+
+// Thread 0 sums into the force arrays, the others into buffers of their own, zero between
+// force regions (so a change of the particle count keeps them zero).
+void Simulation::point_force_buffers() {
     const std::size_t n = m_p.size();
     for (std::size_t t = 0; t < m_accounts.size(); ++t) {
         ForceAccount& a = m_accounts[t];
-        a.clear_sums();
-        a.events.clear();
         if (t == 0) {
             a.force = m_p.f.data();
             a.torque = m_p.t.data();
             continue;
         }
         if (a.own_force.size() != n) {
-            a.own_force.assign(n, Vec3::Zero());
-            a.own_torque.assign(n, Vec3::Zero());
+            a.own_force.resize(n, Vec3::Zero());
+            a.own_torque.resize(n, Vec3::Zero());
+            release_spare(a.own_force);
+            release_spare(a.own_torque);
         }
         a.force = a.own_force.data();
         a.torque = a.own_torque.data();
@@ -303,6 +323,10 @@ void Simulation::rebuild_neighbours() {
         timer.emplace(times_of(m_domain), DomainPhase::carry);
         for (const auto& m : missing) {
             close(m.pair, *m.record);
+        }
+        const auto keep = m_domain->kept_particles(); // this rank's arrays cut to its region
+        if (!keep.empty()) {
+            compact_particles(keep);
         }
     }
     m_contacts.pack(m_contacts.source(), m_partition, m_neighbours.pairs(), m_p.size());

@@ -3,6 +3,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/particle_state.hpp"
 #include "drumbeat/sim/thread_range.hpp"
+#include "drumbeat/sim/vector_capacity.hpp"
 
 #include <omp.h>
 
@@ -118,6 +119,23 @@ void WallContactStore::restart_episodes(double t) {
             }
         }
     }
+}
+
+void WallContactStore::keep(std::span<const std::uint32_t> order) {
+    keep_rows(m_slots, order);
+    keep_rows(active, order);
+}
+
+void WallContactStore::reserve_more(std::size_t more) {
+    sim::reserve_more(m_slots, more);
+    sim::reserve_more(active, more);
+}
+
+void WallContactStore::release_spare() {
+    sim::release_spare(m_slots);
+    sim::release_spare(active);
+    release_scratch(m_slots_scratch, m_slots.size());
+    release_scratch(m_active_scratch, m_slots.size());
 }
 
 } // namespace drumbeat::sim

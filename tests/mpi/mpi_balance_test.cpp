@@ -68,8 +68,8 @@ Balance run_banded(SlabBalance balance, double tolerance = 0.0) {
                         WorkWeight::kWall * static_cast<double>(st.wall_samples);
     out.work.resize(static_cast<std::size_t>(size));
     MPI_Allgather(&mine, 1, MPI_DOUBLE, out.work.data(), 1, MPI_DOUBLE, MPI_COMM_WORLD);
-    out.x.resize(sim.size());
-    for (std::size_t i = 0; i < sim.size(); ++i) {
+    out.x.assign(sim.size(), Vec3::Zero());
+    for (std::size_t i = 0; i < sim.held(); ++i) {
         out.x[sim.ids()[i]] = sim.positions()[i];
     }
     out.rebuilds = domain.stats().rebuilds;

@@ -94,11 +94,15 @@ struct Outcome {
     std::uint64_t migrations = 0, moved_pairs = 0, ghosts = 0;
     /// decomposed: on every rank, its wall records are those of its own open wall contacts
     bool walls_own = true;
+    /// decomposed: the last rank holds fewer particles than the run (its own and its region's;
+    /// rank 0's arrays the output reads hold all), and particles entered the ranks' regions
+    bool held_part = true;
+    std::uint64_t appended = 0;
 };
 
 std::vector<Vec3> by_id(const Simulation& sim) {
-    std::vector<Vec3> x(sim.size());
-    for (std::size_t i = 0; i < sim.size(); ++i) {
+    std::vector<Vec3> x(sim.size(), Vec3::Zero());
+    for (std::size_t i = 0; i < sim.held(); ++i) {
         x[sim.ids()[i]] = sim.positions()[i];
     }
     return x;
@@ -159,6 +163,15 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
         out.open = all;
         MPI_Allreduce(MPI_IN_PLACE, &out.event_energy, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
         MPI_Allreduce(MPI_IN_PLACE, &own, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+        // (a middle rank's region, its slab and two halos of 13 mm, may cover the 4 cm drum)
+        int part =
+            rank == 0 || (rank < size - 1 && sim.held() <= sim.size()) || sim.held() < sim.size()
+                ? 1
+                : 0;
+        MPI_Allreduce(MPI_IN_PLACE, &part, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+        out.held_part = part != 0;
+        out.appended = domain->stats().appended_particles;
+        MPI_Allreduce(MPI_IN_PLACE, &out.appended, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
         const auto stats = domain->stats();
         std::uint64_t moved[3] = {stats.migrations, stats.moved_pair_records,
                                   stats.ghost_particles};
@@ -230,7 +243,6 @@ void require_equal(unsigned sort_every) {
     REQUIRE(many.migrations > 0);
     REQUIRE(many.moved_pairs > 0);
     REQUIRE(many.ghosts > 0); // pairs reach across the slabs: ghosts travel every step
-    CHECK(max_distance(one, many) <= 1e-12);
     // one contact, one history: the ranks' open contacts together are the one process's, and
     // none is open on two ranks (same_open compares as multisets)
     CHECK(many.open.size() == one.open.size());
@@ -240,7 +252,12 @@ void require_equal(unsigned sort_every) {
     // the particles it never owned): memory for its own wall contacts alone
     CHECK(one.walls_own);
     CHECK(many.walls_own);
-    if (rank() == 0) {
+    // a rank's arrays hold its own particles and its region's alone (kept_particles), and take
+    // in those that enter its region
+    CHECK(many.held_part);
+    CHECK(many.appended > 0);
+    if (rank() == 0) { // (rank 0 holds every particle's state after gather_state)
+        CHECK(max_distance(one, many) <= 1e-12);
         const auto a = keyed(one);
         const auto b = keyed(many);
         REQUIRE(a.size() > 100);

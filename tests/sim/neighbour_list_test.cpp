@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <random>
+#include <span>
 #include <vector>
 
 using drumbeat::sim::brute_force_pairs;
@@ -183,6 +184,65 @@ TEST_CASE("NeighbourList over a region lists the whole list's pairs of its parti
         CHECK_THROWS_AS(bad.build(c.x, c.r, std::vector<std::uint8_t>(3, 1)),
                         drumbeat::InternalError);
     }
+}
+
+TEST_CASE("NeighbourList after a selection lists the kept particles' pairs and carries them",
+          "[unit]") {
+    const double skin = 0.0012;
+    const Config c = two_sizes(900, 3);
+    const std::size_t n = c.x.size();
+    double z_lo = c.x[0].z();
+    double z_hi = c.x[0].z();
+    for (const auto& x : c.x) {
+        z_lo = std::min(z_lo, x.z());
+        z_hi = std::max(z_hi, x.z());
+    }
+    std::vector<std::uint8_t> region(n);
+    std::vector<std::uint32_t> relabel(n, NeighbourList::kDropped);
+    Config kept;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double f = (c.x[i].z() - z_lo) / (z_hi - z_lo);
+        region[i] = f > 0.2 && f < 0.7 ? 1 : 0;
+        if (region[i] != 0) {
+            relabel[i] = static_cast<std::uint32_t>(kept.x.size());
+            kept.x.push_back(c.x[i]);
+            kept.r.push_back(c.r[i]);
+        }
+    }
+    NeighbourList list(skin);
+    list.build(c.x, c.r, region);
+    list.apply_selection(relabel, kept.x.size());
+    const auto before = oracle(kept, skin); // the kept particles' own list, in their labels
+    REQUIRE(before.size() > 100);
+    CHECK(std::vector<PairIJ>(list.pairs().begin(), list.pairs().end()) == before);
+    CHECK(list.built_for(kept.x.size()));
+    CHECK(!list.needs_rebuild(kept.x));
+    // Two particles appended (touching particle 0), then a build: the kept pairs carry over.
+    for (int k = 0; k < 2; ++k) {
+        kept.x.push_back(kept.x[0] + Vector3d(0, 0, (k == 0 ? 1 : -1) * 2.0 * kept.r[0]));
+        kept.r.push_back(kept.r[0]);
+    }
+    list.append_build_positions(std::span<const Vector3d>(kept.x).last(2));
+    CHECK(list.built_for(kept.x.size()));
+    list.build(kept.x, kept.r);
+    const auto after = oracle(kept, skin);
+    REQUIRE(std::vector<PairIJ>(list.pairs().begin(), list.pairs().end()) == after);
+    std::size_t carried = 0;
+    for (std::size_t k = 0; k < after.size(); ++k) {
+        const auto at = std::lower_bound(before.begin(), before.end(), after[k]);
+        const std::int32_t want = at != before.end() && *at == after[k]
+                                      ? static_cast<std::int32_t>(at - before.begin())
+                                      : -1;
+        CHECK(list.previous_index()[k] == want);
+        carried += want >= 0 ? 1 : 0;
+    }
+    CHECK(carried == before.size());
+    // A selection that drops a particle of a listed pair is refused.
+    std::vector<std::uint32_t> shift(kept.x.size());
+    for (std::size_t i = 0; i < shift.size(); ++i) {
+        shift[i] = i == 0 ? NeighbourList::kDropped : static_cast<std::uint32_t>(i - 1);
+    }
+    CHECK_THROWS_AS(list.apply_selection(shift, shift.size() - 1), drumbeat::InternalError);
 }
 
 TEST_CASE("needs_rebuild triggers at a displacement of skin/2", "[unit]") {

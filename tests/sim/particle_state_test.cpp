@@ -54,6 +54,39 @@ TEST_CASE("particle state: permute moves every array with its particle", "[unit]
     }
 }
 
+TEST_CASE("particle state: keep cuts to its particles in order, append adds by id", "[unit]") {
+    ParticleState p;
+    for (int i = 0; i < 6; ++i) {
+        const double k = i + 1.0;
+        p.add(static_cast<std::uint8_t>(i), 1e-3 * k, 1e-4 * k, Vec3(k, 0, 0), Vec3(0, k, 0),
+              Vec3(0, 0, k));
+        p.t[static_cast<std::size_t>(i)] = Vec3(0, 2 * k, 0);
+    }
+    const std::vector<std::uint32_t> keep = {1, 2, 4};
+    p.keep(keep);
+    REQUIRE(p.size() == 3);
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+        const double was = keep[k] + 1.0;
+        CHECK(p.id[k] == keep[k]);
+        CHECK(p.species[k] == keep[k]);
+        CHECK(p.x[k].x() == was);
+        CHECK(p.v[k].y() == was);
+        CHECK(p.w[k].z() == was);
+        CHECK(p.t[k].y() == 2 * was);
+        CHECK(p.radius[k] == 1e-3 * was);
+        CHECK(p.inv_mass[k] == 1.0 / (1e-4 * was));
+    }
+    CHECK(p.inv_inertia.size() == 3);
+    CHECK(p.append(41, 2, 0.006, 7e-3, 1.0 / 7e-3, 5.0) == 3);
+    REQUIRE(p.size() == 4);
+    CHECK(p.id[3] == 41);
+    CHECK(p.species[3] == 2);
+    CHECK(p.radius[3] == 0.006);
+    CHECK(p.inv_inertia[3] == 5.0);
+    CHECK(p.x[3] == Vec3::Zero());
+    CHECK(p.f[3] == Vec3::Zero());
+}
+
 TEST_CASE("integrator: velocity Verlet follows a free fall exactly", "[unit]") {
     // Under a constant force velocity Verlet is exact: x_n = x_0 + v_0 t + ½ g t², v_n = v_0 + g t.
     ParticleState p;

@@ -92,3 +92,23 @@ TEST_CASE("wall contact store: slots and open bits follow a permutation", "[unit
     // The energy is added by particle then wall, in the new order: 7 then 5.
     CHECK(s.open_energy(0.25) == (0.25 + 7.0) + 5.0);
 }
+
+TEST_CASE("wall contact store: keep holds the records of its particles", "[unit]") {
+    WallContactStore s;
+    s.reset(4);
+    s.put(1, 2, open_record(3.0));
+    s.put(3, 0, open_record(6.0));
+    const std::vector<std::uint32_t> keep = {1, 3}; // particles 0 and 2 hold no record
+    s.keep(keep);
+    REQUIRE(s.size() == 2);
+    CHECK(s.active == std::vector<std::uint8_t>{4, 1});
+    REQUIRE(s.find(0, 2) != nullptr);
+    CHECK(s.find(0, 2)->history.fn_elastic == 3.0);
+    REQUIRE(s.find(1, 0) != nullptr);
+    CHECK(s.find(1, 0)->history.fn_elastic == 6.0);
+    s.add_particle();
+    CHECK(s.size() == 3);
+    CHECK(s.active[2] == 0);
+    CHECK(s.find(2, 0) == nullptr);
+    CHECK(s.open_contacts() == 2);
+}

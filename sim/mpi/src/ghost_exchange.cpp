@@ -30,13 +30,11 @@ GhostExchange::GhostExchange(MPI_Comm comm) : m_comm(comm) {
     m_displs.assign(r, 0);
 }
 
-void GhostExchange::build(std::span<const int> owner, std::span<const std::uint32_t> id,
-                          std::span<const PairIJ> pairs, std::span<const int> evaluator) {
+void GhostExchange::build(std::span<const int> owner_by_id, std::span<const int> owner,
+                          std::span<const std::uint32_t> id, std::span<const PairIJ> pairs,
+                          std::span<const int> evaluator) {
     const std::size_t n = owner.size();
-    m_owner.assign(n, 0);
-    for (std::size_t q = 0; q < n; ++q) {
-        m_owner[id[q]] = owner[q];
-    }
+    m_owner.assign(owner_by_id.begin(), owner_by_id.end());
     for (auto& l : m_to) {
         l.clear();
     }
@@ -200,7 +198,8 @@ void GhostExchange::finish_reverse(ParticleState& p) {
 // Each owner's particles in id order (both sides know the owners by id; no id travels).
 void GhostExchange::gather(ParticleState& p, bool everywhere) {
     const std::size_t n = m_owner.size();
-    m_index.resize(n);
+    constexpr std::uint32_t kNotHeld = 0xffffffffU;
+    m_index.assign(n, kNotHeld);
     for (std::size_t i = 0; i < p.size(); ++i) {
         m_index[p.id[i]] = static_cast<std::uint32_t>(i);
     }
@@ -232,7 +231,7 @@ void GhostExchange::gather(ParticleState& p, bool everywhere) {
     std::vector<std::size_t> at(m_displs.begin(), m_displs.end());
     for (std::size_t id = 0; id < n; ++id) {
         const auto s = static_cast<std::size_t>(m_owner[id]);
-        if (m_owner[id] != m_rank) {
+        if (m_owner[id] != m_rank && m_index[id] != kNotHeld) {
             const std::uint32_t i = m_index[id];
             const double* in = m_all.data() + at[s];
             p.x[i] = get_vec3(in);

@@ -24,25 +24,19 @@ MpiDomain::MpiDomain(MPI_Comm comm, const std::atomic<bool>* local_stop)
 // the wall records of the particles that changed owner (and a rank's records of the particles
 // it does not own released).
 void MpiDomain::after_rebuild(const DomainView& view) {
-    std::optional<PhaseTimer> timer(std::in_place, times(), DomainPhase::slab_cut);
+    const PhaseTimer timer(times(), DomainPhase::slab_cut);
     ParticleState& p = view.particles;
-    const std::size_t n = p.size();
-    if (m_old_owner.size() == n && m_move_records) {
-        timer.emplace(times(), DomainPhase::wall_records);
-        move_wall_records(view);
-        timer.emplace(times(), DomainPhase::slab_cut);
-    }
+    const std::size_t n = p.size(); // held: its own and its region's (kept_particles)
     m_particle_mask.assign(n, 0);
     m_owned.clear();
     for (std::size_t i = 0; i < n; ++i) {
         m_particle_mask[i] = m_owner[p.id[i]] == m_rank ? 1 : 0;
         if (m_particle_mask[i] != 0) {
             m_owned.push_back(static_cast<std::uint32_t>(i));
-        } else if (view.contacts.walls.active[i] != 0) {
-            view.contacts.walls.clear(i); // its owner holds them (sent above, or kept)
         }
     }
     m_stats.owned_particles += m_owned.size();
+    m_stats.held_particles += n;
     const auto pairs = view.neighbours.pairs();
     // One entry more than pairs: not empty (so not null) when the list has none (a sparse bed).
     m_pair_mask.assign(pairs.size() + 1, 0);
@@ -64,7 +58,7 @@ void MpiDomain::after_rebuild(const DomainView& view) {
         }
     }
     m_stats.rebuild_bytes += m_stats.bytes_sent + m_ghosts.bytes_sent() - m_rebuild_mark;
-    m_ghosts.build(owner, p.id, pairs, evaluator);
+    m_ghosts.build(m_owner, owner, p.id, pairs, evaluator);
     m_inner.clear();
     std::set_difference(m_owned.begin(), m_owned.end(), m_ghosts.sent().begin(),
                         m_ghosts.sent().end(), std::back_inserter(m_inner));

@@ -65,7 +65,7 @@ void MpiDomain::check_stability(const DomainView& view, double kinetic) {
         Vec3 x = get_vec3(first + 2);
         if (m_local_guard_values) { // a test's broken agreement: this rank's copy
             index_by_id(p);
-            x = p.x[m_index[id]];
+            x = m_index[id] != kNotHeld ? p.x[m_index[id]] : x;
         }
         guard.fail_particle(static_cast<StabilityFailure>(static_cast<int>(first[0])), id, x,
                             view.clock);
@@ -98,7 +98,8 @@ void MpiDomain::check_stability(const DomainView& view, double kinetic) {
     double speed = top[2];
     if (m_local_guard_values) {
         index_by_id(p);
-        speed = p.v[m_index[static_cast<std::size_t>(id)]].norm();
+        const std::uint32_t i = m_index[static_cast<std::size_t>(id)];
+        speed = i != kNotHeld ? p.v[i].norm() : speed;
     }
     guard.fail_runaway(kinetic, id, speed, view.clock);
 }

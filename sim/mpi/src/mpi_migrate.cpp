@@ -25,6 +25,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
+#include <optional>
 
 namespace drumbeat::sim {
 
@@ -34,12 +36,21 @@ constexpr std::size_t kState = kParticleState; // x, v, ω
 } // namespace
 
 void MpiDomain::before_rebuild(const DomainView& view) {
-    const PhaseTimer timer(times(), DomainPhase::gather);
+    std::optional<PhaseTimer> timer(std::in_place, times(), DomainPhase::gather);
     m_rebuild_mark = m_stats.bytes_sent + m_ghosts.bytes_sent();
     ParticleState& p = view.particles;
-    const std::size_t n = p.size();
+    if (view.catalogue == nullptr) {
+        throw InternalError("a rebuild of the ranks without the particles' catalogue");
+    }
+    const std::size_t n = view.catalogue->size(); // the run's particles
+    m_count = n;
     index_by_id(p);
     bool whole = !m_divided; // the first build (a start, a restore): every rank holds it all
+    if (whole && p.size() != n) {
+        throw InternalError(fmt::format("the first rebuild of the ranks with {} of {} particles "
+                                        "held",
+                                        p.size(), n));
+    }
     if (!whole && !gather_z(view)) {
         check_stability(view, 0.0); // throws on every rank: an owner's particle fails
         throw InternalError("a rank sent a failing particle's z that no guard test fails");
@@ -65,9 +76,52 @@ void MpiDomain::before_rebuild(const DomainView& view) {
         }
     }
     cut_slabs(view);
+    take_region(view);
     if (!whole) {
         send_regions(view);
     }
+    if (m_old_owner.size() == n && m_move_records) {
+        timer.emplace(times(), DomainPhase::wall_records);
+        move_wall_records(view);
+    }
+    // A rank holds the wall records of its own particles alone (those it handed over were
+    // sent above, or are kept by their owner).
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (view.contacts.walls.active[i] != 0 && m_owner[p.id[i]] != m_rank) {
+            view.contacts.walls.clear(i);
+        }
+    }
+}
+
+// The particles of this rank's new region that its arrays lack, appended in id order (their
+// state comes from their owners next).
+void MpiDomain::take_region(const DomainView& view) {
+    const auto me = static_cast<std::size_t>(m_rank);
+    std::vector<std::uint32_t> lacking;
+    for (std::size_t id = 0; id < m_z.size(); ++id) {
+        if (m_index[id] == kNotHeld && in_region(m_z[id], me)) {
+            lacking.push_back(static_cast<std::uint32_t>(id));
+        }
+    }
+    if (lacking.empty()) {
+        return;
+    }
+    if (!view.append) {
+        throw InternalError("a rank lacks particles of its region and cannot append them");
+    }
+    const std::size_t first = view.particles.size();
+    view.append(lacking);
+    for (std::size_t k = 0; k < lacking.size(); ++k) {
+        m_index[lacking[k]] = static_cast<std::uint32_t>(first + k);
+    }
+    m_stats.appended_particles += lacking.size();
+}
+
+std::span<const std::uint8_t> MpiDomain::kept_particles() {
+    if (!m_compact || (m_rank == 0 && !m_compact_root)) {
+        return {};
+    }
+    return m_region; // (list_region's of this rebuild, by the indices of the list)
 }
 
 bool MpiDomain::gather_z(const DomainView& view) {
@@ -226,7 +280,7 @@ std::span<const std::uint8_t> MpiDomain::list_region(const DomainView& view) {
 std::span<const std::uint8_t> MpiDomain::sort_groups(const DomainView& view) {
     const ParticleState& p = view.particles;
     const auto me = static_cast<std::size_t>(m_rank);
-    if (m_owner.size() != p.size() || m_z.size() != p.size()) {
+    if (m_owner.empty() || m_z.size() != m_owner.size()) {
         return {}; // before the first cut: the plain order
     }
     m_group.assign(p.size(), kStaleGroup);

@@ -83,6 +83,11 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
         ++m_stats.moved_pair_records;
         const std::uint32_t a = m_index[rec.first];
         const std::uint32_t b = m_index[rec.second];
+        if (a == kNotHeld || b == kNotHeld) {
+            throw InternalError(fmt::format("particles {} and {}: a contact record sent to rank "
+                                            "{}, which does not hold both",
+                                            rec.first, rec.second, m_rank));
+        }
         if (a > b) {
             ContactStore::flip(rec.record); // this rank's pair runs from b to a
         }
@@ -103,7 +108,7 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
 }
 
 void MpiDomain::index_by_id(const ParticleState& p) {
-    m_index.resize(p.size());
+    m_index.assign(std::max(m_count, p.size()), kNotHeld);
     for (std::size_t i = 0; i < p.size(); ++i) {
         m_index[p.id[i]] = static_cast<std::uint32_t>(i);
     }

@@ -7,9 +7,10 @@
 /// pairs and which particles' walls this rank evaluates (the masks) and make the ranks agree.
 /// A rank's copies of particles outside its list region may be stale: nothing of its step may
 /// read them (its list leaves them out).
-///   before_rebuild   at a neighbour rebuild, before the re-sort: the new slabs, and the
-///                    current state of the particles of this rank's list region from their
-///                    owners
+///   before_rebuild   at a neighbour rebuild, before the re-sort: the new slabs, the
+///                    particles of this rank's list region its arrays lack appended, their
+///                    current state from their owners, and the wall records of the particles
+///                    that change owner sent to the new owner (a rank keeps those of its own)
 ///   list_region      after the re-sort, before the list is built: the particles this rank's
 ///                    list covers (its slab and a halo, whose copies are current): each rank
 ///                    lists the pairs it evaluates and those of other ranks that reach its
@@ -17,6 +18,7 @@
 ///   hand_over        after the new list carried the histories it keeps: the records of pairs
 ///                    that another rank evaluates now go to that rank, this rank takes those of
 ///                    its own pairs (the histories and open episodes travel with their pairs)
+///   kept_particles   after hand_over: the particles the arrays keep (the others dropped)
 ///   after_rebuild    after the list is rebuilt and packed: the masks of the new list, the
 ///                    ghosts, and the forces of the step restarted (gravity on owned particles)
 ///   forces_reset     after Integrator::reset_forces: the particles this rank does not own
@@ -55,6 +57,7 @@
 #include "drumbeat/sim/drum_walls.hpp"
 #include "drumbeat/sim/force_account.hpp"
 #include "drumbeat/sim/neighbour_list.hpp"
+#include "drumbeat/sim/particle_catalogue.hpp"
 #include "drumbeat/sim/particle_state.hpp"
 #include "drumbeat/sim/partition.hpp"
 #include "drumbeat/sim/stability_guard.hpp"
@@ -62,6 +65,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -78,6 +82,13 @@ struct DomainView {
     StepClock clock;
     const DrumWalls* walls = nullptr;      ///< the drum (StabilityGuard's containment test)
     const StabilityGuard* guard = nullptr; ///< its tests and messages (check_stability)
+    /// Every particle's species and static values by id; its size is the run's particle count
+    /// (the arrays may hold fewer: kept_particles).
+    const ParticleCatalogue* catalogue = nullptr;
+    /// Appends the particles of these ids to every per-particle array (their static values from
+    /// the catalogue, their state zero until the caller writes it, no wall contact open);
+    /// before_rebuild calls it for the particles of its list region the arrays lack.
+    std::function<void(std::span<const std::uint32_t>)> append;
 };
 
 /// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
@@ -184,6 +195,11 @@ public:
     [[nodiscard]] virtual std::span<const std::uint8_t> sort_groups(const DomainView& /*view*/) {
         return {};
     }
+    /// After the list is rebuilt and the histories handed over, before the records are packed:
+    /// by particle index, 1 for the particles this rank keeps in its arrays (its list region),
+    /// 0 for those it drops (they hold no record and enter no pair of the new list); or empty:
+    /// keep every particle.
+    [[nodiscard]] virtual std::span<const std::uint8_t> kept_particles() { return {}; }
 };
 
 } // namespace drumbeat::sim

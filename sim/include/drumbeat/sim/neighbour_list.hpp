@@ -85,6 +85,16 @@ public:
     /// new_index_of_old must be a permutation of 0..n−1 with n the particle count of the last
     /// build (InternalError otherwise). No-op before the first build.
     void apply_permutation(std::span<const std::uint32_t> new_index_of_old);
+    /// The particles of a selection kept (a decomposed rank's arrays cut to its list region):
+    /// new_index_of_old[i] is particle i's new index in [0, kept), or kDropped; the pairs (none
+    /// may reach a dropped particle: InternalError) are relabelled in place, in the same order,
+    /// and the build positions follow. No-op before the first build.
+    static constexpr std::uint32_t kDropped = 0xffffffffU;
+    void apply_selection(std::span<const std::uint32_t> new_index_of_old, std::size_t kept);
+    /// Particles appended to the arrays since the last build (they enter no pair of the
+    /// current list): their positions now as their build positions. No-op before the first
+    /// build.
+    void append_build_positions(std::span<const Eigen::Vector3d> x);
 
     /// OpenMP threads of build() (≥ 1; the list is the same for every count).
     void set_threads(int threads) { m_threads = threads < 1 ? 1 : threads; }

@@ -30,12 +30,28 @@ struct ParticleState {
                       const Vec3& velocity, const Vec3& omega);
     /// The smallest radius (m); +∞ when empty.
     [[nodiscard]] double min_radius() const noexcept;
+    /// Appends particle `id` with the given static values, at rest at the origin, force and
+    /// torque zero (a decomposed rank's copy of a particle entering its region, whose state
+    /// its owner sends next). Returns the index.
+    std::uint32_t append(std::uint32_t particle_id, std::uint8_t species_index, double r, double m,
+                         double inverse_mass, double inverse_inertia);
     /// Moves particle order[k] to index k, for every array, on `threads` threads (order is a
     /// permutation of [0, size())). The arrays are gathered into scratch kept between calls
     /// (fresh ones cost a page fault per 4 kB) and swapped in.
     void permute(std::span<const std::uint32_t> order, int threads);
+    /// Keeps the particles `order` lists (ascending indices), in place: particle order[k] at
+    /// index k, the arrays cut to order.size().
+    void keep(std::span<const std::uint32_t> order);
+    /// Room for `more` appended particles in every array (vector_capacity.hpp reserve_more).
+    void reserve_more(std::size_t more);
+    /// Every array's and the scratch's capacity brought near the length after keep()
+    /// (vector_capacity.hpp).
+    void release_spare();
 
 private:
+    /// f(array) for each of the arrays above.
+    template <class F>
+    void for_each_array(F visit);
     struct Scratch {
         std::vector<Vec3> vec3[5];
         std::vector<double> real[4];

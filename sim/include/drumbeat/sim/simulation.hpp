@@ -160,7 +160,12 @@ public:
     [[nodiscard]] double time() const noexcept { return m_time; }
     [[nodiscard]] double time_step() const noexcept { return m_dt; }
     [[nodiscard]] std::uint64_t steps() const noexcept { return m_steps; }
-    [[nodiscard]] std::size_t size() const noexcept { return m_p.size(); }
+    /// The run's particles (every rank of a decomposed run: all of them).
+    [[nodiscard]] std::size_t size() const noexcept { return m_catalogue.size(); }
+    /// The particles this process's arrays hold (positions() and the other accessors by
+    /// index): size() in one process; a rank of a decomposed run holds its own and its list
+    /// region's (set_domain).
+    [[nodiscard]] std::size_t held() const noexcept { return m_p.size(); }
     [[nodiscard]] std::span<const Vec3> positions() const { return m_p.x; }
     [[nodiscard]] std::span<const Vec3> velocities() const { return m_p.v; }
     [[nodiscard]] std::span<const Vec3> angular_velocities() const { return m_p.w; }
@@ -249,7 +254,14 @@ private:
     /// Returns whether a particle left the drum (false with nothing); the kinetic energy is in
     /// the accounts.
     bool sample_forces(double dt, bool stale, AfterForces after);
-    void clear_thread_sums(); ///< ForceAccount sums cleared, force buffers pointed at
+    void clear_thread_sums();   ///< ForceAccount sums cleared, force buffers pointed at
+    void point_force_buffers(); ///< the accounts' force buffers sized and pointed at
+    // The arrays under a domain (simulation_domain_arrays.cpp).
+    /// Particles of these ids appended to every per-particle array (DomainView::append).
+    void append_particles(std::span<const std::uint32_t> ids);
+    /// Every per-particle array cut to the particles `keep` marks, in their order
+    /// (DomainHooks::kept_particles); the list relabelled, the force buffers pointed anew.
+    void compact_particles(std::span<const std::uint8_t> keep);
     void rebuild_neighbours();
     /// sort_particles' order under a domain's groups (DomainHooks::sort_groups).
     [[nodiscard]] std::vector<std::uint32_t> grouped_order(std::span<const std::uint8_t> group,

@@ -50,6 +50,11 @@ public:
 
     /// One more particle, none of its walls open.
     void add_particle();
+    /// Room for `more` particles (vector_capacity.hpp reserve_more).
+    void reserve_more(std::size_t more);
+    /// The per-particle arrays' and scratch's capacity brought near the length (after a
+    /// selection, vector_capacity.hpp).
+    void release_spare();
     /// `n` particles, no wall open (the pool emptied and its memory released).
     void reset(std::size_t n);
     [[nodiscard]] std::size_t size() const noexcept { return m_slots.size(); }
@@ -77,6 +82,9 @@ public:
 
     /// The slots and bits follow ParticleState::permute(order) (the records stay in place).
     void permute(std::span<const std::uint32_t> order, int threads);
+    /// The slots and bits follow ParticleState::keep(order); a particle left out must hold no
+    /// record (its slots are dropped).
+    void keep(std::span<const std::uint32_t> order);
 
     /// Open contacts.
     [[nodiscard]] std::size_t open_contacts() const noexcept;

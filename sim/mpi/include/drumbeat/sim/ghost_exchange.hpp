@@ -38,10 +38,12 @@ class GhostExchange {
 public:
     explicit GhostExchange(MPI_Comm comm);
 
-    /// The lists of a rebuilt neighbour list. owner: by particle index, the rank that owns
-    /// it; id: by particle index, its id; evaluator: by pair, the rank that evaluates it.
-    void build(std::span<const int> owner, std::span<const std::uint32_t> id,
-               std::span<const PairIJ> pairs, std::span<const int> evaluator);
+    /// The lists of a rebuilt neighbour list. owner_by_id: every particle's owner, by id;
+    /// owner: by particle index (of this rank's arrays), the rank that owns it; id: by particle
+    /// index, its id; evaluator: by pair, the rank that evaluates it.
+    void build(std::span<const int> owner_by_id, std::span<const int> owner,
+               std::span<const std::uint32_t> id, std::span<const PairIJ> pairs,
+               std::span<const int> evaluator);
     /// Sends x, v, ω of this rank's boundary particles to the ranks that hold them as ghosts,
     /// and takes its ghosts' from their owners; `also`: a request of the caller's to complete
     /// in the same wait (or MPI_REQUEST_NULL).

@@ -85,6 +85,10 @@ struct MpiDomainStats {
     std::uint64_t wall_samples = 0;
     /// B this rank sent at rebuilds (the z gather, the regions' states, the records)
     std::uint64_t rebuild_bytes = 0;
+    /// Σ over rebuilds: the particles this rank's arrays held (its own and its region's)
+    std::uint64_t held_particles = 0;
+    /// particles appended to this rank's arrays as they entered its list region
+    std::uint64_t appended_particles = 0;
 };
 
 class MpiDomain final : public DomainHooks {
@@ -141,6 +145,11 @@ public:
     /// 0: a particle this rank owns from this rebuild on, 1: another of its list region, 2: a
     /// stale copy (mpi_migrate.cpp).
     [[nodiscard]] std::span<const std::uint8_t> sort_groups(const DomainView& view) override;
+    /// This rebuild's list region (list_region), unless set_compact(false).
+    [[nodiscard]] std::span<const std::uint8_t> kept_particles() override;
+    /// Whether a rank's arrays are cut to its own and its region's particles after each rebuild
+    /// (on by default); off, every rank holds arrays of all N (stale copies outside its region).
+    void set_compact(bool on) noexcept { m_compact = on; }
     /// How the slabs are cut (docs/MPI.md): at the particle-count quantiles of z (the default of
     /// this class; drumbeat-sim sets the scene's `decomposition.balance`, whose default is
     /// work), or at the quantiles of the work weights (slab_cut.hpp, WorkWeight) of the particles,
@@ -207,8 +216,11 @@ private:
     [[nodiscard]] bool in_region(double z, std::size_t rank) const noexcept {
         return z >= m_lo[rank] && z <= m_hi[rank];
     }
-    /// m_index from the particles' ids.
+    /// m_index from the particles' ids (kNotHeld for the ids the arrays lack).
     void index_by_id(const ParticleState& p);
+    static constexpr std::uint32_t kNotHeld = 0xffffffffU;
+    /// The particles of this rank's new region its arrays lack, appended (DomainView::append).
+    void take_region(const DomainView& view);
     /// The lowest failing rank's error (`failure`: this rank's, or null), thrown on every rank.
     [[noreturn]] void rethrow_failure(const DomainView& view, std::exception_ptr failure);
 
@@ -220,6 +232,9 @@ private:
     bool m_move_records = true;
     bool m_drop_migrants = false;
     bool m_local_guard_values = false;
+    bool m_compact = true;
+    bool m_compact_root = false; ///< rank 0 cuts its arrays too
+    std::size_t m_count = 0;     ///< the run's particles (the catalogue's)
     /// After the first rebuild (the masks exist; the list may have no pair: a sparse bed).
     bool m_divided = false;
     int m_drop_collected = -1;
