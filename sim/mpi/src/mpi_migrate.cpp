@@ -7,13 +7,16 @@
 // 2. Every rank cuts the same slabs from the same values (slab_boundaries; with the work
 //    balance, from the owners' work weights, gathered in id order as the z) and finds the same new
 //    owners and the same list regions (slab and halo) of every rank.
-// 3. Each owner sends each other rank x, v and ω of its particles inside that rank's region,
+// 3. The particles of its new region that a rank's arrays lack are appended (take_region).
+// 4. Each owner sends each other rank x, v and ω of its particles inside that rank's region,
 //    in id order (72 B a particle; the receiver knows which from step 1): a particle that
 //    changes owner lies in its new owner's slab, so its new owner gets its state this way;
-//    its wall records follow after the list is built (move_wall_records).
-// Afterwards a rank's copies of the particles of its region are current; the others are left
-// as they were (stale), and list_region leaves them out of its list, so they enter no pair, no
-// ghost list and no sum.
+//    its wall records follow (move_wall_records), and a rank releases those of the particles
+//    it no longer owns.
+// Afterwards a rank's copies of the particles of its region are current; those outside it are
+// left as they were (stale) until the list, which leaves them out (list_region), has taken its
+// histories: then they are dropped (kept_particles; rank 0 keeps them while its output reads
+// its arrays), so they enter no pair, no ghost list and no sum.
 //
 // A particle that the stability guard would stop at (a non-finite state, or outside the drum)
 // is sent as a NaN z: every rank then sees it and the guard's test of the ranks

@@ -3,8 +3,8 @@
 /// GhostExchange: what the ranks of an MpiDomain send each other between two neighbour
 /// rebuilds (docs/MPI.md "Communication").
 ///
-/// Every rank holds arrays of all N particles, but between rebuilds it advances only the
-/// particles it owns. Its ghosts are the particles owned by another rank that one of the pairs
+/// A rank's arrays hold its list region's particles (MpiDomain), and between rebuilds it
+/// advances only those it owns. Its ghosts are the particles owned by another rank that one of the pairs
 /// it evaluates reaches. From the owner of each particle and the evaluating rank of each pair
 /// of its own list (which holds every pair that reaches one of its particles: its slab and
 /// halo, MpiDomain), every rank derives, for each other rank s and in particle index order:

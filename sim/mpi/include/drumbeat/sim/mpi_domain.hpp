@@ -3,9 +3,13 @@
 /// MpiDomain: the work of one Simulation divided among the ranks of an MPI communicator in
 /// axial slabs (docs/MPI.md, docs/DECISIONS.md "MPI decomposition").
 ///
-/// Every rank holds arrays of all particles but advances only those it owns, and keeps current
-/// only the copies of its list region (slab and halo); the others may be stale. Ranks name
-/// particles by id in every message (each re-sorts its arrays by itself). At each neighbour
+/// A rank's arrays hold the particles of its list region (slab and halo) alone: it advances
+/// those it owns, and the copies of the others are current at a rebuild. After each rebuild it
+/// drops the particles that left its region (kept_particles) and before it appends those that
+/// entered (take_region); ids are the run's, the static values by id in the catalogue. Until
+/// rank 0's frames, ledger rows and checkpoints read a buffer of their own, rank 0 keeps all N
+/// (its copies outside its region stale between its gathers). Ranks name particles by id in
+/// every message (each re-sorts its arrays by itself). At each neighbour
 /// rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B each);
 /// then the drum is cut along its axis (+z) into one slab per rank (slab_boundaries), with the
 /// boundaries z_1 < … < z_{R−1} at the quantiles of the particles' work weights (scene key
@@ -43,11 +47,10 @@
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 40 B a rank for the
 /// agreement; per rebuild 8 N B gathered by each rank, 72 B per particle of another
 /// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
-/// per particle that changes owner for the walls). Memory per rank: arrays of all N particles
-/// (about 0.65 kB a particle during the steps, the same on any number of ranks; wall records
-/// for the particles it owns alone), and at a start
-/// from a checkpoint the whole checkpoint beside them until it is restored (docs/MPI.md
-/// "Limits").
+/// per particle that changes owner for the walls). Memory per rank: arrays of its region's
+/// particles (wall records for those it owns alone), N owners, z and indices by id (about 30 B
+/// a particle of the run), and at a start from a checkpoint the whole state of every particle
+/// until the first rebuild cuts it (docs/MPI.md "Limits").
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
