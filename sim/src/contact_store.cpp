@@ -3,6 +3,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/particle_state.hpp"
 #include "drumbeat/sim/thread_range.hpp"
+#include "drumbeat/sim/vector_capacity.hpp"
 
 #include <exception>
 #include <omp.h>
@@ -118,6 +119,18 @@ std::span<TrackedContact* const> ContactStore::carry(std::span<const std::int32_
         }
     }
     return m_old_records;
+}
+
+void ContactStore::release_spare() {
+    std::vector<ContactTable>().swap(m_old_tables);
+    std::vector<std::int32_t>().swap(m_old_slots);
+    std::vector<TrackedContact*>().swap(m_source);
+    std::vector<TrackedContact*>().swap(m_old_records);
+    for (ContactTable& t : tables) {
+        sim::release_spare(t.records);
+        sim::release_spare(t.released);
+    }
+    sim::release_spare(slot);
 }
 
 void ContactStore::flip_relabelled(std::span<const std::uint32_t> relabel,

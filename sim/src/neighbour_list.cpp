@@ -240,9 +240,9 @@ void NeighbourList::build_pairs(std::span<const Eigen::Vector3d> x, std::span<co
     m_cell_counts.assign(n_threads * n_cells, 0);
     m_cell_items.resize(n);
     m_cell_xr.resize(n);
-    release_spare(m_cell_of); // (a decomposed rank's particles fall from N to its region's)
-    release_spare(m_cell_items);
-    release_spare(m_cell_xr);
+    sim::release_spare(m_cell_of); // (a decomposed rank's particles fall from N to its region's)
+    sim::release_spare(m_cell_items);
+    sim::release_spare(m_cell_xr);
     m_thread_pairs.resize(n_threads);
     m_part_offset.assign(n_threads + 1, 0);
     std::vector<std::exception_ptr> errors(n_threads + 1);
@@ -428,6 +428,16 @@ void NeighbourList::append_build_positions(std::span<const Eigen::Vector3d> x) {
     if (m_built) {
         reserve_more(m_x_at_build, x.size());
         m_x_at_build.insert(m_x_at_build.end(), x.begin(), x.end());
+    }
+}
+
+void NeighbourList::release_spare() {
+    std::vector<PairIJ>().swap(m_previous);
+    std::vector<std::uint32_t>().swap(m_sorted_previous);
+    sim::release_spare(m_pairs);
+    sim::release_spare(m_previous_index);
+    for (ThreadPairs& t : m_thread_pairs) {
+        std::vector<PairIJ>().swap(t.pairs);
     }
 }
 

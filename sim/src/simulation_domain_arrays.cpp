@@ -32,7 +32,7 @@ void Simulation::append_particles(std::span<const std::uint32_t> ids) {
 
 // A selection in index order: the kept particles keep their relative order, so no pair of
 // the list changes orientation and every sum over them runs in the same order as before.
-void Simulation::compact_particles(std::span<const std::uint8_t> keep) {
+bool Simulation::compact_particles(std::span<const std::uint8_t> keep) {
     const std::size_t n = m_p.size();
     if (keep.size() != n) {
         throw InternalError(
@@ -52,7 +52,7 @@ void Simulation::compact_particles(std::span<const std::uint8_t> keep) {
         }
     }
     if (order.size() == n) {
-        return;
+        return false;
     }
     m_p.keep(order);
     m_contacts.walls.keep(order);
@@ -60,6 +60,11 @@ void Simulation::compact_particles(std::span<const std::uint8_t> keep) {
     m_p.release_spare(); // (the arrays of all N after a start shrink to the region's)
     m_contacts.walls.release_spare();
     point_force_buffers();
+    const bool shrunk = order.size() + order.size() / 8 < n;
+    if (shrunk) { // the list's buffers of the builds over all N
+        m_neighbours.release_spare();
+    }
+    return shrunk;
 }
 
 } // namespace drumbeat::sim

@@ -299,6 +299,7 @@ void Simulation::rebuild_neighbours() {
         m_neighbours.build(m_p.x, m_p.radius, m_domain->list_region(domain_view()));
     }
     timer.emplace(times_of(m_domain), DomainPhase::carry);
+    bool shrunk = false; // (a domain's arrays lost more than an eighth: compact_particles)
     const auto left = m_contacts.carry(m_neighbours.previous_index());
     const auto old_pairs = m_neighbours.previous_pairs();
     auto close = [&](PairIJ pair, TrackedContact& c) {
@@ -325,11 +326,12 @@ void Simulation::rebuild_neighbours() {
             close(m.pair, *m.record);
         }
         const auto keep = m_domain->kept_particles(); // this rank's arrays cut to its region
-        if (!keep.empty()) {
-            compact_particles(keep);
-        }
+        shrunk = !keep.empty() && compact_particles(keep);
     }
     m_contacts.pack(m_contacts.source(), m_partition, m_neighbours.pairs(), m_p.size());
+    if (shrunk) {
+        m_contacts.release_spare();
+    }
 }
 
 // Morton order of the positions on a grid of half the smallest diameter (about half the

@@ -86,6 +86,9 @@ public:
     void flip_relabelled(std::span<const std::uint32_t> relabel, std::span<const PairIJ> pairs,
                          const Partition& partition);
     /// A pair record's bodies 1 and 2 swapped (as flip_relabelled does to a relabelled pair).
+    /// After pack(): the old tables and the carry's buffers released (after the particles
+    /// shrank: a decomposed rank's first rebuild from all N); the next rebuild allocates anew.
+    void release_spare();
     static void flip(TrackedContact& c);
     /// The wall records follow ParticleState::permute(order).
     void permute_walls(std::span<const std::uint32_t> order, int threads);

@@ -95,6 +95,9 @@ public:
     /// current list): their positions now as their build positions. No-op before the first
     /// build.
     void append_build_positions(std::span<const Eigen::Vector3d> x);
+    /// The capacity the buffers of earlier builds kept released (after the arrays shrank: a
+    /// decomposed rank's first rebuild from all N); the next build allocates what it needs.
+    void release_spare();
 
     /// OpenMP threads of build() (≥ 1; the list is the same for every count).
     void set_threads(int threads) { m_threads = threads < 1 ? 1 : threads; }

@@ -261,7 +261,9 @@ private:
     void append_particles(std::span<const std::uint32_t> ids);
     /// Every per-particle array cut to the particles `keep` marks, in their order
     /// (DomainHooks::kept_particles); the list relabelled, the force buffers pointed anew.
-    void compact_particles(std::span<const std::uint8_t> keep);
+    /// Returns whether the arrays lost more than an eighth (their spare capacity released, and
+    /// the list's; the caller releases the contact store's after its pack).
+    bool compact_particles(std::span<const std::uint8_t> keep);
     void rebuild_neighbours();
     /// sort_particles' order under a domain's groups (DomainHooks::sort_groups).
     [[nodiscard]] std::vector<std::uint32_t> grouped_order(std::span<const std::uint8_t> group,
