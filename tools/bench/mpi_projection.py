@@ -10,6 +10,10 @@ scaling, projected") and whose assumptions are printed with its table. Per step 
            + t_rebuild / k                         (replicated owners: every rank gathers every
                                                     particle's z at each rebuild, every k steps)
 
+and memory per rank (one process: --process-bytes a particle): its list region's particles
+(its slab and a halo of 2 r_max + skin on each side) at --memory-bytes each, plus --id-bytes for every particle of the run (kept by id on
+every rank), plus on rank 0 --output-bytes for every particle (the output's state by id).
+
 n_ghost: particles within the effective ghost width w_eff of a rank's faces, from the bed's
 number density n = N / (A_bed L) and the faces' area (slabs: 2 faces of the bed's cross-section
 A_bed = F pi D^2 / 4, capped at the neighbouring slabs' content; recursive bisection: the surface
@@ -53,9 +57,17 @@ def main():
     p.add_argument("--state-bytes", type=float, default=8,
                    help="B per particle gathered onto every rank at a rebuild (its z; the work "
                         "weights travel only when the faces are cut anew)")
-    p.add_argument("--memory-bytes", type=float, default=650,
-                   help="B per particle of the run held on every rank during the steps (the "
-                        "replicated arrays; measured on the 1 m mill)")
+    p.add_argument("--memory-bytes", type=float, default=830,
+                   help="B per particle a rank's arrays hold during the steps (its own and its "
+                        "list region's; measured on rank 1 of the 1 m mill on 2 ranks)")
+    p.add_argument("--process-bytes", type=float, default=650,
+                   help="B per particle of one process (no domain) during the steps (measured "
+                        "on the 1 m mill)")
+    p.add_argument("--id-bytes", type=float, default=45,
+                   help="B per particle of the run every rank keeps by id (owner, z, index, the "
+                        "z gather's buffer, the work weight)")
+    p.add_argument("--output-bytes", type=float, default=72,
+                   help="B per particle of the run rank 0 adds for its output (x, v, w by id)")
     p.add_argument("--ranks", default="1,2,4,8,16,32,64")
     p.add_argument("--ghosts", default=None,
                    help="JSON of tools/bench/decomposition_ghosts.py --json: the slowest rank's "
@@ -85,6 +97,7 @@ def main():
               f"N = {g['particles']:,} (where the table has them: slabs, rcb)")
     skin = 0.3 * d_min / 2
     w_eff = a.width_factor * (d_max + skin)
+    halo = d_max + skin  # a rank's list region: its slab and 2 r_max + skin on each side
     area = fill * math.pi * d * d / 4
     print(f"scene {scene['name']}: D = {d} m, L = {length} m, F = {fill}, N = {n0:,.0f} x "
           f"{a.scale}; w_eff = {a.width_factor} x {1e3 * (d_max + skin):.1f} mm = "
@@ -93,7 +106,7 @@ def main():
           f"{a.rebuild_every:g} steps")
     print("| ranks | particles/rank | ghosts/rank slabs (fraction) | ghosts/rank bisection | "
           "step ms slabs, ghosts only | + replicated gather | efficiency slabs, ghosts only "
-          "| + gather | efficiency bisection | memory/rank replicated |")
+          "| + gather | efficiency bisection | memory/rank (rank 0) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in (int(x) for x in a.ranks.split(",")):
         grow = a.scale * (r if a.weak else 1)
@@ -121,10 +134,16 @@ def main():
                     t += (n * a.state_bytes / a.bandwidth + r * a.latency) / a.rebuild_every
             return t
         ts, tg, tb = step(slab, False), step(slab, True), step(cube, False)
-        mem = n * a.memory_bytes / 2**30
+        faces = 0 if r == 1 else 1 if r == 2 else 2
+        region = min(n, own + faces * density * area * halo)
+        if r == 1:
+            mem = n * a.process_bytes / 2**30
+        else:
+            mem = (region * a.memory_bytes + n * a.id_bytes) / 2**30
+        mem0 = mem + (n * a.output_bytes / 2**30 if r > 1 else 0)
         print(f"| {r} | {own:,.0f} | {slab:,.0f} ({slab / own:.3f}) | {cube:,.0f} | "
               f"{1e3 * ts:.3g} | {1e3 * tg:.3g} | {t1 / (r * ts):.2f} | {t1 / (r * tg):.2f} | "
-              f"{t1 / (r * tb):.2f} | {mem:.2f} GiB |")
+              f"{t1 / (r * tb):.2f} | {mem:.2f} GiB ({mem0:.2f}) |")
 
 
 if __name__ == "__main__":
