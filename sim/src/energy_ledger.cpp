@@ -40,13 +40,33 @@ schema::LedgerRecord EnergyLedger::record(const ParticleState& p, const Vec3& g,
         r.rotational += 0.5 / p.inv_inertia[i] * p.w[i].squaredNorm();
         r.gravitational -= p.mass[i] * g.dot(p.x[i]);
     }
+    contact_sums(r);
+    return r;
+}
+
+schema::LedgerRecord EnergyLedger::record(std::span<const Vec3> x, std::span<const Vec3> v,
+                                          std::span<const Vec3> w,
+                                          const ParticleCatalogue& catalogue, const Vec3& g,
+                                          double time) const {
+    schema::LedgerRecord r{};
+    r.time = time;
+    for (std::uint32_t id = 0; id < x.size(); ++id) {
+        const ParticleCatalogue::Body& b = catalogue.body(id);
+        r.kinetic += 0.5 * b.mass * v[id].squaredNorm();
+        r.rotational += 0.5 / b.inv_inertia * w[id].squaredNorm();
+        r.gravitational -= b.mass * g.dot(x[id]);
+    }
+    contact_sums(r);
+    return r;
+}
+
+void EnergyLedger::contact_sums(schema::LedgerRecord& r) const noexcept {
     r.elastic = elastic;
     r.drive_work = drive_work;
     r.dissipated_normal = dissipated.normal;
     r.dissipated_tangential = dissipated.tangential;
     r.dissipated_rolling = dissipated.rolling;
     r.drum_torque = drum_torque;
-    return r;
 }
 
 } // namespace drumbeat::sim

@@ -131,21 +131,38 @@ void Simulation::add_scene_particles() {
     }
 }
 
+// With a domain, the state gathered by id (gather_state): a rank's own arrays hold other ranks'
+// particles stale (or not at all); without one, or on a rank the gather did not reach, the
+// arrays.
 schema::LedgerRecord Simulation::ledger() const {
+    const GatheredState g = gathered_state();
+    if (!g.x.empty()) {
+        return m_ledger.record(g.x, g.v, g.w, m_catalogue, m_gravity, m_time); // in id order
+    }
     return m_ledger.record(m_p, m_gravity, m_time);
 }
 
 schema::Frame Simulation::frame() const {
     schema::Frame f;
     f.time = m_time;
-    f.position.resize(3 * m_p.x.size());
-    f.velocity.resize(3 * m_p.x.size());
-    for (std::size_t i = 0; i < m_p.x.size(); ++i) {
-        const std::size_t at = 3 * static_cast<std::size_t>(m_p.id[i]); // frames are in id order
+    const std::size_t n = m_catalogue.size(); // the run's particles, by id
+    f.position.resize(3 * n);
+    f.velocity.resize(3 * n);
+    const auto put = [&](std::size_t id, const Vec3& x, const Vec3& v) {
         for (int k = 0; k < 3; ++k) {
-            f.position[at + static_cast<std::size_t>(k)] = static_cast<float>(m_p.x[i][k]);
-            f.velocity[at + static_cast<std::size_t>(k)] = static_cast<float>(m_p.v[i][k]);
+            f.position[3 * id + static_cast<std::size_t>(k)] = static_cast<float>(x[k]);
+            f.velocity[3 * id + static_cast<std::size_t>(k)] = static_cast<float>(v[k]);
         }
+    };
+    const GatheredState g = gathered_state();
+    if (!g.x.empty()) {
+        for (std::size_t id = 0; id < n; ++id) {
+            put(id, g.x[id], g.v[id]);
+        }
+        return f;
+    }
+    for (std::size_t i = 0; i < m_p.x.size(); ++i) {
+        put(m_p.id[i], m_p.x[i], m_p.v[i]); // frames are in id order
     }
     return f;
 }
@@ -167,12 +184,14 @@ schema::RunMeta Simulation::run_meta() const {
         m.species.push_back({s.name, s.role, mat.name, s.diameter, mat.density});
     }
     m.pairs = m_pair_table;
-    // The particle table in id order (the order of the frames).
-    m.particles.species.resize(m_p.species.size());
-    m.particles.radius.resize(m_p.radius.size());
-    for (std::size_t i = 0; i < m_p.id.size(); ++i) {
-        m.particles.species[m_p.id[i]] = m_p.species[i];
-        m.particles.radius[m_p.id[i]] = static_cast<float>(m_p.radius[i]);
+    // The particle table in id order (the order of the frames), from the catalogue (a
+    // decomposed rank's arrays may not hold every particle).
+    const std::size_t n = m_catalogue.size();
+    m.particles.species.resize(n);
+    m.particles.radius.resize(n);
+    for (std::uint32_t id = 0; id < n; ++id) {
+        m.particles.species[id] = m_catalogue.species(id);
+        m.particles.radius[id] = static_cast<float>(m_catalogue.body(id).radius);
     }
     return m;
 }

@@ -15,7 +15,7 @@ namespace {
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 static_assert(sizeof(PairIJ) == 2 * sizeof(std::uint32_t));
 
-void put_vec3(schema::Checkpoint& cp, const std::string& name, const std::vector<Vec3>& v) {
+void put_vec3(schema::Checkpoint& cp, const std::string& name, std::span<const Vec3> v) {
     std::vector<double> d(3 * v.size());
     for (std::size_t i = 0; i < v.size(); ++i) {
         d[3 * i] = v[i][0];
@@ -59,11 +59,15 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     schema::Checkpoint cp;
     cp.time = sim.m_time;
     cp.step = sim.m_steps;
-    // Under a domain: the run's records, forces and sums, from every rank (collective).
+    // Under a domain: the particles' state onto rank 0 by id, and the run's records, forces
+    // and sums from every rank (collective).
     Whole whole;
     const bool decomposed = sim.m_domain != nullptr;
-    if (decomposed && !collect_whole(sim, whole)) {
-        return cp; // another rank writes it
+    if (decomposed) {
+        sim.gather_state(false);
+        if (!collect_whole(sim, whole)) {
+            return cp; // another rank writes it
+        }
     }
     const std::vector<double> sums = decomposed ? whole.sums : local_sums(sim);
     // The clock and the drum.
@@ -80,19 +84,24 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put_value<double>("drum_omega_start", sim.m_omega_start);
     cp.put_value<std::uint64_t>("sort_every_rebuilds", sim.m_options.sort_every_rebuilds);
     cp.put_value<std::uint8_t>("balance_by_time", sim.m_options.balance_by_time ? 1 : 0);
-    // The particles, in storage order.
-    const ParticleState& p = sim.m_p;
-    put_vec3(cp, "particle_position", p.x);
-    put_vec3(cp, "particle_velocity", p.v);
-    put_vec3(cp, "particle_angular_velocity", p.w);
-    put_vec3(cp, "particle_force", decomposed ? whole.force : p.f);
-    put_vec3(cp, "particle_torque", decomposed ? whole.torque : p.t);
-    cp.put<double>("particle_radius", p.radius);
-    cp.put<double>("particle_mass", p.mass);
-    cp.put<double>("particle_inv_mass", p.inv_mass);
-    cp.put<double>("particle_inv_inertia", p.inv_inertia);
-    cp.put<std::uint8_t>("particle_species", p.species);
-    cp.put<std::uint32_t>("particle_id", p.id);
+    // The particles: one process in storage order; under a domain in id order (index = id),
+    // the state gathered by id, the static values from the catalogue.
+    if (decomposed) {
+        put_particles_by_id(sim, whole, cp);
+    } else {
+        const ParticleState& p = sim.m_p;
+        put_vec3(cp, "particle_position", p.x);
+        put_vec3(cp, "particle_velocity", p.v);
+        put_vec3(cp, "particle_angular_velocity", p.w);
+        put_vec3(cp, "particle_force", p.f);
+        put_vec3(cp, "particle_torque", p.t);
+        cp.put<double>("particle_radius", p.radius);
+        cp.put<double>("particle_mass", p.mass);
+        cp.put<double>("particle_inv_mass", p.inv_mass);
+        cp.put<double>("particle_inv_inertia", p.inv_inertia);
+        cp.put<std::uint8_t>("particle_species", p.species);
+        cp.put<std::uint32_t>("particle_id", p.id);
+    }
     // The neighbour list as built.
     const NeighbourList& nl = decomposed ? *whole.neighbours : sim.m_neighbours;
     cp.put<std::uint32_t>(
@@ -135,6 +144,37 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put_value<double>("event_energy", sums[9]);
     cp.put_value<double>("guard_energy_limit", sim.m_guard.m_energy_limit);
     return cp;
+}
+
+void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, const Whole& whole,
+                                               schema::Checkpoint& cp) {
+    const ParticleCatalogue& catalogue = sim.m_catalogue;
+    const std::size_t n = catalogue.size();
+    const GatheredState g = sim.gathered_state();
+    if (g.x.size() != n || g.v.size() != n || g.w.size() != n) {
+        throw InternalError("checkpoint: the gathered state does not hold every particle");
+    }
+    put_vec3(cp, "particle_position", g.x);
+    put_vec3(cp, "particle_velocity", g.v);
+    put_vec3(cp, "particle_angular_velocity", g.w);
+    put_vec3(cp, "particle_force", whole.force);
+    put_vec3(cp, "particle_torque", whole.torque);
+    std::vector<double> radius(n), mass(n), inv_mass(n), inv_inertia(n);
+    std::vector<std::uint32_t> id(n);
+    for (std::uint32_t k = 0; k < n; ++k) {
+        const ParticleCatalogue::Body& b = catalogue.body(k);
+        radius[k] = b.radius;
+        mass[k] = b.mass;
+        inv_mass[k] = b.inv_mass;
+        inv_inertia[k] = b.inv_inertia;
+        id[k] = k;
+    }
+    cp.put<double>("particle_radius", radius);
+    cp.put<double>("particle_mass", mass);
+    cp.put<double>("particle_inv_mass", inv_mass);
+    cp.put<double>("particle_inv_inertia", inv_inertia);
+    cp.put<std::uint8_t>("particle_species", catalogue.species());
+    cp.put<std::uint32_t>("particle_id", id);
 }
 
 std::vector<schema::SparseRows> SimulationCheckpoint::sparse_arrays() {

@@ -23,8 +23,10 @@ std::vector<double> SimulationCheckpoint::local_sums(const Simulation& sim) {
             sim.m_events.m_energy};
 }
 
-// Before the domain's first rebuild (no masks) every rank holds every record: the rank that
-// holds the run's totals gives them all.
+// Each rank names its own pairs and particles by id from its own rows (those are current); the
+// collecting rank lays everything out by id (index = id), so that nothing reads its rows of
+// other ranks' particles. Before the domain's first rebuild (no masks) every rank holds every
+// record and every particle current: the rank that holds the run's totals gives them all.
 bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     DomainHooks& domain = *sim.m_domain;
     const std::uint8_t* pair_mask = domain.pair_mask();
@@ -32,7 +34,7 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     const bool all = domain.holds_run_totals();
     const ContactStore& c = sim.m_contacts;
     const Partition& part = sim.m_partition;
-    const std::size_t n = sim.m_p.size();
+    const ParticleState& p = sim.m_p;
     RankShare share;
     for (std::size_t t = 0; t < c.tables.size(); ++t) {
         for (std::size_t k = part.pair_begin(t); k < part.pair_end(t); ++k) {
@@ -41,18 +43,18 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
                 // named by ids, oriented from the smaller (the ranks' index orders differ)
                 const auto [i, j] = sim.m_neighbours.pairs()[k];
                 TrackedContact record = c.tables[t].records[static_cast<std::size_t>(s)];
-                if (sim.m_p.id[i] > sim.m_p.id[j]) {
+                if (p.id[i] > p.id[j]) {
                     ContactStore::flip(record);
                 }
-                share.pairs.push_back(std::min(sim.m_p.id[i], sim.m_p.id[j]));
-                share.pairs.push_back(std::max(sim.m_p.id[i], sim.m_p.id[j]));
+                share.pairs.push_back(std::min(p.id[i], p.id[j]));
+                share.pairs.push_back(std::max(p.id[i], p.id[j]));
                 share.pair_records.push_back(record);
             }
         }
     }
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
         if (particle_mask != nullptr ? particle_mask[i] != 0 : all) {
-            share.particles.push_back(sim.m_p.id[i]);
+            share.particles.push_back(p.id[i]);
             share.wall_active.push_back(c.walls.active[i]);
             if (c.walls.active[i] != 0) {
                 auto& walls = share.walls.emplace_back();
@@ -61,8 +63,8 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
                     walls[w] = found != nullptr ? *found : TrackedWallContact{};
                 }
             }
-            share.force.push_back(sim.m_p.f[i]);
-            share.torque.push_back(sim.m_p.t[i]);
+            share.force.push_back(p.f[i]);
+            share.torque.push_back(p.t[i]);
             if (sim.m_neighbours.m_built) {
                 share.build_position.push_back(sim.m_neighbours.m_x_at_build[i]);
             }
@@ -72,16 +74,19 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     if (!domain.collect(share)) {
         return false;
     }
+    const ParticleCatalogue& catalogue = sim.m_catalogue;
+    const std::size_t n = catalogue.size(); // the run's particles, by id
     if (share.particles.size() != n) {
         throw InternalError("checkpoint: the ranks' particles do not add up to the run's");
     }
-    // The whole list of the build's positions (the same function of the same positions as one
-    // process's build), its count of builds the run's.
-    // The build positions are the owners' (this rank's copies of the others may be stale).
-    std::vector<std::uint32_t> index(n); // by id
-    for (std::size_t i = 0; i < n; ++i) {
-        index[sim.m_p.id[i]] = static_cast<std::uint32_t>(i);
+    for (const std::uint32_t id : share.particles) {
+        if (id >= n) {
+            throw InternalError("checkpoint: a rank named a particle id out of range");
+        }
     }
+    // The whole list of the build's positions by id (the same function of the same positions as
+    // one process's build in id order), its count of builds the run's. The build positions are
+    // the owners'.
     const NeighbourList& mine = sim.m_neighbours;
     whole.neighbours.emplace(mine.skin());
     NeighbourList& list = *whole.neighbours;
@@ -91,22 +96,21 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
         }
         std::vector<Vec3> x_build(n);
         for (std::size_t m = 0; m < n; ++m) {
-            x_build[index[share.particles[m]]] = share.build_position[m];
+            x_build[share.particles[m]] = share.build_position[m];
         }
-        list.build(x_build, sim.m_p.radius);
+        std::vector<double> radius(n);
+        for (std::uint32_t id = 0; id < n; ++id) {
+            radius[id] = catalogue.body(id).radius;
+        }
+        list.build(x_build, radius);
         list.m_builds = mine.m_builds;
     }
     const auto pairs = list.pairs();
-    // One table, the records in pair order (this rank's indices and orientation).
+    // One table, the records in pair order (ids, oriented from the smaller: as sent).
     const std::size_t records_in = share.pair_records.size();
     std::vector<std::size_t> by_pair(records_in);
     for (std::size_t m = 0; m < records_in; ++m) {
-        const std::uint32_t a = index[share.pairs[2 * m]];
-        const std::uint32_t b = index[share.pairs[2 * m + 1]];
-        if (a > b) {
-            ContactStore::flip(share.pair_records[m]);
-        }
-        const PairIJ q{std::min(a, b), std::max(a, b)};
+        const PairIJ q{share.pairs[2 * m], share.pairs[2 * m + 1]};
         const auto* at = std::lower_bound(pairs.data(), pairs.data() + pairs.size(), q);
         if (at == pairs.data() + pairs.size() || !(*at == q)) {
             throw InternalError("checkpoint: a pair record out of the neighbour list");
@@ -133,20 +137,20 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     whole.torque.assign(n, Vec3::Zero());
     std::size_t row = 0; // of share.walls
     for (std::size_t m = 0; m < share.particles.size(); ++m) {
-        const std::uint32_t i = index[share.particles[m]];
+        const std::uint32_t id = share.particles[m];
         if (share.wall_active[m] != 0) {
             if (row >= share.walls.size()) {
                 throw InternalError("checkpoint: fewer wall records than open wall contacts");
             }
             for (std::size_t w = 0; w < kWallCount; ++w) {
                 if ((share.wall_active[m] & (1U << w)) != 0) {
-                    whole.contacts.walls.put(i, w, share.walls[row][w]);
+                    whole.contacts.walls.put(id, w, share.walls[row][w]);
                 }
             }
             ++row;
         }
-        whole.force[i] = share.force[m];
-        whole.torque[i] = share.torque[m];
+        whole.force[id] = share.force[m];
+        whole.torque[id] = share.torque[m];
     }
     whole.partition.set_threads(1);
     whole.partition.split(whole.contacts.slot, n);

@@ -68,10 +68,9 @@ Balance run_banded(SlabBalance balance, double tolerance = 0.0) {
                         WorkWeight::kWall * static_cast<double>(st.wall_samples);
     out.work.resize(static_cast<std::size_t>(size));
     MPI_Allgather(&mine, 1, MPI_DOUBLE, out.work.data(), 1, MPI_DOUBLE, MPI_COMM_WORLD);
-    out.x.resize(sim.size());
-    for (std::size_t i = 0; i < sim.size(); ++i) {
-        out.x[sim.ids()[i]] = sim.positions()[i];
-    }
+    const auto gathered = sim.gathered_state().x; // by id (gather_state(): every rank)
+    out.x.assign(gathered.begin(), gathered.end());
+    REQUIRE(out.x.size() == sim.catalogue().size());
     out.rebuilds = domain.stats().rebuilds;
     out.cuts = domain.stats().cuts;
     MPI_Allreduce(&st.migrations, &out.migrations, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);

@@ -96,7 +96,13 @@ struct Outcome {
     bool walls_own = true;
 };
 
+/// Positions by id: one process from its arrays; decomposed, the state gather_state() left by
+/// id (a rank's arrays hold other ranks' particles stale).
 std::vector<Vec3> by_id(const Simulation& sim) {
+    const auto gathered = sim.gathered_state().x;
+    if (!gathered.empty()) {
+        return {gathered.begin(), gathered.end()};
+    }
     std::vector<Vec3> x(sim.size());
     for (std::size_t i = 0; i < sim.size(); ++i) {
         x[sim.ids()[i]] = sim.positions()[i];

@@ -197,9 +197,29 @@ void GhostExchange::finish_reverse(ParticleState& p) {
     }
 }
 
-// Each owner's particles in id order (both sides know the owners by id; no id travels).
-void GhostExchange::gather(ParticleState& p, bool everywhere) {
-    const std::size_t n = m_owner.size();
+// Each owner's particles in id order (both sides know the owners by id; no id travels), unpacked
+// by id into the buffer of each receiving rank (its own particles too: the same bits).
+void GhostExchange::gather(const ParticleState& p, bool everywhere) {
+    const bool receives = everywhere || m_rank == 0;
+    const std::size_t n = m_owner.size(); // the run's particle count, by id
+    if (!receives) {
+        m_gathered_x.clear();
+        m_gathered_v.clear();
+        m_gathered_w.clear();
+    }
+    if (n == 0) { // no list built yet: every rank holds every particle, current
+        if (receives) {
+            m_gathered_x.resize(p.size());
+            m_gathered_v.resize(p.size());
+            m_gathered_w.resize(p.size());
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                m_gathered_x[p.id[i]] = p.x[i];
+                m_gathered_v[p.id[i]] = p.v[i];
+                m_gathered_w[p.id[i]] = p.w[i];
+            }
+        }
+        return;
+    }
     m_index.resize(n);
     for (std::size_t i = 0; i < p.size(); ++i) {
         m_index[p.id[i]] = static_cast<std::uint32_t>(i);
@@ -215,7 +235,6 @@ void GhostExchange::gather(ParticleState& p, bool everywhere) {
             put_vec3(m_mine.data() + at + 6, p.w[i]);
         }
     }
-    const bool receives = everywhere || m_rank == 0;
     m_all.resize(receives ? static_cast<std::size_t>(m_displs.back() + m_counts.back()) : 0);
     if (everywhere) {
         MPI_Allgatherv(m_mine.data(), static_cast<int>(m_mine.size()), MPI_DOUBLE, m_all.data(),
@@ -229,16 +248,16 @@ void GhostExchange::gather(ParticleState& p, bool everywhere) {
     if (!receives) {
         return;
     }
+    m_gathered_x.resize(n);
+    m_gathered_v.resize(n);
+    m_gathered_w.resize(n);
     std::vector<std::size_t> at(m_displs.begin(), m_displs.end());
     for (std::size_t id = 0; id < n; ++id) {
         const auto s = static_cast<std::size_t>(m_owner[id]);
-        if (m_owner[id] != m_rank) {
-            const std::uint32_t i = m_index[id];
-            const double* in = m_all.data() + at[s];
-            p.x[i] = get_vec3(in);
-            p.v[i] = get_vec3(in + 3);
-            p.w[i] = get_vec3(in + 6);
-        }
+        const double* in = m_all.data() + at[s];
+        m_gathered_x[id] = get_vec3(in);
+        m_gathered_v[id] = get_vec3(in + 3);
+        m_gathered_w[id] = get_vec3(in + 6);
         at[s] += kState;
     }
 }

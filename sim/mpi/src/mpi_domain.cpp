@@ -9,6 +9,7 @@
 #include <cmath>
 #include <exception>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -78,6 +79,17 @@ void MpiDomain::after_rebuild(const DomainView& view) {
         p.f[i] = m_particle_mask[i] != 0 ? p.mass[i] * view.gravity : zero;
         p.t[i] = zero;
     }
+    // A test's: the stale copies unreadable (x finite: the list's build checks every position).
+    if (m_poison_stale) {
+        const Vec3 far = Vec3::Constant(1e3);
+        const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+        for (std::size_t i = 0; i < n && i < m_region.size(); ++i) {
+            if (m_region[i] == 0) {
+                p.x[i] = far;
+                p.v[i] = p.w[i] = nan;
+            }
+        }
+    }
 }
 
 void MpiDomain::forces_reset(const DomainView& view) {
@@ -144,11 +156,10 @@ void MpiDomain::exchange_forces(const DomainView& view) {
     m_forces_posted = false;
 }
 
+// (before the first rebuild every rank holds every particle: the buffer is its own, no message)
 void MpiDomain::gather(const DomainView& view, bool everywhere) {
-    if (!m_particle_mask.empty()) {
-        const PhaseTimer timer(times(), DomainPhase::gather);
-        m_ghosts.gather(view.particles, everywhere);
-    }
+    const PhaseTimer timer(times(), DomainPhase::gather);
+    m_ghosts.gather(view.particles, everywhere);
 }
 
 bool MpiDomain::collect(RankShare& share) {

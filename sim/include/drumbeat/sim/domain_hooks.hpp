@@ -45,7 +45,8 @@
 ///   drain_events     every kDrainSteps steps of a run: the ranks' events to the writer
 ///   gather           every particle's state from its owner, onto every rank (tests)
 ///                    or onto rank 0 alone (before a frame, a ledger row, a checkpoint: rank 0
-///                    writes them)
+///                    writes them), into a buffer by id (gathered()): the output reads it there,
+///                    not in the rank's ParticleState
 ///   collect          for a checkpoint: every rank's records, forces and running sums onto one
 ///                    rank (SimulationCheckpoint::capture assembles the one-process layout)
 /// A rank's ledger sums and events then cover its own contacts only: the run's totals are
@@ -78,6 +79,14 @@ struct DomainView {
     StepClock clock;
     const DrumWalls* walls = nullptr;      ///< the drum (StabilityGuard's containment test)
     const StabilityGuard* guard = nullptr; ///< its tests and messages (check_stability)
+};
+
+/// Every particle's state by id (index = id, all N) as DomainHooks::gather left it on a rank
+/// it reached; empty spans where there is none (no domain, or a rank the gather did not reach).
+struct GatheredState {
+    std::span<const Vec3> x; ///< m
+    std::span<const Vec3> v; ///< m/s
+    std::span<const Vec3> w; ///< rad/s
 };
 
 /// One rank's share of a checkpoint: the records of the pairs and particles it evaluates, the
@@ -148,6 +157,9 @@ public:
     static constexpr std::uint64_t kDrainSteps = 128;
     /// `everywhere`: onto every rank; false: onto rank 0 (the writer) alone.
     virtual void gather(const DomainView& view, bool everywhere) = 0;
+    /// What the last gather() left on this rank (empty: it reached another rank alone, or
+    /// none was made). Nothing by default.
+    [[nodiscard]] virtual GatheredState gathered() const noexcept { return {}; }
     /// Collective: every rank's `share` onto one rank's, concatenated in rank order, the sums
     /// added in rank order; returns true on that rank (which then holds them), false on the
     /// others.

@@ -114,9 +114,17 @@ public:
     /// this gives every rank (`everywhere`) or rank 0 alone (false: the writer) every
     /// particle's current state from its owner (collective: every rank calls it at the same
     /// step). run() gathers onto rank 0 before each frame and ledger row and before it
-    /// returns. Call it before reading positions(), frame() or
-    /// ledger() after step(). Without a domain it does nothing.
+    /// returns. Call it before reading gathered_state(), frame() or ledger() after step(). The
+    /// state goes into a buffer by id on the ranks it reaches (gathered_state()), which frame(),
+    /// ledger() and a checkpoint's capture read there: a rank's own arrays (positions() …) are
+    /// left as they are (stale for other ranks' particles). Without a domain it does nothing.
     void gather_state(bool everywhere = true);
+    /// With a domain: every particle's x, v, ω by id (index = id, all N) as of the last
+    /// gather_state() on a rank it reached (rank 0; every rank with `everywhere`), empty spans
+    /// on the others. Without a domain: empty (positions() with ids() hold the state).
+    [[nodiscard]] GatheredState gathered_state() const noexcept {
+        return m_domain != nullptr ? m_domain->gathered() : GatheredState{};
+    }
     /// A flag polled once per step by run() and settle(): when it becomes true they return early
     /// (after handing pending events to the sink). Used for SIGINT/SIGTERM.
     void set_stop_flag(const std::atomic<bool>* flag) noexcept { m_stop = flag; }

@@ -14,12 +14,15 @@
 /// goes on exactly as the run that took it: on one thread, or on the saved thread count with
 /// fixed shares, bit for bit.
 ///
-/// Under a domain (domain_hooks.hpp, docs/MPI.md) capture() is collective: the state is whole on
-/// every rank after the gather, and every rank's contact records, forces and running sums are
-/// collected onto one rank, which gets the checkpoint a single process on one thread with that
-/// state would write (one contact table, the pair records in pair order); the others get one
-/// without arrays. restore() on a rank gives it the whole state; the domain then divides the
-/// records at its first rebuild, and only the rank that holds_run_totals() keeps the sums.
+/// Under a domain (domain_hooks.hpp, docs/MPI.md) capture() is collective: the particles' state
+/// is gathered by id onto rank 0 (Simulation::gather_state), and every rank's contact records,
+/// forces and running sums are collected onto one rank, which gets the checkpoint a single
+/// process on one thread with that state in id order would write (index = id: the particles,
+/// the neighbour list built on the owners' build positions, one contact table with the pair
+/// records in pair order, the wall records); no rank's own arrays are read for another rank's
+/// particles. The others get one without arrays. restore() on a rank gives it the whole state; the
+/// domain then divides the records at its first rebuild, and only the rank that holds_run_totals()
+/// keeps the sums.
 ///
 /// Contact records are kept field by field as f8 rows (30 values a pair record, 33 a wall
 /// record: history, then episode), so a checkpoint does not depend on the records' layout in
@@ -78,8 +81,14 @@ private:
         std::vector<Vec3> torque;
         std::vector<double> sums; ///< the 7 ledger sums, then event count, closed, energy
     };
-    /// Under a domain (collective): true on the rank that collected `whole`.
+    /// Under a domain (collective): true on the rank that collected `whole`, whose rows are
+    /// by id (index = id).
     static bool collect_whole(Simulation& sim, Whole& whole);
+    /// Under a domain, on the collecting rank: the particle arrays in id order, the state from
+    /// the gathered buffer (Simulation::gathered_state), the static values from the catalogue,
+    /// the forces from `whole`.
+    static void put_particles_by_id(const Simulation& sim, const Whole& whole,
+                                    schema::Checkpoint& cp);
     /// restore(); `any_step`: the checkpoint's time step need not be the scene's (a branch,
     /// which goes on with the scene's: no copy of the checkpoint with it replaced).
     static void restore_state(Simulation& sim, const schema::Checkpoint& cp, int threads,

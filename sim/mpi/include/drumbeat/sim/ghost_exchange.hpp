@@ -21,9 +21,10 @@
 ///            s (48 B a particle), which adds them to its own; the ghosts' sums restart from
 ///            zero
 /// Wherever the whole state is read:
-///   gather   every rank's owned particles' x, v and ω, in id order, to every rank (the end of
-///            settle(): MPI_Allgatherv, 72 N B received by each rank) or to rank 0 alone
-///            (frames, ledger rows, checkpoints: MPI_Gatherv)
+///   gather   every rank's owned particles' x, v and ω, in id order, to every rank (tests:
+///            MPI_Allgatherv, 72 N B received by each rank) or to rank 0 alone (frames, ledger
+///            rows, checkpoints: MPI_Gatherv), into a buffer by id (72 N B on each receiving
+///            rank): the receiver's ParticleState is left as it is
 #include "drumbeat/sim/pair_ij.hpp"
 #include "drumbeat/sim/particle_state.hpp"
 
@@ -59,9 +60,17 @@ public:
     /// This rank's particles that are ghosts on another rank (the union of the to lists), by
     /// index, ascending.
     [[nodiscard]] std::span<const std::uint32_t> sent() const noexcept { return m_sent; }
-    /// Every rank's owned particles' x, v, ω (the owners of build()) to every rank, or to rank
-    /// 0 alone (`everywhere` false).
-    void gather(ParticleState& p, bool everywhere);
+    /// Every rank's owned particles' x, v, ω (the owners of build()) into the buffer by id
+    /// (gathered_x() …) of every rank, or of rank 0 alone (`everywhere` false); the other ranks'
+    /// buffers are emptied. Reads only this rank's own rows of `p`. Before the first build()
+    /// (every rank holds and advances every particle) the buffer is `p`'s rows by id, with no
+    /// message.
+    void gather(const ParticleState& p, bool everywhere);
+    /// By id (index = id, all N): x (m), v (m/s), ω (rad/s) of every particle as of the last
+    /// gather() that reached this rank; empty on a rank it did not reach.
+    [[nodiscard]] std::span<const Vec3> gathered_x() const noexcept { return m_gathered_x; }
+    [[nodiscard]] std::span<const Vec3> gathered_v() const noexcept { return m_gathered_v; }
+    [[nodiscard]] std::span<const Vec3> gathered_w() const noexcept { return m_gathered_w; }
 
     /// Ghosts of this rank (particles).
     [[nodiscard]] std::size_t ghosts() const noexcept { return m_ghosts; }
@@ -91,8 +100,9 @@ private:
     std::vector<std::uint32_t> m_sent;              ///< the union of m_to, ascending
     std::vector<std::vector<double>> m_out, m_in;   ///< by rank: message buffers
     std::vector<MPI_Request> m_requests;
-    std::vector<int> m_counts, m_displs; ///< gather: doubles by rank
-    std::vector<double> m_mine, m_all;   ///< gather buffers
+    std::vector<int> m_counts, m_displs;                        ///< gather: doubles by rank
+    std::vector<double> m_mine, m_all;                          ///< gather buffers
+    std::vector<Vec3> m_gathered_x, m_gathered_v, m_gathered_w; ///< gather: by id
     std::size_t m_ghosts = 0;
     std::uint64_t m_bytes_sent = 0;
     bool m_drop_forward = false;

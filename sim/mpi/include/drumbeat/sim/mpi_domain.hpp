@@ -116,6 +116,9 @@ public:
     }
     void set_event_drain(std::function<void()> drain) { m_drain = std::move(drain); }
     void gather(const DomainView& view, bool everywhere) override;
+    [[nodiscard]] GatheredState gathered() const noexcept override {
+        return {m_ghosts.gathered_x(), m_ghosts.gathered_v(), m_ghosts.gathered_w()};
+    }
     /// Onto rank 0.
     [[nodiscard]] bool collect(RankShare& share) override;
     [[nodiscard]] bool holds_run_totals() const noexcept override { return m_rank == 0; }
@@ -175,6 +178,10 @@ public:
     /// For tests: check_stability() names the failing particle with this rank's copy of its
     /// position and speed instead of its owner's (a stale copy on the other ranks).
     void set_local_guard_values(bool on) noexcept { m_local_guard_values = on; }
+    /// For tests: after each rebuild, this rank's rows of the particles outside its list region
+    /// (the stale copies, which nothing may read: the output reads the gathered state) get
+    /// x = (1, 1, 1) km and a NaN v and ω.
+    void set_poison_stale(bool on) noexcept { m_poison_stale = on; }
     /// For tests: GhostExchange::set_drop_forward, set_drop_reverse.
     void set_drop_forward(bool on) noexcept { m_ghosts.set_drop_forward(on); }
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
@@ -220,6 +227,7 @@ private:
     bool m_move_records = true;
     bool m_drop_migrants = false;
     bool m_local_guard_values = false;
+    bool m_poison_stale = false;
     /// After the first rebuild (the masks exist; the list may have no pair: a sparse bed).
     bool m_divided = false;
     int m_drop_collected = -1;
