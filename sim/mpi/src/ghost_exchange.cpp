@@ -260,6 +260,9 @@ void GhostExchange::gather(const ParticleState& p, bool everywhere) {
         m_gathered_w[id] = get_vec3(in + 6);
         at[s] += kState;
     }
+    // The receive buffer is as large as the state (72 N B): not kept between gathers (frames
+    // and checkpoints are far apart; a rank's peak is at a checkpoint's capture).
+    std::vector<double>().swap(m_all);
 }
 
 } // namespace drumbeat::sim
