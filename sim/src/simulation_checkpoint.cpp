@@ -159,21 +159,24 @@ void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, const Whol
     put_vec3(cp, "particle_angular_velocity", g.w);
     put_vec3(cp, "particle_force", whole.force);
     put_vec3(cp, "particle_torque", whole.torque);
-    std::vector<double> radius(n), mass(n), inv_mass(n), inv_inertia(n);
+    // one array of N at a time beside the checkpoint's copies
+    std::vector<double> values(n);
+    const auto put_static = [&](const char* name, double ParticleCatalogue::Body::*field) {
+        for (std::uint32_t k = 0; k < n; ++k) {
+            values[k] = catalogue.body(k).*field;
+        }
+        cp.put<double>(name, values);
+    };
+    put_static("particle_radius", &ParticleCatalogue::Body::radius);
+    put_static("particle_mass", &ParticleCatalogue::Body::mass);
+    put_static("particle_inv_mass", &ParticleCatalogue::Body::inv_mass);
+    put_static("particle_inv_inertia", &ParticleCatalogue::Body::inv_inertia);
+    values = {};
+    cp.put<std::uint8_t>("particle_species", catalogue.species());
     std::vector<std::uint32_t> id(n);
     for (std::uint32_t k = 0; k < n; ++k) {
-        const ParticleCatalogue::Body& b = catalogue.body(k);
-        radius[k] = b.radius;
-        mass[k] = b.mass;
-        inv_mass[k] = b.inv_mass;
-        inv_inertia[k] = b.inv_inertia;
         id[k] = k;
     }
-    cp.put<double>("particle_radius", radius);
-    cp.put<double>("particle_mass", mass);
-    cp.put<double>("particle_inv_mass", inv_mass);
-    cp.put<double>("particle_inv_inertia", inv_inertia);
-    cp.put<std::uint8_t>("particle_species", catalogue.species());
     cp.put<std::uint32_t>("particle_id", id);
 }
 
