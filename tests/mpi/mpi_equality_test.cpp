@@ -94,14 +94,20 @@ struct Outcome {
     std::uint64_t migrations = 0, moved_pairs = 0, ghosts = 0;
     /// decomposed: on every rank, its wall records are those of its own open wall contacts
     bool walls_own = true;
-    /// decomposed: the last rank holds fewer particles than the run (its own and its region's;
-    /// rank 0's arrays the output reads hold all), and particles entered the ranks' regions
+    /// decomposed: the first and last ranks hold fewer particles than the run (their own and
+    /// their region's), and particles entered the ranks' regions
     bool held_part = true;
     std::uint64_t appended = 0;
 };
 
+/// Positions by id: one process from its arrays; decomposed, the state gather_state() left by
+/// id (a rank's arrays hold its region's particles alone).
 std::vector<Vec3> by_id(const Simulation& sim) {
-    std::vector<Vec3> x(sim.size(), Vec3::Zero());
+    const auto gathered = sim.gathered_state().x;
+    if (!gathered.empty()) {
+        return {gathered.begin(), gathered.end()};
+    }
+    std::vector<Vec3> x(sim.size());
     for (std::size_t i = 0; i < sim.held(); ++i) {
         x[sim.ids()[i]] = sim.positions()[i];
     }
@@ -165,7 +171,7 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
         MPI_Allreduce(MPI_IN_PLACE, &own, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
         // (a middle rank's region, its slab and two halos of 13 mm, may cover the 4 cm drum)
         int part =
-            rank == 0 || (rank < size - 1 && sim.held() <= sim.size()) || sim.held() < sim.size()
+            (rank > 0 && rank < size - 1 && sim.held() <= sim.size()) || sim.held() < sim.size()
                 ? 1
                 : 0;
         MPI_Allreduce(MPI_IN_PLACE, &part, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
@@ -256,8 +262,8 @@ void require_equal(unsigned sort_every) {
     // in those that enter its region
     CHECK(many.held_part);
     CHECK(many.appended > 0);
-    if (rank() == 0) { // (rank 0 holds every particle's state after gather_state)
-        CHECK(max_distance(one, many) <= 1e-12);
+    CHECK(max_distance(one, many) <= 1e-12);
+    if (rank() == 0) {
         const auto a = keyed(one);
         const auto b = keyed(many);
         REQUIRE(a.size() > 100);

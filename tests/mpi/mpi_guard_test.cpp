@@ -161,8 +161,9 @@ TEST_CASE("Runaway kinetic energy names the same fastest particle on every rank 
     check_same_stop(one, many);
 }
 
-// The same escape named from each rank's own copy of the particle (stale on rank 0): the ranks'
-// messages then differ from one process's.
+// The same escape named from each rank's own copy of the particle (stale on a rank that holds
+// it but does not own it, none on a rank whose arrays lack it): the ranks' messages then differ
+// from one process's.
 TEST_CASE("A guard message made from a rank's stale copy is detected", "[mpi]") {
     const Vec3 kick(0, 0, 500);
     const Stop one = run_to_stop(nullptr, kick, 10.0);

@@ -20,6 +20,7 @@
 #include "mpi_gather.hpp"
 #include "vec3_pack.hpp"
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -65,7 +66,7 @@ void MpiDomain::check_stability(const DomainView& view, double kinetic) {
         Vec3 x = get_vec3(first + 2);
         if (m_local_guard_values) { // a test's broken agreement: this rank's copy
             index_by_id(p);
-            x = m_index[id] != kNotHeld ? p.x[m_index[id]] : x;
+            x = m_index[id] != kNotHeld ? p.x[m_index[id]] : Vec3::Constant(NAN); // (none held)
         }
         guard.fail_particle(static_cast<StabilityFailure>(static_cast<int>(first[0])), id, x,
                             view.clock);
@@ -99,7 +100,7 @@ void MpiDomain::check_stability(const DomainView& view, double kinetic) {
     if (m_local_guard_values) {
         index_by_id(p);
         const std::uint32_t i = m_index[static_cast<std::size_t>(id)];
-        speed = i != kNotHeld ? p.v[i].norm() : speed;
+        speed = i != kNotHeld ? p.v[i].norm() : NAN;
     }
     guard.fail_runaway(kinetic, id, speed, view.clock);
 }

@@ -15,8 +15,8 @@
 //    it no longer owns.
 // Afterwards a rank's copies of the particles of its region are current; those outside it are
 // left as they were (stale) until the list, which leaves them out (list_region), has taken its
-// histories: then they are dropped (kept_particles; rank 0 keeps them while its output reads
-// its arrays), so they enter no pair, no ghost list and no sum.
+// histories: then they are dropped (kept_particles), so they enter no pair, no ghost list and
+// no sum.
 //
 // A particle that the stability guard would stop at (a non-finite state, or outside the drum)
 // is sent as a NaN z: every rank then sees it and the guard's test of the ranks
@@ -121,7 +121,7 @@ void MpiDomain::take_region(const DomainView& view) {
 }
 
 std::span<const std::uint8_t> MpiDomain::kept_particles() {
-    if (!m_compact || (m_rank == 0 && !m_compact_root)) {
+    if (!m_compact) {
         return {};
     }
     return m_region; // (list_region's of this rebuild, by the indices of the list)

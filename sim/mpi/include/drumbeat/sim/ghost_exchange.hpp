@@ -4,8 +4,8 @@
 /// rebuilds (docs/MPI.md "Communication").
 ///
 /// A rank's arrays hold its list region's particles (MpiDomain), and between rebuilds it
-/// advances only those it owns. Its ghosts are the particles owned by another rank that one of the pairs
-/// it evaluates reaches. From the owner of each particle and the evaluating rank of each pair
+/// advances only those it owns. Its ghosts are the particles owned by another rank that one of the
+/// pairs it evaluates reaches. From the owner of each particle and the evaluating rank of each pair
 /// of its own list (which holds every pair that reaches one of its particles: its slab and
 /// halo, MpiDomain), every rank derives, for each other rank s and in particle index order:
 ///   from[s]  its ghosts that s owns (what it receives from s, and sends forces back for)
@@ -21,9 +21,10 @@
 ///            s (48 B a particle), which adds them to its own; the ghosts' sums restart from
 ///            zero
 /// Wherever the whole state is read:
-///   gather   every rank's owned particles' x, v and ω, in id order, to every rank (the end of
-///            settle(): MPI_Allgatherv, 72 N B received by each rank) or to rank 0 alone
-///            (frames, ledger rows, checkpoints: MPI_Gatherv)
+///   gather   every rank's owned particles' x, v and ω, in id order, to every rank (tests:
+///            MPI_Allgatherv, 72 N B received by each rank) or to rank 0 alone (frames, ledger
+///            rows, checkpoints: MPI_Gatherv), into a buffer by id (72 N B on each receiving
+///            rank): the receiver's ParticleState is left as it is
 #include "drumbeat/sim/pair_ij.hpp"
 #include "drumbeat/sim/particle_state.hpp"
 
@@ -61,12 +62,28 @@ public:
     /// This rank's particles that are ghosts on another rank (the union of the to lists), by
     /// index, ascending.
     [[nodiscard]] std::span<const std::uint32_t> sent() const noexcept { return m_sent; }
-    /// Every rank's owned particles' x, v, ω (the owners of build()) to every rank, or to rank
-    /// 0 alone (`everywhere` false).
-    void gather(ParticleState& p, bool everywhere);
+    /// Every rank's owned particles' x, v, ω (the owners of build()) into the buffer by id
+    /// (gathered_x() …) of every rank, or of rank 0 alone (`everywhere` false); the other ranks'
+    /// buffers are emptied. Reads only this rank's own rows of `p`. Before the first build()
+    /// (every rank holds and advances every particle) the buffer is `p`'s rows by id, with no
+    /// message.
+    void gather(const ParticleState& p, bool everywhere);
+    /// By id (index = id, all N): x (m), v (m/s), ω (rad/s) of every particle as of the last
+    /// gather() that reached this rank; empty on a rank it did not reach.
+    [[nodiscard]] std::span<const Vec3> gathered_x() const noexcept { return m_gathered_x; }
+    [[nodiscard]] std::span<const Vec3> gathered_v() const noexcept { return m_gathered_v; }
+    [[nodiscard]] std::span<const Vec3> gathered_w() const noexcept { return m_gathered_w; }
 
     /// Ghosts of this rank (particles).
     [[nodiscard]] std::size_t ghosts() const noexcept { return m_ghosts; }
+    /// mask[i] = 1 for each ghost i of this rank (by particle index).
+    void mark_ghosts(std::span<std::uint8_t> mask) const {
+        for (const auto& from : m_from) {
+            for (const std::uint32_t g : from) {
+                mask[g] = 1;
+            }
+        }
+    }
     /// B this rank sent since construction.
     [[nodiscard]] std::uint64_t bytes_sent() const noexcept { return m_bytes_sent; }
     /// For tests: drop the forward message of one ghost (its owner's new state never arrives),
@@ -93,8 +110,9 @@ private:
     std::vector<std::uint32_t> m_sent;              ///< the union of m_to, ascending
     std::vector<std::vector<double>> m_out, m_in;   ///< by rank: message buffers
     std::vector<MPI_Request> m_requests;
-    std::vector<int> m_counts, m_displs; ///< gather: doubles by rank
-    std::vector<double> m_mine, m_all;   ///< gather buffers
+    std::vector<int> m_counts, m_displs;                        ///< gather: doubles by rank
+    std::vector<double> m_mine, m_all;                          ///< gather buffers
+    std::vector<Vec3> m_gathered_x, m_gathered_v, m_gathered_w; ///< gather: by id
     std::size_t m_ghosts = 0;
     std::uint64_t m_bytes_sent = 0;
     bool m_drop_forward = false;
