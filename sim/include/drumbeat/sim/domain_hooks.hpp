@@ -2,11 +2,13 @@
 /// @file domain_hooks.hpp
 /// DomainHooks: where a decomposition of the work among processes (ranks) enters the step of
 /// Simulation (docs/MPI.md). Without hooks (the default) the step is the single-process one,
-/// bit for bit. With hooks, every rank holds arrays of all particles (its memory does not fall
-/// with the ranks) but advances only those it owns (particle_mask); the hooks decide which
-/// pairs and which particles' walls this rank evaluates (the masks) and make the ranks agree.
-/// A rank's copies of particles outside its list region may be stale: nothing of its step may
-/// read them (its list leaves them out).
+/// bit for bit. With hooks, a rank's arrays hold the particles it owns and those of its list
+/// region (kept_particles: the others are dropped after each rebuild, and those entering the
+/// region appended before it, DomainView::append; ids stay the run's) and it advances only
+/// those it owns (particle_mask); the hooks decide which pairs and which particles' walls this
+/// rank evaluates (the masks) and make the ranks agree. Between rebuilds a rank's copies of
+/// particles that are neither its own nor its ghosts are stale: nothing of its step may read
+/// them.
 ///   before_rebuild   at a neighbour rebuild, before the re-sort: the new slabs, the
 ///                    particles of this rank's list region its arrays lack appended, their
 ///                    current state from their owners, and the wall records of the particles

@@ -6,10 +6,9 @@
 /// A rank's arrays hold the particles of its list region (slab and halo) alone: it advances
 /// those it owns, and the copies of the others are current at a rebuild. After each rebuild it
 /// drops the particles that left its region (kept_particles) and before it appends those that
-/// entered (take_region); ids are the run's, the static values by id in the catalogue. Until
-/// rank 0's frames, ledger rows and checkpoints read a buffer of their own, rank 0 keeps all N
-/// (its copies outside its region stale between its gathers). Ranks name particles by id in
-/// every message (each re-sorts its arrays by itself). At each neighbour
+/// entered (take_region); ids are the run's, the static values by id in the catalogue, and
+/// rank 0's frames, ledger rows and checkpoints read the state gathered by id (gathered()).
+/// Ranks name particles by id in every message (each re-sorts its arrays by itself). At each neighbour
 /// rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B each);
 /// then the drum is cut along its axis (+z) into one slab per rank (slab_boundaries), with the
 /// boundaries z_1 < … < z_{R−1} at the quantiles of the particles' work weights (scene key
@@ -154,7 +153,8 @@ public:
     /// This rebuild's list region (list_region), unless set_compact(false).
     [[nodiscard]] std::span<const std::uint8_t> kept_particles() override;
     /// Whether a rank's arrays are cut to its own and its region's particles after each rebuild
-    /// (on by default); off, every rank holds arrays of all N (stale copies outside its region).
+    /// (on by default); off, a rank keeps every particle it ever held (stale copies outside
+    /// its region).
     void set_compact(bool on) noexcept { m_compact = on; }
     /// How the slabs are cut (docs/MPI.md): at the particle-count quantiles of z (the default of
     /// this class; drumbeat-sim sets the scene's `decomposition.balance`, whose default is
