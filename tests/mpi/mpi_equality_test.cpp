@@ -6,10 +6,10 @@
 // shown to fail the same comparison. Every rank runs every test (collective).
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/schema/scene_loader.hpp"
-#include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/mpi_funnel_sink.hpp"
 #include "drumbeat/sim/simulation.hpp"
+#include "sheared_bed.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -43,45 +43,13 @@ SimulationOptions one_thread(unsigned sort_every = SimulationOptions{}.sort_ever
     return o;
 }
 
-/// The settled state of the tiny drum (the same on every rank: filled from the seed), with an
-/// axial velocity of ±0.4 m/s by particle so that the charge shears along the axis.
-struct Settled {
-    std::vector<int> species;
-    std::vector<Vec3> x, v, w;
-};
-
-const Settled& settled() {
-    static const Settled s = [] {
-        const auto scene = test_scene();
-        Simulation sim(scene, one_thread());
-        for (const auto& p : drumbeat::sim::DrumFiller().fill(scene)) {
-            sim.add_particle(p.species, p.position);
-        }
-        sim.settle(0.05);
-        Settled out;
-        const std::size_t n = sim.size();
-        out.species.resize(n);
-        out.x.resize(n);
-        out.v.resize(n);
-        out.w.resize(n);
-        const auto meta = sim.run_meta();
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t id = sim.ids()[i];
-            out.species[id] = meta.particles.species[id];
-            out.x[id] = sim.positions()[i];
-            out.v[id] = sim.velocities()[i] + Vec3(0, 0, id % 2 == 0 ? 0.4 : -0.4);
-            out.w[id] = sim.angular_velocities()[i];
-        }
-        return out;
-    }();
+const drumbeat::sim::test::ShearedBed& settled() {
+    static const auto s = drumbeat::sim::test::sheared_bed(test_scene(), one_thread(), 0.05);
     return s;
 }
 
 void place(Simulation& sim) {
-    const Settled& s = settled();
-    for (std::size_t id = 0; id < s.x.size(); ++id) {
-        sim.add_particle(s.species[id], s.x[id], s.v[id], s.w[id]);
-    }
+    drumbeat::sim::test::place(sim, settled());
 }
 
 struct Outcome {

@@ -9,11 +9,11 @@
 // arrays to the bit and its neighbour list as the same pairs. Every rank runs every test.
 #include "drumbeat/recorder/memory_sink.hpp"
 #include "drumbeat/schema/scene_loader.hpp"
-#include "drumbeat/sim/drum_filler.hpp"
 #include "drumbeat/sim/mpi_domain.hpp"
 #include "drumbeat/sim/mpi_funnel_sink.hpp"
 #include "drumbeat/sim/simulation.hpp"
 #include "drumbeat/sim/simulation_checkpoint.hpp"
+#include "sheared_bed.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -48,36 +48,9 @@ SimulationOptions one_thread() {
     return o;
 }
 
-/// The tiny drum settled for 0.05 s in one process, with an axial velocity of ±0.4 m/s by
-/// particle (particles cross the slab faces), by id.
-struct Bed {
-    std::vector<int> species;
-    std::vector<Vec3> x, v, w;
-};
-
-const Bed& bed() {
-    static const Bed b = [] {
-        const auto scene = scene_with(0.01);
-        Simulation sim(scene, one_thread());
-        for (const auto& p : drumbeat::sim::DrumFiller().fill(scene)) {
-            sim.add_particle(p.species, p.position);
-        }
-        sim.settle(0.05);
-        Bed out;
-        const std::size_t n = sim.size();
-        out.species.resize(n);
-        out.x.resize(n);
-        out.v.resize(n);
-        out.w.resize(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t id = sim.ids()[i];
-            out.species[id] = sim.catalogue().species(id);
-            out.x[id] = sim.positions()[i];
-            out.v[id] = sim.velocities()[i] + Vec3(0, 0, id % 2 == 0 ? 0.4 : -0.4);
-            out.w[id] = sim.angular_velocities()[i];
-        }
-        return out;
-    }();
+/// The tiny drum settled for 0.05 s in one process, sheared along its axis (sheared_bed.hpp).
+const drumbeat::sim::test::ShearedBed& bed() {
+    static const auto b = drumbeat::sim::test::sheared_bed(scene_with(0.01), one_thread(), 0.05);
     return b;
 }
 
@@ -93,10 +66,7 @@ struct Output {
 Output run(MpiDomain* domain) {
     const double dt = Simulation(scene_with(0.01), one_thread()).time_step();
     Simulation sim(scene_with(dt * kSteps / kFrames), one_thread());
-    const Bed& b = bed();
-    for (std::size_t id = 0; id < b.x.size(); ++id) {
-        sim.add_particle(b.species[id], b.x[id], b.v[id], b.w[id]);
-    }
+    drumbeat::sim::test::place(sim, bed());
     drumbeat::recorder::MemorySink memory;
     MpiFunnelSink funnel(MPI_COMM_WORLD, &memory);
     if (domain != nullptr) {

@@ -8,8 +8,9 @@
 /// drops the particles that left its region (kept_particles) and before it appends those that
 /// entered (take_region); ids are the run's, the static values by id in the catalogue, and
 /// rank 0's frames, ledger rows and checkpoints read the state gathered by id (gathered()).
-/// Ranks name particles by id in every message (each re-sorts its arrays by itself). At each neighbour
-/// rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B each);
+/// Ranks name particles by id in every message (each re-sorts its arrays by itself). At each
+/// neighbour rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B
+/// each);
 /// then the drum is cut along its axis (+z) into one slab per rank (slab_boundaries), with the
 /// boundaries z_1 < … < z_{R−1} at the quantiles of the particles' work weights (scene key
 /// `decomposition.balance` = "work", the default; the weights are counted from the last list
