@@ -377,17 +377,7 @@ void NeighbourList::apply_permutation(std::span<const std::uint32_t> new_index_o
         }
         seen[v] = 1;
     }
-    for (PairIJ& pair : m_pairs) {
-        const std::uint32_t a = new_index_of_old[pair.i];
-        const std::uint32_t b = new_index_of_old[pair.j];
-        pair = a < b ? PairIJ{a, b} : PairIJ{b, a};
-    }
-    m_pairs_sorted = std::is_sorted(m_pairs.begin(), m_pairs.end());
-    std::vector<Eigen::Vector3d> moved(n);
-    for (std::size_t old = 0; old < n; ++old) {
-        moved[new_index_of_old[old]] = m_x_at_build[old];
-    }
-    m_x_at_build.swap(moved);
+    apply_selection(new_index_of_old, n); // (a permutation drops none)
 }
 
 void NeighbourList::apply_selection(std::span<const std::uint32_t> new_index_of_old,

@@ -29,6 +29,14 @@ void ParticleCatalogue::add(std::uint8_t species, double r, double m) {
     m_species.push_back(species);
 }
 
+std::vector<double> ParticleCatalogue::values(double Body::*field) const {
+    std::vector<double> out(m_species.size());
+    for (std::size_t id = 0; id < out.size(); ++id) {
+        out[id] = m_bodies[m_species[id]].*field;
+    }
+    return out;
+}
+
 void ParticleCatalogue::assign(const ParticleState& p) {
     const std::size_t n = p.size();
     std::vector<std::uint8_t> species(n, 0);

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstring>
 #include <fmt/format.h>
+#include <numeric>
 #include <type_traits>
 
 namespace drumbeat::sim {
@@ -160,23 +161,14 @@ void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, const Whol
     put_vec3(cp, "particle_force", whole.force);
     put_vec3(cp, "particle_torque", whole.torque);
     // one array of N at a time beside the checkpoint's copies
-    std::vector<double> values(n);
-    const auto put_static = [&](const char* name, double ParticleCatalogue::Body::*field) {
-        for (std::uint32_t k = 0; k < n; ++k) {
-            values[k] = catalogue.body(k).*field;
-        }
-        cp.put<double>(name, values);
-    };
-    put_static("particle_radius", &ParticleCatalogue::Body::radius);
-    put_static("particle_mass", &ParticleCatalogue::Body::mass);
-    put_static("particle_inv_mass", &ParticleCatalogue::Body::inv_mass);
-    put_static("particle_inv_inertia", &ParticleCatalogue::Body::inv_inertia);
-    values = {};
+    using Body = ParticleCatalogue::Body;
+    cp.put<double>("particle_radius", catalogue.values(&Body::radius));
+    cp.put<double>("particle_mass", catalogue.values(&Body::mass));
+    cp.put<double>("particle_inv_mass", catalogue.values(&Body::inv_mass));
+    cp.put<double>("particle_inv_inertia", catalogue.values(&Body::inv_inertia));
     cp.put<std::uint8_t>("particle_species", catalogue.species());
     std::vector<std::uint32_t> id(n);
-    for (std::uint32_t k = 0; k < n; ++k) {
-        id[k] = k;
-    }
+    std::iota(id.begin(), id.end(), 0U);
     cp.put<std::uint32_t>("particle_id", id);
 }
 

@@ -98,11 +98,7 @@ bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
         for (std::size_t m = 0; m < n; ++m) {
             x_build[share.particles[m]] = share.build_position[m];
         }
-        std::vector<double> radius(n);
-        for (std::uint32_t id = 0; id < n; ++id) {
-            radius[id] = catalogue.body(id).radius;
-        }
-        list.build(x_build, radius);
+        list.build(x_build, catalogue.values(&ParticleCatalogue::Body::radius));
         list.m_builds = mine.m_builds;
     }
     const auto pairs = list.pairs();

@@ -118,14 +118,13 @@ void MpiDomain::index_by_id(const ParticleState& p) {
 // the new one alone (point to point, in id order: both know the old and new owners by id, so
 // the receiver knows how many come and which), named by the particle's id: its three walls,
 // the open ones' records (a zero record for the others), which replace whatever the receiver
-// held for it; the old owner releases its own in after_rebuild. (The equality test fails when
+// held for it; the old owner releases its own after it (before_rebuild). m_index is current
+// (before_rebuild made it, take_region added the appended). (The equality test fails when
 // nothing travels, or when the receiver keeps its old records.)
 void MpiDomain::move_wall_records(const DomainView& view) {
     ContactStore& store = view.contacts;
-    const ParticleState& p = view.particles;
     const std::size_t n = m_owner.size();
     const auto ranks = static_cast<std::size_t>(m_size);
-    index_by_id(p);
     std::vector<std::vector<WallRecord>> out(ranks), in(ranks);
     for (std::size_t id = 0; id < n; ++id) {
         const int from = m_old_owner[id];

@@ -34,6 +34,8 @@ public:
     [[nodiscard]] const Body& body(std::uint32_t id) const { return m_bodies[m_species[id]]; }
     /// By id.
     [[nodiscard]] std::span<const std::uint8_t> species() const noexcept { return m_species; }
+    /// One static value of every particle, by id (e.g. &Body::radius).
+    [[nodiscard]] std::vector<double> values(double Body::*field) const;
 
 private:
     std::vector<std::uint8_t> m_species; ///< by id
