@@ -59,7 +59,8 @@ if(DRUMBEAT_WITH_MPI)
     endif()
   endfunction()
   add_executable(drumbeat_mpi_tests mpi/mpi_main.cpp mpi/mpi_equality_test.cpp mpi/mpi_balance_test.cpp
-                 mpi/mpi_guard_test.cpp mpi/mpi_funnel_test.cpp mpi/mpi_output_test.cpp)
+                 mpi/mpi_guard_test.cpp mpi/mpi_funnel_test.cpp mpi/mpi_output_test.cpp
+                 mpi/mpi_restore_test.cpp)
   target_link_libraries(drumbeat_mpi_tests PRIVATE Catch2::Catch2 drumbeat::sim_mpi
                         drumbeat::recorder drumbeat_warnings)
   target_compile_definitions(drumbeat_mpi_tests PRIVATE DRUMBEAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

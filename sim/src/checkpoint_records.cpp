@@ -1,6 +1,9 @@
 #include "checkpoint_records.hpp"
 
+#include "drumbeat/schema/error.hpp"
+
 #include <cstring>
+#include <fmt/format.h>
 
 namespace drumbeat::sim {
 
@@ -124,6 +127,22 @@ std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
     return out;
 }
 
+std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp, const std::string& name,
+                                             std::span<const std::uint32_t> rows) {
+    const auto& a = cp.array(name, schema::CheckpointType::f64, kPairValues);
+    std::vector<TrackedContact> out(rows.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        if (rows[k] >= a.rows()) {
+            throw SchemaMismatch(
+                fmt::format("checkpoint array {}: record {} of {}", name, rows[k], a.rows()));
+        }
+        Reader r{a.bytes.data() + std::size_t{rows[k]} * kPairValues * sizeof(double)};
+        get_history(r, out[k].history);
+        get_episode(r, out[k].episode);
+    }
+    return out;
+}
+
 // Sparse (schema::CheckpointArray): the rows of the particles with an open wall contact alone,
 // the file's other rows zeros (their walls have no record).
 void put_wall_records(schema::Checkpoint& cp, const std::string& name,
@@ -149,6 +168,10 @@ void put_wall_records(schema::Checkpoint& cp, const std::string& name,
         }
     }
     a.held = std::move(held);
+}
+
+std::size_t pair_record_rows(const schema::Checkpoint& cp, const std::string& name) {
+    return cp.array(name, schema::CheckpointType::f64, kPairValues).rows();
 }
 
 std::size_t wall_record_rows(const schema::Checkpoint& cp, const std::string& name) {

@@ -16,6 +16,12 @@ void put_pair_records(schema::Checkpoint& cp, const std::string& name,
                       const std::vector<TrackedContact>& records);
 [[nodiscard]] std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
                                                            const std::string& name);
+/// The rows of the pair records `name` (SchemaMismatch when absent or not of 30 columns).
+[[nodiscard]] std::size_t pair_record_rows(const schema::Checkpoint& cp, const std::string& name);
+/// The records at the given rows of `name`, in that order (SchemaMismatch for a row beyond it).
+[[nodiscard]] std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
+                                                           const std::string& name,
+                                                           std::span<const std::uint32_t> rows);
 /// Every particle's three records, a zero record for a wall without an open contact.
 void put_wall_records(schema::Checkpoint& cp, const std::string& name,
                       const WallContactStore& walls);

@@ -60,6 +60,13 @@ void ContactStore::pack(std::span<TrackedContact* const> source, Partition& part
             ContactTable& table = tables[t];
             table.records.clear();
             table.released.clear();
+            // Room for the records and an eighth more for the contacts that open before the
+            // next rebuild: not grown by doubling (a copy of the table at its first new contact).
+            std::size_t open = 0;
+            for (std::size_t k = partition.pair_begin(t); k < partition.pair_end(t); ++k) {
+                open += source[k] != nullptr ? 1 : 0;
+            }
+            table.records.reserve(open + open / 8 + 16);
             for (std::size_t k = partition.pair_begin(t); k < partition.pair_end(t); ++k) {
                 if (source[k] != nullptr) {
                     slot[k] = static_cast<std::int32_t>(table.records.size());

@@ -38,17 +38,29 @@ std::vector<double> ParticleCatalogue::values(double Body::*field) const {
 }
 
 void ParticleCatalogue::assign(const ParticleState& p) {
-    const std::size_t n = p.size();
+    assign(p.id, p.species, p.radius, p.mass, p.inv_mass, p.inv_inertia);
+}
+
+void ParticleCatalogue::assign(std::span<const std::uint32_t> id_of,
+                               std::span<const std::uint8_t> species_of,
+                               std::span<const double> radius, std::span<const double> mass,
+                               std::span<const double> inv_mass,
+                               std::span<const double> inv_inertia) {
+    const std::size_t n = id_of.size();
+    if (species_of.size() != n || radius.size() != n || mass.size() != n || inv_mass.size() != n ||
+        inv_inertia.size() != n) {
+        throw InternalError("a particle catalogue from arrays of different lengths");
+    }
     std::vector<std::uint8_t> species(n, 0);
     std::vector<Body> bodies;
     std::vector<std::uint8_t> known;
     for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t id = p.id[i];
+        const std::uint32_t id = id_of[i];
         if (id >= n) {
             throw SchemaMismatch(fmt::format("particle_id {} out of range (0 to {})", id, n - 1));
         }
-        const std::uint8_t s = p.species[i];
-        const Body body{p.radius[i], p.mass[i], p.inv_mass[i], p.inv_inertia[i]};
+        const std::uint8_t s = species_of[i];
+        const Body body{radius[i], mass[i], inv_mass[i], inv_inertia[i]};
         if (s >= bodies.size()) {
             bodies.resize(s + 1U);
             known.resize(s + 1U, 0);

@@ -113,16 +113,21 @@ void Simulation::repack_contacts() {
 
 std::uint32_t Simulation::add_particle(int species, const Vec3& x, const Vec3& v,
                                        const Vec3& omega) {
+    catalogue_particle(species);
+    const auto& body = m_catalogue.body(static_cast<std::uint32_t>(m_catalogue.size() - 1));
+    const auto index =
+        m_p.add(static_cast<std::uint8_t>(species), body.radius, body.mass, x, v, omega);
+    m_contacts.add_particle();
+    return index;
+}
+
+void Simulation::catalogue_particle(int species) {
     if (species < 0 || species >= static_cast<int>(m_scene.species.size())) {
         throw ConfigError("/particles", fmt::format("species index {} does not exist", species));
     }
     const auto body = species_body(m_scene, static_cast<std::size_t>(species));
-    const auto index =
-        m_p.add(static_cast<std::uint8_t>(species), body.radius, body.mass, x, v, omega);
     m_catalogue.add(static_cast<std::uint8_t>(species), body.radius, body.mass);
-    m_contacts.add_particle();
     m_forces_ready = false;
-    return index;
 }
 
 void Simulation::add_scene_particles() {

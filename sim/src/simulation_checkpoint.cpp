@@ -1,6 +1,7 @@
 #include "drumbeat/sim/simulation_checkpoint.hpp"
 
 #include "checkpoint_records.hpp"
+#include "checkpoint_rows.hpp"
 #include "drumbeat/schema/error.hpp"
 
 #include <array>
@@ -24,29 +25,6 @@ void put_vec3(schema::Checkpoint& cp, const std::string& name, std::span<const V
         d[3 * i + 2] = v[i][2];
     }
     cp.put<double>(name, d, 3);
-}
-
-std::vector<Vec3> get_vec3(const schema::Checkpoint& cp, const std::string& name, std::size_t n) {
-    const auto d = cp.get<double>(name, 3);
-    if (d.size() != 3 * n) {
-        throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected", name,
-                                         d.size() / 3, n));
-    }
-    std::vector<Vec3> out(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        out[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
-    }
-    return out;
-}
-
-template <class T>
-std::vector<T> get_rows(const schema::Checkpoint& cp, const std::string& name, std::size_t n) {
-    auto v = cp.get<T>(name);
-    if (v.size() != n) {
-        throw SchemaMismatch(
-            fmt::format("checkpoint array {}: {} rows where {} are expected", name, v.size(), n));
-    }
-    return v;
 }
 
 std::vector<std::uint64_t> to_u64(std::span<const std::size_t> v) {
@@ -180,134 +158,6 @@ void SimulationCheckpoint::restore(Simulation& sim, const schema::Checkpoint& cp
     restore_state(sim, cp, threads, false);
 }
 
-void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoint& cp, int threads,
-                                         bool any_step) {
-    const std::size_t n = sim.m_p.size();
-    const double dt = cp.get_value<double>("time_step");
-    if (!any_step && dt != sim.m_dt) {
-        throw SchemaMismatch(fmt::format("checkpoint array time_step: {} s where the scene gives "
-                                         "{} s",
-                                         dt, sim.m_dt));
-    }
-    // Read everything first: a checkpoint that does not fit changes nothing.
-    ParticleState p = sim.m_p;
-    p.x = get_vec3(cp, "particle_position", n);
-    p.v = get_vec3(cp, "particle_velocity", n);
-    p.w = get_vec3(cp, "particle_angular_velocity", n);
-    p.f = get_vec3(cp, "particle_force", n);
-    p.t = get_vec3(cp, "particle_torque", n);
-    p.radius = get_rows<double>(cp, "particle_radius", n);
-    p.mass = get_rows<double>(cp, "particle_mass", n);
-    p.inv_mass = get_rows<double>(cp, "particle_inv_mass", n);
-    p.inv_inertia = get_rows<double>(cp, "particle_inv_inertia", n);
-    p.species = get_rows<std::uint8_t>(cp, "particle_species", n);
-    p.id = get_rows<std::uint32_t>(cp, "particle_id", n);
-    const auto pair_values = cp.get<std::uint32_t>("neighbour_pairs", 2);
-    std::vector<PairIJ> pairs(pair_values.size() / 2);
-    std::memcpy(pairs.data(), pair_values.data(), pair_values.size() * sizeof(std::uint32_t));
-    const bool built = cp.get_value<std::uint8_t>("neighbour_built") != 0;
-    auto x_build = get_vec3(cp, "neighbour_build_position", built ? n : 0);
-    const auto saved_threads = static_cast<int>(cp.get_value<std::uint64_t>("threads"));
-    const auto tables = cp.get_value<std::uint64_t>("contact_tables");
-    if (saved_threads < 1 || tables != static_cast<std::uint64_t>(saved_threads)) {
-        throw SchemaMismatch(
-            fmt::format("checkpoint: {} contact tables for {} threads", tables, saved_threads));
-    }
-    std::vector<ContactTable> contact_tables(tables);
-    for (std::size_t t = 0; t < tables; ++t) {
-        contact_tables[t].records = get_pair_records(cp, fmt::format("contact_records_{}", t));
-        contact_tables[t].released = cp.get<std::uint32_t>(fmt::format("contact_released_{}", t));
-    }
-    auto wall_active = get_rows<std::uint8_t>(cp, "wall_active", n);
-    const auto wall_rows = wall_record_rows(cp, "wall_records");
-    if (wall_rows != n) {
-        throw SchemaMismatch(fmt::format("checkpoint array wall_records: {} rows where {} are "
-                                         "expected",
-                                         wall_rows, n));
-    }
-    auto slot = get_rows<std::int32_t>(cp, "contact_slot", pairs.size());
-    const auto ledger = cp.get<double>("ledger_sums", 7);
-    const auto reach = cp.get<std::uint64_t>("partition_reach", 2);
-    const auto part_pairs = cp.get<std::uint64_t>("partition_pairs");
-    const auto part_particles = cp.get<std::uint64_t>("partition_particles");
-    const auto shares = cp.get<double>("partition_shares");
-    if (ledger.size() != 7 || reach.size() != 2 * tables || shares.size() != tables) {
-        throw SchemaMismatch("checkpoint: ledger_sums, partition_reach or partition_shares "
-                             "of the wrong size");
-    }
-    ParticleCatalogue catalogue;
-    catalogue.assign(p);
-    // Everything fits: the records of the open wall contacts.
-    WallContactStore walls;
-    get_wall_records(cp, "wall_records", wall_active, walls);
-
-    sim.m_catalogue = std::move(catalogue);
-    sim.m_p = std::move(p);
-    NeighbourList& nl = sim.m_neighbours;
-    nl.set_threads(saved_threads);
-    nl.m_pairs = std::move(pairs);
-    nl.m_x_at_build = std::move(x_build);
-    nl.m_builds = cp.get_value<std::uint64_t>("neighbour_builds");
-    nl.m_built = built;
-    nl.m_pairs_sorted = cp.get_value<std::uint8_t>("neighbour_pairs_sorted") != 0;
-    nl.m_last_cell_size = cp.get_value<double>("neighbour_cell_size");
-    nl.m_previous.clear();
-    nl.m_previous_index.clear();
-
-    Partition& part = sim.m_partition;
-    part.m_threads = saved_threads;
-    part.m_shares = shares;
-    part.m_equal_shares = cp.get_value<std::uint8_t>("partition_equal_shares") != 0;
-    part.m_pairs.assign(part_pairs.begin(), part_pairs.end());
-    part.m_particles.assign(part_particles.begin(), part_particles.end());
-    part.m_reach.clear();
-    for (std::size_t t = 0; t < tables; ++t) {
-        part.m_reach.emplace_back(reach[2 * t], reach[2 * t + 1]);
-    }
-    sim.m_accounts.assign(tables, ForceAccount{});
-
-    ContactStore& c = sim.m_contacts;
-    c.slot = std::move(slot);
-    c.tables = std::move(contact_tables);
-    c.walls = std::move(walls);
-
-    EnergyLedger& l = sim.m_ledger;
-    l.dissipated = {ledger[0], ledger[1], ledger[2]};
-    l.drive_work = ledger[3];
-    l.residual = ledger[4];
-    l.elastic = ledger[5];
-    l.drum_torque = ledger[6];
-    sim.m_events.m_count = cp.get_value<std::uint64_t>("event_count");
-    sim.m_events.m_closed = cp.get_value<std::uint64_t>("event_closed_count");
-    sim.m_events.m_energy = cp.get_value<double>("event_energy");
-    sim.m_guard.m_energy_limit = cp.get_value<double>("guard_energy_limit");
-
-    sim.m_time = cp.get_value<double>("time");
-    sim.m_time_origin = cp.get_value<double>("time_origin");
-    sim.m_steps = cp.get_value<std::uint64_t>("steps");
-    sim.m_steps_since_origin = cp.get_value<std::uint64_t>("steps_since_origin");
-    sim.m_frames_written = cp.get_value<std::uint64_t>("frames_written");
-    sim.m_sorts = cp.get_value<std::uint64_t>("sorts");
-    sim.m_forces_ready = cp.get_value<std::uint8_t>("forces_ready") != 0;
-    sim.m_next_stale_agreed = false; // the next drift tests, and the ranks reduce its answer
-    sim.m_omega = cp.get_value<double>("drum_omega");
-    sim.m_omega_target = cp.get_value<double>("drum_omega_target");
-    // (absent in the checkpoints of older files: their runs spun up from rest)
-    sim.m_omega_start = cp.has("drum_omega_start") ? cp.get_value<double>("drum_omega_start") : 0.0;
-    sim.m_options.sort_every_rebuilds =
-        static_cast<unsigned>(cp.get_value<std::uint64_t>("sort_every_rebuilds"));
-    if (sim.m_domain != nullptr && !sim.m_domain->holds_run_totals()) {
-        // The run's sums are one rank's; the others add their own from zero.
-        l.dissipated = {};
-        l.drive_work = l.residual = l.elastic = l.drum_torque = 0.0;
-        sim.m_events.m_count = sim.m_events.m_closed = 0;
-        sim.m_events.m_energy = 0.0;
-    }
-    if (threads > 0 && threads != saved_threads) {
-        sim.set_threads(threads);
-    }
-}
-
 void SimulationCheckpoint::restore_as_start(Simulation& sim, const schema::Checkpoint& cp,
                                             int threads) {
     const double omega = sim.m_omega_target; // the scene's speed
@@ -339,7 +189,7 @@ void SimulationCheckpoint::add_particles(Simulation& sim, const schema::Checkpoi
         species_of_id[ids[k]] = species[k];
     }
     for (const int s : species_of_id) {
-        sim.add_particle(s, Vec3::Zero());
+        sim.catalogue_particle(s); // (no arrays: restore() builds them, a rank's region alone)
     }
 }
 

@@ -25,13 +25,25 @@ std::vector<double> SimulationCheckpoint::local_sums(const Simulation& sim) {
 
 // Each rank names its own pairs and particles by id from its own rows (those are current); the
 // collecting rank lays everything out by id (index = id), so that nothing reads its rows of
-// other ranks' particles. Before the domain's first rebuild (no masks) every rank holds every
-// record and every particle current: the rank that holds the run's totals gives them all.
+// other ranks' particles. Before the domain's first rebuild (no masks) after a start every rank
+// holds every record and every particle current: the rank that holds the run's totals gives
+// them all; after a restore that kept each rank's region, each gives its own.
 bool SimulationCheckpoint::collect_whole(Simulation& sim, Whole& whole) {
     DomainHooks& domain = *sim.m_domain;
     const std::uint8_t* pair_mask = domain.pair_mask();
     const std::uint8_t* particle_mask = domain.particle_mask();
-    const bool all = domain.holds_run_totals();
+    bool all = domain.holds_run_totals();
+    // From a restore that kept each rank's region to the first rebuild: a rank holds the
+    // records of its own pairs alone, and owns owned_particles().
+    std::vector<std::uint8_t> owned;
+    if (particle_mask == nullptr && domain.owns_part()) {
+        all = true; // (the pairs' records)
+        owned.assign(sim.m_p.size(), 0);
+        for (const std::uint32_t i : domain.owned_particles()) {
+            owned[i] = 1;
+        }
+        particle_mask = owned.data();
+    }
     const ContactStore& c = sim.m_contacts;
     const Partition& part = sim.m_partition;
     const ParticleState& p = sim.m_p;

@@ -26,7 +26,7 @@ void Simulation::check_stability(bool outside, double kinetic) {
 // order, then the ranks' sums in rank order.
 double Simulation::speed_sum() {
     double speed = 0;
-    if (m_domain == nullptr || m_domain->particle_mask() == nullptr) {
+    if (m_domain == nullptr || !m_domain->owns_part()) {
         for (const auto& v : m_p.v) {
             speed += v.norm();
         }
@@ -43,7 +43,7 @@ double Simulation::speed_sum() {
 // E_ref's sums (M and the kinetic energy): decomposed, once the ranks own their particles,
 // each rank's own added in rank order, so that every rank holds the same bound.
 void Simulation::update_energy_reference() {
-    if (m_domain == nullptr || m_domain->particle_mask() == nullptr) {
+    if (m_domain == nullptr || !m_domain->owns_part()) {
         m_guard.set_reference(m_p, m_gravity, m_scene.drum.diameter, m_omega_target);
         return;
     }

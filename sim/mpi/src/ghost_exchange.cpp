@@ -74,6 +74,15 @@ void GhostExchange::build(std::span<const int> owner_by_id, std::span<const int>
     }
     std::sort(m_sent.begin(), m_sent.end());
     m_sent.erase(std::unique(m_sent.begin(), m_sent.end()), m_sent.end());
+    count_owned();
+}
+
+void GhostExchange::set_owners(std::span<const int> owner_by_id) {
+    m_owner.assign(owner_by_id.begin(), owner_by_id.end());
+    count_owned();
+}
+
+void GhostExchange::count_owned() {
     std::fill(m_counts.begin(), m_counts.end(), 0);
     for (const int o : m_owner) {
         m_counts[static_cast<std::size_t>(o)] += static_cast<int>(kState);

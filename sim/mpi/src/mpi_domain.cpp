@@ -42,6 +42,7 @@ void MpiDomain::after_rebuild(const DomainView& view) {
     // One entry more than pairs: not empty (so not null) when the list has none (a sparse bed).
     m_pair_mask.assign(pairs.size() + 1, 0);
     m_divided = true;
+    m_restored = false;
     m_pairs.clear();
     std::vector<int> owner(n);
     for (std::size_t i = 0; i < n; ++i) {

@@ -48,7 +48,10 @@ void MpiDomain::before_rebuild(const DomainView& view) {
     const std::size_t n = view.catalogue->size(); // the run's particles
     m_count = n;
     index_by_id(p);
-    bool whole = !m_divided; // the first build (a start, a restore): every rank holds it all
+    // The first build of a start (or of a restore that kept every particle): every rank holds
+    // it all. After a restore that kept each rank's region (mpi_restore.cpp) the restore's cut
+    // names the owners, as a rebuild's would.
+    const bool whole = !m_divided && !m_restored;
     if (whole && p.size() != n) {
         throw InternalError(fmt::format("the first rebuild of the ranks with {} of {} particles "
                                         "held",
@@ -66,11 +69,12 @@ void MpiDomain::before_rebuild(const DomainView& view) {
     }
     if (m_r_max < 0.0) { // radii never change
         m_r_max = 0.0;
-        for (const double r : p.radius) {
-            m_r_max = std::max(m_r_max, r);
+        for (std::size_t id = 0; id < n; ++id) {
+            m_r_max =
+                std::max(m_r_max, view.catalogue->body(static_cast<std::uint32_t>(id)).radius);
         }
     }
-    if (!whole && m_balance == schema::SlabBalance::work) {
+    if (m_divided && m_balance == schema::SlabBalance::work) {
         // (m_index is the last rebuild's, as its list) The weights travel only for a new cut.
         const std::vector<double> own = own_work_weights(view);
         m_faces_hold = faces_hold(own);
@@ -186,7 +190,7 @@ void MpiDomain::cut_slabs(const DomainView& view) {
         m_owner[id] = static_cast<int>(std::upper_bound(m_bounds.begin(), m_bounds.end(), m_z[id]) -
                                        m_bounds.begin());
     }
-    if (m_old_owner.size() == n) {
+    if (m_old_owner.size() == n && m_divided) { // (not the restore's cut)
         for (std::size_t id = 0; id < n; ++id) {
             // (each rank counts those it takes over: the sum over the ranks is the run's)
             m_stats.migrations += m_old_owner[id] != m_owner[id] && m_owner[id] == m_rank ? 1 : 0;

@@ -36,9 +36,10 @@ std::vector<DomainHooks::Missing> MpiDomain::hand_over(const DomainView& view,
     auto evaluator = [&](PairIJ q) {
         return m_owner[std::min(p.id[q.i], p.id[q.j])]; // the owner of its smaller id
     };
-    // Before the first rebuild's masks every rank holds every record (a start, a restore):
-    // each keeps its own pairs' and nothing travels.
-    const bool send = m_divided && m_move_records;
+    // Before the first rebuild's masks every rank holds every record (a start, a restore that
+    // kept every particle): each keeps its own pairs' and nothing travels. A restore that kept
+    // each rank's region gave each the records of the pairs whose smaller id it owned.
+    const bool send = (m_divided || m_restored) && m_move_records;
     std::vector<std::vector<PairRecord>> out(static_cast<std::size_t>(m_size));
     std::vector<Missing> missing;
     auto named = [&](PairIJ q, const TrackedContact& c) {

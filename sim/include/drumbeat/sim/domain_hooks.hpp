@@ -214,6 +214,27 @@ public:
     /// 0 for those it drops (they hold no record and enter no pair of the new list); or empty:
     /// keep every particle.
     [[nodiscard]] virtual std::span<const std::uint8_t> kept_particles() { return {}; }
+
+    /// At a restore from a checkpoint, before the arrays are built: every particle's z by id
+    /// (the checkpoint's: the same on every rank), the run's catalogue and the list's skin.
+    /// Returns by id kRestoreOwned for the particles this rank owns from now until the first
+    /// rebuild, kRestoreHeld for the others its arrays keep (its list region's), 0 for those it
+    /// drops; or empty: keep every particle (the default; every rank then holds the run). The
+    /// restore keeps the records of the pairs whose smaller id this rank owns and the wall
+    /// records of its own particles, and may keep more particles (the partners of those pairs).
+    static constexpr std::uint8_t kRestoreHeld = 1;
+    static constexpr std::uint8_t kRestoreOwned = 2;
+    [[nodiscard]] virtual std::vector<std::uint8_t>
+    restore_region(std::span<const double> /*z*/, const ParticleCatalogue& /*catalogue*/,
+                   double /*skin*/) {
+        return {};
+    }
+    /// After a restore that kept a region (restore_region), with the arrays in place.
+    virtual void restored(const DomainView& /*view*/) {}
+    /// Whether owned_particles() names this rank's particles: after the first rebuild, and from
+    /// a restore that kept a region; false while every rank holds and advances every particle
+    /// (a start before its first rebuild, where the whole-state paths apply).
+    [[nodiscard]] virtual bool owns_part() const noexcept { return particle_mask() != nullptr; }
 };
 
 } // namespace drumbeat::sim

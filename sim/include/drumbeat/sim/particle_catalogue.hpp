@@ -29,6 +29,10 @@ public:
     /// species and static values. SchemaMismatch naming the id and array when two particles of
     /// one species differ in radius, mass, 1/m or 1/I (a catalogue keeps one body a species).
     void assign(const ParticleState& p);
+    /// The same from arrays by row (a checkpoint's, of every particle).
+    void assign(std::span<const std::uint32_t> id, std::span<const std::uint8_t> species,
+                std::span<const double> radius, std::span<const double> mass,
+                std::span<const double> inv_mass, std::span<const double> inv_inertia);
     [[nodiscard]] std::size_t size() const noexcept { return m_species.size(); }
     [[nodiscard]] std::uint8_t species(std::uint32_t id) const { return m_species[id]; }
     [[nodiscard]] const Body& body(std::uint32_t id) const { return m_bodies[m_species[id]]; }

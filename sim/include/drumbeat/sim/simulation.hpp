@@ -264,6 +264,10 @@ private:
     bool sample_forces(double dt, bool stale, AfterForces after);
     void clear_thread_sums();   ///< ForceAccount sums cleared, force buffers pointed at
     void point_force_buffers(); ///< the accounts' force buffers sized and pointed at
+    /// The next id's species and static values into the catalogue (ConfigError for a species
+    /// the scene lacks): add_particle's first half, and all that add_particles needs (the
+    /// restore builds the arrays).
+    void catalogue_particle(int species);
     // The arrays under a domain (simulation_domain_arrays.cpp).
     /// Particles of these ids appended to every per-particle array (DomainView::append).
     void append_particles(std::span<const std::uint32_t> ids);

@@ -20,8 +20,11 @@
 /// process on one thread with that state in id order would write (index = id: the particles,
 /// the neighbour list built on the owners' build positions, one contact table with the pair
 /// records in pair order, the wall records); no rank's own arrays are read for another rank's
-/// particles. The others get one without arrays. restore() on a rank gives it the whole state; the
-/// domain then divides the records at its first rebuild, and only the rank that holds_run_totals()
+/// particles. The others get one without arrays. restore() on a rank keeps the rows of its region
+/// of the first cut (DomainHooks::restore_region: its particles, the records of the pairs whose
+/// smaller id it owns, the wall records of its own particles; every rank reads the whole
+/// checkpoint), or the whole state where the domain keeps every particle; the domain's first
+/// rebuild then divides the run as every later one, and only the rank that holds_run_totals()
 /// keeps the sums.
 ///
 /// Contact records are kept field by field as f8 rows (30 values a pair record, 33 a wall
@@ -41,8 +44,9 @@ public:
     /// collects (empty elsewhere).
     [[nodiscard]] static schema::Checkpoint capture(Simulation& sim);
 
-    /// Adds the checkpoint's particles to an empty `sim` in id order, each of its species (at
-    /// the origin: restore() then sets every array). Instead of a fill.
+    /// Adds the checkpoint's particles to an empty `sim` in id order, each of its species, to
+    /// the catalogue alone (Simulation::size() is then the run's, held() 0): restore() then
+    /// builds every array. Instead of a fill.
     static void add_particles(Simulation& sim, const schema::Checkpoint& cp);
 
     /// Restores the state exactly. `sim` must be built from the scene of the run that saved it
@@ -93,6 +97,10 @@ private:
     /// which goes on with the scene's: no copy of the checkpoint with it replaced).
     static void restore_state(Simulation& sim, const schema::Checkpoint& cp, int threads,
                               bool any_step);
+    /// restore_state's last part: the ledger's sums (`ledger`: the checkpoint's 7), the event
+    /// counts, the guard's bound, the clock, the drum (simulation_checkpoint_restore.cpp).
+    static void restore_counts(Simulation& sim, const schema::Checkpoint& cp,
+                               std::span<const double> ledger);
     /// This process's sums, in Whole::sums's order.
     static std::vector<double> local_sums(const Simulation& sim);
 };

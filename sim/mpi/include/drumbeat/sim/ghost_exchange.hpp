@@ -45,6 +45,9 @@ public:
     void build(std::span<const int> owner_by_id, std::span<const int> owner,
                std::span<const std::uint32_t> id, std::span<const PairIJ> pairs,
                std::span<const int> evaluator);
+    /// The owners alone, by id, for gather() before the first build() (a restore that kept
+    /// each rank's region: MpiDomain::restored); the ghost lists stay empty.
+    void set_owners(std::span<const int> owner_by_id);
     /// Sends x, v, ω of this rank's boundary particles to the ranks that hold them as ghosts,
     /// and takes its ghosts' from their owners; `also`: a request of the caller's to complete
     /// in the same wait (or MPI_REQUEST_NULL).
@@ -92,6 +95,8 @@ public:
     void set_drop_reverse(bool on) noexcept { m_drop_reverse = on; }
 
 private:
+    /// m_counts and m_displs of gather() from m_owner.
+    void count_owned();
     /// Posts the receives and sends of one exchange of `width` doubles a particle, packed by
     /// `pack(index, out)` from the `send` lists; wait() completes them (and `also`), the
     /// received values by rank then in m_in[s].

@@ -49,8 +49,8 @@
 /// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
 /// per particle that changes owner for the walls). Memory per rank: arrays of its region's
 /// particles (wall records for those it owns alone), N owners, z and indices by id (about 30 B
-/// a particle of the run), and at a start from a checkpoint the whole state of every particle
-/// until the first rebuild cuts it (docs/MPI.md "Limits").
+/// a particle of the run). A restore from a checkpoint keeps a rank's region of the first cut
+/// alone (restore_region), though every rank reads the whole checkpoint (docs/MPI.md "Limits").
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
@@ -153,6 +153,19 @@ public:
     [[nodiscard]] std::span<const std::uint8_t> sort_groups(const DomainView& view) override;
     /// This rebuild's list region (list_region), unless set_compact(false).
     [[nodiscard]] std::span<const std::uint8_t> kept_particles() override;
+    /// The first cut, from the checkpoint's z (mpi_restore.cpp): the slabs at the count
+    /// quantiles, as the first rebuild cuts them, and this rank's region widened by one skin (the
+    /// particles its first rebuild's region can reach after one drift), unless
+    /// set_restore_whole(true).
+    [[nodiscard]] std::vector<std::uint8_t> restore_region(std::span<const double> z,
+                                                           const ParticleCatalogue& catalogue,
+                                                           double skin) override;
+    void restored(const DomainView& view) override;
+    [[nodiscard]] bool owns_part() const noexcept override {
+        return m_restored || particle_mask() != nullptr;
+    }
+    /// For tests: true makes every rank restore every particle (restore_region returns empty).
+    void set_restore_whole(bool on) noexcept { m_restore_whole = on; }
     /// Whether a rank's arrays are cut to its own and its region's particles after each rebuild
     /// (on by default); off, a rank keeps every particle it ever held (stale copies outside
     /// its region).
@@ -249,6 +262,10 @@ private:
     bool m_poison_stale = false;
     /// After the first rebuild (the masks exist; the list may have no pair: a sparse bed).
     bool m_divided = false;
+    /// From a restore that kept this rank's region to the first rebuild: m_owner and m_owned
+    /// are the restore's cut (restore_region), no masks yet.
+    bool m_restored = false;
+    bool m_restore_whole = false;
     int m_drop_collected = -1;
     std::vector<double> m_bounds;
     schema::SlabBalance m_balance = schema::SlabBalance::count;
