@@ -3,6 +3,7 @@
 #include "checkpoint_records.hpp"
 #include "drumbeat/schema/error.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <fmt/format.h>
@@ -16,14 +17,21 @@ namespace {
 static_assert(sizeof(Vec3) == 3 * sizeof(double));
 static_assert(sizeof(PairIJ) == 2 * sizeof(std::uint32_t));
 
+// (the vectors' own doubles: no copy of 3 N values beside the checkpoint's)
 void put_vec3(schema::Checkpoint& cp, const std::string& name, std::span<const Vec3> v) {
-    std::vector<double> d(3 * v.size());
-    for (std::size_t i = 0; i < v.size(); ++i) {
-        d[3 * i] = v[i][0];
-        d[3 * i + 1] = v[i][1];
-        d[3 * i + 2] = v[i][2];
+    cp.put<double>(
+        name, std::span<const double>(reinterpret_cast<const double*>(v.data()), 3 * v.size()), 3);
+}
+
+// The array `name` that collect_whole encoded, moved from `from` into `cp`.
+void move_array(schema::Checkpoint& from, const std::string& name, schema::Checkpoint& cp) {
+    const auto at = std::find_if(from.arrays.begin(), from.arrays.end(),
+                                 [&](const schema::CheckpointArray& a) { return a.name == name; });
+    if (at == from.arrays.end()) {
+        throw InternalError(fmt::format("checkpoint: the collected array {} is missing", name));
     }
-    cp.put<double>(name, d, 3);
+    cp.arrays.push_back(std::move(*at));
+    from.arrays.erase(at);
 }
 
 std::vector<Vec3> get_vec3(const schema::Checkpoint& cp, const std::string& name, std::size_t n) {
@@ -103,14 +111,19 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
         cp.put<std::uint8_t>("particle_species", p.species);
         cp.put<std::uint32_t>("particle_id", p.id);
     }
-    // The neighbour list as built.
+    // The neighbour list as built (under a domain its arrays encoded as collected).
     const NeighbourList& nl = decomposed ? *whole.neighbours : sim.m_neighbours;
-    cp.put<std::uint32_t>(
-        "neighbour_pairs",
-        std::span<const std::uint32_t>(reinterpret_cast<const std::uint32_t*>(nl.m_pairs.data()),
-                                       2 * nl.m_pairs.size()),
-        2);
-    put_vec3(cp, "neighbour_build_position", nl.m_x_at_build);
+    if (decomposed) {
+        move_array(whole.arrays, "neighbour_pairs", cp);
+        move_array(whole.arrays, "neighbour_build_position", cp);
+    } else {
+        cp.put<std::uint32_t>(
+            "neighbour_pairs",
+            std::span<const std::uint32_t>(
+                reinterpret_cast<const std::uint32_t*>(nl.m_pairs.data()), 2 * nl.m_pairs.size()),
+            2);
+        put_vec3(cp, "neighbour_build_position", nl.m_x_at_build);
+    }
     cp.put_value<std::uint64_t>("neighbour_builds", nl.m_builds);
     cp.put_value<std::uint8_t>("neighbour_built", nl.m_built ? 1 : 0);
     cp.put_value<std::uint8_t>("neighbour_pairs_sorted", nl.m_pairs_sorted ? 1 : 0);
@@ -128,16 +141,29 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
         reach.push_back(b);
     }
     cp.put<std::uint64_t>("partition_reach", reach, 2);
-    // The contacts.
+    // The contacts (under a domain each array of `whole` released once in the checkpoint).
     const ContactStore& c = decomposed ? whole.contacts : sim.m_contacts;
     cp.put<std::int32_t>("contact_slot", c.slot);
+    if (decomposed) {
+        std::vector<std::int32_t>().swap(whole.contacts.slot);
+    }
     cp.put_value<std::uint64_t>("contact_tables", c.tables.size());
     for (std::size_t t = 0; t < c.tables.size(); ++t) {
-        put_pair_records(cp, fmt::format("contact_records_{}", t), c.tables[t].records);
+        const std::string name = fmt::format("contact_records_{}", t);
+        if (decomposed) {
+            move_array(whole.arrays, name, cp);
+        } else {
+            put_pair_records(cp, name, c.tables[t].records);
+        }
         cp.put<std::uint32_t>(fmt::format("contact_released_{}", t), c.tables[t].released);
     }
-    put_wall_records(cp, "wall_records", c.walls);
-    cp.put<std::uint8_t>("wall_active", c.walls.active);
+    if (decomposed) {
+        move_array(whole.arrays, "wall_records", cp);
+        move_array(whole.arrays, "wall_active", cp);
+    } else {
+        put_wall_records(cp, "wall_records", c.walls);
+        cp.put<std::uint8_t>("wall_active", c.walls.active);
+    }
     // The accounts.
     cp.put<double>("ledger_sums", std::span<const double>(sums.data(), 7), 7);
     cp.put_value<std::uint64_t>("event_count", static_cast<std::uint64_t>(sums[7]));
@@ -147,7 +173,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     return cp;
 }
 
-void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, const Whole& whole,
+void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, Whole& whole,
                                                schema::Checkpoint& cp) {
     const ParticleCatalogue& catalogue = sim.m_catalogue;
     const std::size_t n = catalogue.size();
@@ -158,8 +184,8 @@ void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, const Whol
     put_vec3(cp, "particle_position", g.x);
     put_vec3(cp, "particle_velocity", g.v);
     put_vec3(cp, "particle_angular_velocity", g.w);
-    put_vec3(cp, "particle_force", whole.force);
-    put_vec3(cp, "particle_torque", whole.torque);
+    move_array(whole.arrays, "particle_force", cp);
+    move_array(whole.arrays, "particle_torque", cp);
     // one array of N at a time beside the checkpoint's copies
     using Body = ParticleCatalogue::Body;
     cp.put<double>("particle_radius", catalogue.values(&Body::radius));

@@ -73,12 +73,14 @@ private:
     /// The run's contact records, forces and sums in the layout of one thread.
     struct Whole {
         /// The list one process would hold: every pair of the build's positions (a rank's list
-        /// covers its slab and halo only).
+        /// covers its slab and halo only); its pairs and build positions are in `arrays`.
         std::optional<NeighbourList> neighbours;
-        ContactStore contacts;
+        ContactStore contacts; ///< the slots; its one table's records and the walls' in `arrays`
         Partition partition;
-        std::vector<Vec3> force;
-        std::vector<Vec3> torque;
+        /// Encoded as collected, each freed from its source at once, to be moved into the
+        /// checkpoint in its order: particle_force, particle_torque, neighbour_pairs,
+        /// neighbour_build_position, contact_records_0, wall_records, wall_active.
+        schema::Checkpoint arrays;
         std::vector<double> sums; ///< the 7 ledger sums, then event count, closed, energy
     };
     /// Under a domain (collective): true on the rank that collected `whole`, whose rows are
@@ -86,9 +88,8 @@ private:
     static bool collect_whole(Simulation& sim, Whole& whole);
     /// Under a domain, on the collecting rank: the particle arrays in id order, the state from
     /// the gathered buffer (Simulation::gathered_state), the static values from the catalogue,
-    /// the forces from `whole`.
-    static void put_particles_by_id(const Simulation& sim, const Whole& whole,
-                                    schema::Checkpoint& cp);
+    /// the forces moved from `whole`.
+    static void put_particles_by_id(const Simulation& sim, Whole& whole, schema::Checkpoint& cp);
     /// restore(); `any_step`: the checkpoint's time step need not be the scene's (a branch,
     /// which goes on with the scene's: no copy of the checkpoint with it replaced).
     static void restore_state(Simulation& sim, const schema::Checkpoint& cp, int threads,
