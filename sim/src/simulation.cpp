@@ -150,6 +150,10 @@ schema::LedgerRecord Simulation::ledger() const {
 schema::Frame Simulation::frame() const {
     schema::Frame f;
     f.time = m_time;
+    const GatheredState g = gathered_state();
+    if (m_domain != nullptr && g.x.empty()) {
+        return f; // a rank the gather did not reach: its sink forwards rank 0's frame alone
+    }
     const std::size_t n = m_catalogue.size(); // the run's particles, by id
     f.position.resize(3 * n);
     f.velocity.resize(3 * n);
@@ -159,7 +163,6 @@ schema::Frame Simulation::frame() const {
             f.velocity[3 * id + static_cast<std::size_t>(k)] = static_cast<float>(v[k]);
         }
     };
-    const GatheredState g = gathered_state();
     if (!g.x.empty()) {
         for (std::size_t id = 0; id < n; ++id) {
             put(id, g.x[id], g.v[id]);

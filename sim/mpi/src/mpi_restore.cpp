@@ -22,6 +22,7 @@ namespace drumbeat::sim {
 std::vector<std::uint8_t> MpiDomain::restore_region(std::span<const double> z,
                                                     const ParticleCatalogue& catalogue,
                                                     double skin) {
+    m_ghosts.clear_gathered(); // (the state of before the restore)
     if (m_restore_whole || m_size < 2) {
         return {};
     }

@@ -162,6 +162,9 @@ public:
     void write_final_output();
 
     [[nodiscard]] schema::LedgerRecord ledger() const;
+    /// Every particle's x and v in id order (float); with a domain, from gathered_state(), and
+    /// on a rank the last gather did not reach its time alone (no arrays: its sink, the funnel,
+    /// forwards rank 0's frame).
     [[nodiscard]] schema::Frame frame() const;
     [[nodiscard]] schema::RunMeta run_meta() const;
 

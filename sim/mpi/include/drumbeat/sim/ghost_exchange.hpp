@@ -76,6 +76,12 @@ public:
     [[nodiscard]] std::span<const Vec3> gathered_x() const noexcept { return m_gathered_x; }
     [[nodiscard]] std::span<const Vec3> gathered_v() const noexcept { return m_gathered_v; }
     [[nodiscard]] std::span<const Vec3> gathered_w() const noexcept { return m_gathered_w; }
+    /// The buffer by id emptied and released (a restore: the state it held is not the run's).
+    void clear_gathered() noexcept {
+        std::vector<Vec3>().swap(m_gathered_x);
+        std::vector<Vec3>().swap(m_gathered_v);
+        std::vector<Vec3>().swap(m_gathered_w);
+    }
 
     /// Ghosts of this rank (particles).
     [[nodiscard]] std::size_t ghosts() const noexcept { return m_ghosts; }
