@@ -6,29 +6,86 @@
 #include "drumbeat/sim/vec3.hpp"
 
 #include <cstdint>
+#include <cstring>
 #include <fmt/format.h>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace drumbeat::sim {
 
-/// The array `name` of n rows of three f8 (SchemaMismatch otherwise) as vectors: every row, or
-/// those of `rows` (ascending row numbers below n) when it is not empty.
+/// The rows of a dense checkpoint array read in place (no copy of the array): row k's value,
+/// one T of `sizeof(T)` bytes (a row of `cols` values of the array's type), copied out of the
+/// bytes (they are not T objects).
+template <class T>
+class RowView {
+public:
+    /// The array `name` of type V and `cols` columns (sizeof(T) = cols × sizeof(V)) of n rows
+    /// (SchemaMismatch naming it otherwise, or when it is held sparse).
+    template <class V>
+    static RowView of(const schema::Checkpoint& cp, const std::string& name, std::uint64_t cols,
+                      std::size_t n) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        const schema::CheckpointArray& a = cp.array(name, schema::checkpoint_type_of<V>(), cols);
+        if (sizeof(T) != cols * sizeof(V) || a.sparse || a.rows() != n) {
+            throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected",
+                                             name, a.rows(), n));
+        }
+        return RowView(a.bytes.data(), n);
+    }
+    [[nodiscard]] std::size_t size() const noexcept { return m_rows; }
+    [[nodiscard]] T operator[](std::size_t k) const noexcept {
+        T out;
+        std::memcpy(&out, m_bytes + k * sizeof(T), sizeof(T));
+        return out;
+    }
+    /// Every row, or those of `rows` (ascending row numbers below size()) when it is not empty.
+    [[nodiscard]] std::vector<T> pick(std::span<const std::uint32_t> rows = {}) const {
+        if (rows.empty()) {
+            std::vector<T> out(m_rows);
+            if (m_rows > 0) {
+                std::memcpy(out.data(), m_bytes, m_rows * sizeof(T));
+            }
+            return out;
+        }
+        std::vector<T> out(rows.size());
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            out[k] = (*this)[rows[k]];
+        }
+        return out;
+    }
+
+private:
+    RowView(const std::uint8_t* bytes, std::size_t rows) : m_bytes(bytes), m_rows(rows) {}
+    const std::uint8_t* m_bytes;
+    std::size_t m_rows;
+};
+
+/// A row of three f8 (x, y, z) as a checkpoint holds it.
+struct Vec3Row {
+    double v[3];
+};
+
+/// The array `name` of n rows of three f8 as vectors: every row, or those of `rows` (ascending
+/// row numbers below n) when it is not empty (SchemaMismatch when it has other rows).
 inline std::vector<Vec3> get_vec3(const schema::Checkpoint& cp, const std::string& name,
                                   std::size_t n, std::span<const std::uint32_t> rows = {}) {
-    const auto d = cp.get<double>(name, 3);
-    if (d.size() != 3 * n) {
-        throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected", name,
-                                         d.size() / 3, n));
-    }
+    const auto view = RowView<Vec3Row>::of<double>(cp, name, 3, n);
     const std::size_t kept = rows.empty() ? n : rows.size();
     std::vector<Vec3> out(kept);
     for (std::size_t k = 0; k < kept; ++k) {
-        const std::size_t i = rows.empty() ? k : rows[k];
-        out[k] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+        const Vec3Row r = view[rows.empty() ? k : rows[k]];
+        out[k] = Vec3(r.v[0], r.v[1], r.v[2]);
     }
     return out;
+}
+
+/// The array `name` of n rows of one value, at `rows` or whole (SchemaMismatch otherwise).
+template <class T>
+std::vector<T> get_rows(const schema::Checkpoint& cp, const std::string& name, std::size_t n,
+                        std::span<const std::uint32_t> rows = {}) {
+    return RowView<T>::template of<T>(cp, name, 1, n).pick(rows);
 }
 
 /// `values` at `rows` (ascending), or all of them when `rows` is empty.
@@ -42,18 +99,6 @@ std::vector<T> pick_rows(std::vector<T> values, std::span<const std::uint32_t> r
         out[k] = values[rows[k]];
     }
     return out;
-}
-
-/// The array `name` of n rows of one value (SchemaMismatch otherwise), at `rows` or whole.
-template <class T>
-std::vector<T> get_rows(const schema::Checkpoint& cp, const std::string& name, std::size_t n,
-                        std::span<const std::uint32_t> rows = {}) {
-    auto v = cp.get<T>(name);
-    if (v.size() != n) {
-        throw SchemaMismatch(
-            fmt::format("checkpoint array {}: {} rows where {} are expected", name, v.size(), n));
-    }
-    return pick_rows(std::move(v), rows);
 }
 
 } // namespace drumbeat::sim

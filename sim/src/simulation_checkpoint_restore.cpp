@@ -53,8 +53,8 @@ void check_vec3_rows(const schema::Checkpoint& cp, std::size_t n, bool built) {
 }
 
 /// Every slot within its table (the pair's range, check_bounds).
-void check_slots(const schema::Checkpoint& cp, std::span<const PairIJ> pairs,
-                 std::span<const std::int32_t> slot, std::span<const std::uint64_t> bounds) {
+void check_slots(const schema::Checkpoint& cp, const RowView<PairIJ>& pairs,
+                 const RowView<std::int32_t>& slot, std::span<const std::uint64_t> bounds) {
     for (std::size_t t = 0; t + 1 < bounds.size(); ++t) {
         const std::string name = fmt::format("contact_records_{}", t);
         const std::size_t records = pair_record_rows(cp, name);
@@ -71,15 +71,16 @@ void check_slots(const schema::Checkpoint& cp, std::span<const PairIJ> pairs,
 /// keep (by id) widened to both particles of every pair with a record whose smaller id this
 /// rank owns (a pair in contact lies within the region; this makes sure of it).
 void keep_partners(std::vector<std::uint8_t>& keep, std::span<const std::uint32_t> id,
-                   std::span<const PairIJ> pairs, std::span<const std::int32_t> slot) {
+                   const RowView<PairIJ>& pairs, const RowView<std::int32_t>& slot) {
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-        if (pairs[k].i >= id.size() || pairs[k].j >= id.size()) {
+        const PairIJ q = pairs[k];
+        if (q.i >= id.size() || q.j >= id.size()) {
             throw SchemaMismatch(fmt::format("checkpoint array neighbour_pairs: pair {} names a "
                                              "particle beyond the {} rows",
                                              k, id.size()));
         }
-        const std::uint32_t a = id[pairs[k].i];
-        const std::uint32_t b = id[pairs[k].j];
+        const std::uint32_t a = id[q.i];
+        const std::uint32_t b = id[q.j];
         if (slot[k] >= 0 && keep[std::min(a, b)] == DomainHooks::kRestoreOwned) {
             keep[a] = std::max(keep[a], DomainHooks::kRestoreHeld);
             keep[b] = std::max(keep[b], DomainHooks::kRestoreHeld);
@@ -89,7 +90,7 @@ void keep_partners(std::vector<std::uint8_t>& keep, std::span<const std::uint32_
 
 RegionPairs region_pairs(const schema::Checkpoint& cp, std::span<const std::uint8_t> keep,
                          std::span<const std::uint32_t> id, std::span<const std::uint32_t> rows,
-                         std::span<const PairIJ> pairs, std::span<const std::int32_t> slot,
+                         const RowView<PairIJ>& pairs, const RowView<std::int32_t>& slot,
                          std::span<const std::uint64_t> bounds) {
     std::vector<std::uint32_t> relabel(id.size(), kDropped);
     for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -104,13 +105,14 @@ RegionPairs region_pairs(const schema::Checkpoint& cp, std::span<const std::uint
         while (k >= bounds[t + 1]) {
             ++t;
         }
-        const std::uint32_t i = relabel[pairs[k].i];
-        const std::uint32_t j = relabel[pairs[k].j];
+        const PairIJ q = pairs[k];
+        const std::uint32_t i = relabel[q.i];
+        const std::uint32_t j = relabel[q.j];
         if (i == kDropped || j == kDropped) {
             continue;
         }
-        const std::uint32_t a = id[pairs[k].i];
-        const std::uint32_t b = id[pairs[k].j];
+        const std::uint32_t a = id[q.i];
+        const std::uint32_t b = id[q.j];
         if (slot[k] >= 0 && keep[std::min(a, b)] == DomainHooks::kRestoreOwned) {
             wanted[t].push_back(static_cast<std::uint32_t>(slot[k]));
             at[t].push_back(out.pairs.size());
@@ -186,10 +188,10 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
     auto inv_inertia = get_rows<double>(cp, "particle_inv_inertia", n);
     ParticleCatalogue catalogue;
     catalogue.assign(id, species, radius, mass, inv_mass, inv_inertia);
-    const auto pair_values = cp.get<std::uint32_t>("neighbour_pairs", 2);
-    std::vector<PairIJ> pairs(pair_values.size() / 2);
-    std::memcpy(pairs.data(), pair_values.data(), pair_values.size() * sizeof(std::uint32_t));
-    auto slot = get_rows<std::int32_t>(cp, "contact_slot", pairs.size());
+    // (read in place: a rank keeps its region's pairs alone)
+    const std::size_t n_pairs = cp.array("neighbour_pairs", schema::CheckpointType::u32, 2).rows();
+    const auto pairs = RowView<PairIJ>::of<std::uint32_t>(cp, "neighbour_pairs", 2, n_pairs);
+    const auto slot = RowView<std::int32_t>::of<std::int32_t>(cp, "contact_slot", 1, n_pairs);
     const auto saved_threads = static_cast<int>(cp.get_value<std::uint64_t>("threads"));
     const auto tables = cp.get_value<std::uint64_t>("contact_tables");
     if (saved_threads < 1 || tables != static_cast<std::uint64_t>(saved_threads)) {
@@ -203,9 +205,9 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
     std::vector<std::uint8_t> keep; // by id
     if (sim.m_domain != nullptr) {
         std::vector<double> z(n);
-        const auto x = get_vec3(cp, "particle_position", n);
+        const auto x = RowView<Vec3Row>::of<double>(cp, "particle_position", 3, n);
         for (std::size_t k = 0; k < n; ++k) {
-            z[id[k]] = x[k].z();
+            z[id[k]] = x[k].v[2];
         }
         keep = sim.m_domain->restore_region(z, catalogue, sim.m_neighbours.skin());
     }
@@ -238,19 +240,21 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
                 rows.push_back(static_cast<std::uint32_t>(k));
             }
         }
-        kept.emplace(region_pairs(cp, keep, id, rows, pairs, slot, part_pairs));
     }
-    ParticleState p;
-    p.x = get_vec3(cp, "particle_position", n, rows);
-    p.v = get_vec3(cp, "particle_velocity", n, rows);
-    p.w = get_vec3(cp, "particle_angular_velocity", n, rows);
-    p.f = get_vec3(cp, "particle_force", n, rows);
-    p.t = get_vec3(cp, "particle_torque", n, rows);
+    ParticleState p; // (the static arrays first: the whole ones released before the rest is read)
     p.radius = pick_rows(std::move(radius), rows);
     p.mass = pick_rows(std::move(mass), rows);
     p.inv_mass = pick_rows(std::move(inv_mass), rows);
     p.inv_inertia = pick_rows(std::move(inv_inertia), rows);
     p.species = pick_rows(std::move(species), rows);
+    if (region) {
+        kept.emplace(region_pairs(cp, keep, id, rows, pairs, slot, part_pairs));
+    }
+    p.x = get_vec3(cp, "particle_position", n, rows);
+    p.v = get_vec3(cp, "particle_velocity", n, rows);
+    p.w = get_vec3(cp, "particle_angular_velocity", n, rows);
+    p.f = get_vec3(cp, "particle_force", n, rows);
+    p.t = get_vec3(cp, "particle_torque", n, rows);
     auto x_build =
         get_vec3(cp, "neighbour_build_position", built ? n : 0,
                  built ? std::span<const std::uint32_t>(rows) : std::span<const std::uint32_t>());
@@ -280,7 +284,7 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
     sim.m_p = std::move(p);
     NeighbourList& nl = sim.m_neighbours;
     nl.set_threads(saved_threads);
-    nl.m_pairs = region ? std::move(kept->pairs) : std::move(pairs);
+    nl.m_pairs = region ? std::move(kept->pairs) : pairs.pick();
     nl.m_x_at_build = std::move(x_build);
     nl.m_builds = cp.get_value<std::uint64_t>("neighbour_builds");
     nl.m_built = built;
@@ -307,7 +311,7 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
         c.pack(kept->source, part, nl.m_pairs, sim.m_p.size());
         kept.reset();
     } else {
-        c.slot = std::move(slot);
+        c.slot = slot.pick();
         c.tables = std::move(contact_tables);
     }
     restore_counts(sim, cp, ledger);
