@@ -209,6 +209,8 @@ void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoi
         for (std::size_t k = 0; k < n; ++k) {
             z[id[k]] = x[k].v[2];
         }
+        // (the domain takes the restore's cut now, before the last checks: a restore that
+        // fails stops a run on ranks, as it fails alike on every rank)
         keep = sim.m_domain->restore_region(z, catalogue, sim.m_neighbours.skin());
     }
     const bool region = !keep.empty();
