@@ -63,7 +63,16 @@ bool Checkpoint::has(const std::string& name) const noexcept {
             return true;
         }
     }
-    return false;
+    return deferred_array(name) != nullptr;
+}
+
+const DeferredArray* Checkpoint::deferred_array(const std::string& name) const noexcept {
+    for (const auto& d : deferred) {
+        if (d.name == name) {
+            return &d;
+        }
+    }
+    return nullptr;
 }
 
 void Checkpoint::throw_not_scalar(const std::string& name, std::size_t size) {

@@ -217,6 +217,21 @@ void h5_write_checkpoint_array(hid_t slot, const CheckpointArray& a, const std::
              "H5Dwrite", w);
 }
 
+DeferredArray h5_checkpoint_array_shape(hid_t slot, const std::string& name,
+                                        const std::string& where) {
+    const std::string w = fmt::format("{}, dataset {}", where, name);
+    const H5Handle dataset = H5Handle::dataset(H5Dopen2(slot, name.c_str(), H5P_DEFAULT), w);
+    const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
+    const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
+    const auto t = type_of_file(type.get());
+    hsize_t dims[2] = {0, 0};
+    if (!t || H5Sget_simple_extent_ndims(space.get()) != 2) {
+        throw SchemaMismatch(fmt::format("{}: not a 2-D array of f8, u8, i8, u4, i4 or u1", w));
+    }
+    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    return {name, *t, dims[1], dims[0]};
+}
+
 CheckpointArray h5_read_checkpoint_array(hid_t slot, const std::string& name,
                                          const std::string& where, const CheckpointArray* mask) {
     const std::string w = fmt::format("{}, dataset {}", where, name);

@@ -19,4 +19,8 @@ void h5_write_checkpoint_array(hid_t slot, const CheckpointArray& a, const std::
                                                        const std::string& where,
                                                        const CheckpointArray* mask = nullptr);
 
+/// The shape of the dataset `name` of `slot` (SchemaMismatch as h5_read_checkpoint_array).
+[[nodiscard]] DeferredArray h5_checkpoint_array_shape(hid_t slot, const std::string& name,
+                                                      const std::string& where);
+
 } // namespace drumbeat::schema

@@ -99,7 +99,11 @@ Checkpoint read_slot(hid_t slot, const CheckpointArraysWanted& wanted, const std
         for (const auto& n : names) {
             if (wanted.names == nullptr || wanted.names->empty() ||
                 std::find(wanted.names->begin(), wanted.names->end(), n) != wanted.names->end()) {
-                if (sparse_mask(n) != nullptr) {
+                if (wanted.deferred != nullptr && *wanted.deferred && (*wanted.deferred)(n)) {
+                    cp.deferred.push_back(h5_checkpoint_array_shape(slot, n, w));
+                } else if (wanted.row_mask != nullptr) {
+                    cp.arrays.push_back(h5_read_checkpoint_array(slot, n, w, wanted.row_mask));
+                } else if (sparse_mask(n) != nullptr) {
                     later.push_back(n);
                 } else {
                     cp.arrays.push_back(h5_read_checkpoint_array(slot, n, w));
@@ -258,21 +262,49 @@ std::vector<Checkpoint> read_checkpoints(const std::filesystem::path& path, bool
     return h5_read_checkpoints(file.get(), p, with_arrays);
 }
 
-Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
-                           const std::vector<std::string>& names,
-                           const std::vector<SparseRows>& sparse) {
+namespace {
+
+Checkpoint read_wanted(const std::filesystem::path& path, const CheckpointArraysWanted& wanted) {
     h5_quiet_errors();
     const std::string p = path.string();
     const H5Handle file =
         h5_open_file(path, H5F_ACC_RDONLY, H5P_DEFAULT, "H5Fopen (read a checkpoint)", "file " + p);
-    const CheckpointArraysWanted wanted{true, sequence, &names, &sparse};
     for (auto& cp : h5_read_checkpoints(file.get(), p, wanted)) {
-        if (cp.sequence == sequence && sequence != 0) {
+        if (cp.sequence == wanted.sequence && wanted.sequence != 0) {
             return std::move(cp);
         }
     }
-    throw SchemaMismatch(
-        fmt::format("file {}, group {}: no valid checkpoint of sequence {}", p, kGroup, sequence));
+    throw SchemaMismatch(fmt::format("file {}, group {}: no valid checkpoint of sequence {}", p,
+                                     kGroup, wanted.sequence));
+}
+
+} // namespace
+
+Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
+                           const std::vector<std::string>& names,
+                           const std::vector<SparseRows>& sparse,
+                           const std::function<bool(const std::string&)>& deferred) {
+    CheckpointArraysWanted wanted{true, sequence, &names, &sparse};
+    wanted.deferred = &deferred;
+    Checkpoint cp = read_wanted(path, wanted);
+    if (!cp.deferred.empty()) {
+        // The array alone, whole or at the rows the mask marks (read sparse by it).
+        cp.read_rows = [path, sequence](const std::string& name,
+                                        std::span<const std::uint8_t> mask) {
+            const std::vector<std::string> one{name};
+            CheckpointArray rows{
+                "row_mask", CheckpointType::u8, 1, {mask.begin(), mask.end()}, false, {}, 0};
+            CheckpointArraysWanted w{true, sequence, &one, nullptr};
+            w.row_mask = mask.empty() ? nullptr : &rows;
+            Checkpoint part = read_wanted(path, w);
+            if (part.arrays.size() != 1) {
+                throw SchemaMismatch(fmt::format("file {}: checkpoint {} lacks the array {}",
+                                                 path.string(), sequence, name));
+            }
+            return std::move(part.arrays.front());
+        };
+    }
+    return cp;
 }
 
 } // namespace drumbeat::schema

@@ -25,6 +25,10 @@ struct CheckpointArraysWanted {
     std::uint64_t sequence = 0;
     const std::vector<std::string>* names = nullptr;
     const std::vector<SparseRows>* sparse = nullptr; ///< arrays read sparse (read_checkpoint)
+    /// arrays left in the file (Checkpoint::deferred), or none
+    const std::function<bool(const std::string&)>* deferred = nullptr;
+    /// of as many rows as the arrays read: every array read sparse by it (Checkpoint::read_rows)
+    const CheckpointArray* row_mask = nullptr;
 };
 
 /// The valid checkpoints of `file` (the last two committed slots and the kept ones), oldest

@@ -100,7 +100,7 @@ int run(const Options& o, drumbeat::sim::app::RankGroup& ranks) {
     run.ranks = &ranks;
     if (!o.resume.empty()) {
         Scene scene;
-        source = drumbeat::sim::app::open_resume(o.resume, o.duration, scene);
+        source = drumbeat::sim::app::open_resume(o.resume, o.duration, scene, ranks.size() > 1);
         run.scene_file = o.resume;
         run.out = o.resume;
         run.start = drumbeat::sim::app::RunOptions::Start::resume;
@@ -126,7 +126,7 @@ int run(const Options& o, drumbeat::sim::app::RankGroup& ranks) {
     run.out = o.out;
     run.streams = o.streams;
     if (!o.from.empty()) {
-        source = drumbeat::sim::app::open_branch(o.from, o.at, scene);
+        source = drumbeat::sim::app::open_branch(o.from, o.at, scene, ranks.size() > 1);
         run.start = drumbeat::sim::app::RunOptions::Start::branch;
         run.source = &source;
         if (ranks.root()) {

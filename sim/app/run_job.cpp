@@ -184,12 +184,17 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
     RunWatch& watch = *watch_owner;
     sinks.add(std::move(watch_owner));
     recorder::FileSink* file = nullptr;
-    if (options.start == Start::resume) {
-        ranks.barrier(); // every rank has read the checkpoint before rank 0 opens the file
-    }
-    if (root) { // the run file and streams are rank 0's (the others' output is funnelled to it)
-        file = add_output_sinks(sinks, options.out, options.streams, options.allow_remote, &g_stop,
-                                file_options(options));
+    // The run file and streams are rank 0's (the others' output is funnelled to it). A resume
+    // writes the file it restores from: rank 0 opens it once every rank has restored (a rank
+    // on ranks reads its rows of the checkpoint from the file then).
+    const auto open_output = [&] {
+        if (root) {
+            file = add_output_sinks(sinks, options.out, options.streams, options.allow_remote,
+                                    &g_stop, file_options(options));
+        }
+    };
+    if (options.start != Start::resume) {
+        open_output();
     }
 
     SimulationOptions sim_options;
@@ -246,6 +251,12 @@ int run_job(const RunOptions& options, const schema::Scene& scene) {
         // The state is the simulation's now: the checkpoint keeps its clock and counts alone
         // (its arrays held about 1 kB a particle for the whole run).
         options.source->checkpoint.arrays = {};
+        options.source->checkpoint.deferred = {};
+        options.source->checkpoint.read_rows = nullptr;
+        if (options.start == Start::resume) {
+            ranks.barrier(); // every rank has read the checkpoint before rank 0 opens the file
+            open_output();
+        }
         if (root) {
             fmt::print(stderr, "drumbeat-sim: {} {} at t = {:.6g} s (checkpoint {}, step {})\n",
                        options.start == Start::resume ? "resuming" : "branching from",

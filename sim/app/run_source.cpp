@@ -50,12 +50,16 @@ RunSource read_source(const std::string& path, std::vector<schema::Checkpoint>& 
     return source;
 }
 
-/// The checkpoint of `sequence` with its arrays (`names`: only those).
+/// The checkpoint of `sequence` with its arrays (`names`: only those; `by_rows`: those a restore
+/// reads by rows left in the file).
 schema::Checkpoint read_one(const std::string& path, std::uint64_t sequence,
-                            const std::vector<std::string>& names = {}) {
+                            const std::vector<std::string>& names = {}, bool by_rows = false) {
     return read_file(path, [&] {
-        return schema::read_checkpoint(path, sequence, names,
-                                       SimulationCheckpoint::sparse_arrays());
+        const std::function<bool(const std::string&)> deferred =
+            by_rows ? std::function<bool(const std::string&)>(SimulationCheckpoint::read_by_rows)
+                    : nullptr;
+        return schema::read_checkpoint(path, sequence, names, SimulationCheckpoint::sparse_arrays(),
+                                       deferred);
     });
 }
 
@@ -83,11 +87,11 @@ void same_value(const nlohmann::json& parent, const nlohmann::json& child, const
 
 } // namespace
 
-RunSource open_resume(const std::string& path, std::optional<double> duration,
-                      schema::Scene& scene) {
+RunSource open_resume(const std::string& path, std::optional<double> duration, schema::Scene& scene,
+                      bool by_rows) {
     std::vector<schema::Checkpoint> all;
     RunSource source = read_source(path, all);
-    source.checkpoint = read_one(path, all.back().sequence);
+    source.checkpoint = read_one(path, all.back().sequence, {}, by_rows);
     nlohmann::json doc = parent_scene(source);
     if (duration) {
         if (*duration < source.checkpoint.time) {
@@ -102,8 +106,8 @@ RunSource open_resume(const std::string& path, std::optional<double> duration,
     return source;
 }
 
-RunSource open_branch(const std::string& path, std::optional<double> at,
-                      const schema::Scene& scene) {
+RunSource open_branch(const std::string& path, std::optional<double> at, const schema::Scene& scene,
+                      bool by_rows) {
     std::vector<schema::Checkpoint> all;
     RunSource source = read_source(path, all);
     const schema::Checkpoint* pick = nullptr;
@@ -128,7 +132,7 @@ RunSource open_branch(const std::string& path, std::optional<double> at,
                                           "{})",
                                           path, *at, times));
     }
-    source.checkpoint = read_one(path, pick->sequence);
+    source.checkpoint = read_one(path, pick->sequence, {}, by_rows);
     const nlohmann::json parent = parent_scene(source);
     const nlohmann::json& child = scene.source;
     for (const char* key : {"/species", "/materials", "/drum/diameter", "/drum/length",

@@ -1,7 +1,9 @@
 #include "checkpoint_records.hpp"
 
+#include "checkpoint_rows.hpp"
 #include "drumbeat/schema/error.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fmt/format.h>
 
@@ -117,7 +119,13 @@ void put_pair_records(schema::Checkpoint& cp, const std::string& name,
 
 std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
                                              const std::string& name) {
-    const auto& a = cp.array(name, schema::CheckpointType::f64, kPairValues);
+    schema::CheckpointArray read; // (a deferred array, read from the file)
+    const bool deferred = cp.deferred_array(name) != nullptr;
+    if (deferred) {
+        read = read_deferred(cp, name, schema::CheckpointType::f64, kPairValues,
+                             pair_record_rows(cp, name), {});
+    }
+    const auto& a = deferred ? read : cp.array(name, schema::CheckpointType::f64, kPairValues);
     std::vector<TrackedContact> out(a.rows());
     Reader r{a.bytes.data()};
     for (auto& c : out) {
@@ -129,16 +137,35 @@ std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp,
 
 std::vector<TrackedContact> get_pair_records(const schema::Checkpoint& cp, const std::string& name,
                                              std::span<const std::uint32_t> rows) {
-    const auto& a = cp.array(name, schema::CheckpointType::f64, kPairValues);
-    std::vector<TrackedContact> out(rows.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-        if (rows[k] >= a.rows()) {
+    const std::uint64_t total = pair_record_rows(cp, name);
+    for (const std::uint32_t row : rows) {
+        if (row >= total) {
             throw SchemaMismatch(
-                fmt::format("checkpoint array {}: record {} of {}", name, rows[k], a.rows()));
+                fmt::format("checkpoint array {}: record {} of {}", name, row, total));
         }
-        Reader r{a.bytes.data() + std::size_t{rows[k]} * kPairValues * sizeof(double)};
-        get_history(r, out[k].history);
-        get_episode(r, out[k].episode);
+    }
+    constexpr std::size_t kBytes = kPairValues * sizeof(double);
+    std::vector<TrackedContact> out(rows.size());
+    const auto decode = [](const std::uint8_t* at, TrackedContact& c) {
+        Reader r{at};
+        get_history(r, c.history);
+        get_episode(r, c.episode);
+    };
+    if (cp.deferred_array(name) == nullptr) {
+        const auto& a = cp.array(name, schema::CheckpointType::f64, kPairValues);
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            decode(a.bytes.data() + std::size_t{rows[k]} * kBytes, out[k]);
+        }
+        return out;
+    }
+    // From the file, the rows wanted alone (read in ascending order, each once).
+    std::vector<std::uint32_t> sorted(rows.begin(), rows.end());
+    std::sort(sorted.begin(), sorted.end());
+    sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+    const auto a = read_deferred(cp, name, schema::CheckpointType::f64, kPairValues, total, sorted);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        const auto at = std::lower_bound(sorted.begin(), sorted.end(), rows[k]) - sorted.begin();
+        decode(a.bytes.data() + static_cast<std::size_t>(at) * kBytes, out[k]);
     }
     return out;
 }
@@ -171,7 +198,7 @@ void put_wall_records(schema::Checkpoint& cp, const std::string& name,
 }
 
 std::size_t pair_record_rows(const schema::Checkpoint& cp, const std::string& name) {
-    return cp.array(name, schema::CheckpointType::f64, kPairValues).rows();
+    return array_rows(cp, name, schema::CheckpointType::f64, kPairValues);
 }
 
 std::size_t wall_record_rows(const schema::Checkpoint& cp, const std::string& name) {

@@ -5,6 +5,7 @@
 #include "drumbeat/schema/error.hpp"
 #include "drumbeat/sim/vec3.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fmt/format.h>
@@ -34,6 +35,11 @@ public:
         }
         return RowView(a.bytes.data(), n);
     }
+    /// The rows `a` holds as they are (a sparse array's held rows, in their order).
+    static RowView held(const schema::CheckpointArray& a) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        return RowView(a.bytes.data(), a.bytes.size() / sizeof(T));
+    }
     [[nodiscard]] std::size_t size() const noexcept { return m_rows; }
     [[nodiscard]] T operator[](std::size_t k) const noexcept {
         T out;
@@ -62,6 +68,58 @@ private:
     std::size_t m_rows;
 };
 
+/// One byte a row of n rows: 1 at `rows`.
+inline std::vector<std::uint8_t> row_mask(std::size_t n, std::span<const std::uint32_t> rows) {
+    std::vector<std::uint8_t> mask(n, 0);
+    for (const std::uint32_t r : rows) {
+        mask[r] = 1;
+    }
+    return mask;
+}
+
+/// The rows of the array `name` of `type` and `cols` columns, read or deferred (SchemaMismatch
+/// naming it when it is absent or of another shape).
+inline std::uint64_t array_rows(const schema::Checkpoint& cp, const std::string& name,
+                                schema::CheckpointType type, std::uint64_t cols) {
+    const schema::DeferredArray* d = cp.deferred_array(name);
+    if (d == nullptr) {
+        return cp.array(name, type, cols).rows();
+    }
+    if (d->type != type || d->cols != cols) {
+        throw SchemaMismatch(fmt::format("checkpoint array {}: {} columns of type {} where {} of "
+                                         "type {} are expected",
+                                         name, d->cols, static_cast<int>(d->type), cols,
+                                         static_cast<int>(type)));
+    }
+    return d->rows;
+}
+
+/// A deferred array (Checkpoint::deferred) read from its file: every row, or (`rows` not
+/// empty, ascending below its n rows) those alone, held sparse in their order.
+inline schema::CheckpointArray read_deferred(const schema::Checkpoint& cp, const std::string& name,
+                                             schema::CheckpointType type, std::uint64_t cols,
+                                             std::size_t n, std::span<const std::uint32_t> rows) {
+    const std::uint64_t have = array_rows(cp, name, type, cols);
+    if (have != n) {
+        throw SchemaMismatch(
+            fmt::format("checkpoint array {}: {} rows where {} are expected", name, have, n));
+    }
+    if (!cp.read_rows) {
+        throw InternalError(
+            fmt::format("checkpoint array {} was left in a file it cannot read", name));
+    }
+    schema::CheckpointArray a =
+        cp.read_rows(name, rows.empty() ? std::vector<std::uint8_t>() : row_mask(n, rows));
+    const std::size_t want = rows.empty() ? n : rows.size();
+    if (a.type != type || a.cols != cols || a.bytes.size() != want * a.row_bytes()) {
+        throw SchemaMismatch(
+            fmt::format("checkpoint array {}: {} rows read where {} are "
+                        "expected",
+                        name, a.bytes.size() / std::max<std::uint64_t>(1, a.row_bytes()), want));
+    }
+    return a;
+}
+
 /// A row of three f8 (x, y, z) as a checkpoint holds it.
 struct Vec3Row {
     double v[3];
@@ -71,9 +129,18 @@ struct Vec3Row {
 /// row numbers below n) when it is not empty (SchemaMismatch when it has other rows).
 inline std::vector<Vec3> get_vec3(const schema::Checkpoint& cp, const std::string& name,
                                   std::size_t n, std::span<const std::uint32_t> rows = {}) {
-    const auto view = RowView<Vec3Row>::of<double>(cp, name, 3, n);
     const std::size_t kept = rows.empty() ? n : rows.size();
     std::vector<Vec3> out(kept);
+    if (cp.deferred_array(name) != nullptr) { // read from the file: the rows wanted alone
+        const auto a = read_deferred(cp, name, schema::CheckpointType::f64, 3, n, rows);
+        const auto view = RowView<Vec3Row>::held(a);
+        for (std::size_t k = 0; k < kept; ++k) {
+            const Vec3Row r = view[k];
+            out[k] = Vec3(r.v[0], r.v[1], r.v[2]);
+        }
+        return out;
+    }
+    const auto view = RowView<Vec3Row>::of<double>(cp, name, 3, n);
     for (std::size_t k = 0; k < kept; ++k) {
         const Vec3Row r = view[rows.empty() ? k : rows[k]];
         out[k] = Vec3(r.v[0], r.v[1], r.v[2]);

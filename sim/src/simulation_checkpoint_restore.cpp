@@ -44,7 +44,7 @@ void check_vec3_rows(const schema::Checkpoint& cp, std::size_t n, bool built) {
     for (const char* name : {"particle_position", "particle_velocity", "particle_angular_velocity",
                              "particle_force", "particle_torque", "neighbour_build_position"}) {
         const std::size_t want = std::string(name) == "neighbour_build_position" && !built ? 0 : n;
-        const std::size_t rows = cp.array(name, schema::CheckpointType::f64, 3).rows();
+        const std::size_t rows = array_rows(cp, name, schema::CheckpointType::f64, 3);
         if (rows != want) {
             throw SchemaMismatch(fmt::format("checkpoint array {}: {} rows where {} are expected",
                                              name, rows, want));
@@ -167,6 +167,16 @@ void SimulationCheckpoint::restore_counts(Simulation& sim, const schema::Checkpo
         sim.m_events.m_count = sim.m_events.m_closed = 0;
         sim.m_events.m_energy = 0.0;
     }
+}
+
+bool SimulationCheckpoint::read_by_rows(const std::string& name) {
+    for (const char* rows : {"particle_velocity", "particle_angular_velocity", "particle_force",
+                             "particle_torque", "neighbour_build_position"}) {
+        if (name == rows) {
+            return true;
+        }
+    }
+    return name.starts_with("contact_records_");
 }
 
 void SimulationCheckpoint::restore_state(Simulation& sim, const schema::Checkpoint& cp, int threads,

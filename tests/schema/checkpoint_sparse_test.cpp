@@ -2,12 +2,14 @@
 // dataset with zeros in the other rows (as a dense array of the same values would be), written
 // and read block by block; read back sparse by a mask array, or whole.
 #include "drumbeat/schema/checkpoint.hpp"
+#include "drumbeat/schema/error.hpp"
 #include "drumbeat/schema/run_file_writer.hpp"
 #include "run_meta_builder.hpp"
 #include "test_paths.hpp"
 
 #include <catch2/catch.hpp>
 #include <cstring>
+#include <string>
 #include <vector>
 
 using namespace drumbeat::schema;
@@ -128,4 +130,69 @@ TEST_CASE("Sparse checkpoint arrays: the file holds zeros between the held rows,
         CHECK_FALSE(a.sparse);
     }
     CHECK(no_mask.get<double>("walls", kCols) == dense(first, 2));
+}
+
+// Deferred arrays (read_checkpoint's `deferred`): left in the file with their shape, then read by
+// Checkpoint::read_rows whole or at the rows of a mask (a rank's region), across blocks. The
+// expected values are the formula the file was written from.
+TEST_CASE("Deferred checkpoint arrays: left in the file, read later whole or at some rows",
+          "[unit]") {
+    const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-deferred");
+    const auto path = dir / "run.h5";
+    std::vector<std::uint64_t> all(kRows);
+    for (std::uint64_t r = 0; r < kRows; ++r) {
+        all[r] = r;
+    }
+    {
+        RunFileWriterOptions o;
+        o.compression = Compression::none;
+        auto w = RunFileWriter::create(path,
+                                       drumbeat::test::RunMetaBuilder()
+                                           .run_id("deferred")
+                                           .species({{"media", "media", "steel", 0.01, 7800.0}})
+                                           .particles({0}, {0.005f})
+                                           .build(),
+                                       o);
+        Checkpoint cp = state(all, 1); // every row held: a dense array of known values
+        w.write_checkpoint(cp);
+        w.close();
+    }
+    const Checkpoint cp =
+        read_checkpoint(path, 1, {}, {}, [](const std::string& name) { return name == "walls"; });
+    CHECK_FALSE(cp.arrays.empty()); // the others read
+    for (const auto& a : cp.arrays) {
+        CHECK(a.name != "walls");
+    }
+    CHECK(cp.has("walls"));
+    const DeferredArray* d = cp.deferred_array("walls");
+    REQUIRE(d != nullptr);
+    CHECK(d->type == CheckpointType::f64);
+    CHECK(d->cols == kCols);
+    CHECK(d->rows == kRows);
+    REQUIRE(cp.read_rows);
+    // Whole.
+    const CheckpointArray whole = cp.read_rows("walls", {});
+    CHECK_FALSE(whole.sparse);
+    CHECK(whole.rows() == kRows);
+    std::vector<double> values(kRows * kCols);
+    std::memcpy(values.data(), whole.bytes.data(), whole.bytes.size());
+    CHECK(values == dense(all, 1));
+    // Some rows: both ends, across a block boundary, one alone.
+    const std::vector<std::uint64_t> rows = {0, 43689, 43690, 43691, 123456, kRows - 1};
+    std::vector<std::uint8_t> mask(kRows, 0);
+    for (const std::uint64_t r : rows) {
+        mask[r] = 1;
+    }
+    const CheckpointArray some = cp.read_rows("walls", mask);
+    CHECK(some.sparse);
+    CHECK(some.held == rows);
+    REQUIRE(some.bytes.size() == rows.size() * kCols * sizeof(double));
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        for (std::uint64_t c = 0; c < kCols; ++c) {
+            double v = 0;
+            std::memcpy(&v, some.bytes.data() + (k * kCols + c) * sizeof(double), sizeof v);
+            CHECK(v == value(rows[k], c, 1));
+        }
+    }
+    CHECK_THROWS_AS(cp.read_rows("absent", {}), drumbeat::SchemaMismatch);
 }

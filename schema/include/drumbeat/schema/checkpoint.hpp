@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -75,6 +76,15 @@ struct SparseRows {
     std::string mask;
 };
 
+/// An array a read left in the file (read_checkpoint's `deferred`): its name and shape; the
+/// checkpoint's read_rows reads it, or some of its rows, later.
+struct DeferredArray {
+    std::string name;
+    CheckpointType type = CheckpointType::f64;
+    std::uint64_t cols = 1;
+    std::uint64_t rows = 0;
+};
+
 struct Checkpoint {
     double time = 0;               ///< s, the run's clock
     std::uint64_t step = 0;        ///< steps since the start (settling included)
@@ -86,6 +96,13 @@ struct Checkpoint {
     /// set by the writer's caller, not stored.
     bool keep = false;
     std::vector<CheckpointArray> arrays;
+    /// Arrays left in the file by the read (read_checkpoint's `deferred`), and how to read them
+    /// from it: the rows `mask` marks (one byte a row of the array, not zero: read; the array
+    /// held sparse) or, with an empty mask, every row. Empty / unset for a checkpoint read whole
+    /// or made in memory. IoError or SchemaMismatch naming the file when it cannot be read.
+    std::vector<DeferredArray> deferred;
+    std::function<CheckpointArray(const std::string& name, std::span<const std::uint8_t> mask)>
+        read_rows;
 
     /// Adds an array of `values.size() / cols` rows (values.size() must be a multiple of cols).
     template <class T>
@@ -127,7 +144,10 @@ struct Checkpoint {
         }
         return v[0];
     }
+    /// Whether the checkpoint holds the array `name` (read, or deferred).
     [[nodiscard]] bool has(const std::string& name) const noexcept;
+    /// The deferred array `name`, or null (it was read, or is absent).
+    [[nodiscard]] const DeferredArray* deferred_array(const std::string& name) const noexcept;
 
 private:
     [[noreturn]] static void throw_not_scalar(const std::string& name, std::size_t size);
@@ -143,8 +163,13 @@ private:
 /// holds that one alone. `sparse`: arrays read sparse, the rows their mask marks alone (a mask
 /// that is absent or of other rows: the array is read whole). SchemaMismatch naming the file when
 /// none has that sequence.
-[[nodiscard]] Checkpoint read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
-                                         const std::vector<std::string>& names = {},
-                                         const std::vector<SparseRows>& sparse = {});
+/// `deferred`: the arrays it names are not read but listed in Checkpoint::deferred, and
+/// Checkpoint::read_rows reads them from `path` later (all of them, or the rows a caller wants:
+/// a rank of a decomposed run its region's), while the file is unchanged.
+[[nodiscard]] Checkpoint
+read_checkpoint(const std::filesystem::path& path, std::uint64_t sequence,
+                const std::vector<std::string>& names = {},
+                const std::vector<SparseRows>& sparse = {},
+                const std::function<bool(const std::string&)>& deferred = {});
 
 } // namespace drumbeat::schema

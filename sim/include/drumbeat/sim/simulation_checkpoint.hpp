@@ -66,6 +66,13 @@ public:
     /// sparse or whole.
     [[nodiscard]] static std::vector<schema::SparseRows> sparse_arrays();
 
+    /// The arrays a restore under a domain reads at its region's rows alone, so a reader may
+    /// leave them in the file (schema::read_checkpoint's `deferred`): the particles' velocities,
+    /// angular velocities, forces, torques and build positions, and the pair records. (The
+    /// positions, the static arrays and the pair list are read whole: every rank cuts the first
+    /// slabs from them.)
+    [[nodiscard]] static bool read_by_rows(const std::string& name);
+
     /// The saved thread count and spatial-sort period (for a resume on the same settings).
     [[nodiscard]] static int saved_threads(const schema::Checkpoint& cp);
     [[nodiscard]] static unsigned saved_sort_every(const schema::Checkpoint& cp);
