@@ -217,10 +217,12 @@ void h5_write_checkpoint_array(hid_t slot, const CheckpointArray& a, const std::
              "H5Dwrite", w);
 }
 
-DeferredArray h5_checkpoint_array_shape(hid_t slot, const std::string& name,
-                                        const std::string& where) {
-    const std::string w = fmt::format("{}, dataset {}", where, name);
-    const H5Handle dataset = H5Handle::dataset(H5Dopen2(slot, name.c_str(), H5P_DEFAULT), w);
+namespace {
+
+/// The dataset `name` of `slot`, open, with its shape (a 2-D array of a checkpoint type).
+DeferredArray open_array(hid_t slot, const std::string& name, const std::string& w,
+                         H5Handle& dataset) {
+    dataset = H5Handle::dataset(H5Dopen2(slot, name.c_str(), H5P_DEFAULT), w);
     const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
     const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
     const auto t = type_of_file(type.get());
@@ -232,28 +234,29 @@ DeferredArray h5_checkpoint_array_shape(hid_t slot, const std::string& name,
     return {name, *t, dims[1], dims[0]};
 }
 
+} // namespace
+
+DeferredArray h5_checkpoint_array_shape(hid_t slot, const std::string& name,
+                                        const std::string& where) {
+    H5Handle dataset;
+    return open_array(slot, name, fmt::format("{}, dataset {}", where, name), dataset);
+}
+
 CheckpointArray h5_read_checkpoint_array(hid_t slot, const std::string& name,
                                          const std::string& where, const CheckpointArray* mask) {
     const std::string w = fmt::format("{}, dataset {}", where, name);
-    const H5Handle dataset = H5Handle::dataset(H5Dopen2(slot, name.c_str(), H5P_DEFAULT), w);
-    const H5Handle type = H5Handle::type(H5Dget_type(dataset.get()), w);
-    const H5Handle space = H5Handle::space(H5Dget_space(dataset.get()), w);
-    const auto t = type_of_file(type.get());
-    hsize_t dims[2] = {0, 0};
-    if (!t || H5Sget_simple_extent_ndims(space.get()) != 2) {
-        throw SchemaMismatch(fmt::format("{}: not a 2-D array of f8, u8, i8, u4, i4 or u1", w));
-    }
-    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-    CheckpointArray a{name, *t, dims[1], {}, false, {}, 0};
-    if (mask != nullptr && !mask->sparse && mask->rows() == dims[0]) {
-        read_sparse(dataset.get(), a, dims[0], *mask, w);
+    H5Handle dataset;
+    const DeferredArray shape = open_array(slot, name, w, dataset);
+    CheckpointArray a{name, shape.type, shape.cols, {}, false, {}, 0};
+    if (mask != nullptr && !mask->sparse && mask->rows() == shape.rows) {
+        read_sparse(dataset.get(), a, shape.rows, *mask, w);
         return a;
     }
-    a.bytes.resize(dims[0] * dims[1] * checkpoint_type_size(*t));
+    a.bytes.resize(shape.rows * shape.cols * checkpoint_type_size(shape.type));
     if (!a.bytes.empty()) {
-        h5_check(
-            H5Dread(dataset.get(), memory_type(*t), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.bytes.data()),
-            "H5Dread", w);
+        h5_check(H5Dread(dataset.get(), memory_type(shape.type), H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                         a.bytes.data()),
+                 "H5Dread", w);
     }
     return a;
 }
