@@ -2,6 +2,7 @@
 
 #include "drumbeat/schema/error.hpp"
 
+#include <algorithm>
 #include <fmt/format.h>
 
 namespace drumbeat::sim {
@@ -35,6 +36,14 @@ std::vector<double> ParticleCatalogue::values(double Body::*field) const {
         out[id] = m_bodies[m_species[id]].*field;
     }
     return out;
+}
+
+double ParticleCatalogue::max_radius() const noexcept {
+    double r = 0.0;
+    for (std::size_t s = 0; s < m_bodies.size(); ++s) {
+        r = m_known[s] != 0 ? std::max(r, m_bodies[s].radius) : r;
+    }
+    return r;
 }
 
 void ParticleCatalogue::assign(const ParticleState& p) {

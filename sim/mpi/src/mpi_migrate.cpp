@@ -68,11 +68,7 @@ void MpiDomain::before_rebuild(const DomainView& view) {
         }
     }
     if (m_r_max < 0.0) { // radii never change
-        m_r_max = 0.0;
-        for (std::size_t id = 0; id < n; ++id) {
-            m_r_max =
-                std::max(m_r_max, view.catalogue->body(static_cast<std::uint32_t>(id)).radius);
-        }
+        m_r_max = view.catalogue->max_radius();
     }
     if (m_divided && m_balance == schema::SlabBalance::work) {
         // (m_index is the last rebuild's, as its list) The weights travel only for a new cut.

@@ -41,10 +41,7 @@ std::vector<std::uint8_t> MpiDomain::restore_region(std::span<const double> z,
         }
     }
     m_count = n;
-    m_r_max = 0.0;
-    for (std::size_t id = 0; id < n; ++id) {
-        m_r_max = std::max(m_r_max, catalogue.body(static_cast<std::uint32_t>(id)).radius);
-    }
+    m_r_max = catalogue.max_radius();
     m_z.assign(z.begin(), z.end());
     const std::vector<double> bounds = slab_boundaries(m_z, {}, static_cast<std::size_t>(m_size));
     m_owner.assign(n, -1);

@@ -40,6 +40,8 @@ public:
     [[nodiscard]] std::span<const std::uint8_t> species() const noexcept { return m_species; }
     /// One static value of every particle, by id (e.g. &Body::radius).
     [[nodiscard]] std::vector<double> values(double Body::*field) const;
+    /// The largest radius of the run's particles (m; 0 with none).
+    [[nodiscard]] double max_radius() const noexcept;
 
 private:
     std::vector<std::uint8_t> m_species; ///< by id
