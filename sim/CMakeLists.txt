@@ -22,7 +22,7 @@ endif()
 if(DRUMBEAT_WITH_MPI)
   add_library(drumbeat_sim_mpi STATIC mpi/src/mpi_domain.cpp mpi/src/ghost_exchange.cpp
               mpi/src/mpi_funnel_sink.cpp mpi/src/mpi_records.cpp mpi/src/mpi_restore.cpp
-              mpi/src/mpi_work_weights.cpp mpi/src/mpi_migrate.cpp
+              mpi/src/mpi_work_weights.cpp mpi/src/mpi_migrate.cpp mpi/src/mpi_faces_kept.cpp
               mpi/src/mpi_guard.cpp)
   add_library(drumbeat::sim_mpi ALIAS drumbeat_sim_mpi)
   target_include_directories(drumbeat_sim_mpi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/mpi/include)

@@ -60,12 +60,15 @@ struct Outcome {
     drumbeat::schema::LedgerRecord first{}, last{};
     double event_energy = 0; ///< J, Σ over the ranks
     std::uint64_t migrations = 0, moved_pairs = 0, ghosts = 0;
+    /// decomposed: rebuilds that cut new faces (gathering every z) and that kept them
+    std::uint64_t cuts = 0, kept_faces = 0;
     /// decomposed: on every rank, its wall records are those of its own open wall contacts
     bool walls_own = true;
     /// decomposed: the first and last ranks hold fewer particles than the run (their own and
     /// their region's), and particles entered the ranks' regions
     bool held_part = true;
     std::uint64_t appended = 0;
+    std::uint64_t held = 0; ///< decomposed: Σ over the ranks of the particles their arrays hold
 };
 
 /// Positions by id: one process from its arrays; decomposed, the state gather_state() left by
@@ -146,6 +149,8 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
         out.held_part = part != 0;
         out.appended = domain->stats().appended_particles;
         MPI_Allreduce(MPI_IN_PLACE, &out.appended, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+        out.held = sim.held();
+        MPI_Allreduce(MPI_IN_PLACE, &out.held, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
         const auto stats = domain->stats();
         std::uint64_t moved[3] = {stats.migrations, stats.moved_pair_records,
                                   stats.ghost_particles};
@@ -153,6 +158,8 @@ Outcome run(MpiDomain* domain, unsigned sort_every = SimulationOptions{}.sort_ev
         out.migrations = moved[0];
         out.moved_pairs = moved[1];
         out.ghosts = moved[2];
+        out.cuts = stats.cuts; // (the same on every rank)
+        out.kept_faces = stats.kept_faces;
     }
     out.walls_own = own != 0;
     return out;
@@ -206,9 +213,20 @@ bool close(double a, double b, double rel) {
     return std::abs(a - b) <= rel * std::max({std::abs(a), std::abs(b), 1e-12});
 }
 
-void require_equal(unsigned sort_every) {
+/// With `keep` the slabs are work-balanced with a tolerance that every rebuild after the first
+/// meets: the faces of the first cut stay, and no later rebuild gathers every particle's z
+/// (MpiDomain::keep_faces). Without it, a count cut at every rebuild (MpiDomain's default).
+void split(MpiDomain& domain, bool keep) {
+    if (keep) {
+        domain.set_balance(drumbeat::schema::SlabBalance::work);
+        domain.set_tolerance(10.0);
+    }
+}
+
+void require_equal(unsigned sort_every, bool keep = false) {
     const Outcome one = run(nullptr, sort_every);
     MpiDomain domain(MPI_COMM_WORLD);
+    split(domain, keep);
     const Outcome many = run(&domain, sort_every);
     int size = 1;
     MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -217,6 +235,12 @@ void require_equal(unsigned sort_every) {
     REQUIRE(many.migrations > 0);
     REQUIRE(many.moved_pairs > 0);
     REQUIRE(many.ghosts > 0); // pairs reach across the slabs: ghosts travel every step
+    if (keep) { // the migrations and moved records above come from rebuilds that kept the faces
+        REQUIRE(many.cuts == 1);
+        REQUIRE(many.kept_faces > 2);
+    } else {
+        REQUIRE(many.kept_faces == 0);
+    }
     // one contact, one history: the ranks' open contacts together are the one process's, and
     // none is open on two ranks (same_open compares as multisets)
     CHECK(many.open.size() == one.open.size());
@@ -298,26 +322,66 @@ TEST_CASE("Decomposed run equals the one-process run with a re-sort at every reb
     require_equal(1);
 }
 
+// A rebuild that keeps the last faces sends no z of every particle: the owners that change
+// and each region's states named by id (MpiDomain::keep_faces).
+TEST_CASE("Decomposed run equals the one-process run with the faces kept and no z gathered",
+          "[mpi]") {
+    require_equal(SimulationOptions{}.sort_every_rebuilds, true);
+}
+
+// keep_faces against the same faces found from every z gathered: the same owners, regions and
+// states at every rebuild, so the same bits, and the ranks' arrays hold the same particles (a
+// copy that left a rank's region and that no owner sent again is dropped as after the gather).
+TEST_CASE("A rebuild that keeps the faces gives what the gather of every z gives", "[mpi]") {
+    MpiDomain kept(MPI_COMM_WORLD);
+    split(kept, true);
+    const Outcome a = run(&kept);
+    MpiDomain gathered(MPI_COMM_WORLD);
+    split(gathered, true);
+    gathered.set_gather_kept(true);
+    const Outcome b = run(&gathered);
+    REQUIRE(a.kept_faces > 2);
+    REQUIRE(b.kept_faces == 0);
+    REQUIRE(a.migrations > 0);
+    CHECK(a.migrations == b.migrations);
+    CHECK(a.moved_pairs == b.moved_pairs);
+    CHECK(a.appended == b.appended);
+    CHECK(a.held == b.held);
+    CHECK(a.x == b.x);
+    CHECK(a.event_energy == b.event_energy);
+    if (rank() == 0) {
+        CHECK(a.events.size() == b.events.size());
+    }
+}
+
 TEST_CASE("A contact history left behind when a particle changes rank is detected", "[mpi]") {
     const Outcome one = run(nullptr);
-    MpiDomain domain(MPI_COMM_WORLD);
-    domain.set_move_records(false); // the records stay where they were evaluated
-    const Outcome lost = run(&domain);
-    // the same comparison as above fails: the new owner restarts the contact from nothing
-    const bool equal = max_distance(one, lost) <= 1e-12 && same_open(one.open, lost.open) &&
-                       close(one.event_energy, lost.event_energy, 1e-9);
-    CHECK_FALSE(equal);
+    for (const bool keep : {false, true}) {
+        INFO("faces kept " << keep);
+        MpiDomain domain(MPI_COMM_WORLD);
+        split(domain, keep);
+        domain.set_move_records(false); // the records stay where they were evaluated
+        const Outcome lost = run(&domain);
+        // the same comparison as above fails: the new owner restarts the contact from nothing
+        const bool equal = max_distance(one, lost) <= 1e-12 && same_open(one.open, lost.open) &&
+                           close(one.event_energy, lost.event_energy, 1e-9);
+        CHECK_FALSE(equal);
+    }
 }
 
 // At a rebuild a particle that changes rank reaches its new owner with its state (its owner's
 // current x, v, ω); one that arrives without it (the new owner goes on from a stale copy) shows.
 TEST_CASE("A particle that changes rank without its state is detected", "[mpi]") {
     const Outcome one = run(nullptr);
-    MpiDomain domain(MPI_COMM_WORLD);
-    domain.set_drop_migrants(true);
-    const Outcome lost = run(&domain);
-    REQUIRE(lost.migrations > 0);
-    CHECK(max_distance(one, lost) > 1e-12);
+    for (const bool keep : {false, true}) {
+        INFO("faces kept " << keep);
+        MpiDomain domain(MPI_COMM_WORLD);
+        split(domain, keep);
+        domain.set_drop_migrants(true);
+        const Outcome lost = run(&domain);
+        REQUIRE(lost.migrations > 0);
+        CHECK(max_distance(one, lost) > 1e-12);
+    }
 }
 
 // Between rebuilds a rank advances only its own particles: a ghost whose owner's new state

@@ -57,9 +57,36 @@ void MpiDomain::before_rebuild(const DomainView& view) {
                                         "held",
                                         p.size(), n));
     }
-    if (!whole && !gather_z(view)) {
-        check_stability(view, 0.0); // throws on every rank: an owner's particle fails
-        throw InternalError("a rank sent a failing particle's z that no guard test fails");
+    if (m_r_max < 0.0) { // radii never change
+        m_r_max = view.catalogue->max_radius();
+    }
+    // With the work balance and a tolerance, the last faces are tested first, from each rank's
+    // own particles; while they hold no z travels (mpi_faces_kept.cpp).
+    const bool may_keep = m_divided && m_balance == schema::SlabBalance::work &&
+                          m_tolerance > 0.0 &&
+                          m_bounds.size() + 1 == static_cast<std::size_t>(m_size);
+    bool kept = false;
+    if (may_keep) {
+        double failing = own_z(view);
+        // (m_index is the last rebuild's, as its list) The weights travel only for a new cut.
+        const std::vector<double> own = own_work_weights(view);
+        kept = faces_hold(own, failing);
+        if (failing > 0.0) {
+            check_stability(view, 0.0); // throws on every rank: an owner's particle fails
+            throw InternalError("a rank counted a failing particle that no guard test fails");
+        }
+        if (!kept) {
+            gather_z(view); // (every z finite: tested above)
+            gather_work_weights(own);
+        }
+    } else if (!whole) {
+        if (!gather_z(view)) {
+            check_stability(view, 0.0); // throws on every rank: an owner's particle fails
+            throw InternalError("a rank sent a failing particle's z that no guard test fails");
+        }
+        if (m_divided && m_balance == schema::SlabBalance::work) {
+            gather_work_weights(own_work_weights(view));
+        }
     }
     if (whole) {
         m_z.resize(n);
@@ -67,21 +94,17 @@ void MpiDomain::before_rebuild(const DomainView& view) {
             m_z[p.id[i]] = p.x[i].z();
         }
     }
-    if (m_r_max < 0.0) { // radii never change
-        m_r_max = view.catalogue->max_radius();
-    }
-    if (m_divided && m_balance == schema::SlabBalance::work) {
-        // (m_index is the last rebuild's, as its list) The weights travel only for a new cut.
-        const std::vector<double> own = own_work_weights(view);
-        m_faces_hold = faces_hold(own);
-        if (!m_faces_hold) {
-            gather_work_weights(own);
+    if (kept && !m_gather_kept) {
+        keep_faces(view);
+    } else {
+        if (kept) { // a test's: the faces kept from every z gathered, for comparison
+            gather_z(view);
         }
-    }
-    cut_slabs(view);
-    take_region(view);
-    if (!whole) {
-        send_regions(view);
+        cut_slabs(view, !kept);
+        take_region(view);
+        if (!whole) {
+            send_regions(view);
+        }
     }
     if (m_old_owner.size() == n && m_move_records) {
         timer.emplace(times(), DomainPhase::wall_records);
@@ -166,16 +189,13 @@ bool MpiDomain::gather_z(const DomainView& view) {
 // every pair this rank evaluates and every pair of another rank that reaches one of its
 // particles (the pairs its ghost lists come from). The halo is widened by 1e-9 of itself
 // against the round-off of |z_i − z_j| against the cutoff.
-void MpiDomain::cut_slabs(const DomainView& view) {
+void MpiDomain::cut_slabs(const DomainView& view, bool new_faces) {
     const std::size_t n = m_z.size();
     // At the count quantiles, or the work weights' (slab_cut.hpp; by id, every rank the same
-    // values: the same faces). With the work balance the last faces stay while the largest
-    // slab's weight is within the tolerance above the mean.
-    const std::span<const double> weight =
-        m_weighted ? std::span<const double>(m_weight) : std::span<const double>();
-    const bool keep = m_faces_hold;
-    m_faces_hold = false;
-    if (!keep) {
+    // values: the same faces).
+    if (new_faces) {
+        const std::span<const double> weight =
+            m_weighted ? std::span<const double>(m_weight) : std::span<const double>();
         m_bounds = slab_boundaries(m_z, weight, static_cast<std::size_t>(m_size));
         ++m_stats.cuts;
     }
@@ -192,6 +212,10 @@ void MpiDomain::cut_slabs(const DomainView& view) {
             m_stats.migrations += m_old_owner[id] != m_owner[id] && m_owner[id] == m_rank ? 1 : 0;
         }
     }
+    set_regions(view);
+}
+
+void MpiDomain::set_regions(const DomainView& view) {
     const double halo = (2.0 * m_r_max + view.neighbours.skin()) * (1.0 + 1e-9);
     m_lo.assign(static_cast<std::size_t>(m_size), -HUGE_VAL);
     m_hi.assign(static_cast<std::size_t>(m_size), HUGE_VAL);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <fmt/format.h>
 
 namespace drumbeat::sim {
@@ -42,21 +43,24 @@ std::vector<double> MpiDomain::own_work_weights(const DomainView& view) const {
 // The test slab_imbalance makes over every particle's weight, from the ranks' sums: each rank
 // adds its particles' weights into the slab of their new z (the last faces), the sums are
 // added in rank order (DomainHooks::sum: the same bits, so the same answer, on every rank).
-bool MpiDomain::faces_hold(std::span<const double> own_weights) {
+// `failing` (this rank's count of particles the guard stops at) travels in the same sum and
+// comes back as the run's.
+bool MpiDomain::faces_hold(std::span<const double> own_weights, double& failing) {
     const auto ranks = static_cast<std::size_t>(m_size);
-    if (!(m_tolerance > 0.0) || m_bounds.size() + 1 != ranks) {
-        return false;
-    }
-    std::vector<double> sums(ranks + 1, 0.0); // by slab, then the total
+    std::vector<double> sums(ranks + 2, 0.0); // by slab, then the total and the failing
     std::size_t m = 0;
     for (std::size_t id = 0; id < m_owner.size(); ++id) {
         if (m_owner[id] == m_rank) {
             const double w = own_weights[m++];
-            sums[slab_of(m_bounds, m_z[id])] += w;
+            if (std::isfinite(m_z[id])) {
+                sums[slab_of(m_bounds, m_z[id])] += w;
+            }
             sums[ranks] += w;
         }
     }
+    sums[ranks + 1] = failing;
     sum(sums);
+    failing = sums[ranks + 1];
     const double total = sums[ranks];
     const double largest =
         *std::max_element(sums.begin(), sums.begin() + static_cast<std::ptrdiff_t>(ranks));

@@ -77,6 +77,9 @@ struct MpiDomainStats {
     std::uint64_t straddling_pairs = 0; ///< Σ over rebuilds: candidate pairs across two slabs
     std::uint64_t migrations = 0;       ///< particles this rank took over from another at a rebuild
     std::uint64_t cuts = 0; ///< rebuilds that cut new faces (the others kept the last ones)
+    /// rebuilds that kept the faces and gathered no z (keep_faces; the others gathered every
+    /// particle's z)
+    std::uint64_t kept_faces = 0;
     std::uint64_t moved_pair_records = 0; ///< open pair records received from another rank
     std::uint64_t moved_wall_records = 0; ///< particles' wall records received
     /// Σ over force samples: what this rank evaluated (the work of its slab; the counts of each
@@ -209,6 +212,10 @@ public:
     /// (the stale copies, which nothing may read: the output reads the gathered state) get
     /// x = (1, 1, 1) km and a NaN v and ω.
     void set_poison_stale(bool on) noexcept { m_poison_stale = on; }
+    /// For tests: a rebuild that keeps the faces gathers every particle's z and finds the owners
+    /// and regions from it, as a rebuild that cuts new faces does, instead of keep_faces (the
+    /// same owners, regions and states: the two runs are compared).
+    void set_gather_kept(bool on) noexcept { m_gather_kept = on; }
     /// For tests: GhostExchange::set_drop_forward, set_drop_reverse.
     void set_drop_forward(bool on) noexcept { m_ghosts.set_drop_forward(on); }
     void set_drop_reverse(bool on) noexcept { m_ghosts.set_drop_reverse(on); }
@@ -226,8 +233,16 @@ private:
     [[nodiscard]] std::vector<double> own_work_weights(const DomainView& view) const;
     /// Whether the last rebuild's faces still hold: the largest slab's work weight (each
     /// particle at its new z) within the tolerance above the mean, from each rank's sums per
-    /// slab added in rank order (no weight travels).
-    [[nodiscard]] bool faces_hold(std::span<const double> own_weights);
+    /// slab added in rank order (no weight travels). `failing`: this rank's count of failing
+    /// particles (own_z) in, the run's out (the same sum).
+    [[nodiscard]] bool faces_hold(std::span<const double> own_weights, double& failing);
+    /// The z of the particles this rank owns into m_z (NaN for one the guard stops at: a
+    /// non-finite state or outside the drum); returns how many fail (mpi_faces_kept.cpp).
+    [[nodiscard]] double own_z(const DomainView& view);
+    /// A rebuild that keeps the last faces: the owners that change sent to every rank, each
+    /// rank's region's states from their owners by id, no z of every particle
+    /// (mpi_faces_kept.cpp).
+    void keep_faces(const DomainView& view);
     /// The work weights of every particle onto every rank.
     void gather_work_weights(const std::vector<double>& own_weights);
     /// This rank's work counts of the new list (m_work).
@@ -236,7 +251,10 @@ private:
     /// false where one is not finite (the guard stops there); the slabs, owners and regions;
     /// the state of each rank's region from the owners.
     bool gather_z(const DomainView& view);
-    void cut_slabs(const DomainView& view);
+    /// (`new_faces` false: the last faces, a test's; set_gather_kept)
+    void cut_slabs(const DomainView& view, bool new_faces = true);
+    /// Every rank's list region in z (m_lo, m_hi) from the faces.
+    void set_regions(const DomainView& view);
     void send_regions(const DomainView& view);
     [[nodiscard]] bool in_region(double z, std::size_t rank) const noexcept {
         return z >= m_lo[rank] && z <= m_hi[rank];
@@ -256,6 +274,7 @@ private:
     std::atomic<bool> m_stop_all{false};
     bool m_move_records = true;
     bool m_drop_migrants = false;
+    bool m_gather_kept = false;
     bool m_local_guard_values = false;
     bool m_compact = true;
     std::size_t m_count = 0; ///< the run's particles (the catalogue's)
@@ -272,7 +291,6 @@ private:
     double m_tolerance = 0.0;
     std::vector<double> m_weight; ///< by id: gather_work_weights()
     bool m_weighted = false;      ///< m_weight is this rebuild's
-    bool m_faces_hold = false;    ///< this rebuild keeps the last one's faces (faces_hold)
     struct {
         std::uint64_t particles, candidates, touching, walls;
     } m_work{};
