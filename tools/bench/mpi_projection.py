@@ -7,8 +7,9 @@ scaling, projected") and whose assumptions are printed with its table. Per step 
     t_step = n_own / r_core                       (the step's work on the rank's particles)
            + n_ghost * g / r_core                  (the ghosts' share of list builds and loops)
            + m * latency + n_ghost * B_ghost / bw  (forward positions, reverse forces)
-           + t_rebuild / k                         (replicated owners: every rank gathers every
-                                                    particle's z at each rebuild, every k steps)
+           + t_rebuild / k                         (a rebuild every k steps: its collectives,
+                                                    and at the share c of rebuilds that cut new
+                                                    faces every particle's z onto every rank)
 
 and memory per rank (one process: --process-bytes a particle): its list region's particles
 (its slab and a halo of 2 r_max + skin on each side) at --memory-bytes each, plus --id-bytes for every particle of the run (kept by id on
@@ -57,6 +58,12 @@ def main():
     p.add_argument("--state-bytes", type=float, default=8,
                    help="B per particle gathered onto every rank at a rebuild (its z; the work "
                         "weights travel only when the faces are cut anew)")
+    p.add_argument("--cut-share", type=float, default=0.1,
+                   help="c: the share of rebuilds that cut new faces and gather every z (the "
+                        "others keep the faces and send the owner changes and the regions' "
+                        "states alone; measured with the work balance's default tolerance: 4 "
+                        "of 53 rebuilds on paper-F10-n40's turning bed, 1 of 89 on "
+                        "paper-F20-n40's; 1 with the count balance or a tolerance of 0)")
     p.add_argument("--memory-bytes", type=float, default=830,
                    help="B per particle a rank's arrays hold during the steps (its own and its "
                         "list region's; measured on rank 1 of the 1 m mill on 2 ranks)")
@@ -103,7 +110,7 @@ def main():
           f"{a.scale}; w_eff = {a.width_factor} x {1e3 * (d_max + skin):.1f} mm = "
           f"{1e3 * w_eff:.2f} mm; core {a.rate / 1e6:g} M particle-steps/s; network "
           f"{1e6 * a.latency:g} us, {a.bandwidth / 1e9:g} GB/s; rebuild every "
-          f"{a.rebuild_every:g} steps")
+          f"{a.rebuild_every:g} steps, {a.cut_share:g} of them new faces")
     print("| ranks | particles/rank | ghosts/rank slabs (fraction) | ghosts/rank bisection | "
           "step ms slabs, ghosts only | + replicated gather | efficiency slabs, ghosts only "
           "| + gather | efficiency bisection | memory/rank (rank 0) |")
@@ -131,7 +138,8 @@ def main():
             if r > 1:
                 t += 4 * a.latency + ghosts * 120 / a.bandwidth
                 if gather:
-                    t += (n * a.state_bytes / a.bandwidth + r * a.latency) / a.rebuild_every
+                    t += (a.cut_share * n * a.state_bytes / a.bandwidth +
+                          r * a.latency) / a.rebuild_every
             return t
         ts, tg, tb = step(slab, False), step(slab, True), step(cube, False)
         faces = 0 if r == 1 else 1 if r == 2 else 2

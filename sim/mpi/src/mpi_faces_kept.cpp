@@ -56,14 +56,21 @@ void MpiDomain::keep_faces(const DomainView& view) {
     const auto ranks = static_cast<std::size_t>(m_size);
     const auto me = static_cast<std::size_t>(m_rank);
     ++m_stats.kept_faces;
+    // The buffers of a new cut (every z, every weight: 16 B a particle of the run on every rank)
+    // are released while the faces stay; a run that cuts at every rebuild keeps them.
+    std::vector<double>().swap(m_z_all);
+    std::vector<double>().swap(m_z_mine);
+    std::vector<double>().swap(m_weight);
     // 1. The new owners (the faces are the last rebuild's).
-    std::vector<std::uint32_t> mine; // the ids this rank owned, ascending
+    // The ids this rank owned, in its index order: no order is needed (each message names its
+    // particles, the receiver appends in id order and places by id).
+    std::vector<std::uint32_t> mine;
+    mine.reserve(m_owned.size());
     for (std::size_t i = 0; i < p.size(); ++i) {
         if (m_owner[p.id[i]] == m_rank) {
             mine.push_back(p.id[i]);
         }
     }
-    std::sort(mine.begin(), mine.end());
     std::vector<std::uint32_t> leaving; // id, new owner
     for (const std::uint32_t id : mine) {
         const auto s = static_cast<std::uint32_t>(slab_of(m_bounds, m_z[id]));

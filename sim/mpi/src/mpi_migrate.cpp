@@ -1,5 +1,7 @@
 // MpiDomain at a neighbour rebuild, before the re-sort (mpi_domain.hpp): the new slabs from
 // every particle's z, and each rank's list region brought up to date by the particles' owners.
+// (A rebuild that keeps the last faces gathers no z: mpi_faces_kept.cpp; before_rebuild
+// chooses.)
 //
 // 1. Each rank sends the z of the particles it owns, in id order, to every rank
 //    (MPI_Allgatherv, 8 B a particle): every rank knows the owners by id (those of the last

@@ -8,14 +8,14 @@
 /// drops the particles that left its region (kept_particles) and before it appends those that
 /// entered (take_region); ids are the run's, the static values by id in the catalogue, and
 /// rank 0's frames, ledger rows and checkpoints read the state gathered by id (gathered()).
-/// Ranks name particles by id in every message (each re-sorts its arrays by itself). At each
-/// neighbour rebuild (mpi_migrate.cpp) every rank gets every particle's z from its owner (8 B
-/// each);
-/// then the drum is cut along its axis (+z) into one slab per rank (slab_boundaries), with the
-/// boundaries z_1 < … < z_{R−1} at the quantiles of the particles' work weights (scene key
-/// `decomposition.balance` = "work", the default; the weights are counted from the last list
-/// and gathered in id order with the z) or of their count (so each slab holds about N/R
-/// particles); they move with the charge at every rebuild. Rank r owns the
+/// Ranks name particles by id in every message (each re-sorts its arrays by itself). At a
+/// neighbour rebuild that cuts new faces (mpi_migrate.cpp) every rank gets every particle's z
+/// from its owner (8 B each); then the drum is cut along its axis (+z) into one slab per rank
+/// (slab_boundaries), with the boundaries z_1 < … < z_{R−1} at the quantiles of the particles' work
+/// weights (scene key `decomposition.balance` = "work", the default; the weights are counted from
+/// the last list and gathered in id order with the z) or of their count (so each slab holds about
+/// N/R particles); they move with the charge (with the work balance's tolerance, once the slabs'
+/// work drifts past it; a rebuild that keeps them gathers no z). Rank r owns the
 /// particles with z_r ≤ z < z_{r+1} (z_0 = −∞, z_R = +∞) and evaluates:
 ///   - the wall contacts of the particles it owns;
 ///   - the pairs whose particle of smaller id it owns: a pair that straddles two slabs is
@@ -45,12 +45,15 @@
 /// (check_stability, mpi_guard.cpp): no rank reads the state of another rank's particles for it.
 ///
 /// Communication per step: 72 B per ghost forward, 48 B per ghost back, 40 B a rank for the
-/// agreement; per rebuild 8 N B gathered by each rank, 72 B per particle of another
-/// rank's region, plus the records (320 B per open pair contact that changes rank, about 800 B
-/// per particle that changes owner for the walls). Memory per rank: arrays of its region's
-/// particles (wall records for those it owns alone), N owners, z and indices by id (about 30 B
-/// a particle of the run). A restore from a checkpoint keeps a rank's region of the first cut
-/// alone (restore_region), though every rank reads the whole checkpoint (docs/MPI.md "Limits").
+/// agreement; per rebuild that cuts new faces 8 N B gathered by each rank and 72 B per particle
+/// of another rank's region, per rebuild that keeps them (keep_faces, mpi_faces_kept.cpp: the
+/// owners that change sent to every rank, the regions' states by id) 8 B per owner change and
+/// 80 B per particle of another rank's region; plus the records (320 B per open pair contact that
+/// changes rank, about 800 B per particle that changes owner for the walls). Memory per rank:
+/// arrays of its region's particles (wall records for those it owns alone), N owners, z and indices
+/// by id (about 30 B a particle of the run). A restore from a checkpoint keeps a rank's region of
+/// the first cut alone (restore_region), though every rank reads the whole checkpoint (docs/MPI.md
+/// "Limits").
 #include "drumbeat/schema/scene.hpp"
 #include "drumbeat/sim/domain_hooks.hpp"
 #include "drumbeat/sim/ghost_exchange.hpp"
@@ -289,7 +292,7 @@ private:
     std::vector<double> m_bounds;
     schema::SlabBalance m_balance = schema::SlabBalance::count;
     double m_tolerance = 0.0;
-    std::vector<double> m_weight; ///< by id: gather_work_weights()
+    std::vector<double> m_weight; ///< by id: gather_work_weights() (released by keep_faces)
     bool m_weighted = false;      ///< m_weight is this rebuild's
     struct {
         std::uint64_t particles, candidates, touching, walls;
@@ -300,7 +303,7 @@ private:
     std::vector<std::uint8_t> m_group;            ///< by particle index: sort_groups()
     std::vector<std::uint32_t> m_index;           ///< by id: the particle's index on this rank
     std::vector<double> m_z;                      ///< by id: z at the last rebuild
-    std::vector<double> m_z_mine, m_z_all;        ///< gather_z's buffers
+    std::vector<double> m_z_mine, m_z_all;        ///< gather_z's buffers (as m_weight)
     std::vector<double> m_lo, m_hi;               ///< by rank: its list region in z
     std::vector<std::vector<double>> m_out, m_in; ///< send_regions's buffers, by rank
     std::uint64_t m_rebuild_mark = 0;             ///< bytes_sent() as before_rebuild began
