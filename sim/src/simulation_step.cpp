@@ -159,7 +159,8 @@ bool Simulation::sample_forces(double dt, bool stale, AfterForces after) {
         // A position made non-finite (or thrown out) by this step's drift would reach the sort
         // and the neighbour build before the end-of-step check: name it here (O(N) per rebuild).
         // A divided domain's before_rebuild made this test on each rank's own particles (their z
-        // gather), and the copies of others' particles enter neither the sort's grid nor the list.
+        // gather, or own_z where the faces stay), and the copies of others' particles enter
+        // neither the sort's grid nor the list.
         const PhaseTimer timer(times_of(m_domain), DomainPhase::guard_sort);
         if (m_domain == nullptr || m_domain->pair_mask() == nullptr) {
             m_guard.check(m_p, 0.0, clock());
