@@ -70,9 +70,10 @@ def main():
     p.add_argument("--process-bytes", type=float, default=650,
                    help="B per particle of one process (no domain) during the steps (measured "
                         "on the 1 m mill)")
-    p.add_argument("--id-bytes", type=float, default=45,
-                   help="B per particle of the run every rank keeps by id (owner, z, index, the "
-                        "z gather's buffer, the work weight)")
+    p.add_argument("--id-bytes", type=float, default=29,
+                   help="B per particle of the run every rank keeps by id (two owners, z, index, "
+                        "the ghost exchange's owner and index; 45 where the faces are cut anew "
+                        "at every rebuild and the z and weights' buffers stay)")
     p.add_argument("--output-bytes", type=float, default=72,
                    help="B per particle of the run rank 0 adds for its output (x, v, w by id)")
     p.add_argument("--ranks", default="1,2,4,8,16,32,64")
