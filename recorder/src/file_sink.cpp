@@ -22,12 +22,21 @@ using Clock = std::chrono::steady_clock;
 
 /// One unit of work for the writer thread.
 struct Item {
-    enum class Kind : std::uint8_t { events, frame, ledger, flush, checkpoint };
+    enum class Kind : std::uint8_t {
+        events,
+        frame,
+        ledger,
+        flush,
+        checkpoint,
+        checkpoint_begin,
+        checkpoint_array
+    };
     Kind kind = Kind::events;
     schema::EventBatch batch;
     schema::Frame frame;
     schema::LedgerRecord row{};
     schema::Checkpoint checkpoint;
+    schema::CheckpointArray array; ///< checkpoint_array: one array of a begun checkpoint
     std::uint64_t flush_ticket = 0;
     std::size_t bytes = 0;
 };
@@ -79,6 +88,8 @@ struct FileSink::Impl {
     Clock::time_point last_xdmf;
     std::size_t xdmf_frames = 0;
     bool dirty = false;
+    schema::Checkpoint open_checkpoint; ///< begun (Item::Kind::checkpoint_begin), not committed
+    bool checkpoint_open = false;
 
     [[nodiscard]] std::string where() const { return "file sink " + path.string(); }
 
@@ -183,9 +194,27 @@ struct FileSink::Impl {
             do_flush();
             break;
         case Item::Kind::checkpoint:
+            if (checkpoint_open) { // (begun: its slot's sequence and the file's writer)
+                item.checkpoint.sequence = open_checkpoint.sequence;
+                item.checkpoint.writer = std::move(open_checkpoint.writer);
+                checkpoint_open = false;
+            }
             writer->write_checkpoint(item.checkpoint); // flushes first
             dirty = false;
             last_flush = Clock::now();
+            break;
+        case Item::Kind::checkpoint_begin:
+            open_checkpoint = schema::Checkpoint();
+            writer->begin_checkpoint(open_checkpoint); // flushes first
+            checkpoint_open = true;
+            dirty = false;
+            break;
+        case Item::Kind::checkpoint_array:
+            if (!checkpoint_open) {
+                throw InternalError("file sink: a checkpoint array with no checkpoint begun");
+            }
+            open_checkpoint.arrays.push_back(std::move(item.array));
+            open_checkpoint.drain();
             break;
         }
     }
@@ -330,10 +359,28 @@ void FileSink::resume_run(const schema::Checkpoint& checkpoint, std::size_t part
     s.thread = std::thread([&s] { s.run(); });
 }
 
+void FileSink::begin_checkpoint(schema::Checkpoint& checkpoint) {
+    Impl& s = *m_impl;
+    s.require(Impl::State::running, "begin_checkpoint");
+    s.throw_if_failed();
+    Item item;
+    item.kind = Item::Kind::checkpoint_begin;
+    s.push(std::move(item));
+    checkpoint.writer = [&s](schema::CheckpointArray&& a) {
+        s.throw_if_failed();
+        Item array;
+        array.kind = Item::Kind::checkpoint_array;
+        array.bytes = a.bytes.size();
+        array.array = std::move(a);
+        s.push(std::move(array));
+    };
+}
+
 void FileSink::write_checkpoint(schema::Checkpoint checkpoint) {
     Impl& s = *m_impl;
     s.require(Impl::State::running, "write_checkpoint");
     s.throw_if_failed();
+    checkpoint.writer = nullptr; // (a begun checkpoint's writer is the writer thread's)
     Item item;
     item.kind = Item::Kind::checkpoint;
     for (const auto& a : checkpoint.arrays) {

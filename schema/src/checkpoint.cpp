@@ -21,6 +21,18 @@ std::size_t checkpoint_type_size(CheckpointType type) noexcept {
     return 1;
 }
 
+void Checkpoint::drain() {
+    if (!writer) {
+        return;
+    }
+    for (CheckpointArray& a : arrays) {
+        drained_bytes += a.rows() * a.row_bytes();
+        ++drained_arrays;
+        writer(std::move(a));
+    }
+    std::vector<CheckpointArray>().swap(arrays);
+}
+
 std::vector<std::uint8_t> CheckpointArray::dense() const {
     if (!sparse) {
         return bytes;

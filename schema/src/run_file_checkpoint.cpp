@@ -163,51 +163,101 @@ std::optional<std::uint64_t> h5_checkpoint_kill_sequence() {
     return std::strtoull(v, nullptr, 10);
 }
 
-void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
-    const std::string where = fmt::format("file {}, group {}", path, kGroup);
-    H5Handle group;
-    std::uint64_t committed = 0;
+namespace {
+
+/// The /checkpoint group (created, with committed = 0, when `create`) and its committed
+/// sequence.
+H5Handle open_group(hid_t file, const std::string& where, bool create, std::uint64_t& committed) {
     if (h5_has_link(file, kGroup, where)) {
-        group = H5Handle::group(H5Gopen2(file, kGroup, H5P_DEFAULT), where);
+        H5Handle group = H5Handle::group(H5Gopen2(file, kGroup, H5P_DEFAULT), where);
         committed = h5_read_attribute<std::uint64_t>(group.get(), kCommitted, where);
-    } else {
-        group =
-            H5Handle::group(H5Gcreate2(file, kGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where);
-        h5_write_attribute<std::uint32_t>(group.get(), kFormat, kFormatVersion, where);
-        h5_write_attribute<std::uint64_t>(group.get(), kCommitted, 0, where);
+        return group;
     }
-    cp.sequence = committed + 1;
+    if (!create) {
+        throw InternalError(fmt::format("{}: no checkpoint group for a checkpoint begun", where));
+    }
+    H5Handle group =
+        H5Handle::group(H5Gcreate2(file, kGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where);
+    h5_write_attribute<std::uint32_t>(group.get(), kFormat, kFormatVersion, where);
+    h5_write_attribute<std::uint64_t>(group.get(), kCommitted, 0, where);
+    committed = 0;
+    return group;
+}
+
+H5Handle open_slot(hid_t group, const char* name, const std::string& w, bool create) {
+    if (h5_has_link(group, name, w)) {
+        return H5Handle::group(H5Gopen2(group, name, H5P_DEFAULT), w);
+    }
+    if (!create) {
+        throw InternalError(fmt::format("{}: the slot of a checkpoint begun is gone", w));
+    }
+    return H5Handle::group(H5Gcreate2(group, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), w);
+}
+
+} // namespace
+
+CheckpointSlotWrite h5_begin_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
+    const std::string where = fmt::format("file {}, group {}", path, kGroup);
+    std::uint64_t committed = 0;
+    const H5Handle group = open_group(file, where, true, committed);
+    CheckpointSlotWrite out;
+    cp.sequence = out.sequence = committed + 1;
     const char* name = slot_name(cp.sequence);
     const std::string w = slot_where(path, name);
-    H5Handle slot =
-        h5_has_link(group.get(), name, w)
-            ? H5Handle::group(H5Gopen2(group.get(), name, H5P_DEFAULT), w)
-            : H5Handle::group(H5Gcreate2(group.get(), name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                              w);
+    const H5Handle slot = open_slot(group.get(), name, w, true);
     // 1. The slot is invalid on disk before any of its data is overwritten.
     h5_write_attribute<std::uint64_t>(slot.get(), kSequence, 0, w);
     flush(file, path);
-    // 2. Its arrays and clock.
+    return out;
+}
+
+void h5_write_slot_array(hid_t file, CheckpointSlotWrite& slot, const CheckpointArray& a,
+                         const std::string& path) {
+    // 2. Its arrays (the test hook's kill after kKillArrays of them).
+    constexpr std::uint64_t kKillArrays = 16;
     const auto kill = h5_checkpoint_kill_sequence();
-    for (std::size_t k = 0; k < cp.arrays.size(); ++k) {
-        if (kill && *kill == cp.sequence && k == cp.arrays.size() / 2) {
-            std::raise(SIGKILL);
-        }
-        h5_write_checkpoint_array(slot.get(), cp.arrays[k], w);
+    if (kill && *kill == slot.sequence && slot.arrays == kKillArrays) {
+        std::raise(SIGKILL);
     }
-    h5_write_attribute<double>(slot.get(), kTime, cp.time, w);
-    h5_write_attribute<std::uint64_t>(slot.get(), kStep, cp.step, w);
-    h5_write_attribute<std::uint64_t>(slot.get(), kEventCount, cp.event_count, w);
-    h5_write_attribute<std::uint64_t>(slot.get(), kFrameCount, cp.frame_count, w);
-    h5_write_attribute<std::uint64_t>(slot.get(), kLedgerCount, cp.ledger_count, w);
+    const std::string where = fmt::format("file {}, group {}", path, kGroup);
+    std::uint64_t committed = 0;
+    const H5Handle group = open_group(file, where, false, committed);
+    const char* name = slot_name(slot.sequence);
+    const std::string w = slot_where(path, name);
+    const H5Handle s = open_slot(group.get(), name, w, false);
+    h5_write_checkpoint_array(s.get(), a, w);
+    ++slot.arrays;
+}
+
+void h5_commit_checkpoint(hid_t file, const CheckpointSlotWrite& slot, const Checkpoint& cp,
+                          const std::string& path) {
+    const std::string where = fmt::format("file {}, group {}", path, kGroup);
+    std::uint64_t committed = 0;
+    const H5Handle group = open_group(file, where, false, committed);
+    const char* name = slot_name(slot.sequence);
+    const std::string w = slot_where(path, name);
+    const H5Handle s = open_slot(group.get(), name, w, false);
+    h5_write_attribute<double>(s.get(), kTime, cp.time, w);
+    h5_write_attribute<std::uint64_t>(s.get(), kStep, cp.step, w);
+    h5_write_attribute<std::uint64_t>(s.get(), kEventCount, cp.event_count, w);
+    h5_write_attribute<std::uint64_t>(s.get(), kFrameCount, cp.frame_count, w);
+    h5_write_attribute<std::uint64_t>(s.get(), kLedgerCount, cp.ledger_count, w);
     flush(file, path);
     // 3. The commit: a reader takes the slot of the highest valid sequence <= committed.
-    h5_write_attribute<std::uint64_t>(slot.get(), kSequence, cp.sequence, w);
-    h5_write_attribute<std::uint64_t>(group.get(), kCommitted, cp.sequence, where);
+    h5_write_attribute<std::uint64_t>(s.get(), kSequence, slot.sequence, w);
+    h5_write_attribute<std::uint64_t>(group.get(), kCommitted, slot.sequence, where);
     flush(file, path);
     if (cp.keep) {
-        keep_copy(file, group.get(), name, cp.sequence, path);
+        keep_copy(file, group.get(), name, slot.sequence, path);
     }
+}
+
+void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
+    CheckpointSlotWrite slot = h5_begin_checkpoint(file, cp, path);
+    for (const CheckpointArray& a : cp.arrays) {
+        h5_write_slot_array(file, slot, a, path);
+    }
+    h5_commit_checkpoint(file, slot, cp, path);
 }
 
 std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path, bool with_arrays) {

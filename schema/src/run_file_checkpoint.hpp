@@ -17,6 +17,20 @@ namespace drumbeat::schema {
 /// its arrays and attributes, then its sequence and /checkpoint committed.
 void h5_write_checkpoint(hid_t file, Checkpoint& cp, const std::string& path);
 
+/// A checkpoint being written (h5_write_checkpoint in three calls, between which the file may
+/// be closed and reopened: no handle is held): begin marks its slot invalid on disk (flushed)
+/// and sets cp's sequence; write_slot_array adds one array; commit writes the clock and
+/// counts, flushes, then commits the sequence (and keeps a copy when cp.keep).
+struct CheckpointSlotWrite {
+    std::uint64_t sequence = 0;
+    std::uint64_t arrays = 0; ///< written so far
+};
+CheckpointSlotWrite h5_begin_checkpoint(hid_t file, Checkpoint& cp, const std::string& path);
+void h5_write_slot_array(hid_t file, CheckpointSlotWrite& slot, const CheckpointArray& a,
+                         const std::string& path);
+void h5_commit_checkpoint(hid_t file, const CheckpointSlotWrite& slot, const Checkpoint& cp,
+                          const std::string& path);
+
 /// Which arrays a read of checkpoints takes: none (`arrays` false), or those of the checkpoint
 /// of `sequence` (0: of every one), only the ones named in `names` (empty: all), those of
 /// `sparse` by their masks' rows.
@@ -39,7 +53,7 @@ std::vector<Checkpoint> h5_read_checkpoints(hid_t file, const std::string& path,
                                             const CheckpointArraysWanted& wanted);
 
 /// Test hook: DRUMBEAT_TEST_KILL_IN_CHECKPOINT=N makes the process SIGKILL itself in the middle
-/// of writing checkpoint number N (after half of its arrays, nothing committed).
+/// of writing checkpoint number N (after 16 of its arrays, of some 45; nothing committed).
 std::optional<std::uint64_t> h5_checkpoint_kill_sequence();
 
 } // namespace drumbeat::schema

@@ -179,13 +179,44 @@ RunFileWriter RunFileWriter::resume(const std::filesystem::path& path, const Che
 void RunFileWriter::write_checkpoint(Checkpoint& checkpoint) {
     Impl& s = *m_impl;
     s.require_open("write_checkpoint");
+    const bool begun = s.checkpoint_slot && checkpoint.writer &&
+                       s.checkpoint_slot->sequence == checkpoint.sequence;
     s.guarded([&] {
         s.flush();
         checkpoint.event_count = s.events_total();
         checkpoint.frame_count = s.frame_rows;
         checkpoint.ledger_count = s.ledger_rows;
-        h5_write_checkpoint(s.file.get(), checkpoint, s.path);
+        if (!begun) {
+            s.checkpoint_slot.reset(); // (a begun one never committed stays invalid)
+            h5_write_checkpoint(s.file.get(), checkpoint, s.path);
+            return;
+        }
+        checkpoint.drain();
+        checkpoint.writer = nullptr;
+        const auto slot = std::move(s.checkpoint_slot);
+        h5_commit_checkpoint(s.file.get(), *slot, checkpoint, s.path);
     });
+}
+
+void RunFileWriter::begin_checkpoint(Checkpoint& checkpoint) {
+    Impl& s = *m_impl;
+    s.require_open("begin_checkpoint");
+    s.checkpoint_slot.reset();
+    s.guarded([&] {
+        s.flush();
+        s.checkpoint_slot = std::make_unique<CheckpointSlotWrite>(
+            h5_begin_checkpoint(s.file.get(), checkpoint, s.path));
+    });
+    CheckpointSlotWrite* slot = s.checkpoint_slot.get();
+    checkpoint.writer = [&s, slot](CheckpointArray&& a) {
+        if (s.checkpoint_slot.get() != slot) {
+            throw InternalError(fmt::format("file {}: a checkpoint array {} after its checkpoint "
+                                            "was dropped",
+                                            s.path, a.name));
+        }
+        s.require_open("a checkpoint's array");
+        s.guarded([&] { h5_write_slot_array(s.file.get(), *slot, a, s.path); });
+    };
 }
 
 void RunFileWriter::set_meta_string(const std::string& name, const std::string& value) {

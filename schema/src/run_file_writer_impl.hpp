@@ -19,6 +19,7 @@
 #include <cstring>
 #include <fmt/format.h>
 #include <limits>
+#include <memory>
 #include <optional>
 
 namespace drumbeat::schema {
@@ -78,6 +79,8 @@ struct RunFileWriter::Impl {
     std::uint64_t ledger_rows = 0;
     bool open = false;
     std::string seal_reason; // why the file was sealed after a failed write; empty if it was not
+    /// A checkpoint begun and not yet committed (RunFileWriter::begin_checkpoint), or null.
+    std::unique_ptr<CheckpointSlotWrite> checkpoint_slot;
 
     [[nodiscard]] std::uint64_t events_total() const { return chunk_start + buffered; }
     /// Whether the event columns only ever receive whole chunks (a compressed file).

@@ -57,7 +57,12 @@ double CheckpointWatch::next_after(double t, double interval) const {
 
 void CheckpointWatch::write(Simulation& sim) {
     auto start = std::chrono::steady_clock::now();
-    schema::Checkpoint cp = SimulationCheckpoint::capture(sim);
+    // With the file (rank 0, or one process) the arrays go into it as capture() makes them.
+    schema::Checkpoint cp;
+    if (m_file != nullptr) {
+        m_file->begin_checkpoint(cp);
+    }
+    SimulationCheckpoint::capture(sim, cp);
     if (m_funnel != nullptr) {
         m_funnel->flush(); // every rank's events up to here into the file first
     }
@@ -71,7 +76,7 @@ void CheckpointWatch::write(Simulation& sim) {
         m_next_keep = next_after(sim.time(), m_keep_interval);
         ++m_kept;
     }
-    m_bytes = 0;
+    m_bytes = cp.drained_bytes;
     for (const auto& a : cp.arrays) {
         m_bytes += a.rows() * a.row_bytes(); // as in the file (a sparse array's zeros too)
     }
@@ -87,10 +92,12 @@ std::string CheckpointWatch::summary() const {
         return {};
     }
     const double n = static_cast<double>(m_written);
-    return fmt::format("checkpoints {} written, the last at t = {:.6g} s, {} kept for good "
-                       "({:.3g} MiB of state; each {:.3g} ms to capture, {:.3g} ms to write)\n",
-                       m_written, m_last_time, m_kept, static_cast<double>(m_bytes) / (1 << 20),
-                       1e3 * m_capture / n, 1e3 * m_write / n);
+    return fmt::format(
+        "checkpoints {} written, the last at t = {:.6g} s, {} kept for good "
+        "({:.3g} MiB of state; each {:.3g} ms to capture, {:.3g} ms more until it is "
+        "in the file)\n",
+        m_written, m_last_time, m_kept, static_cast<double>(m_bytes) / (1 << 20),
+        1e3 * m_capture / n, 1e3 * m_write / n);
 }
 
 } // namespace drumbeat::sim::app

@@ -42,8 +42,13 @@ std::vector<std::uint64_t> to_u64(std::span<const std::size_t> v) {
 } // namespace
 
 schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
-    sim.flush_events();
     schema::Checkpoint cp;
+    capture(sim, cp);
+    return cp;
+}
+
+void SimulationCheckpoint::capture(Simulation& sim, schema::Checkpoint& cp) {
+    sim.flush_events();
     cp.time = sim.m_time;
     cp.step = sim.m_steps;
     // Under a domain: the particles' state onto rank 0 by id, and the run's records, forces
@@ -53,7 +58,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     if (decomposed) {
         sim.gather_state(false);
         if (!collect_whole(sim, whole)) {
-            return cp; // another rank writes it
+            return; // another rank writes it
         }
     }
     const std::vector<double> sums = decomposed ? whole.sums : local_sums(sim);
@@ -71,6 +76,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put_value<double>("drum_omega_start", sim.m_omega_start);
     cp.put_value<std::uint64_t>("sort_every_rebuilds", sim.m_options.sort_every_rebuilds);
     cp.put_value<std::uint8_t>("balance_by_time", sim.m_options.balance_by_time ? 1 : 0);
+    cp.drain();
     // The particles: one process in storage order; under a domain in id order (index = id),
     // the state gathered by id, the static values from the catalogue.
     if (decomposed) {
@@ -78,17 +84,28 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     } else {
         const ParticleState& p = sim.m_p;
         put_vec3(cp, "particle_position", p.x);
+        cp.drain();
         put_vec3(cp, "particle_velocity", p.v);
+        cp.drain();
         put_vec3(cp, "particle_angular_velocity", p.w);
+        cp.drain();
         put_vec3(cp, "particle_force", p.f);
+        cp.drain();
         put_vec3(cp, "particle_torque", p.t);
+        cp.drain();
         cp.put<double>("particle_radius", p.radius);
+        cp.drain();
         cp.put<double>("particle_mass", p.mass);
+        cp.drain();
         cp.put<double>("particle_inv_mass", p.inv_mass);
+        cp.drain();
         cp.put<double>("particle_inv_inertia", p.inv_inertia);
+        cp.drain();
         cp.put<std::uint8_t>("particle_species", p.species);
+        cp.drain();
         cp.put<std::uint32_t>("particle_id", p.id);
     }
+    cp.drain();
     // The neighbour list as built (under a domain its arrays encoded as collected).
     const NeighbourList& nl = decomposed ? *whole.neighbours : sim.m_neighbours;
     if (decomposed) {
@@ -106,6 +123,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     cp.put_value<std::uint8_t>("neighbour_built", nl.m_built ? 1 : 0);
     cp.put_value<std::uint8_t>("neighbour_pairs_sorted", nl.m_pairs_sorted ? 1 : 0);
     cp.put_value<double>("neighbour_cell_size", nl.m_last_cell_size);
+    cp.drain();
     // The partition.
     const Partition& part = decomposed ? whole.partition : sim.m_partition;
     cp.put_value<std::uint64_t>("threads", static_cast<std::uint64_t>(part.m_threads));
@@ -125,6 +143,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
     if (decomposed) {
         std::vector<std::int32_t>().swap(whole.contacts.slot);
     }
+    cp.drain();
     cp.put_value<std::uint64_t>("contact_tables", c.tables.size());
     for (std::size_t t = 0; t < c.tables.size(); ++t) {
         const std::string name = fmt::format("contact_records_{}", t);
@@ -134,6 +153,7 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
             put_pair_records(cp, name, c.tables[t].records);
         }
         cp.put<std::uint32_t>(fmt::format("contact_released_{}", t), c.tables[t].released);
+        cp.drain();
     }
     if (decomposed) {
         move_array(whole.arrays, "wall_records", cp);
@@ -142,13 +162,13 @@ schema::Checkpoint SimulationCheckpoint::capture(Simulation& sim) {
         put_wall_records(cp, "wall_records", c.walls);
         cp.put<std::uint8_t>("wall_active", c.walls.active);
     }
+    cp.drain();
     // The accounts.
     cp.put<double>("ledger_sums", std::span<const double>(sums.data(), 7), 7);
     cp.put_value<std::uint64_t>("event_count", static_cast<std::uint64_t>(sums[7]));
     cp.put_value<std::uint64_t>("event_closed_count", static_cast<std::uint64_t>(sums[8]));
     cp.put_value<double>("event_energy", sums[9]);
     cp.put_value<double>("guard_energy_limit", sim.m_guard.m_energy_limit);
-    return cp;
 }
 
 void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, Whole& whole,
@@ -159,17 +179,26 @@ void SimulationCheckpoint::put_particles_by_id(const Simulation& sim, Whole& who
     if (g.x.size() != n || g.v.size() != n || g.w.size() != n) {
         throw InternalError("checkpoint: the gathered state does not hold every particle");
     }
+    // One array of N at a time beside the checkpoint's copies; with a writer each goes into the
+    // file before the next is made (Checkpoint::drain).
     put_vec3(cp, "particle_position", g.x);
+    cp.drain();
     put_vec3(cp, "particle_velocity", g.v);
+    cp.drain();
     put_vec3(cp, "particle_angular_velocity", g.w);
+    cp.drain();
     move_array(whole.arrays, "particle_force", cp);
     move_array(whole.arrays, "particle_torque", cp);
-    // one array of N at a time beside the checkpoint's copies
+    cp.drain();
     using Body = ParticleCatalogue::Body;
     cp.put<double>("particle_radius", catalogue.values(&Body::radius));
+    cp.drain();
     cp.put<double>("particle_mass", catalogue.values(&Body::mass));
+    cp.drain();
     cp.put<double>("particle_inv_mass", catalogue.values(&Body::inv_mass));
+    cp.drain();
     cp.put<double>("particle_inv_inertia", catalogue.values(&Body::inv_inertia));
+    cp.drain();
     cp.put<std::uint8_t>("particle_species", catalogue.species());
     std::vector<std::uint32_t> id(n);
     std::iota(id.begin(), id.end(), 0U);

@@ -243,3 +243,72 @@ TEST_CASE("Checkpoints: resume cuts the file back and appends as if never stoppe
     CHECK(b.first_row_at_or_after(0.05) == a.first_row_at_or_after(0.05));
     CHECK(b.end_time() == a.end_time());
 }
+
+// RunFileWriter::begin_checkpoint: the arrays go into the slot as Checkpoint::drain() hands
+// them over, write_checkpoint commits; one begun and never committed stays invalid (the one
+// before it is the latest), and a whole write after it takes its place.
+TEST_CASE("Checkpoints: written as they are made, valid once committed", "[unit]") {
+    const auto dir = drumbeat::test::fresh_temp_dir("checkpoint-stream");
+    const auto path = dir / "run.h5";
+    {
+        auto w = RunFileWriter::create(path, meta(), small_chunks());
+        Checkpoint first = state(0.01);
+        w.write_checkpoint(first);
+        w.append_events(events(0, 20));
+        Checkpoint cp;
+        cp.time = 0.02;
+        cp.step = 20;
+        w.begin_checkpoint(cp);
+        CHECK(cp.sequence == 2);
+        cp.put<double>("x", std::vector<double>{0.02, 1, 2}, 3);
+        cp.put_value<std::uint64_t>("n", 7);
+        cp.drain();
+        CHECK(cp.arrays.empty());
+        CHECK(cp.drained_arrays == 2);
+        CHECK(cp.drained_bytes == 32);
+        w.append_events(events(20, 5)); // (the counts are those of the commit)
+        cp.put<std::int32_t>("slot", std::vector<std::int32_t>{3, -1});
+        w.write_checkpoint(cp);
+        CHECK(cp.event_count == 25);
+        // begun, then dropped for a whole one
+        Checkpoint dropped;
+        w.begin_checkpoint(dropped);
+        dropped.put_value<std::uint64_t>("n", 99);
+        dropped.drain();
+        Checkpoint third = state(0.03);
+        w.write_checkpoint(third);
+        CHECK(third.sequence == 3);
+        // begun, never committed
+        Checkpoint open;
+        w.begin_checkpoint(open);
+        CHECK(open.sequence == 4);
+        open.put_value<std::uint64_t>("n", 98);
+        open.drain();
+        w.close();
+    }
+    const auto all = read_checkpoints(path);
+    REQUIRE(all.size() == 1); // slot_0 held 2 and was being rewritten as 4
+    CHECK(all[0].sequence == 3);
+    CHECK(all[0].time == 0.03);
+    CHECK(all[0].get_value<std::uint64_t>("n") == 12345678901234ULL);
+    // the committed streamed one, from a file where nothing followed it
+    const auto path2 = dir / "run2.h5";
+    {
+        auto w = RunFileWriter::create(path2, meta(), small_chunks());
+        Checkpoint cp;
+        cp.time = 0.5;
+        cp.step = 500;
+        w.begin_checkpoint(cp);
+        cp.put<double>("x", std::vector<double>{0.5, -1, 3e-300}, 3);
+        cp.drain();
+        cp.put<std::uint8_t>("empty", std::vector<std::uint8_t>{});
+        w.write_checkpoint(cp);
+        w.close();
+    }
+    const auto one = read_checkpoints(path2);
+    REQUIRE(one.size() == 1);
+    CHECK(one[0].sequence == 1);
+    CHECK(one[0].step == 500);
+    CHECK(one[0].get<double>("x", 3) == std::vector<double>{0.5, -1, 3e-300});
+    CHECK(one[0].get<std::uint8_t>("empty").empty());
+}

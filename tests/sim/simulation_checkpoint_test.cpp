@@ -135,3 +135,45 @@ TEST_CASE("SimulationCheckpoint: a branch goes on at the saved drum speed", "[un
     SimulationCheckpoint::restore(c, mid);
     CHECK(c.drum_omega_start() == Approx(omega).epsilon(1e-12));
 }
+
+// capture() with a writer hands each part over as it is made (Checkpoint::drain): the arrays,
+// their order and bytes are those of a capture held whole, and the checkpoint never held more
+// than a small part of them at once.
+TEST_CASE("SimulationCheckpoint: a capture drained part by part equals one held whole", "[unit]") {
+    const auto scene = test::small_drum_scene();
+    Simulation a(scene, options(1));
+    start(a, scene, 0.03);
+    REQUIRE(a.open_contacts() > 0);
+    const schema::Checkpoint whole = SimulationCheckpoint::capture(a);
+    std::size_t total = 0;
+    for (const auto& x : whole.arrays) {
+        total += x.bytes.size();
+    }
+    schema::Checkpoint drained;
+    std::vector<schema::CheckpointArray> written;
+    std::size_t most = 0; // the most bytes the checkpoint held at a drain
+    drained.writer = [&](schema::CheckpointArray&& array) {
+        std::size_t held = 0;
+        for (const auto& x : drained.arrays) {
+            held += x.bytes.size(); // (this one's still counted: drain moves them one by one)
+        }
+        most = std::max(most, held);
+        written.push_back(std::move(array));
+    };
+    SimulationCheckpoint::capture(a, drained);
+    for (const auto& x : drained.arrays) {
+        written.push_back(x); // what write_checkpoint drains at the commit
+    }
+    REQUIRE(written.size() == whole.arrays.size());
+    for (std::size_t k = 0; k < written.size(); ++k) {
+        INFO(whole.arrays[k].name);
+        CHECK(written[k].name == whole.arrays[k].name);
+        CHECK(written[k].type == whole.arrays[k].type);
+        CHECK(written[k].cols == whole.arrays[k].cols);
+        CHECK(written[k].bytes == whole.arrays[k].bytes);
+    }
+    CHECK(drained.drained_arrays + drained.arrays.size() == whole.arrays.size());
+    CHECK(drained.drained_arrays > whole.arrays.size() / 2); // (drained as it went, not at the end)
+    INFO("held at most " << most << " of " << total << " B");
+    CHECK(most < total / 4);
+}

@@ -96,6 +96,12 @@ public:
     /// thread has written it, after everything queued before it, with the counts of that
     /// moment: once this returns, a kill leaves a file that resumes from here or later.
     void write_checkpoint(schema::Checkpoint checkpoint);
+    /// Starts `checkpoint` as the file's next checkpoint, written as it is made
+    /// (schema::RunFileWriter::begin_checkpoint, on the writer thread, after everything queued
+    /// before it): checkpoint.writer queues each array that checkpoint.drain() hands over, and
+    /// the writer thread writes it into the checkpoint's slot and releases it. Then
+    /// write_checkpoint(checkpoint) writes the arrays it still holds and commits it.
+    void begin_checkpoint(schema::Checkpoint& checkpoint);
     /// Validates (SchemaMismatch: EventBatch::validate, time before the previous batch, ids
     /// present in some batches and not others), then queues a copy. Empty batches are ignored.
     void write_events(const schema::EventBatch& batch) override;

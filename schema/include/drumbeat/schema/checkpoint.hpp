@@ -103,6 +103,17 @@ struct Checkpoint {
     std::vector<DeferredArray> deferred;
     std::function<CheckpointArray(const std::string& name, std::span<const std::uint8_t> mask)>
         read_rows;
+    /// Set by RunFileWriter::begin_checkpoint: writes one array into the checkpoint's slot of the
+    /// file. drain() hands it the arrays added so far and releases them, so that a checkpoint
+    /// being made need not be held whole; unset, drain() keeps them.
+    std::function<void(CheckpointArray&&)> writer;
+    /// B of the arrays drain() handed to the writer (as in the file: a sparse array's zeros too).
+    std::uint64_t drained_bytes = 0;
+    /// Of the arrays drain() handed over, how many.
+    std::uint64_t drained_arrays = 0;
+
+    /// With a writer: each array added so far to it, in order, then released (`arrays` empty).
+    void drain();
 
     /// Adds an array of `values.size() / cols` rows (values.size() must be a multiple of cols).
     template <class T>

@@ -120,6 +120,13 @@ public:
     /// (docs/HDF5_LAYOUT.md "Checkpoints"); a kill at any moment leaves the previous checkpoint
     /// valid. Sets checkpoint's counts and sequence.
     void write_checkpoint(Checkpoint& checkpoint);
+    /// Starts `checkpoint` as the next checkpoint of the file: its slot is marked invalid, and
+    /// checkpoint.writer set, so that the arrays checkpoint.drain() hands over go into the file
+    /// as they are made. write_checkpoint(checkpoint) then writes the arrays it still holds and
+    /// commits it; until then the previous checkpoint stays the valid one (a kill, or a
+    /// capture that fails, leaves it so). A begun checkpoint that is never committed is
+    /// dropped by the next begin_checkpoint or write_checkpoint of another.
+    void begin_checkpoint(Checkpoint& checkpoint);
     /// Sets (or replaces) a string attribute of /meta (the parent of a branched run); it
     /// reaches the file with the next flush.
     void set_meta_string(const std::string& name, const std::string& value);

@@ -43,6 +43,11 @@ public:
     /// state after the last step. Under a domain: collective; the arrays only on the rank that
     /// collects (empty elsewhere).
     [[nodiscard]] static schema::Checkpoint capture(Simulation& sim);
+    /// The same into `cp`, calling cp.drain() after each part: with a writer
+    /// (RunFileWriter::begin_checkpoint) each part goes into the file as it is made, so that the
+    /// checkpoint is never held whole (the arrays of the last part are left for
+    /// write_checkpoint).
+    static void capture(Simulation& sim, schema::Checkpoint& cp);
 
     /// Adds the checkpoint's particles to an empty `sim` in id order, each of its species, to
     /// the catalogue alone (Simulation::size() is then the run's, held() 0): restore() then
