@@ -194,6 +194,25 @@ H5Handle open_slot(hid_t group, const char* name, const std::string& w, bool cre
     return H5Handle::group(H5Gcreate2(group, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), w);
 }
 
+/// The group and slot of a checkpoint begun (h5_begin_checkpoint made them), opened again.
+struct OpenSlot {
+    std::string where;
+    std::string slot_where;
+    H5Handle group;
+    H5Handle slot;
+};
+
+OpenSlot reopen(hid_t file, std::uint64_t sequence, const std::string& path) {
+    OpenSlot s;
+    s.where = fmt::format("file {}, group {}", path, kGroup);
+    std::uint64_t committed = 0;
+    s.group = open_group(file, s.where, false, committed);
+    const char* name = slot_name(sequence);
+    s.slot_where = slot_where(path, name);
+    s.slot = open_slot(s.group.get(), name, s.slot_where, false);
+    return s;
+}
+
 } // namespace
 
 CheckpointSlotWrite h5_begin_checkpoint(hid_t file, Checkpoint& cp, const std::string& path) {
@@ -219,36 +238,27 @@ void h5_write_slot_array(hid_t file, CheckpointSlotWrite& slot, const Checkpoint
     if (kill && *kill == slot.sequence && slot.arrays == kKillArrays) {
         std::raise(SIGKILL);
     }
-    const std::string where = fmt::format("file {}, group {}", path, kGroup);
-    std::uint64_t committed = 0;
-    const H5Handle group = open_group(file, where, false, committed);
-    const char* name = slot_name(slot.sequence);
-    const std::string w = slot_where(path, name);
-    const H5Handle s = open_slot(group.get(), name, w, false);
-    h5_write_checkpoint_array(s.get(), a, w);
+    const OpenSlot s = reopen(file, slot.sequence, path);
+    h5_write_checkpoint_array(s.slot.get(), a, s.slot_where);
     ++slot.arrays;
 }
 
 void h5_commit_checkpoint(hid_t file, const CheckpointSlotWrite& slot, const Checkpoint& cp,
                           const std::string& path) {
-    const std::string where = fmt::format("file {}, group {}", path, kGroup);
-    std::uint64_t committed = 0;
-    const H5Handle group = open_group(file, where, false, committed);
-    const char* name = slot_name(slot.sequence);
-    const std::string w = slot_where(path, name);
-    const H5Handle s = open_slot(group.get(), name, w, false);
-    h5_write_attribute<double>(s.get(), kTime, cp.time, w);
-    h5_write_attribute<std::uint64_t>(s.get(), kStep, cp.step, w);
-    h5_write_attribute<std::uint64_t>(s.get(), kEventCount, cp.event_count, w);
-    h5_write_attribute<std::uint64_t>(s.get(), kFrameCount, cp.frame_count, w);
-    h5_write_attribute<std::uint64_t>(s.get(), kLedgerCount, cp.ledger_count, w);
+    const OpenSlot s = reopen(file, slot.sequence, path);
+    const std::string& w = s.slot_where;
+    h5_write_attribute<double>(s.slot.get(), kTime, cp.time, w);
+    h5_write_attribute<std::uint64_t>(s.slot.get(), kStep, cp.step, w);
+    h5_write_attribute<std::uint64_t>(s.slot.get(), kEventCount, cp.event_count, w);
+    h5_write_attribute<std::uint64_t>(s.slot.get(), kFrameCount, cp.frame_count, w);
+    h5_write_attribute<std::uint64_t>(s.slot.get(), kLedgerCount, cp.ledger_count, w);
     flush(file, path);
     // 3. The commit: a reader takes the slot of the highest valid sequence <= committed.
-    h5_write_attribute<std::uint64_t>(s.get(), kSequence, slot.sequence, w);
-    h5_write_attribute<std::uint64_t>(group.get(), kCommitted, slot.sequence, where);
+    h5_write_attribute<std::uint64_t>(s.slot.get(), kSequence, slot.sequence, w);
+    h5_write_attribute<std::uint64_t>(s.group.get(), kCommitted, slot.sequence, s.where);
     flush(file, path);
     if (cp.keep) {
-        keep_copy(file, group.get(), name, slot.sequence, path);
+        keep_copy(file, s.group.get(), slot_name(slot.sequence), slot.sequence, path);
     }
 }
 
