@@ -269,3 +269,45 @@ TEST_CASE("FileSink: the XDMF sidecar names every frame and the datasets", "[uni
     CHECK_FALSE(std::filesystem::exists(dir / "drum run.xmf.tmp"));
     std::filesystem::remove_all(dir);
 }
+
+// FileSink::begin_checkpoint: the arrays drained while events keep coming go to the writer
+// thread in order; the commit has the counts of its moment; the file reads back the values put.
+TEST_CASE("FileSink: a checkpoint written as it is made reads back whole", "[unit]") {
+    const auto dir = test::fresh_temp_dir("file-sink-checkpoint");
+    {
+        recorder::FileSink sink(dir / "run.h5");
+        sink.begin_run(test::synthetic_meta(kSeed, kN));
+        sink.write_events(test::synthetic_batch(kSeed, 0, 100, false, kN));
+        schema::Checkpoint cp;
+        cp.time = 0.25;
+        cp.step = 250;
+        sink.begin_checkpoint(cp);
+        REQUIRE(cp.writer);
+        std::vector<double> x(3 * kN);
+        for (std::size_t k = 0; k < x.size(); ++k) {
+            x[k] = 0.125 * static_cast<double>(k) - 1.0;
+        }
+        cp.put<double>("x", x, 3);
+        cp.drain();
+        CHECK(cp.arrays.empty());
+        sink.write_events(test::synthetic_batch(kSeed, 100, 20, false, kN));
+        cp.put_value<std::uint64_t>("n", 42);
+        cp.drain();
+        cp.put<std::int32_t>("slot", std::vector<std::int32_t>{-1, 5});
+        sink.write_checkpoint(std::move(cp));
+        sink.end_run({});
+    }
+    const auto all = schema::read_checkpoints(dir / "run.h5");
+    REQUIRE(all.size() == 1);
+    CHECK(all[0].time == 0.25);
+    CHECK(all[0].step == 250);
+    CHECK(all[0].event_count == 120);
+    const auto x = all[0].get<double>("x", 3);
+    REQUIRE(x.size() == 3 * kN);
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        CHECK(x[k] == 0.125 * static_cast<double>(k) - 1.0);
+    }
+    CHECK(all[0].get_value<std::uint64_t>("n") == 42);
+    CHECK(all[0].get<std::int32_t>("slot") == std::vector<std::int32_t>{-1, 5});
+    std::filesystem::remove_all(dir);
+}
