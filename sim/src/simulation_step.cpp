@@ -408,11 +408,11 @@ bool Simulation::force_region(double dt, AfterForces after) {
         const auto ut = static_cast<std::size_t>(t);
         ForceAccount& a = m_accounts[ut];
         double start = timed ? omp_get_wtime() : 0.0;
-        std::optional<PhaseTimer> phase(std::in_place, t == 0 ? profile : nullptr,
-                                        DomainPhase::pair_loop);
-        pair_range(m_partition.pair_begin(ut), m_partition.pair_end(ut), m_contacts.tables[ut], a,
-                   dt);
-        phase.reset();
+        { // (scoped timers, not an optional one: GCC 12 under the sanitizers warns of the latter)
+            const PhaseTimer phase(t == 0 ? profile : nullptr, DomainPhase::pair_loop);
+            pair_range(m_partition.pair_begin(ut), m_partition.pair_end(ut), m_contacts.tables[ut],
+                       a, dt);
+        }
         if (timed) {
             a.busy += omp_get_wtime() - start;
         }
@@ -429,7 +429,7 @@ bool Simulation::force_region(double dt, AfterForces after) {
 #pragma omp master
             m_domain->post_ghost_forces(domain_view());
         }
-        phase.emplace(t == 0 ? profile : nullptr, DomainPhase::wall_loop);
+        const PhaseTimer phase(t == 0 ? profile : nullptr, DomainPhase::wall_loop);
         if (!a.failure) {
             wall_range(i0, i1, a, dt);
         }
