@@ -149,11 +149,7 @@ void GhostExchange::wait(MPI_Request also) {
 }
 
 void GhostExchange::post_forward(const ParticleState& p) {
-    post(m_to, m_from, kState, [&](std::uint32_t i, double* out) {
-        put_vec3(out, p.x[i]);
-        put_vec3(out + 3, p.v[i]);
-        put_vec3(out + 6, p.w[i]);
-    });
+    post(m_to, m_from, kState, [&](std::uint32_t i, double* out) { put_state(out, p, i); });
 }
 
 void GhostExchange::finish_forward(ParticleState& p, MPI_Request also) {
@@ -162,10 +158,7 @@ void GhostExchange::finish_forward(ParticleState& p, MPI_Request also) {
     for (std::size_t s = 0; s < m_from.size(); ++s) {
         const auto& from = m_from[s];
         for (std::size_t m = dropped ? 0 : 1; m < from.size(); ++m) {
-            const double* in = m_in[s].data() + kState * m;
-            p.x[from[m]] = get_vec3(in);
-            p.v[from[m]] = get_vec3(in + 3);
-            p.w[from[m]] = get_vec3(in + 6);
+            get_state(m_in[s].data() + kState * m, p, from[m]);
         }
         dropped = dropped || !from.empty();
     }
@@ -237,9 +230,7 @@ void GhostExchange::gather(const ParticleState& p, bool everywhere) {
             const std::uint32_t i = m_index[id];
             const std::size_t at = m_mine.size();
             m_mine.resize(at + kState);
-            put_vec3(m_mine.data() + at, p.x[i]);
-            put_vec3(m_mine.data() + at + 3, p.v[i]);
-            put_vec3(m_mine.data() + at + 6, p.w[i]);
+            put_state(m_mine.data() + at, p, i);
         }
     }
     m_all.resize(receives ? static_cast<std::size_t>(m_displs.back() + m_counts.back()) : 0);

@@ -43,10 +43,8 @@ double MpiDomain::own_z(const DomainView& view) {
         if (m_owner[id] != m_rank) {
             continue;
         }
-        const bool fine = p.x[i].allFinite() && p.v[i].allFinite() && p.w[i].allFinite() &&
-                          (view.walls == nullptr || view.walls->contains(p.x[i]));
-        m_z[id] = fine ? p.x[i].z() : NAN;
-        failing += fine ? 0.0 : 1.0;
+        m_z[id] = tested_z(view, i);
+        failing += std::isnan(m_z[id]) ? 1.0 : 0.0;
     }
     return failing;
 }
@@ -99,9 +97,7 @@ void MpiDomain::keep_faces(const DomainView& view) {
                 o.resize(o.size() + kSent);
                 double* at = o.data() + o.size() - kSent;
                 at[0] = static_cast<double>(id);
-                put_vec3(at + 1, p.x[i]);
-                put_vec3(at + 4, p.v[i]);
-                put_vec3(at + 7, p.w[i]);
+                put_state(at + 1, p, i);
             }
         }
     }
@@ -141,10 +137,7 @@ void MpiDomain::keep_faces(const DomainView& view) {
         if (m_drop_migrants && m_owner[id] == m_rank) {
             continue; // a test's lost state: the new owner keeps its stale copy
         }
-        const std::uint32_t i = m_index[id];
-        p.x[i] = get_vec3(in.data() + at + 1);
-        p.v[i] = get_vec3(in.data() + at + 4);
-        p.w[i] = get_vec3(in.data() + at + 7);
+        get_state(in.data() + at + 1, p, m_index[id]);
     }
 }
 

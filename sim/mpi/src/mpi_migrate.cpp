@@ -152,8 +152,14 @@ std::span<const std::uint8_t> MpiDomain::kept_particles() {
     return m_region; // (list_region's of this rebuild, by the indices of the list)
 }
 
-bool MpiDomain::gather_z(const DomainView& view) {
+double MpiDomain::tested_z(const DomainView& view, std::size_t i) noexcept {
     const ParticleState& p = view.particles;
+    const bool fine = p.x[i].allFinite() && p.v[i].allFinite() && p.w[i].allFinite() &&
+                      (view.walls == nullptr || view.walls->contains(p.x[i]));
+    return fine ? p.x[i].z() : NAN;
+}
+
+bool MpiDomain::gather_z(const DomainView& view) {
     const std::size_t n = m_owner.size();
     const auto ranks = static_cast<std::size_t>(m_size);
     std::vector<int> counts(ranks, 0);
@@ -163,10 +169,7 @@ bool MpiDomain::gather_z(const DomainView& view) {
         const int o = m_owner[id];
         ++counts[static_cast<std::size_t>(o)];
         if (o == m_rank) {
-            const std::uint32_t i = m_index[id];
-            const bool fine = p.x[i].allFinite() && p.v[i].allFinite() && p.w[i].allFinite() &&
-                              (view.walls == nullptr || view.walls->contains(p.x[i]));
-            m_z_mine.push_back(fine ? p.x[i].z() : NAN);
+            m_z_mine.push_back(tested_z(view, m_index[id]));
         }
     }
     for (std::size_t r = 1; r < ranks; ++r) {
@@ -250,10 +253,7 @@ void MpiDomain::send_regions(const DomainView& view) {
             if (s != me && in_region(z, s)) {
                 std::vector<double>& out = m_out[s];
                 out.resize(out.size() + kState);
-                double* at = out.data() + out.size() - kState;
-                put_vec3(at, p.x[i]);
-                put_vec3(at + 3, p.v[i]);
-                put_vec3(at + 6, p.w[i]);
+                put_state(out.data() + out.size() - kState, p, i);
             }
         }
     }
@@ -286,10 +286,7 @@ void MpiDomain::send_regions(const DomainView& view) {
         if (m_drop_migrants && m_owner[id] == m_rank) {
             continue; // a test's lost state: the new owner keeps its stale copy
         }
-        const std::uint32_t i = m_index[id];
-        p.x[i] = get_vec3(in);
-        p.v[i] = get_vec3(in + 3);
-        p.w[i] = get_vec3(in + 6);
+        get_state(in, p, m_index[id]);
     }
 }
 

@@ -254,6 +254,9 @@ private:
     /// false where one is not finite (the guard stops there); the slabs, owners and regions;
     /// the state of each rank's region from the owners.
     bool gather_z(const DomainView& view);
+    /// Particle i's z as a rebuild sends it: NaN where the guard would stop at it (a
+    /// non-finite state, or outside the drum).
+    [[nodiscard]] static double tested_z(const DomainView& view, std::size_t i) noexcept;
     /// (`new_faces` false: the last faces, a test's; set_gather_kept)
     void cut_slabs(const DomainView& view, bool new_faces = true);
     /// Every rank's list region in z (m_lo, m_hi) from the faces.
